@@ -1,0 +1,23 @@
+// spherelet: spherical wavelets for planetary relief (../shared/DESIGN.md, "Commands").
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "demo.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"spherelet: spherical wavelets (Schroeder & Sweldens 1995) for planetary relief"};
+  app.require_subcommand(1);
+  spherelet::cli::add_demo_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    // One clear line, never a stack trace.
+    std::fprintf(stderr, "spherelet: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,8 @@
+# spherelet::core: the codec. C++20 and Eigen only: no networking, no serialisation
+# (../shared/DESIGN.md, "Layers").
+file(GLOB SPHERELET_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(spherelet_core ${SPHERELET_CORE_SOURCES})
+add_library(spherelet::core ALIAS spherelet_core)
+target_include_directories(spherelet_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(spherelet_core PUBLIC Eigen3::Eigen PRIVATE spherelet_warnings)
+target_compile_features(spherelet_core PUBLIC cxx_std_20)

@@ -1,0 +1,38 @@
+#pragma once
+
+// Point location and geometry of individual triangle ids, in O(level) time and O(1) memory,
+// without a forest: everything follows from the base shape and midpoint subdivision.
+
+#include <array>
+#include <optional>
+
+#include "spherelet/core/base_shape.h"
+#include "spherelet/core/sphere.h"
+#include "spherelet/core/triangle_id.h"
+#include "spherelet/core/vec3.h"
+
+namespace spherelet {
+
+// True when the id is valid and its root exists in `shape`.
+bool belongs_to(const BaseShape& shape, TriangleId id);
+
+// The three corners of the triangle, counter-clockwise from outside, in the slots of the
+// conventions of base_shape.h. REQUIRES: belongs_to(shape, id).
+std::array<Vec3, 3> triangle_vertices(const BaseShape& shape, TriangleId id);
+
+// The triangle on the other side of edge `edge` of `id`, at the same level, and the number of
+// that edge in the neighbour; nullopt across the hemisphere's boundary.
+// REQUIRES: belongs_to(shape, id), 0 <= edge <= 2.
+struct IdEdge {
+  TriangleId id;
+  int edge = 0;
+};
+std::optional<IdEdge> edge_neighbour(const BaseShape& shape, TriangleId id, int edge);
+
+// The triangle at `level` that contains the unit vector p (a point on a shared edge or corner
+// gets one of the triangles that touch it). nullopt when p is outside the shape (the southern
+// hemisphere for kHemisphere) or p is not finite or zero. REQUIRES: 0 <= level <= 29.
+std::optional<TriangleId> locate(const BaseShape& shape, const Vec3& p, int level);
+std::optional<TriangleId> locate(const BaseShape& shape, LatLon p, int level);
+
+}  // namespace spherelet

@@ -1,0 +1,61 @@
+#pragma once
+
+// The vertex bases (sections 3.3-3.5): a prediction step (dual lifting of the Lazy wavelet, with
+// the Linear, Quadratic or Butterfly stencil) and, for the lifted bases, an update step (primal
+// lifting) that gives every wavelet a vanishing integral:
+//
+//   AnalysisI(j):   gamma_{j,m}   = lambda_{j+1,m} - sum_k s~_{j,k,m} lambda_{j,k}
+//   AnalysisII(j):  lambda_{j,v1} += s_{j,v1,m} gamma_{j,m},  lambda_{j,v2} += s_{j,v2,m} gamma
+//   SynthesisI/II:  the same steps undone in reverse order,
+//
+// with s_{j,k,m} = I_{j+1,m} / (2 I_{j,k}) and I_{j,k} the integral of phi_{j,k} (section 3.5).
+
+#include <array>
+#include <vector>
+
+#include "spherelet/core/huge_page_allocator.h"
+#include "spherelet/core/wavelet_transform.h"
+
+namespace spherelet {
+
+// The effective prediction stencil of the vertices new at one level: up to eight sites with
+// their weights s~, after the hemisphere's boundary rules (section 4.2) have replaced missing
+// sites. Site order: v1, v2, f1, f2, e1, e2, e3, e4 (Figure 5).
+struct PredictionStencil {
+  Predictor kind = Predictor::kLazy;
+  uint32_t first_vertex = 0;
+  size_t count = 0;
+  int sites = 0;                             // 0 (Lazy), 2 (Linear), 4 (Quadratic), 8 (Butterfly)
+  std::array<const uint32_t*, 8> site{};     // site[k][i]: the k-th site of vertex first_vertex + i
+  std::array<double, 8> fixed_weight{};      // Linear and Butterfly
+  std::array<FlatVector<double>, 4> weight;  // Quadratic: per-vertex weights of v1, v2, f1, f2
+  std::array<FlatVector<uint32_t>, 8> substituted;  // own copies of sites changed at a boundary
+
+  double weight_of(int k, size_t i) const {
+    return kind == Predictor::kQuadratic ? weight[k][i] : fixed_weight[k];
+  }
+};
+
+class VertexTransform final : public WaveletTransform {
+ public:
+  // REQUIRES: is_vertex_basis(basis).
+  VertexTransform(const GeodesicForest& forest, Basis basis);
+
+  void analyse_level(std::span<double> c, int j) const override;
+  void synthesise_level(std::span<double> c, int j) const override;
+
+  // The stencil predicting the vertices new at level j+1.
+  const PredictionStencil& prediction(int j) const { return prediction_[j]; }
+
+ private:
+  void build_prediction(int j);
+  void build_lifting();
+  void predict(std::span<double> c, int j, double sign) const;
+  void update(std::span<double> c, int j, double sign) const;
+
+  std::vector<PredictionStencil> prediction_;
+  // Primal lifting weights s_{j,v1,m}, s_{j,v2,m} per new vertex of level j+1.
+  std::vector<FlatVector<double>> lift_v1_, lift_v2_;
+};
+
+}  // namespace spherelet

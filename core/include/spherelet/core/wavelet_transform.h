@@ -1,0 +1,58 @@
+#pragma once
+
+// WaveletTransform: the fast lifted wavelet transform of section 3.2 on a dense GeodesicForest,
+// level by level, in place on one flat array of coefficients.
+//
+// Coefficient layout (both families keep the coarse part as a prefix, so that a level-k
+// approximation of a level-L array is simply its first coefficient_count(k) entries):
+// - Vertex bases: entry k < vertex_count(0) is lambda_{0,k}; entry m in
+//   [vertex_count(j), vertex_count(j+1)) is gamma_{j,m}, the wavelet coefficient of the vertex
+//   new at level j+1. Before analysis, and after synthesis to level L, entry k is lambda_{L,k}.
+// - Face bases: the first face_count(0) entries are lambda_0 per root; then, for each level j,
+//   3 * face_count(j) entries gamma_j, three per level-j face f at offset face_count(j) + 3f +
+//   (m-1) for its children m = 1, 2, 3 (section 3.6 stores them "with the children T1, T2, T3").
+//   Before analysis entry f is lambda_{L,f}, the average of the function over face f.
+//
+// Filter weights are computed once when the transform is made (the paper re-solved its 4x4
+// systems in every transform, section 4.4) and kept.
+
+#include <memory>
+#include <span>
+
+#include "spherelet/core/basis.h"
+#include "spherelet/core/geodesic_forest.h"
+
+namespace spherelet {
+
+class WaveletTransform {
+ public:
+  virtual ~WaveletTransform() = default;
+
+  Basis basis() const { return basis_; }
+  const GeodesicForest& forest() const { return *forest_; }
+  // The number of scaling coefficients at level j: vertex_count(j) or face_count(j).
+  size_t coefficient_count(int j) const;
+
+  // Fine to coarse: on entry c[0, count(fine)) holds lambda_fine; on exit lambda_coarse followed
+  // by the gammas of levels coarse..fine-1. REQUIRES: 0 <= coarse <= fine <= forest().level(),
+  // c.size() >= coefficient_count(fine).
+  void analyse(std::span<double> c, int fine, int coarse = 0) const;
+  // The inverse: coarse to fine.
+  void synthesise(std::span<double> c, int coarse, int fine) const;
+
+  // One level: lambda_{j+1} -> (lambda_j, gamma_j), and back (AnalysisI/II, SynthesisI/II).
+  virtual void analyse_level(std::span<double> c, int j) const = 0;
+  virtual void synthesise_level(std::span<double> c, int j) const = 0;
+
+ protected:
+  WaveletTransform(const GeodesicForest& forest, Basis basis) : forest_(&forest), basis_(basis) {}
+
+ private:
+  const GeodesicForest* forest_;
+  Basis basis_;
+};
+
+// The transform of `basis` on `forest`; the forest must outlive it.
+std::unique_ptr<WaveletTransform> make_transform(const GeodesicForest& forest, Basis basis);
+
+}  // namespace spherelet

@@ -1,0 +1,56 @@
+#include "spherelet/core/basis.h"
+
+#include <array>
+#include <cassert>
+
+namespace spherelet {
+namespace {
+
+constexpr std::array kBases = {Basis::kLazy,
+                               Basis::kLinear,
+                               Basis::kLiftedLinear,
+                               Basis::kQuadratic,
+                               Basis::kLiftedQuadratic,
+                               Basis::kButterfly,
+                               Basis::kLiftedButterfly,
+                               Basis::kBioHaar,
+                               Basis::kLiftedBioHaar};
+constexpr std::array<std::string_view, 9> kNames = {
+    "lazy",      "linear",           "lifted-linear", "quadratic",      "lifted-quadratic",
+    "butterfly", "lifted-butterfly", "bio-haar",      "lifted-bio-haar"};
+
+}  // namespace
+
+Predictor predictor(Basis b) {
+  assert(is_vertex_basis(b));
+  switch (b) {
+    case Basis::kLinear:
+    case Basis::kLiftedLinear:
+      return Predictor::kLinear;
+    case Basis::kQuadratic:
+    case Basis::kLiftedQuadratic:
+      return Predictor::kQuadratic;
+    case Basis::kButterfly:
+    case Basis::kLiftedButterfly:
+      return Predictor::kButterfly;
+    default:
+      return Predictor::kLazy;
+  }
+}
+
+std::string_view basis_name(Basis b) {
+  return kNames[static_cast<size_t>(b)];
+}
+
+std::optional<Basis> parse_basis(std::string_view name) {
+  for (size_t i = 0; i < kBases.size(); ++i) {
+    if (kNames[i] == name) return kBases[i];
+  }
+  return std::nullopt;
+}
+
+std::span<const Basis> all_bases() {
+  return kBases;
+}
+
+}  // namespace spherelet

@@ -1,0 +1,69 @@
+#include "spherelet/core/quadrature.h"
+
+#include "spherelet/core/sphere.h"
+
+namespace spherelet {
+
+FlatVector<double> face_areas(const GeodesicForest& forest, int j) {
+  const auto faces = forest.faces(j);
+  const auto p = forest.positions();
+  FlatVector<double> area(faces.size());
+  for (size_t f = 0; f < faces.size(); ++f) {
+    area[f] = spherical_triangle_area(p[faces[f][0]], p[faces[f][1]], p[faces[f][2]]);
+  }
+  return area;
+}
+
+FlatVector<double> vertex_areas(const GeodesicForest& forest, int j) {
+  const auto faces = forest.faces(j);
+  const auto p = forest.positions();
+  FlatVector<double> w(forest.vertex_count(j), 0.0);
+  for (const Triangle& t : faces) {
+    const double third = spherical_triangle_area(p[t[0]], p[t[1]], p[t[2]]) / 3;
+    for (uint32_t v : t) w[v] += third;
+  }
+  return w;
+}
+
+std::array<Vec3, 3> face_rule_points(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return {normalized(b + c), normalized(c + a), normalized(a + b)};
+}
+
+FlatVector<std::array<double, 3>> face_square_moments(const GeodesicForest& forest, int j) {
+  const auto faces = forest.faces(j);
+  const auto p = forest.positions();
+  FlatVector<std::array<double, 3>> m(faces.size());
+  for (size_t f = 0; f < faces.size(); ++f) {
+    std::array<double, 3> sum{0, 0, 0};
+    for (const Vec3& q : face_rule_points(p[faces[f][0]], p[faces[f][1]], p[faces[f][2]])) {
+      sum[0] += q.x * q.x;
+      sum[1] += q.y * q.y;
+      sum[2] += q.z * q.z;
+    }
+    m[f] = {sum[0] / 3, sum[1] / 3, sum[2] / 3};
+  }
+  return m;
+}
+
+FlatVector<double> sample_vertices(const GeodesicForest& forest, int j, const SphereFunction& f) {
+  const auto p = forest.positions();
+  FlatVector<double> out(forest.vertex_count(j));
+  for (size_t k = 0; k < out.size(); ++k) out[k] = f(p[k]);
+  return out;
+}
+
+FlatVector<double> sample_faces(const GeodesicForest& forest, int j, const SphereFunction& f) {
+  const auto faces = forest.faces(j);
+  const auto p = forest.positions();
+  FlatVector<double> out(faces.size());
+  for (size_t k = 0; k < faces.size(); ++k) {
+    double sum = 0;
+    for (const Vec3& q : face_rule_points(p[faces[k][0]], p[faces[k][1]], p[faces[k][2]])) {
+      sum += f(q);
+    }
+    out[k] = sum / 3;
+  }
+  return out;
+}
+
+}  // namespace spherelet

@@ -1,0 +1,184 @@
+#include "spherelet/core/vertex_transform.h"
+
+#include <cassert>
+
+#include "spherelet/core/moment_system.h"
+#include "spherelet/core/quadrature.h"
+
+namespace spherelet {
+namespace {
+
+constexpr uint32_t kNone = VertexStencils::kNone;
+
+// Butterfly weights (section 3.4, after Dyn et al.): 1/2 at the edge's ends, 1/8 at the two
+// opposite corners, -1/16 at the four far corners.
+constexpr std::array<double, 8> kButterflyWeights = {0.5,     0.5,     0.125,   0.125,
+                                                     -0.0625, -0.0625, -0.0625, -0.0625};
+
+// A site with the hemisphere's missing ones replaced: `fallback[i]` where `raw[i]` is kNone.
+// Returns the raw array itself when nothing is missing (every closed shape).
+const uint32_t* substitute(const FlatVector<uint32_t>& raw, const FlatVector<uint32_t>& fallback,
+                           FlatVector<uint32_t>& own) {
+  bool missing = false;
+  for (uint32_t v : raw) missing |= v == kNone;
+  if (!missing) return raw.data();
+  own = raw;
+  for (size_t i = 0; i < own.size(); ++i) {
+    if (own[i] == kNone) own[i] = fallback[i];
+  }
+  return own.data();
+}
+
+std::array<double, 3> square_difference(const Vec3& p, const Vec3& m) {
+  // x_p^2 - x_m^2 = (x_p - x_m)(x_p + x_m), without the cancellation of squaring first.
+  return {(p.x - m.x) * (p.x + m.x), (p.y - m.y) * (p.y + m.y), (p.z - m.z) * (p.z + m.z)};
+}
+
+}  // namespace
+
+VertexTransform::VertexTransform(const GeodesicForest& forest, Basis basis)
+    : WaveletTransform(forest, basis) {
+  assert(is_vertex_basis(basis));
+  prediction_.resize(forest.level());
+  for (int j = 0; j < forest.level(); ++j) build_prediction(j);
+  if (is_lifted(basis)) build_lifting();
+}
+
+void VertexTransform::build_prediction(int j) {
+  const VertexStencils& raw = forest().stencils(j);
+  PredictionStencil& p = prediction_[j];
+  p.kind = predictor(basis());
+  p.first_vertex = raw.first_vertex;
+  p.count = raw.size();
+  p.site = {raw.v1.data(), raw.v2.data(), raw.f1.data(), raw.f2.data(),
+            raw.e1.data(), raw.e2.data(), raw.e3.data(), raw.e4.data()};
+  switch (p.kind) {
+    case Predictor::kLazy:
+      p.sites = 0;
+      break;
+    case Predictor::kLinear:
+      p.sites = 2;
+      p.fixed_weight = {0.5, 0.5};
+      break;
+    case Predictor::kButterfly: {
+      p.sites = 8;
+      p.fixed_weight = kButterflyWeights;
+      // Section 4.2: missing faces are reflected across the boundary. A far corner across a
+      // boundary edge mirrors the face's own corner opposite that edge; a missing face B mirrors
+      // face A, so f2 -> f1 and B's far corners mirror A's.
+      auto& s = p.substituted;
+      p.site[4] = substitute(raw.e1, raw.v1, s[4]);
+      p.site[5] = substitute(raw.e2, raw.v2, s[5]);
+      FlatVector<uint32_t> e3_fallback(raw.size()), e4_fallback(raw.size());
+      for (size_t i = 0; i < raw.size(); ++i) {
+        const bool no_b = raw.f2[i] == kNone;
+        e3_fallback[i] = no_b ? p.site[5][i] : raw.v2[i];
+        e4_fallback[i] = no_b ? p.site[4][i] : raw.v1[i];
+      }
+      p.site[3] = substitute(raw.f2, raw.f1, s[3]);
+      p.site[6] = substitute(raw.e3, e3_fallback, s[6]);
+      p.site[7] = substitute(raw.e4, e4_fallback, s[7]);
+      break;
+    }
+    case Predictor::kQuadratic: {
+      p.sites = 4;
+      // Section 4.2: a missing f2 is replaced by a further neighbour, the far corner e1.
+      p.site[3] = substitute(raw.f2, raw.e1, p.substituted[3]);
+      const auto pos = forest().positions();
+      for (auto& w : p.weight) w.resize(p.count);
+      for (size_t i = 0; i < p.count; ++i) {
+        const Vec3& m = pos[p.first_vertex + i];
+        std::array<MomentColumn, 4> d;
+        for (int k = 0; k < 4; ++k) d[k] = square_difference(pos[p.site[k][i]], m);
+        const auto s = min_norm_moment_weights(d, 1.0, {0, 0, 0});
+        for (int k = 0; k < 4; ++k) p.weight[k][i] = s[k];
+      }
+      break;
+    }
+  }
+}
+
+// Section 3.5: I_{L,k} by the one-point rule at the finest level, then coarsened with the
+// refinement relation phi_{j,k} = phi_{j+1,k} + sum_m s~_{j,k,m} phi_{j+1,m}.
+void VertexTransform::build_lifting() {
+  const int top = forest().level();
+  FlatVector<double> integral = vertex_areas(forest(), top);
+  lift_v1_.resize(top);
+  lift_v2_.resize(top);
+  for (int j = top - 1; j >= 0; --j) {
+    const PredictionStencil& p = prediction_[j];
+    for (size_t i = 0; i < p.count; ++i) {
+      const double im = integral[p.first_vertex + i];
+      for (int k = 0; k < p.sites; ++k) integral[p.site[k][i]] += p.weight_of(k, i) * im;
+    }
+    auto& s1 = lift_v1_[j];
+    auto& s2 = lift_v2_[j];
+    s1.resize(p.count);
+    s2.resize(p.count);
+    for (size_t i = 0; i < p.count; ++i) {
+      const double im = integral[p.first_vertex + i];
+      s1[i] = im / (2 * integral[p.site[0][i]]);
+      s2[i] = im / (2 * integral[p.site[1][i]]);
+    }
+  }
+}
+
+// gamma_m = lambda_m - P(lambda) (sign -1, analysis) or lambda_m = gamma_m + P(lambda) (sign +1,
+// synthesis). All sites are coarse vertices (< first_vertex), so the loop may run in place.
+void VertexTransform::predict(std::span<double> c, int j, double sign) const {
+  const PredictionStencil& p = prediction_[j];
+  double* out = c.data() + p.first_vertex;
+  const double* lambda = c.data();
+  const auto n = p.count;
+  const auto& s = p.site;
+  switch (p.kind) {
+    case Predictor::kLazy:
+      return;
+    case Predictor::kLinear:
+      for (size_t i = 0; i < n; ++i) out[i] += sign * 0.5 * (lambda[s[0][i]] + lambda[s[1][i]]);
+      return;
+    case Predictor::kQuadratic: {
+      const double *w0 = p.weight[0].data(), *w1 = p.weight[1].data(), *w2 = p.weight[2].data(),
+                   *w3 = p.weight[3].data();
+      for (size_t i = 0; i < n; ++i) {
+        out[i] += sign * (w0[i] * lambda[s[0][i]] + w1[i] * lambda[s[1][i]] +
+                          w2[i] * lambda[s[2][i]] + w3[i] * lambda[s[3][i]]);
+      }
+      return;
+    }
+    case Predictor::kButterfly:
+      for (size_t i = 0; i < n; ++i) {
+        const double near = lambda[s[0][i]] + lambda[s[1][i]];
+        const double opposite = lambda[s[2][i]] + lambda[s[3][i]];
+        const double far = lambda[s[4][i]] + lambda[s[5][i]] + lambda[s[6][i]] + lambda[s[7][i]];
+        out[i] += sign * (0.5 * near + 0.125 * opposite - 0.0625 * far);
+      }
+      return;
+  }
+}
+
+// lambda_{v1} += s_{v1} gamma_m (sign +1, AnalysisII) or -= (sign -1, SynthesisI).
+void VertexTransform::update(std::span<double> c, int j, double sign) const {
+  if (lift_v1_.empty()) return;
+  const PredictionStencil& p = prediction_[j];
+  const double* gamma = c.data() + p.first_vertex;
+  double* lambda = c.data();
+  const double *s1 = lift_v1_[j].data(), *s2 = lift_v2_[j].data();
+  const uint32_t *v1 = p.site[0], *v2 = p.site[1];
+  for (size_t i = 0; i < p.count; ++i) {
+    lambda[v1[i]] += sign * s1[i] * gamma[i];
+    lambda[v2[i]] += sign * s2[i] * gamma[i];
+  }
+}
+
+void VertexTransform::analyse_level(std::span<double> c, int j) const {
+  predict(c, j, -1);
+  update(c, j, +1);
+}
+
+void VertexTransform::synthesise_level(std::span<double> c, int j) const {
+  update(c, j, -1);
+  predict(c, j, +1);
+}
+
+}  // namespace spherelet

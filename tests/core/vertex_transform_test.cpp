@@ -1,0 +1,154 @@
+#include "spherelet/core/vertex_transform.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "param_names.h"
+#include "spherelet/core/cascade.h"
+#include "spherelet/core/quadrature.h"
+
+namespace spherelet {
+namespace {
+
+class VertexBasisOnShape : public ::testing::TestWithParam<ShapeKind> {};
+INSTANTIATE_TEST_SUITE_P(Shapes, VertexBasisOnShape, ::testing::ValuesIn(all_shapes()),
+                         testing_names::shape_param_name);
+
+double max_gamma(const VertexTransform& t, std::span<const double> c, int from_level = 0) {
+  double m = 0;
+  for (size_t k = t.forest().vertex_count(from_level + 1); k < c.size(); ++k) {
+    m = std::max(m, std::abs(c[k]));
+  }
+  return m;
+}
+
+// From level 1 on. At level 0 the icosahedron's symmetry makes some 4 x 4 systems inconsistent
+// (their sites' squared coordinates coincide in pairs) and the minimum-norm least-squares weights
+// cannot kill every square there.
+TEST_P(VertexBasisOnShape, QuadraticKillsTheSquaresOfTheCoordinates) {
+  const int level = 5;
+  const GeodesicForest forest(GetParam(), level);
+  for (Basis b : {Basis::kQuadratic, Basis::kLiftedQuadratic}) {
+    const VertexTransform t(forest, b);
+    for (int axis = 0; axis < 3; ++axis) {
+      auto c = sample_vertices(forest, level, [axis](const Vec3& p) {
+        const double v = axis == 0 ? p.x : axis == 1 ? p.y : p.z;
+        return v * v;
+      });
+      t.analyse(c, level);
+      EXPECT_LT(max_gamma(t, c, 1), 1e-13) << basis_name(b) << " axis " << axis;
+    }
+  }
+}
+
+TEST_P(VertexBasisOnShape, LinearAndButterflyDoNotKillSquares) {
+  // The failure case of the test above: a basis without the quadratic moments leaves gammas.
+  const int level = 4;
+  const GeodesicForest forest(GetParam(), level);
+  for (Basis b : {Basis::kLinear, Basis::kButterfly}) {
+    const VertexTransform t(forest, b);
+    auto c = sample_vertices(forest, level, [](const Vec3& p) { return p.x * p.x; });
+    t.analyse(c, level);
+    EXPECT_GT(max_gamma(t, c), 1e-4) << basis_name(b);
+  }
+}
+
+TEST_P(VertexBasisOnShape, PredictionWeightsSumToOneAndSitesAreCoarse) {
+  const GeodesicForest forest(GetParam(), 4);
+  for (Basis b : {Basis::kLinear, Basis::kQuadratic, Basis::kButterfly}) {
+    const VertexTransform t(forest, b);
+    for (int j = 0; j < 4; ++j) {
+      const PredictionStencil& p = t.prediction(j);
+      for (size_t i = 0; i < p.count; ++i) {
+        double sum = 0;
+        for (int k = 0; k < p.sites; ++k) {
+          sum += p.weight_of(k, i);
+          EXPECT_LT(p.site[k][i], p.first_vertex) << basis_name(b);
+        }
+        EXPECT_NEAR(sum, 1.0, 1e-13) << basis_name(b) << " level " << j;
+      }
+    }
+  }
+}
+
+// integral of psi over the sphere by the finest level's one-point rule, and of |psi|.
+std::pair<double, double> integrate(std::span<const double> v, std::span<const double> w) {
+  double s = 0, a = 0;
+  for (size_t k = 0; k < v.size(); ++k) {
+    s += w[k] * v[k];
+    a += w[k] * std::abs(v[k]);
+  }
+  return {s, a};
+}
+
+TEST_P(VertexBasisOnShape, LiftedWaveletsHaveAVanishingIntegral) {
+  // Cascade psi_{1,m} five levels down and integrate it there (section 3.5).
+  const int level = 6;
+  const GeodesicForest forest(GetParam(), level);
+  const auto w = vertex_areas(forest, level);
+  for (Basis b : {Basis::kLiftedLinear, Basis::kLiftedQuadratic, Basis::kLiftedButterfly}) {
+    const VertexTransform t(forest, b);
+    for (uint32_t m = forest.vertex_count(1); m < forest.vertex_count(2); m += 7) {
+      const auto psi = cascade_wavelet(t, 1, m, level);
+      const auto [integral, mass] = integrate(psi, w);
+      EXPECT_LT(std::abs(integral), 1e-12 * mass) << basis_name(b) << " m " << m;
+    }
+  }
+}
+
+TEST_P(VertexBasisOnShape, UnliftedWaveletsDoNotHaveAVanishingIntegral) {
+  const int level = 6;
+  const GeodesicForest forest(GetParam(), level);
+  const auto w = vertex_areas(forest, level);
+  for (Basis b : {Basis::kLinear, Basis::kQuadratic, Basis::kButterfly}) {
+    const VertexTransform t(forest, b);
+    const auto psi = cascade_wavelet(t, 1, forest.vertex_count(1), level);
+    const auto [integral, mass] = integrate(psi, w);
+    EXPECT_GT(std::abs(integral), 1e-3 * mass) << basis_name(b);
+  }
+}
+
+TEST(VertexTransform, HemisphereBoundaryStencilsUseOnlyExistingVertices) {
+  const GeodesicForest forest(ShapeKind::kHemisphere, 4);
+  for (Basis b : {Basis::kQuadratic, Basis::kButterfly}) {
+    const VertexTransform t(forest, b);
+    for (int j = 0; j < 4; ++j) {
+      const PredictionStencil& p = t.prediction(j);
+      for (size_t i = 0; i < p.count; ++i) {
+        for (int k = 0; k < p.sites; ++k) EXPECT_LT(p.site[k][i], p.first_vertex);
+      }
+    }
+  }
+}
+
+TEST(VertexTransform, ButterflyReflectsMissingFacesAtTheHemisphereBoundary) {
+  // A boundary midpoint: f2 mirrors f1, so f1 carries 1/8 twice (section 4.2).
+  const GeodesicForest forest(ShapeKind::kHemisphere, 1);
+  const VertexTransform t(forest, Basis::kButterfly);
+  const PredictionStencil& p = t.prediction(0);
+  const VertexStencils& raw = forest.stencils(0);
+  int boundary = 0;
+  for (size_t i = 0; i < p.count; ++i) {
+    if (raw.f2[i] != VertexStencils::kNone) continue;
+    ++boundary;
+    EXPECT_EQ(p.site[3][i], p.site[2][i]);
+  }
+  EXPECT_EQ(boundary, 4);
+}
+
+TEST(VertexTransform, LinearPredictionIsTheMidpointAverage) {
+  const GeodesicForest forest(ShapeKind::kOctahedron, 1);
+  const VertexTransform t(forest, Basis::kLinear);
+  FlatVector<double> c(forest.vertex_count(1), 0.0);
+  c[0] = 2;  // the north pole; its six... four edges' midpoints predict 1
+  t.synthesise(c, 0, 1);
+  const VertexStencils& s = forest.stencils(0);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const bool touches_pole = s.v1[i] == 0 || s.v2[i] == 0;
+    EXPECT_EQ(c[s.first_vertex + i], touches_pole ? 1.0 : 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace spherelet
