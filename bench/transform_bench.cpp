@@ -5,7 +5,8 @@
 //   build/release/bench/spherelet_transform_bench --benchmark_format=json
 //
 // Names: analysis/<basis>/<shape>/<level>, synthesis/<basis>/<shape>/<level>,
-// bandwidth/<shape>/<level>. items_per_second counts the coefficients of the finest level.
+// bandwidth/<shape>/<level>, setup/<shape>/<level> (building the forest). items_per_second counts
+// the coefficients of the finest level.
 
 #include <benchmark/benchmark.h>
 
@@ -61,6 +62,17 @@ void run_transform(benchmark::State& state, ShapeKind shape, int level, Basis ba
   state.counters["coefficients"] = static_cast<double>(c.size());
 }
 
+// Building the forest: vertices, faces, neighbours and stencils of every level.
+void run_setup(benchmark::State& state, ShapeKind shape, int level) {
+  size_t bytes = 0;
+  for (auto _ : state) {
+    const GeodesicForest forest(shape, level);
+    bytes = forest.memory_bytes();
+    benchmark::DoNotOptimize(forest.positions().data());
+  }
+  state.counters["table_MB"] = static_cast<double>(bytes) / 1e6;
+}
+
 // The reference: per level, read and write every coefficient new at that level once.
 void run_bandwidth(benchmark::State& state, ShapeKind shape, int level) {
   const GeodesicForest& forest = forest_for(shape, level);
@@ -82,10 +94,17 @@ void register_all() {
                                              {ShapeKind::kIcosahedron, 10}};
   for (const auto& [shape, level] : sizes) {
     const std::string where = "/" + std::string(shape_name(shape)) + "/" + std::to_string(level);
+    benchmark::RegisterBenchmark(("setup" + where).c_str(), run_setup, shape, level)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->Iterations(3);
     benchmark::RegisterBenchmark(("bandwidth" + where).c_str(), run_bandwidth, shape, level)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     for (Basis basis : all_bases()) {
+      // The Lazy wavelet computes nothing in this layout (section 3.3): there is nothing to time,
+      // and an empty timed region would make the harness repeat the untimed reset forever.
+      if (basis == Basis::kLazy) continue;
       const std::string name = std::string(basis_name(basis)) + where;
       for (bool analysis : {true, false}) {
         benchmark::RegisterBenchmark(((analysis ? "analysis/" : "synthesis/") + name).c_str(),
