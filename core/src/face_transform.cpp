@@ -24,7 +24,7 @@ FaceTransform::FaceTransform(const GeodesicForest& forest, Basis basis)
     }
   }
   if (is_lifted(basis)) build_lifting();
-  scratch_.resize(forest.face_count(top));
+  scratch_.resize(top > 0 ? forest.face_count(top - 1) : 0);
 }
 
 namespace {
@@ -92,7 +92,7 @@ void FaceTransform::build_lifting() {
         MomentColumn r;
         for (int i = 0; i < 3; ++i) r[i] = 0.5 * (fine[4 * f + m][i] - coarse[f][i]);
         const auto s = min_norm_moment_weights(d, 0.0, r);
-        std::copy(s.begin(), s.end(), lift_[j][f].begin() + 4 * (m - 1));
+        std::copy(s.begin() + 1, s.end(), lift_[j][f].begin() + 3 * (m - 1));
       }
     }
     fine = std::move(coarse);
@@ -104,11 +104,12 @@ std::array<uint32_t, 4> FaceTransform::lifting_sites(int j, uint32_t f) const {
   return {f, a[0], a[1], a[2]};
 }
 
-std::span<const double, 12> FaceTransform::lifting_weights(int j, uint32_t f) const {
-  return std::span<const double, 12>(lift_[j][f]);
+std::span<const double, 9> FaceTransform::lifting_weights(int j, uint32_t f) const {
+  return std::span<const double, 9>(lift_[j][f]);
 }
 
 // gamma_{j,m} -= (sign +1) or += (sign -1) sum_k s~_{j,k,m} lambda_{j,k}; lambda_j is c's prefix.
+// With s~_* = -(s~_1 + s~_2 + s~_3) the sum is sum_{k=1..3} s~_k (lambda_k - lambda_*).
 void FaceTransform::lift(std::span<double> c, int j, double sign) const {
   if (lift_.empty()) return;
   const uint32_t n = forest().face_count(j);
@@ -117,52 +118,63 @@ void FaceTransform::lift(std::span<double> c, int j, double sign) const {
   const auto* aunts = aunts_[j].data();
   const auto* weights = lift_[j].data();
   for (uint32_t f = 0; f < n; ++f) {
-    const double l[4] = {lambda[f], lambda[aunts[f][0]], lambda[aunts[f][1]], lambda[aunts[f][2]]};
+    const double own = lambda[f];
+    const double d1 = lambda[aunts[f][0]] - own, d2 = lambda[aunts[f][1]] - own,
+                 d3 = lambda[aunts[f][2]] - own;
     const double* s = weights[f].data();
-    for (int m = 0; m < 3; ++m) {
-      const double p =
-          s[4 * m] * l[0] + s[4 * m + 1] * l[1] + s[4 * m + 2] * l[2] + s[4 * m + 3] * l[3];
-      gamma[3 * f + m] -= sign * p;
-    }
+    double* g = gamma + 3 * size_t{f};
+    g[0] -= sign * (s[0] * d1 + s[1] * d2 + s[2] * d3);
+    g[1] -= sign * (s[3] * d1 + s[4] * d2 + s[5] * d3);
+    g[2] -= sign * (s[6] * d1 + s[7] * d2 + s[8] * d3);
   }
 }
 
+// In place. The gammas of face f go to [n + 3f, n + 3f + 3), which hold children of faces >= f:
+// walking f downwards, those were read before being overwritten. The lambdas would overwrite
+// children of faces not yet read, so they wait in the scratch array (a quarter of the level).
 void FaceTransform::analyse_level(std::span<double> c, int j) const {
   const uint32_t n = forest().face_count(j);
   const double* a = area_[j + 1].data();
-  double* out = scratch_.data();
-  for (uint32_t f = 0; f < n; ++f) {
-    const double* child = c.data() + 4 * size_t{f};
+  double* lambda = scratch_.data();
+  double* data = c.data();
+  for (uint32_t f = n; f-- > 0;) {
+    const double* child = data + 4 * size_t{f};
     const double* w = a + 4 * size_t{f};
-    const double lambda = (w[0] * child[0] + w[1] * child[1] + w[2] * child[2] + w[3] * child[3]) /
-                          (w[0] + w[1] + w[2] + w[3]);
-    out[f] = lambda;
-    double* gamma = out + n + 3 * size_t{f};
-    for (int m = 1; m <= 3; ++m) gamma[m - 1] = 0.5 * (child[m] - lambda);
+    const double l = (w[0] * child[0] + w[1] * child[1] + w[2] * child[2] + w[3] * child[3]) /
+                     (w[0] + w[1] + w[2] + w[3]);
+    const double g1 = 0.5 * (child[1] - l), g2 = 0.5 * (child[2] - l), g3 = 0.5 * (child[3] - l);
+    double* gamma = data + n + 3 * size_t{f};
+    gamma[0] = g1;
+    gamma[1] = g2;
+    gamma[2] = g3;
+    lambda[f] = l;
   }
-  std::memcpy(c.data(), out, 4 * size_t{n} * sizeof(double));
+  std::memcpy(data, lambda, size_t{n} * sizeof(double));
   lift(c, j, +1);
 }
 
+// In place, the mirror image: the lambdas move to the scratch array first, then face f (walking
+// upwards) writes its children over slots whose gammas belong to faces <= f.
 void FaceTransform::synthesise_level(std::span<double> c, int j) const {
   lift(c, j, -1);
   const uint32_t n = forest().face_count(j);
   const double* a = area_[j + 1].data();
-  double* out = scratch_.data();
+  double* lambda = scratch_.data();
+  double* data = c.data();
+  std::memcpy(lambda, data, size_t{n} * sizeof(double));
   for (uint32_t f = 0; f < n; ++f) {
-    const double lambda = c[f];
-    const double* gamma = c.data() + n + 3 * size_t{f};
+    const double l = lambda[f];
+    const double* gamma = data + n + 3 * size_t{f};
+    const double c1 = l + 2 * gamma[0], c2 = l + 2 * gamma[1], c3 = l + 2 * gamma[2];
     const double* w = a + 4 * size_t{f};
-    double* child = out + 4 * size_t{f};
-    double rest = 0;
-    for (int m = 1; m <= 3; ++m) {
-      child[m] = lambda + 2 * gamma[m - 1];
-      rest += w[m] * child[m];
-    }
     // The parent's average fixes the central child: a lambda_* = sum_i a_i lambda_i.
-    child[0] = ((w[0] + w[1] + w[2] + w[3]) * lambda - rest) / w[0];
+    const double c0 = ((w[0] + w[1] + w[2] + w[3]) * l - (w[1] * c1 + w[2] * c2 + w[3] * c3)) / w[0];
+    double* child = data + 4 * size_t{f};
+    child[0] = c0;
+    child[1] = c1;
+    child[2] = c2;
+    child[3] = c3;
   }
-  std::memcpy(c.data(), out, 4 * size_t{n} * sizeof(double));
 }
 
 }  // namespace spherelet

@@ -31,18 +31,21 @@ class FaceTransform final : public WaveletTransform {
 
   // The faces of level j whose lambdas lift the gammas of face f: f itself and its aunts.
   std::array<uint32_t, 4> lifting_sites(int j, uint32_t f) const;
-  // s~_{j,k,m} for face f of level j: entry 4 (m - 1) + k, k indexing lifting_sites.
-  std::span<const double, 12> lifting_weights(int j, uint32_t f) const;
+  // s~_{j,k,m} for face f of level j and its aunts k = 1..3 (lifting_sites order): entry
+  // 3 (m - 1) + (k - 1). The parent's own weight is minus their sum, since the weights of each
+  // wavelet sum to zero (the constant row); storing it would only add traffic, and
+  // sum_k s~_k (lambda_k - lambda_*) kills constants exactly.
+  std::span<const double, 9> lifting_weights(int j, uint32_t f) const;
 
  private:
   void build_lifting();
   void lift(std::span<double> c, int j, double sign) const;
 
   std::vector<FlatVector<double>> area_;  // spherical areas per level, 0..L
-  // Per face of level j < L: its three aunts (after boundary substitution) and 12 weights.
+  // Per face of level j < L: its three aunts (after boundary substitution) and 9 weights.
   std::vector<FlatVector<std::array<uint32_t, 3>>> aunts_;
-  std::vector<FlatVector<std::array<double, 12>>> lift_;
-  mutable FlatVector<double> scratch_;  // one level's worth; transforms are not thread-safe
+  std::vector<FlatVector<std::array<double, 9>>> lift_;
+  mutable FlatVector<double> scratch_;  // lambdas of one level; transforms are not thread-safe
 };
 
 }  // namespace spherelet
