@@ -24,7 +24,6 @@ FaceTransform::FaceTransform(const GeodesicForest& forest, Basis basis)
     }
   }
   if (is_lifted(basis)) build_lifting();
-  scratch_.resize(top > 0 ? forest.face_count(top - 1) : 0);
 }
 
 namespace {
@@ -132,10 +131,10 @@ void FaceTransform::lift(std::span<double> c, int j, double sign) const {
 // In place. The gammas of face f go to [n + 3f, n + 3f + 3), which hold children of faces >= f:
 // walking f downwards, those were read before being overwritten. The lambdas would overwrite
 // children of faces not yet read, so they wait in the scratch array (a quarter of the level).
-void FaceTransform::analyse_level(std::span<double> c, int j) const {
+void FaceTransform::analyse_level(std::span<double> c, int j, std::span<double> scratch) const {
   const uint32_t n = forest().face_count(j);
   const double* a = area_[j + 1].data();
-  double* lambda = scratch_.data();
+  double* lambda = scratch.data();
   double* data = c.data();
   for (uint32_t f = n; f-- > 0;) {
     const double* child = data + 4 * size_t{f};
@@ -155,11 +154,11 @@ void FaceTransform::analyse_level(std::span<double> c, int j) const {
 
 // In place, the mirror image: the lambdas move to the scratch array first, then face f (walking
 // upwards) writes its children over slots whose gammas belong to faces <= f.
-void FaceTransform::synthesise_level(std::span<double> c, int j) const {
+void FaceTransform::synthesise_level(std::span<double> c, int j, std::span<double> scratch) const {
   lift(c, j, -1);
   const uint32_t n = forest().face_count(j);
   const double* a = area_[j + 1].data();
-  double* lambda = scratch_.data();
+  double* lambda = scratch.data();
   double* data = c.data();
   std::memcpy(lambda, data, size_t{n} * sizeof(double));
   for (uint32_t f = 0; f < n; ++f) {
@@ -168,7 +167,8 @@ void FaceTransform::synthesise_level(std::span<double> c, int j) const {
     const double c1 = l + 2 * gamma[0], c2 = l + 2 * gamma[1], c3 = l + 2 * gamma[2];
     const double* w = a + 4 * size_t{f};
     // The parent's average fixes the central child: a lambda_* = sum_i a_i lambda_i.
-    const double c0 = ((w[0] + w[1] + w[2] + w[3]) * l - (w[1] * c1 + w[2] * c2 + w[3] * c3)) / w[0];
+    const double c0 =
+        ((w[0] + w[1] + w[2] + w[3]) * l - (w[1] * c1 + w[2] * c2 + w[3] * c3)) / w[0];
     double* child = data + 4 * size_t{f};
     child[0] = c0;
     child[1] = c1;

@@ -57,11 +57,12 @@ FaceEdge GeodesicForest::unpack(uint32_t packed) const {
 
 FaceEdge GeodesicForest::across(int j, uint32_t face, int edge) const {
   assert(j >= 0 && j <= level_ && face < face_count(j) && edge >= 0 && edge < 3);
+  if (j == 0) return shape_->across[face][edge];
   if (j < level_) return unpack(across_[j][3 * size_t{face} + edge]);
   // The finest level keeps no table: derive it from the parent's (base_shape.h).
   const uint32_t parent = face >> 2;
   return child_across(uint64_t{parent}, static_cast<int>(face & 3), edge,
-                      [&](int e) { return unpack(across_[j - 1][3 * size_t{parent} + e]); });
+                      [&](int e) { return across(j - 1, parent, e); });
 }
 
 // One step of the geodesic construction (paper, Figure 1): every face of level j splits into four,

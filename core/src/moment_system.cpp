@@ -6,6 +6,9 @@
 namespace spherelet {
 namespace {
 
+// Directions of the moment system weaker than this, relative to the strongest, count as absent.
+constexpr double kRankTolerance = 1e-4;
+
 // An orthonormal basis of the weights that sum to zero (columns orthogonal to (1, 1, 1, 1)).
 Eigen::Matrix<double, 4, 3> zero_sum_basis() {
   Eigen::Matrix<double, 4, 3> n;
@@ -22,7 +25,8 @@ Eigen::Matrix<double, 4, 3> zero_sum_basis() {
 Eigen::Vector3d min_norm_solve(const Eigen::Matrix3d& m, const Eigen::Vector3d& r) {
   Eigen::Vector3d norms = m.rowwise().norm();
   // Moments are of order one: differences this small are round-off, the sites coincide in every
-  // moment (a symmetric base shape's roots) and only the constant can be reproduced.
+  // moment (a symmetric base shape's roots) and only the constant can be reproduced. Real
+  // differences are of the order of the squared edge length, 1e-7 even at level 12.
   constexpr double kNoise = 1e-12;
   if (norms.maxCoeff() < kNoise) return Eigen::Vector3d::Zero();
   int dropped;
@@ -36,13 +40,17 @@ Eigen::Vector3d min_norm_solve(const Eigen::Matrix3d& m, const Eigen::Vector3d& 
     b(row) = r(i) * scale;
     ++row;
   }
+  // With unit rows the Gram determinant is sin^2 of the angle between them: the same rank
+  // criterion as the fallback's, squared.
   const Eigen::Matrix2d gram = a * a.transpose();
   const double det = gram.determinant();
-  if (det > 1e-8) {
+  if (det > kRankTolerance * kRankTolerance) {
     return a.transpose() * gram.inverse() * b;
   }
-  Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix3d> cod(m);
-  cod.setThreshold(1e-8);
+  // The threshold must be set before the decomposition: it decides the rank that compute() finds.
+  Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix3d> cod;
+  cod.setThreshold(kRankTolerance);
+  cod.compute(m);
   return cod.solve(r);
 }
 

@@ -88,15 +88,15 @@ bool belongs_to(const BaseShape& shape, TriangleId id) {
   return id.valid() && id.root_index() < shape.root_count();
 }
 
-std::array<Vec3, 3> triangle_vertices(const BaseShape& shape, TriangleId id) {
-  assert(belongs_to(shape, id));
+std::optional<std::array<Vec3, 3>> triangle_vertices(const BaseShape& shape, TriangleId id) {
+  if (!belongs_to(shape, id)) return std::nullopt;
   Corners t = root_corners(shape, id.root_index());
   for (int k = 1; k <= id.level(); ++k) t = child_corners(t, midpoints(t), id.child_position(k));
   return t;
 }
 
 std::optional<IdEdge> edge_neighbour(const BaseShape& shape, TriangleId id, int edge) {
-  assert(belongs_to(shape, id) && edge >= 0 && edge <= 2);
+  if (!belongs_to(shape, id) || edge < 0 || edge > 2) return std::nullopt;
   // Walk down from the root, carrying the neighbour across `edge` of the ancestor at each level:
   // child_across needs the parent's neighbour only when the child's edge lies on the parent's
   // edge of the same number, so one FaceEdge of state is enough. Face numbers are index().

@@ -64,6 +64,7 @@ bool TriangleId::valid() const {
 
 int TriangleId::level() const {
   assert(valid());
+  if (!valid()) return -1;  // release builds: defined, and no shift below can go wrong
   return (kRootSentinelBit - std::countr_zero(raw_)) / 2;
 }
 
@@ -73,6 +74,8 @@ uint32_t TriangleId::root_index() const {
 }
 
 uint64_t TriangleId::index() const {
+  assert(valid());
+  if (!valid()) return 0;
   return raw_ >> (kRootSentinelBit - 2 * level() + 1);
 }
 
@@ -83,6 +86,7 @@ int TriangleId::child_position(int k) const {
 
 TriangleId TriangleId::child(int c) const {
   assert(level() < kMaxLevel && c >= 0 && c <= 3);
+  if (!valid() || level() >= kMaxLevel || c < 0 || c > 3) return TriangleId();
   // Replace the sentinel by the child's two bits followed by a new sentinel two bits lower.
   const uint64_t lsb = lowest_bit(raw_);
   return TriangleId(raw_ - lsb + static_cast<uint64_t>(2 * c + 1) * (lsb >> 2));
@@ -95,6 +99,7 @@ TriangleId TriangleId::parent() const {
 
 TriangleId TriangleId::parent(int k) const {
   assert(k >= 0 && k <= level());
+  if (k < 0 || k > level()) return TriangleId();
   const uint64_t lsb = sentinel_for_level(k);
   return TriangleId((raw_ & (~lsb + 1)) | lsb);
 }
@@ -108,11 +113,13 @@ bool TriangleId::contains(TriangleId other) const {
 
 TriangleId TriangleId::range_min(int level) const {
   assert(level >= this->level() && level <= kMaxLevel);
+  if (!valid() || level < this->level() || level > kMaxLevel) return TriangleId();
   return TriangleId(raw_ - lowest_bit(raw_) + sentinel_for_level(level));
 }
 
 TriangleId TriangleId::range_max(int level) const {
   assert(level >= this->level() && level <= kMaxLevel);
+  if (!valid() || level < this->level() || level > kMaxLevel) return TriangleId();
   return TriangleId(raw_ + lowest_bit(raw_) - sentinel_for_level(level));
 }
 

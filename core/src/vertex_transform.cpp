@@ -171,12 +171,12 @@ void VertexTransform::update(std::span<double> c, int j, double sign) const {
   }
 }
 
-void VertexTransform::analyse_level(std::span<double> c, int j) const {
+void VertexTransform::analyse_level(std::span<double> c, int j, std::span<double>) const {
   predict(c, j, -1);
   update(c, j, +1);
 }
 
-void VertexTransform::synthesise_level(std::span<double> c, int j) const {
+void VertexTransform::synthesise_level(std::span<double> c, int j, std::span<double>) const {
   update(c, j, -1);
   predict(c, j, +1);
 }

@@ -18,7 +18,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, FaceBasisOnShape, ::testing::ValuesIn(all_shape
 
 double max_gamma(const FaceTransform& t, std::span<const double> c, int from_level = 0) {
   double m = 0;
-  for (size_t k = t.forest().face_count(from_level + 1); k < c.size(); ++k) {
+  for (size_t k = t.forest().face_count(from_level); k < c.size(); ++k) {
     m = std::max(m, std::abs(c[k]));
   }
   return m;

@@ -100,8 +100,11 @@ TEST_P(ForestOnEveryShape, EdgeNeighboursAreSymmetricDistinctAndShareTheEdge) {
         EXPECT_EQ(a[(e + 2) % 3], b[(n.edge + 1) % 3]);
       }
       // Three distinct neighbours (fewer only across the hemisphere's boundary), never itself.
-      EXPECT_EQ(distinct.size() == 3u, forest.shape().closed() || distinct.size() == 3u);
-      EXPECT_GE(distinct.size(), forest.shape().closed() ? 3u : 2u);
+      // Three distinct neighbours, fewer only by the edges on the hemisphere's boundary.
+      int missing = 0;
+      for (int e = 0; e < 3; ++e) missing += !forest.across(j, f, e).valid();
+      EXPECT_EQ(distinct.size(), 3u - missing);
+      EXPECT_LE(missing, forest.shape().closed() ? 0 : 1);
       EXPECT_EQ(distinct.count(f), 0u);
     }
     EXPECT_EQ(boundary, forest.shape().closed() ? 0u : uint64_t{4} << j) << "level " << j;
@@ -171,6 +174,19 @@ TEST(GeodesicForest, LevelZeroIsTheBaseShape) {
   EXPECT_EQ(forest.vertex_count(0), 6u);
   EXPECT_EQ(forest.face_count(0), 8u);
   EXPECT_EQ(forest.edge_count(0), 12u);
+  // A forest with no level below the roots still answers neighbour queries from the shape.
+  for (uint32_t f = 0; f < 8; ++f) {
+    for (int e = 0; e < 3; ++e) EXPECT_EQ(forest.across(0, f, e), forest.shape().across[f][e]);
+  }
+}
+
+TEST(GeodesicForest, EveryLevelAgreesWithTheBaseShapeAtItsRoots) {
+  for (int level : {1, 2}) {
+    const GeodesicForest forest(ShapeKind::kIcosahedron, level);
+    for (uint32_t f = 0; f < 20; ++f) {
+      for (int e = 0; e < 3; ++e) EXPECT_EQ(forest.across(0, f, e), forest.shape().across[f][e]);
+    }
+  }
 }
 
 }  // namespace

@@ -30,8 +30,9 @@ Eigen::Vector4d reference_solution(const std::array<Vec3, 4>& p, const Vec3& m) 
   Eigen::Matrix4d a;
   Eigen::Vector4d b(1, m.x * m.x, m.y * m.y, m.z * m.z);
   for (int k = 0; k < 4; ++k) a.col(k) << 1, p[k].x * p[k].x, p[k].y * p[k].y, p[k].z * p[k].z;
-  Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix4d> cod(a);
+  Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix4d> cod;
   cod.setThreshold(1e-9);
+  cod.compute(a);
   return cod.solve(b);
 }
 
@@ -78,6 +79,33 @@ TEST(MinNormMomentWeights, StaysAccurateForTinyStencilsOfDeepLevels) {
     EXPECT_NEAR(s[0] + s[1] + s[2] + s[3], 1.0, 1e-12);
     for (double sk : s) EXPECT_LT(std::abs(sk), 10.0);  // bounded weights, not a blow-up
   }
+}
+
+TEST(MinNormMomentWeights, CoincidingMomentsLeaveOnlyTheConstant) {
+  // All four sites with the same moments (a symmetric shape's roots): the squares cannot be
+  // matched; the constant is, by the equal weights of minimum norm.
+  const std::array<MomentColumn, 4> d{};
+  const auto s = min_norm_moment_weights(d, 1.0, {0.1, -0.05, -0.05});
+  for (double sk : s) EXPECT_DOUBLE_EQ(sk, 0.25);
+}
+
+TEST(MinNormMomentWeights, RankOneSystemsGiveTheMinimumNormLeastSquaresSolution) {
+  // Two sites share their moments with the reference, the other two are proportional: one
+  // direction only. The answer must be the pseudo-inverse's, with the constant row exact.
+  const std::array<MomentColumn, 4> d = {MomentColumn{0, 0, 0}, MomentColumn{0, 0, 0},
+                                         MomentColumn{0.02, -0.01, -0.01},
+                                         MomentColumn{-0.04, 0.02, 0.02}};
+  const MomentColumn r = {0.01, 0.0, -0.01};
+  const auto s = min_norm_moment_weights(d, 0.0, r);
+  EXPECT_NEAR(s[0] + s[1] + s[2] + s[3], 0.0, 1e-15);
+  // Reference: minimise |s| over the least-squares solutions of [1; D] s = [0; r] with the
+  // constant row weighted so heavily that it holds.
+  Eigen::Matrix4d a;
+  for (int k = 0; k < 4; ++k) a.col(k) << 1e6, d[k][0], d[k][1], d[k][2];
+  const Eigen::Vector4d b(0, r[0], r[1], r[2]);
+  const Eigen::Vector4d ref =
+      a.jacobiSvd(Eigen::ComputeFullU | Eigen::ComputeFullV).setThreshold(1e-12).solve(b);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(s[k], ref(k), 1e-9);
 }
 
 TEST(MinNormMomentWeights, AnyOtherSolutionHasALargerNorm) {

@@ -65,7 +65,7 @@ Level enumerate(const BaseShape& shape, int level) {
   Level out;
   for (uint64_t i = 0; i < face_count(shape, level); ++i) {
     out.ids.push_back(TriangleId::from_index(level, i));
-    out.corners.push_back(triangle_vertices(shape, out.ids.back()));
+    out.corners.push_back(*triangle_vertices(shape, out.ids.back()));
   }
   return out;
 }
@@ -200,7 +200,7 @@ TEST_P(PointLocationTest, LocateAtLevel29HoldsThePoint) {
       continue;
     }
     EXPECT_EQ(deep->level(), TriangleId::kMaxLevel);
-    EXPECT_TRUE(holds_relative(triangle_vertices(shape(), *deep), p)) << deep->to_string();
+    EXPECT_TRUE(holds_relative(*triangle_vertices(shape(), *deep), p)) << deep->to_string();
     // Locating is a descent, so every coarser answer is an ancestor of the deepest one.
     for (int k : {0, 1, 7, 15, 28}) EXPECT_EQ(locate(shape(), p, k), deep->parent(k));
   }
@@ -210,15 +210,15 @@ TEST_P(PointLocationTest, TriangleVerticesOfChildrenAreCornersAndMidpoints) {
   std::mt19937_64 rng(16);
   for (int n = 0; n < 50; ++n) {
     const TriangleId id = TriangleId::from_index(3, rng() % face_count(shape(), 3));
-    const Corners a = triangle_vertices(shape(), id);
+    const Corners a = *triangle_vertices(shape(), id);
     const Vec3 m0 = normalized(a[1] + a[2]), m1 = normalized(a[2] + a[0]),
                m2 = normalized(a[0] + a[1]);
     const Corners expected[4] = {{m0, m1, m2}, {a[0], m2, m1}, {m2, a[1], m0}, {m1, m0, a[2]}};
-    for (int c = 0; c < 4; ++c) EXPECT_EQ(triangle_vertices(shape(), id.child(c)), expected[c]);
+    for (int c = 0; c < 4; ++c) EXPECT_EQ(*triangle_vertices(shape(), id.child(c)), expected[c]);
   }
   // Roots are the shape's faces, counter-clockwise from outside.
   for (uint32_t r = 0; r < shape().root_count(); ++r) {
-    const Corners t = triangle_vertices(shape(), TriangleId::root(r));
+    const Corners t = *triangle_vertices(shape(), TriangleId::root(r));
     for (int k = 0; k < 3; ++k) EXPECT_EQ(t[k], shape().vertices[shape().faces[r][k]]);
     EXPECT_GT(triple(t[0], t[1], t[2]), 0);
   }
@@ -248,7 +248,7 @@ std::optional<IdEdge> check_neighbour(const BaseShape& shape, TriangleId id, int
     EXPECT_EQ(back->edge, edge) << id.to_string();
   }
   // The shared edge runs the other way in the neighbour, and the opposite corners differ.
-  const Corners t = triangle_vertices(shape, id), u = triangle_vertices(shape, nb->id);
+  const Corners t = *triangle_vertices(shape, id), u = *triangle_vertices(shape, nb->id);
   const int k = nb->edge;
   EXPECT_TRUE(near(t[(edge + 1) % 3], u[(k + 2) % 3], tol)) << id.to_string() << " " << edge;
   EXPECT_TRUE(near(t[(edge + 2) % 3], u[(k + 1) % 3], tol)) << id.to_string() << " " << edge;
@@ -316,6 +316,19 @@ std::string test_name(const ::testing::TestParamInfo<ShapeKind>& param) {
 
 INSTANTIATE_TEST_SUITE_P(AllShapes, PointLocationTest,
                          ::testing::ValuesIn(all_shapes().begin(), all_shapes().end()), test_name);
+
+TEST(PointLocation, IdsOfRootsTheShapeLacksAreRefused) {
+  // "19-0" is a well-formed name, but the tetrahedron has four roots.
+  const auto id = TriangleId::parse("19-0");
+  ASSERT_TRUE(id);
+  const BaseShape& tetrahedron = base_shape(ShapeKind::kTetrahedron);
+  EXPECT_FALSE(belongs_to(tetrahedron, *id));
+  EXPECT_FALSE(triangle_vertices(tetrahedron, *id));
+  EXPECT_FALSE(edge_neighbour(tetrahedron, *id, 0));
+  EXPECT_FALSE(edge_neighbour(base_shape(ShapeKind::kIcosahedron), *id, 3));
+  EXPECT_FALSE(triangle_vertices(tetrahedron, TriangleId()));
+  EXPECT_TRUE(triangle_vertices(base_shape(ShapeKind::kIcosahedron), *id));
+}
 
 }  // namespace
 }  // namespace spherelet

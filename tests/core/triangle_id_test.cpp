@@ -328,5 +328,16 @@ TEST(TriangleIdTest, ParentSortsBetweenItsChildren) {
   EXPECT_LT(id, id.child(2));
 }
 
+TEST(TriangleId, InvalidIdsAnswerHarmlesslyInsteadOfShiftingOutOfRange) {
+  const TriangleId zero = TriangleId::from_raw(0);
+  EXPECT_FALSE(zero.valid());
+  EXPECT_EQ(zero.level(), -1);
+  EXPECT_EQ(zero.index(), 0u);
+  const TriangleId deepest = TriangleId::from_index(TriangleId::kMaxLevel, 12345);
+  EXPECT_FALSE(deepest.child(0).valid());
+  EXPECT_FALSE(TriangleId::root(3).range_max(TriangleId::kMaxLevel + 1).valid());
+  EXPECT_FALSE(TriangleId::root(3).range_min(TriangleId::kMaxLevel + 1).valid());
+}
+
 }  // namespace
 }  // namespace spherelet

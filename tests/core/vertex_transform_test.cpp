@@ -17,7 +17,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, VertexBasisOnShape, ::testing::ValuesIn(all_sha
 
 double max_gamma(const VertexTransform& t, std::span<const double> c, int from_level = 0) {
   double m = 0;
-  for (size_t k = t.forest().vertex_count(from_level + 1); k < c.size(); ++k) {
+  for (size_t k = t.forest().vertex_count(from_level); k < c.size(); ++k) {
     m = std::max(m, std::abs(c[k]));
   }
   return m;
@@ -123,18 +123,59 @@ TEST(VertexTransform, HemisphereBoundaryStencilsUseOnlyExistingVertices) {
 }
 
 TEST(VertexTransform, ButterflyReflectsMissingFacesAtTheHemisphereBoundary) {
-  // A boundary midpoint: f2 mirrors f1, so f1 carries 1/8 twice (section 4.2).
-  const GeodesicForest forest(ShapeKind::kHemisphere, 1);
+  // Section 4.2: a face missing across the boundary is the mirror image of the face inside. On a
+  // boundary edge face B mirrors A: f2 -> f1, e3 -> e2, e4 -> e1. A far corner missing across a
+  // boundary edge mirrors the face's own corner opposite that edge: e1 -> v1, e2 -> v2 (face A),
+  // e3 -> v2, e4 -> v1 (face B).
+  const GeodesicForest forest(ShapeKind::kHemisphere, 3);
   const VertexTransform t(forest, Basis::kButterfly);
-  const PredictionStencil& p = t.prediction(0);
-  const VertexStencils& raw = forest.stencils(0);
-  int boundary = 0;
-  for (size_t i = 0; i < p.count; ++i) {
-    if (raw.f2[i] != VertexStencils::kNone) continue;
-    ++boundary;
-    EXPECT_EQ(p.site[3][i], p.site[2][i]);
+  int boundary_edges = 0, missing_corners = 0;
+  for (int j = 0; j < 3; ++j) {
+    const PredictionStencil& p = t.prediction(j);
+    const VertexStencils& raw = forest.stencils(j);
+    auto resolved_e = [&](const FlatVector<uint32_t>& e, const FlatVector<uint32_t>& fallback,
+                          size_t i) { return e[i] != VertexStencils::kNone ? e[i] : fallback[i]; };
+    for (size_t i = 0; i < p.count; ++i) {
+      EXPECT_EQ(p.site[4][i], resolved_e(raw.e1, raw.v1, i));
+      EXPECT_EQ(p.site[5][i], resolved_e(raw.e2, raw.v2, i));
+      missing_corners +=
+          (raw.e1[i] == VertexStencils::kNone) + (raw.e2[i] == VertexStencils::kNone);
+      if (raw.f2[i] == VertexStencils::kNone) {
+        ++boundary_edges;
+        EXPECT_EQ(p.site[3][i], raw.f1[i]);
+        EXPECT_EQ(p.site[6][i], p.site[5][i]);
+        EXPECT_EQ(p.site[7][i], p.site[4][i]);
+      } else {
+        EXPECT_EQ(p.site[3][i], raw.f2[i]);
+        EXPECT_EQ(p.site[6][i], resolved_e(raw.e3, raw.v2, i));
+        EXPECT_EQ(p.site[7][i], resolved_e(raw.e4, raw.v1, i));
+        missing_corners +=
+            (raw.e3[i] == VertexStencils::kNone) + (raw.e4[i] == VertexStencils::kNone);
+      }
+    }
   }
-  EXPECT_EQ(boundary, 4);
+  EXPECT_EQ(boundary_edges, 4 + 8 + 16);  // 4 * 2^j boundary edges per level
+  EXPECT_GT(missing_corners, 0);
+}
+
+TEST(VertexTransform, ButterflyOnTheHemisphereReproducesFunctionsEvenAcrossTheEquator) {
+  // Reflection makes the scheme exact for data mirrored across the boundary: f = z^2 + x has
+  // small gammas near the equator, no larger than in the interior.
+  const GeodesicForest forest(ShapeKind::kHemisphere, 6);
+  const VertexTransform t(forest, Basis::kButterfly);
+  auto c = sample_vertices(forest, 6, [](const Vec3& p) { return p.z * p.z + p.x; });
+  t.analyse(c, 6);
+  double boundary = 0, interior = 0;
+  const VertexStencils& raw = forest.stencils(5);
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const double g = std::abs(c[raw.first_vertex + i]);
+    if (raw.f2[i] == VertexStencils::kNone) {
+      boundary = std::max(boundary, g);
+    } else {
+      interior = std::max(interior, g);
+    }
+  }
+  EXPECT_LE(boundary, interior);
 }
 
 TEST(VertexTransform, LinearPredictionIsTheMidpointAverage) {

@@ -5,7 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <thread>
 #include <tuple>
+#include <type_traits>
+#include <vector>
 
 #include "spherelet/core/quadrature.h"
 
@@ -93,6 +97,49 @@ TEST_P(EveryBasisOnEveryShape, ConstantsGiveZeroWaveletCoefficients) {
   EXPECT_LT(max_abs(gamma), 1e-10 * 123);
   // The coarse scaling coefficients keep the constant.
   for (size_t k = 0; k < t->coefficient_count(0); ++k) EXPECT_NEAR(c[k], 123.0, 1e-9);
+}
+
+static_assert(!std::is_copy_constructible_v<WaveletTransform>);
+static_assert(!std::is_copy_assignable_v<WaveletTransform>);
+
+TEST(WaveletTransform, OneTransformServesSeveralThreadsAtOnce) {
+  const GeodesicForest forest(ShapeKind::kIcosahedron, 5);
+  for (Basis b : {Basis::kLiftedButterfly, Basis::kLiftedBioHaar}) {
+    const auto t = make_transform(forest, b);
+    std::vector<FlatVector<double>> expected, actual;
+    for (uint32_t seed = 0; seed < 4; ++seed) {
+      expected.push_back(random_values(t->coefficient_count(5), seed));
+      t->analyse(expected.back(), 5);
+      actual.push_back(random_values(t->coefficient_count(5), seed));
+    }
+    std::vector<std::thread> threads;
+    for (auto& a : actual) {
+      threads.emplace_back([&t, &a] {
+        for (int r = 0; r < 20; ++r) {
+          t->analyse(a, 5);
+          t->synthesise(a, 0, 5);
+        }
+        t->analyse(a, 5);
+      });
+    }
+    for (auto& th : threads) th.join();
+    for (size_t i = 0; i < actual.size(); ++i) {
+      for (size_t k = 0; k < actual[i].size(); ++k) {
+        ASSERT_NEAR(actual[i][k], expected[i][k], 1e-9) << basis_name(b);
+      }
+    }
+  }
+}
+
+TEST(WaveletTransform, RefusesLevelsOutsideTheForestAndShortArrays) {
+  const GeodesicForest forest(ShapeKind::kOctahedron, 3);
+  const auto t = make_transform(forest, Basis::kButterfly);
+  FlatVector<double> c(t->coefficient_count(3), 0.0);
+  EXPECT_THROW(t->analyse(c, 4), std::invalid_argument);
+  EXPECT_THROW(t->analyse(c, 3, -1), std::invalid_argument);
+  EXPECT_THROW(t->synthesise(c, 2, 1), std::invalid_argument);
+  EXPECT_THROW(t->analyse(std::span<double>(c).first(10), 3), std::invalid_argument);
+  EXPECT_NO_THROW(t->analyse(std::span<double>(c).first(t->coefficient_count(2)), 2));
 }
 
 TEST(WaveletTransform, CoefficientCountsFollowTheFamily) {

@@ -26,9 +26,6 @@ class FaceTransform final : public WaveletTransform {
   // REQUIRES: is_face_basis(basis).
   FaceTransform(const GeodesicForest& forest, Basis basis);
 
-  void analyse_level(std::span<double> c, int j) const override;
-  void synthesise_level(std::span<double> c, int j) const override;
-
   // The faces of level j whose lambdas lift the gammas of face f: f itself and its aunts.
   std::array<uint32_t, 4> lifting_sites(int j, uint32_t f) const;
   // s~_{j,k,m} for face f of level j and its aunts k = 1..3 (lifting_sites order): entry
@@ -36,6 +33,14 @@ class FaceTransform final : public WaveletTransform {
   // wavelet sum to zero (the constant row); storing it would only add traffic, and
   // sum_k s~_k (lambda_k - lambda_*) kills constants exactly.
   std::span<const double, 9> lifting_weights(int j, uint32_t f) const;
+
+ protected:
+  void analyse_level(std::span<double> c, int j, std::span<double> scratch) const override;
+  void synthesise_level(std::span<double> c, int j, std::span<double> scratch) const override;
+  // The lambdas of the coarser level wait here during a level step.
+  size_t scratch_size(int fine) const override {
+    return fine > 0 ? forest().face_count(fine - 1) : 0;
+  }
 
  private:
   void build_lifting();
@@ -45,7 +50,6 @@ class FaceTransform final : public WaveletTransform {
   // Per face of level j < L: its three aunts (after boundary substitution) and 9 weights.
   std::vector<FlatVector<std::array<uint32_t, 3>>> aunts_;
   std::vector<FlatVector<std::array<double, 9>>> lift_;
-  mutable FlatVector<double> scratch_;  // lambdas of one level; transforms are not thread-safe
 };
 
 }  // namespace spherelet

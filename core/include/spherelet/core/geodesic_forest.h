@@ -17,6 +17,7 @@
 //   a missing site is kNone; each basis applies its own boundary rule (section 4.2).
 
 #include <array>
+#include <cassert>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -53,12 +54,21 @@ class GeodesicForest {
   int level() const { return level_; }
 
   // Vertices of level j: [0, vertex_count(j)). REQUIRES: 0 <= j <= level().
-  uint32_t vertex_count(int j) const { return vertex_counts_[j]; }
-  uint32_t face_count(int j) const { return static_cast<uint32_t>(faces_[j].size()); }
+  uint32_t vertex_count(int j) const {
+    assert(j >= 0 && j <= level_);
+    return vertex_counts_[j];
+  }
+  uint32_t face_count(int j) const {
+    assert(j >= 0 && j <= level_);
+    return static_cast<uint32_t>(faces_[j].size());
+  }
   uint64_t edge_count(int j) const;
 
   std::span<const Vec3> positions() const { return positions_; }
-  std::span<const Triangle> faces(int j) const { return faces_[j]; }
+  std::span<const Triangle> faces(int j) const {
+    assert(j >= 0 && j <= level_);
+    return faces_[j];
+  }
 
   // The face across edge `edge` of face `face` at level j, and that edge's number in it; invalid
   // across the hemisphere's boundary. O(1) at every level (the finest is derived from the one
@@ -66,7 +76,10 @@ class GeodesicForest {
   FaceEdge across(int j, uint32_t face, int edge) const;
 
   // The stencils of the vertices new at level j+1. REQUIRES: 0 <= j < level().
-  const VertexStencils& stencils(int j) const { return stencils_[j]; }
+  const VertexStencils& stencils(int j) const {
+    assert(j >= 0 && j < level_);
+    return stencils_[j];
+  }
 
   // Bytes held by the tables, for benchmarks and memory budgets.
   size_t memory_bytes() const;

@@ -17,12 +17,12 @@ namespace spherelet {
 bool belongs_to(const BaseShape& shape, TriangleId id);
 
 // The three corners of the triangle, counter-clockwise from outside, in the slots of the
-// conventions of base_shape.h. REQUIRES: belongs_to(shape, id).
-std::array<Vec3, 3> triangle_vertices(const BaseShape& shape, TriangleId id);
+// conventions of base_shape.h; nullopt unless belongs_to(shape, id) (ids may come from a URL).
+std::optional<std::array<Vec3, 3>> triangle_vertices(const BaseShape& shape, TriangleId id);
 
 // The triangle on the other side of edge `edge` of `id`, at the same level, and the number of
-// that edge in the neighbour; nullopt across the hemisphere's boundary.
-// REQUIRES: belongs_to(shape, id), 0 <= edge <= 2.
+// that edge in the neighbour; nullopt across the hemisphere's boundary, and for an id that does
+// not belong to the shape or an edge outside 0..2.
 struct IdEdge {
   TriangleId id;
   int edge = 0;

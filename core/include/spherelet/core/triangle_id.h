@@ -42,14 +42,16 @@ class TriangleId {
   constexpr uint64_t raw() const { return raw_; }
   // A sentinel is present, at an even distance below the root bits, and the root is < 20.
   bool valid() const;
-  // REQUIRES (all below): valid().
+  // REQUIRES (all below): valid(), checked by debug asserts. Ids decoded from untrusted bytes
+  // must be checked with valid() first; should one slip through, release builds still do nothing
+  // undefined: level() is -1, index() 0, and ids derived from it are invalid.
   int level() const;
   uint32_t root_index() const;
   uint64_t index() const;
   // The child number (0..3) taken at level `k`. REQUIRES: 1 <= k <= level().
   int child_position(int k) const;
 
-  // REQUIRES: level() < kMaxLevel, 0 <= c <= 3.
+  // REQUIRES: level() < kMaxLevel, 0 <= c <= 3 (otherwise an invalid id).
   TriangleId child(int c) const;
   // REQUIRES: level() > 0.
   TriangleId parent() const;

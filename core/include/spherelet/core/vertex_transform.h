@@ -41,11 +41,13 @@ class VertexTransform final : public WaveletTransform {
   // REQUIRES: is_vertex_basis(basis).
   VertexTransform(const GeodesicForest& forest, Basis basis);
 
-  void analyse_level(std::span<double> c, int j) const override;
-  void synthesise_level(std::span<double> c, int j) const override;
-
   // The stencil predicting the vertices new at level j+1.
   const PredictionStencil& prediction(int j) const { return prediction_[j]; }
+
+ protected:
+  void analyse_level(std::span<double> c, int j, std::span<double> scratch) const override;
+  void synthesise_level(std::span<double> c, int j, std::span<double> scratch) const override;
+  size_t scratch_size(int) const override { return 0; }
 
  private:
   void build_prediction(int j);

@@ -24,9 +24,13 @@
 
 namespace spherelet {
 
+// A transform holds only its filters: analyse and synthesise are const and may run on several
+// threads at once, each on its own array. Not copyable (the filters point into themselves).
 class WaveletTransform {
  public:
   virtual ~WaveletTransform() = default;
+  WaveletTransform(const WaveletTransform&) = delete;
+  WaveletTransform& operator=(const WaveletTransform&) = delete;
 
   Basis basis() const { return basis_; }
   const GeodesicForest& forest() const { return *forest_; }
@@ -34,18 +38,20 @@ class WaveletTransform {
   size_t coefficient_count(int j) const;
 
   // Fine to coarse: on entry c[0, count(fine)) holds lambda_fine; on exit lambda_coarse followed
-  // by the gammas of levels coarse..fine-1. REQUIRES: 0 <= coarse <= fine <= forest().level(),
-  // c.size() >= coefficient_count(fine).
+  // by the gammas of levels coarse..fine-1. Levels out of range or a short array throw
+  // std::invalid_argument (the array may come from outside, e.g. a WebAssembly caller).
   void analyse(std::span<double> c, int fine, int coarse = 0) const;
   // The inverse: coarse to fine.
   void synthesise(std::span<double> c, int coarse, int fine) const;
 
-  // One level: lambda_{j+1} -> (lambda_j, gamma_j), and back (AnalysisI/II, SynthesisI/II).
-  virtual void analyse_level(std::span<double> c, int j) const = 0;
-  virtual void synthesise_level(std::span<double> c, int j) const = 0;
-
  protected:
   WaveletTransform(const GeodesicForest& forest, Basis basis) : forest_(&forest), basis_(basis) {}
+
+  // One level: lambda_{j+1} -> (lambda_j, gamma_j), and back (AnalysisI/II, SynthesisI/II).
+  // `scratch` holds scratch_size(j + 1) doubles for this call alone.
+  virtual void analyse_level(std::span<double> c, int j, std::span<double> scratch) const = 0;
+  virtual void synthesise_level(std::span<double> c, int j, std::span<double> scratch) const = 0;
+  virtual size_t scratch_size(int fine) const = 0;
 
  private:
   const GeodesicForest* forest_;
