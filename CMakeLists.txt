@@ -41,6 +41,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(ingest)
 add_subdirectory(cli)
 
 if(SPHERELET_BUILD_TESTS)

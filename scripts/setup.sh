@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build
   libeigen3-dev libcli11-dev
+  libgdal-dev ferret-datasets
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

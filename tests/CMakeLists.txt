@@ -6,3 +6,12 @@ add_executable(spherelet_core_tests ${SPHERELET_CORE_TESTS})
 target_link_libraries(spherelet_core_tests PRIVATE spherelet::core GTest::gtest GTest::gtest_main
                                                    GTest::gmock spherelet_warnings)
 gtest_discover_tests(spherelet_core_tests DISCOVERY_TIMEOUT 60)
+
+# tests/ingest/foo_test.cpp tests ingest/include/spherelet/ingest/foo.h, on rasters it writes with
+# GDAL and on Debian's ETOPO files.
+find_package(GDAL 3 REQUIRED)
+file(GLOB SPHERELET_INGEST_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ingest/*_test.cpp)
+add_executable(spherelet_ingest_tests ${SPHERELET_INGEST_TESTS})
+target_link_libraries(spherelet_ingest_tests PRIVATE spherelet::ingest GDAL::GDAL GTest::gtest
+                                                     GTest::gtest_main spherelet_warnings)
+gtest_discover_tests(spherelet_ingest_tests DISCOVERY_TIMEOUT 60)

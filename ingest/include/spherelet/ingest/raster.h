@@ -1,0 +1,36 @@
+#pragma once
+
+// A planetary raster read through GDAL, normalised for sampling on the sphere (issue 3, "Ingest"):
+// geographic coordinates (anything else is reprojected to WGS 84 longitude/latitude), sample
+// centres on a regular lon/lat grid, NODATA and fill values filled, a duplicated 360-degree
+// column dropped. Sampling lives in raster_sampler.h.
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace spherelet::ingest {
+
+struct Raster {
+  int width = 0, height = 0;
+  // Centre of sample (row 0, column 0) and the spacing between centres, in degrees. Rows run
+  // north to south (dlat < 0) or south to north (dlat > 0) as the file has them.
+  double lon0 = 0, lat0 = 0, dlon = 0, dlat = 0;
+  std::vector<double> values;  // row-major, height x width, every sample valid
+  bool wraps = false;          // the columns cover all 360 degrees of longitude
+  size_t filled = 0;           // NODATA samples that were filled from their neighbours
+  std::string description;     // file, driver, size, CRS handling, units
+
+  double at(int row, int col) const { return values[static_cast<size_t>(row) * width + col]; }
+  double lat_of_row(int row) const { return lat0 + row * dlat; }
+  double lon_of_col(int col) const { return lon0 + col * dlon; }
+};
+
+// Opens `path` (any GDAL dataset name, e.g. NETCDF:"file.cdf":ROSE) and reads its first band.
+// Returns nullopt with one clear sentence in *error when the file is not a raster, has no
+// geotransform, cannot be brought to geographic coordinates, or holds no valid sample. GDAL's own
+// messages never reach stderr.
+std::optional<Raster> load_raster(const std::string& path, std::string* error);
+
+}  // namespace spherelet::ingest

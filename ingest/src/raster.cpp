@@ -1,0 +1,229 @@
+#include "spherelet/ingest/raster.h"
+
+#include <cpl_error.h>
+#include <gdal_alg.h>
+#include <gdal_priv.h>
+#include <gdalwarper.h>
+#include <ogr_spatialref.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <mutex>
+#include <numeric>
+
+namespace spherelet::ingest {
+namespace {
+
+// GDAL reports through a global handler; while we read, its messages are collected, not printed.
+class QuietGdal {
+ public:
+  QuietGdal() {
+    static std::once_flag once;
+    std::call_once(once, [] { GDALAllRegister(); });
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    CPLErrorReset();
+  }
+  ~QuietGdal() { CPLPopErrorHandler(); }
+  QuietGdal(const QuietGdal&) = delete;
+  QuietGdal& operator=(const QuietGdal&) = delete;
+
+  static std::string last() {
+    const char* m = CPLGetLastErrorMsg();
+    return m != nullptr && *m != '\0' ? std::string(": ") + m : std::string();
+  }
+};
+
+struct DatasetCloser {
+  void operator()(GDALDataset* d) const { GDALClose(GDALDataset::ToHandle(d)); }
+};
+using Dataset = std::unique_ptr<GDALDataset, DatasetCloser>;
+
+std::nullopt_t fail(std::string* error, std::string message) {
+  if (error != nullptr) *error = std::move(message);
+  return std::nullopt;
+}
+
+std::string crs_name(const OGRSpatialReference& srs) {
+  const char* name = srs.GetName();
+  return name != nullptr ? name : "an unnamed CRS";
+}
+
+// The raster as read: the file itself, or a warped view of it (which needs the file kept open).
+struct Source {
+  Dataset file;
+  Dataset warped;
+  GDALDataset* get() const { return warped ? warped.get() : file.get(); }
+};
+
+// Rasters in a projected CRS are warped to WGS 84 longitude/latitude; a raster without a CRS is
+// taken to be geographic already (ETOPO's netCDF files carry none). Returns a note for the
+// description, or nullopt when the CRS cannot be handled.
+std::optional<std::string> make_geographic(Source& src, const std::string& path,
+                                           std::string* error) {
+  const OGRSpatialReference* srs = src.file->GetSpatialRef();
+  if (srs == nullptr) return std::string("no CRS given, taken as longitude/latitude");
+  if (srs->IsGeographic()) return "geographic CRS " + crs_name(*srs);
+  OGRSpatialReference wgs84;
+  wgs84.SetWellKnownGeogCS("WGS84");
+  wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  char* wkt = nullptr;
+  wgs84.exportToWkt(&wkt);
+  GDALDatasetH warped = GDALAutoCreateWarpedVRT(GDALDataset::ToHandle(src.file.get()), nullptr, wkt,
+                                                GRA_Bilinear, 0.125, nullptr);
+  CPLFree(wkt);
+  if (warped == nullptr) {
+    fail(error, path + ": cannot reproject from " + crs_name(*srs) + " to longitude/latitude" +
+                    QuietGdal::last());
+    return std::nullopt;
+  }
+  src.warped.reset(GDALDataset::FromHandle(warped));
+  return "reprojected from " + crs_name(*srs) + " to WGS 84";
+}
+
+// NODATA, netCDF's missing and fill values, and non-finite numbers all mark a missing sample.
+std::vector<double> missing_markers(GDALRasterBand* band) {
+  std::vector<double> markers;
+  int has = 0;
+  const double nodata = band->GetNoDataValue(&has);
+  if (has) markers.push_back(nodata);
+  for (const char* key : {"missing_value", "_FillValue"}) {
+    if (const char* v = band->GetMetadataItem(key); v != nullptr) markers.push_back(std::atof(v));
+  }
+  return markers;
+}
+
+bool is_missing(double v, const std::vector<double>& markers) {
+  if (!std::isfinite(v)) return true;
+  for (double m : markers) {
+    // Markers such as -1e34 survive a float32 round trip only approximately.
+    if (v == m || std::abs(v - m) <= 1e-6 * std::abs(m)) return true;
+  }
+  return false;
+}
+
+// Fills missing samples by GDAL's inverse-distance interpolation from the valid ones around them,
+// so that a hole takes the values of its rim instead of a spike.
+bool fill_missing(Raster& r, const std::vector<bool>& missing) {
+  constexpr double kHole = -1.0e300;
+  GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+  if (mem == nullptr) return false;
+  Dataset tmp(mem->Create("", r.width, r.height, 1, GDT_Float64, nullptr));
+  if (!tmp) return false;
+  GDALRasterBand* band = tmp->GetRasterBand(1);
+  std::vector<double> data = r.values;
+  for (size_t i = 0; i < data.size(); ++i) {
+    if (missing[i]) data[i] = kHole;
+  }
+  band->SetNoDataValue(kHole);
+  if (band->RasterIO(GF_Write, 0, 0, r.width, r.height, data.data(), r.width, r.height, GDT_Float64,
+                     0, 0, nullptr) != CE_None) {
+    return false;
+  }
+  const double reach = std::max(r.width, r.height);
+  if (GDALFillNodata(band, nullptr, reach, 0, 0, nullptr, nullptr, nullptr) != CE_None) {
+    return false;
+  }
+  if (band->RasterIO(GF_Read, 0, 0, r.width, r.height, r.values.data(), r.width, r.height,
+                     GDT_Float64, 0, 0, nullptr) != CE_None) {
+    return false;
+  }
+  return std::none_of(r.values.begin(), r.values.end(), [](double v) { return v == kHole; });
+}
+
+// A grid-registered global raster repeats its first column at +360 degrees: drop the copy.
+void drop_duplicate_column(Raster& r) {
+  const double span = std::abs(r.dlon) * (r.width - 1);
+  if (r.width > 2 && std::abs(span - 360) < 1e-6 * 360) {
+    std::vector<double> kept;
+    kept.reserve(static_cast<size_t>(r.width - 1) * r.height);
+    for (int row = 0; row < r.height; ++row) {
+      for (int col = 0; col + 1 < r.width; ++col) kept.push_back(r.at(row, col));
+    }
+    r.values = std::move(kept);
+    --r.width;
+  }
+  r.wraps = std::abs(std::abs(r.dlon) * r.width - 360) < 1e-6 * 360;
+}
+
+// All samples of a row centred on a pole stand for one point: give them their mean.
+void collapse_pole_rows(Raster& r) {
+  for (int row : {0, r.height - 1}) {
+    if (std::abs(std::abs(r.lat_of_row(row)) - 90) > 1e-9) continue;
+    double* first = &r.values[static_cast<size_t>(row) * r.width];
+    const double mean = std::accumulate(first, first + r.width, 0.0) / r.width;
+    std::fill(first, first + r.width, mean);
+  }
+}
+
+void normalise_columns(Raster& r) {
+  if (r.dlon > 0) return;
+  for (int row = 0; row < r.height; ++row) {
+    double* first = &r.values[static_cast<size_t>(row) * r.width];
+    std::reverse(first, first + r.width);
+  }
+  r.lon0 += (r.width - 1) * r.dlon;
+  r.dlon = -r.dlon;
+}
+
+}  // namespace
+
+std::optional<Raster> load_raster(const std::string& path, std::string* error) {
+  QuietGdal quiet;
+  Source src;
+  src.file.reset(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
+  if (!src.file) return fail(error, path + " is not a raster GDAL can read" + QuietGdal::last());
+  if (src.file->GetRasterCount() < 1) return fail(error, path + " has no raster band");
+  const auto crs_note = make_geographic(src, path, error);
+  if (!crs_note) return std::nullopt;
+  GDALDataset* ds = src.get();
+  double gt[6];
+  if (ds->GetGeoTransform(gt) != CE_None) {
+    return fail(error, path + " has no georeferencing (no geotransform)");
+  }
+  if (gt[2] != 0 || gt[4] != 0) return fail(error, path + " is a rotated grid; not supported");
+  Raster r;
+  r.width = ds->GetRasterXSize();
+  r.height = ds->GetRasterYSize();
+  if (r.width < 2 || r.height < 2) return fail(error, path + " is smaller than 2 x 2 samples");
+  // GDAL's geotransform describes pixel corners for either registration, so centres are half a
+  // pixel in; a grid-registered file's centres then sit on its coordinates (e.g. the poles).
+  r.dlon = gt[1];
+  r.dlat = gt[5];
+  r.lon0 = gt[0] + 0.5 * gt[1];
+  r.lat0 = gt[3] + 0.5 * gt[5];
+  const double lat_end = r.lat_of_row(r.height - 1);
+  if (std::max(std::abs(r.lat0), std::abs(lat_end)) > 90 + 1e-6 * std::abs(r.dlat) ||
+      std::abs(r.dlon) * (r.width - 1) > 360 + 1e-6) {
+    return fail(error, path + " does not have longitude/latitude coordinates (latitudes reach " +
+                           std::to_string(std::max(std::abs(r.lat0), std::abs(lat_end))) + ")");
+  }
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  r.values.resize(static_cast<size_t>(r.width) * r.height);
+  if (band->RasterIO(GF_Read, 0, 0, r.width, r.height, r.values.data(), r.width, r.height,
+                     GDT_Float64, 0, 0, nullptr) != CE_None) {
+    return fail(error, path + ": reading the samples failed" + QuietGdal::last());
+  }
+  const std::vector<double> markers = missing_markers(band);
+  std::vector<bool> missing(r.values.size());
+  for (size_t i = 0; i < r.values.size(); ++i) {
+    missing[i] = is_missing(r.values[i], markers);
+    r.filled += missing[i];
+  }
+  if (r.filled == r.values.size()) return fail(error, path + " holds no valid sample");
+  if (r.filled > 0 && !fill_missing(r, missing)) {
+    return fail(error, path + ": filling " + std::to_string(r.filled) + " missing samples failed" +
+                           QuietGdal::last());
+  }
+  normalise_columns(r);
+  drop_duplicate_column(r);
+  collapse_pole_rows(r);
+  const char* units = band->GetUnitType();
+  r.description = path + " (" + ds->GetDriver()->GetDescription() + ", " + std::to_string(r.width) +
+                  " x " + std::to_string(r.height) + ", " + *crs_note +
+                  (units != nullptr && *units != '\0' ? std::string(", ") + units : "") + ")";
+  return r;
+}
+
+}  // namespace spherelet::ingest

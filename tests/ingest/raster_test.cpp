@@ -1,0 +1,201 @@
+#include "spherelet/ingest/raster.h"
+
+#include <gdal_priv.h>
+#include <gtest/gtest.h>
+#include <ogr_spatialref.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "raster_files.h"
+#include "spherelet/ingest/raster_sampler.h"
+
+namespace spherelet::ingest {
+namespace {
+
+const std::string kEtopo60 = "NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE";
+
+TEST(LoadRaster, ReadsEtopo60WithItsBathymetryAndWrapsInLongitude) {
+  std::string error;
+  const auto r = load_raster(kEtopo60, &error);
+  ASSERT_TRUE(r) << error;
+  EXPECT_EQ(r->width, 360);
+  EXPECT_EQ(r->height, 180);
+  EXPECT_TRUE(r->wraps);
+  EXPECT_EQ(r->filled, 0u);
+  const auto [lo, hi] = std::minmax_element(r->values.begin(), r->values.end());
+  EXPECT_LT(*lo, -7000);  // ocean trenches: heights below sea level are kept
+  EXPECT_GT(*hi, 5000);
+  const RasterSampler s(*r);
+  EXPECT_TRUE(s.global());
+  EXPECT_GT(*s.at({32, 88}), 3000);    // the Tibetan plateau
+  EXPECT_LT(*s.at({0, -150}), -3000);  // the central Pacific
+  EXPECT_NE(r->description.find("METERS"), std::string::npos);
+}
+
+TEST(LoadRaster, PixelRegisteredCentresSitHalfAPixelIn) {
+  const TempDir dir;
+  const auto path = dir.file("pixel.tif");
+  write_geotiff(path, 360, 180, {-180, 1, 0, 90, 0, -1},
+                [](double lat, double lon) { return 1000 * lat + lon; });
+  std::string error;
+  const auto r = load_raster(path, &error);
+  ASSERT_TRUE(r) << error;
+  EXPECT_DOUBLE_EQ(r->lon0, -179.5);
+  EXPECT_DOUBLE_EQ(r->lat0, 89.5);
+  EXPECT_TRUE(r->wraps);
+  const RasterSampler s(*r);
+  EXPECT_NEAR(*s.at({10.5, 20.5}), 1000 * 10.5 + 20.5, 1e-9);
+  // Between centres the sampler is bilinear: exact for this function away from the seam.
+  EXPECT_NEAR(*s.at({10.25, 20.75}), 1000 * 10.25 + 20.75, 1e-9);
+}
+
+TEST(LoadRaster, GridRegisteredDuplicateColumnIsDroppedAndPoleRowsBecomeOnePoint) {
+  const TempDir dir;
+  const auto path = dir.file("grid.tif");
+  // Centres on whole degrees from -180 to 180 inclusive and from 90 to -90: 361 x 181.
+  write_geotiff(path, 361, 181, {-180.5, 1, 0, 90.5, 0, -1},
+                [](double lat, double lon) { return lat + std::cos(lon * M_PI / 180); });
+  std::string error;
+  const auto r = load_raster(path, &error);
+  ASSERT_TRUE(r) << error;
+  EXPECT_EQ(r->width, 360);
+  EXPECT_TRUE(r->wraps);
+  // The pole row held 90 + cos(lon); it is one point now, the mean 90.
+  for (int col = 0; col < r->width; col += 37) EXPECT_NEAR(r->at(0, col), 90.0, 1e-9);
+  const RasterSampler s(*r);
+  EXPECT_NEAR(*s.at({90, 0}), *s.at({90, 123}), 1e-12);
+}
+
+TEST(RasterSampler, IsContinuousAcrossTheAntimeridian) {
+  std::string error;
+  const auto r = load_raster(kEtopo60, &error);  // columns start at 20 degrees east
+  ASSERT_TRUE(r) << error;
+  const RasterSampler s(*r);
+  for (double lat : {-60.3, 0.2, 45.7}) {
+    EXPECT_NEAR(*s.at({lat, 179.9999}), *s.at({lat, -179.9999}), 1.0) << lat;
+    EXPECT_DOUBLE_EQ(*s.at({lat, 180}), *s.at({lat, -180}));
+    EXPECT_DOUBLE_EQ(*s.at({lat, 10}), *s.at({lat, 370}));
+  }
+}
+
+TEST(RasterSampler, IsContinuousAtThePolesOfAPixelRegisteredRaster) {
+  const TempDir dir;
+  const auto path = dir.file("pixel.tif");
+  write_geotiff(path, 360, 180, {-180, 1, 0, 90, 0, -1},
+                [](double lat, double lon) { return lat + 10 * std::sin(lon * M_PI / 180); });
+  const auto r = load_raster(path, nullptr);
+  ASSERT_TRUE(r);
+  const RasterSampler s(*r);
+  const double north = *s.at({90, 0});
+  for (double lon : {-170.0, -45.0, 33.0, 179.0}) {
+    EXPECT_DOUBLE_EQ(*s.at({90, lon}), north);
+    // Within 1e-5 degrees of the pole the blend leaves 2e-5 of the row's +-10 swing.
+    EXPECT_NEAR(*s.at({89.99999, lon}), north, 3e-4);
+    EXPECT_NEAR(*s.at({-90, lon}), *s.at({-90, 0}), 1e-12);
+  }
+}
+
+TEST(LoadRaster, NodataIsFilledFromItsNeighboursWithoutSpikes) {
+  const TempDir dir;
+  const auto path = dir.file("holes.tif");
+  auto smooth = [](double lat, double lon) { return 100 * std::sin(lat / 20) + lon / 4; };
+  write_geotiff(path, 72, 36, {-180, 5, 0, 90, 0, -5}, smooth, GDT_Int16, -32768,
+                [](int row, int col) { return row >= 10 && row < 15 && col >= 20 && col < 25; });
+  std::string error;
+  const auto r = load_raster(path, &error);
+  ASSERT_TRUE(r) << error;
+  EXPECT_EQ(r->filled, 25u);
+  double rim_lo = 1e9, rim_hi = -1e9;
+  for (int row = 9; row <= 15; ++row) {
+    for (int col : {19, 25}) {
+      rim_lo = std::min(rim_lo, r->at(row, col));
+      rim_hi = std::max(rim_hi, r->at(row, col));
+    }
+  }
+  for (int row = 10; row < 15; ++row) {
+    for (int col = 20; col < 25; ++col) {
+      EXPECT_GE(r->at(row, col), rim_lo - 1);
+      EXPECT_LE(r->at(row, col), rim_hi + 1);
+    }
+  }
+}
+
+TEST(LoadRaster, IntegerRastersKeepTheirValues) {
+  const TempDir dir;
+  const auto path = dir.file("int.tif");
+  write_geotiff(
+      path, 36, 18, {-180, 10, 0, 90, 0, -10},
+      [](double lat, double lon) { return std::round(lat * 100 - lon); }, GDT_Int16);
+  const auto r = load_raster(path, nullptr);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->at(0, 0), std::round(85 * 100 + 175));
+  EXPECT_EQ(r->at(17, 35), std::round(-85 * 100 - 175));
+}
+
+TEST(LoadRaster, ProjectedRastersAreReprojectedToLongitudeLatitude) {
+  const TempDir dir;
+  const auto path = dir.file("mercator.tif");
+  // Web Mercator metres, about 0..9 degrees east and 0..9 degrees north.
+  write_geotiff(
+      path, 100, 100, {0, 10000, 0, 1000000, 0, -10000}, [](double, double) { return 250.0; },
+      GDT_Float32, std::nullopt, {}, 3857);
+  std::string error;
+  const auto r = load_raster(path, &error);
+  ASSERT_TRUE(r) << error;
+  EXPECT_NE(r->description.find("reprojected"), std::string::npos) << r->description;
+  EXPECT_FALSE(r->wraps);
+  EXPECT_NEAR(r->lon0, 0, 0.2);
+  EXPECT_NEAR(r->lon_of_col(r->width - 1), 8.98, 0.2);
+  const RasterSampler s(*r);
+  EXPECT_NEAR(*s.at({4, 4}), 250.0, 1e-6);
+  EXPECT_FALSE(s.at({4, 20}));  // outside the raster
+  EXPECT_FALSE(s.at({50, 4}));
+  EXPECT_FALSE(s.global());
+}
+
+TEST(LoadRaster, MetresWithoutACrsAreRefused) {
+  const TempDir dir;
+  const auto path = dir.file("utm.tif");
+  write_geotiff(
+      path, 10, 10, {500000, 30, 0, 4000000, 0, -30}, [](double, double) { return 1.0; },
+      GDT_Float32, std::nullopt, {}, 0);
+  std::string error;
+  EXPECT_FALSE(load_raster(path, &error));
+  EXPECT_NE(error.find("longitude/latitude"), std::string::npos) << error;
+}
+
+TEST(LoadRaster, AFileThatIsNotARasterIsRefusedWithItsName) {
+  const TempDir dir;
+  const auto path = dir.file("notes.txt");
+  std::ofstream(path) << "these are not heights\n";
+  std::string error;
+  EXPECT_FALSE(load_raster(path, &error));
+  EXPECT_NE(error.find(path), std::string::npos);
+  EXPECT_NE(error.find("not a raster"), std::string::npos) << error;
+  EXPECT_FALSE(load_raster(dir.file("missing.tif"), &error));
+  EXPECT_NE(error.find("missing.tif"), std::string::npos);
+}
+
+TEST(LoadRaster, ARasterWithNoValidSampleIsRefused) {
+  const TempDir dir;
+  const auto path = dir.file("empty.tif");
+  write_geotiff(
+      path, 8, 4, {-180, 45, 0, 90, 0, -45}, [](double, double) { return 0.0; }, GDT_Float32, 0.0);
+  std::string error;
+  EXPECT_FALSE(load_raster(path, &error));
+  EXPECT_NE(error.find("no valid sample"), std::string::npos) << error;
+}
+
+TEST(RasterSampler, RefusesNonFinitePointsAndLatitudesBeyondThePoles) {
+  const auto r = load_raster(kEtopo60, nullptr);
+  ASSERT_TRUE(r);
+  const RasterSampler s(*r);
+  EXPECT_FALSE(s.at({NAN, 0}));
+  EXPECT_FALSE(s.at({0, INFINITY}));
+  EXPECT_FALSE(s.at({90.5, 0}));
+}
+
+}  // namespace
+}  // namespace spherelet::ingest
