@@ -42,6 +42,7 @@ find_package(CLI11 REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(ingest)
+add_subdirectory(experiments)
 add_subdirectory(cli)
 
 if(SPHERELET_BUILD_TESTS)

@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build
   libeigen3-dev libcli11-dev
   libgdal-dev ferret-datasets
+  python3-matplotlib
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

@@ -15,3 +15,11 @@ add_executable(spherelet_ingest_tests ${SPHERELET_INGEST_TESTS})
 target_link_libraries(spherelet_ingest_tests PRIVATE spherelet::ingest GDAL::GDAL GTest::gtest
                                                      GTest::gtest_main spherelet_warnings)
 gtest_discover_tests(spherelet_ingest_tests DISCOVERY_TIMEOUT 60)
+
+# tests/experiments/foo_test.cpp tests experiments/include/spherelet/experiments/foo.h.
+file(GLOB SPHERELET_EXPERIMENT_TESTS CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/experiments/*_test.cpp)
+add_executable(spherelet_experiment_tests ${SPHERELET_EXPERIMENT_TESTS})
+target_link_libraries(spherelet_experiment_tests PRIVATE spherelet::experiments GTest::gtest
+                                                         GTest::gtest_main spherelet_warnings)
+gtest_discover_tests(spherelet_experiment_tests DISCOVERY_TIMEOUT 60)

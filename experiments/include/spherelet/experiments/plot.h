@@ -1,0 +1,22 @@
+#pragma once
+
+// PNG plots of compression curves, drawn by matplotlib (Debian's python3-matplotlib, which loads
+// under /usr/bin/python3): coefficients against relative error on log-log axes with a legend, as
+// the paper's Figures 10 and 11.
+
+#include <string>
+
+namespace spherelet::experiments {
+
+struct PlotSpec {
+  std::string title;
+  std::string y_column = "relative_l1";  // any error column of curves_csv
+  std::string y_label = "relative l1 error";
+};
+
+// Reads `csv_path` (curves_csv format), writes `png_path`. False with the reason in *error when
+// the interpreter or matplotlib is missing or the plot fails.
+bool plot_curves(const std::string& csv_path, const std::string& png_path, const PlotSpec& spec,
+                 std::string* error);
+
+}  // namespace spherelet::experiments
