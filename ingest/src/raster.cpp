@@ -132,10 +132,13 @@ bool fill_missing(Raster& r, const std::vector<bool>& missing) {
   return std::none_of(r.values.begin(), r.values.end(), [](double v) { return v == kHole; });
 }
 
-// A grid-registered global raster repeats its first column at +360 degrees: drop the copy.
+// A grid-registered global raster repeats its first column at +360 degrees: drop the copy. The
+// spacing of files that store coordinates in float32 is off in the sixth digit (ETOPO5's is
+// 0.083334105 for 1/12), so coverage is judged to within a tenth of a sample and a raster that
+// wraps gets the exact spacing 360 / width, which keeps its seam where it belongs.
 void drop_duplicate_column(Raster& r) {
-  const double span = std::abs(r.dlon) * (r.width - 1);
-  if (r.width > 2 && std::abs(span - 360) < 1e-6 * 360) {
+  const double tolerance = 0.1 * std::abs(r.dlon);
+  if (r.width > 2 && std::abs(std::abs(r.dlon) * (r.width - 1) - 360) < tolerance) {
     std::vector<double> kept;
     kept.reserve(static_cast<size_t>(r.width - 1) * r.height);
     for (int row = 0; row < r.height; ++row) {
@@ -144,7 +147,8 @@ void drop_duplicate_column(Raster& r) {
     r.values = std::move(kept);
     --r.width;
   }
-  r.wraps = std::abs(std::abs(r.dlon) * r.width - 360) < 1e-6 * 360;
+  r.wraps = std::abs(std::abs(r.dlon) * r.width - 360) < tolerance;
+  if (r.wraps) r.dlon = std::copysign(360.0 / r.width, r.dlon);
 }
 
 // All samples of a row centred on a pole stand for one point: give them their mean.
@@ -195,7 +199,7 @@ std::optional<Raster> load_raster(const std::string& path, std::string* error) {
   r.lat0 = gt[3] + 0.5 * gt[5];
   const double lat_end = r.lat_of_row(r.height - 1);
   if (std::max(std::abs(r.lat0), std::abs(lat_end)) > 90 + 1e-6 * std::abs(r.dlat) ||
-      std::abs(r.dlon) * (r.width - 1) > 360 + 1e-6) {
+      std::abs(r.dlon) * (r.width - 1) > 360 + 0.1 * std::abs(r.dlon)) {
     return fail(error, path + " does not have longitude/latitude coordinates (latitudes reach " +
                            std::to_string(std::max(std::abs(r.lat0), std::abs(lat_end))) + ")");
   }
@@ -224,6 +228,56 @@ std::optional<Raster> load_raster(const std::string& path, std::string* error) {
                   " x " + std::to_string(r.height) + ", " + *crs_note +
                   (units != nullptr && *units != '\0' ? std::string(", ") + units : "") + ")";
   return r;
+}
+
+}  // namespace spherelet::ingest
+
+namespace spherelet::ingest {
+namespace {
+
+// The [1/4 1/2 1/4] tent along a row or column of n samples, wrapping or clamping at the ends.
+double tent(const Raster& r, int row, int col, bool along_row) {
+  const int n = along_row ? r.width : r.height;
+  const int i = along_row ? col : row;
+  auto at = [&](int k) {
+    if (along_row) {
+      k = r.wraps ? (k + n) % n : std::clamp(k, 0, n - 1);
+      return r.at(row, k);
+    }
+    return r.at(std::clamp(k, 0, n - 1), col);
+  };
+  return 0.25 * at(i - 1) + 0.5 * at(i) + 0.25 * at(i + 1);
+}
+
+}  // namespace
+
+Raster halve_resolution(const Raster& r) {
+  // Filter along rows into a temporary, then along columns while subsampling.
+  Raster rows = r;
+  for (int row = 0; row < r.height; ++row) {
+    for (int col = 0; col < r.width; ++col) {
+      rows.values[static_cast<size_t>(row) * r.width + col] = tent(r, row, col, true);
+    }
+  }
+  Raster out;
+  out.width = (r.width + 1) / 2;
+  out.height = (r.height + 1) / 2;
+  out.lon0 = r.lon0;
+  out.lat0 = r.lat0;
+  out.dlon = 2 * r.dlon;
+  out.dlat = 2 * r.dlat;
+  out.wraps = r.wraps && r.width % 2 == 0;
+  out.filled = r.filled;
+  out.values.resize(static_cast<size_t>(out.width) * out.height);
+  for (int row = 0; row < out.height; ++row) {
+    for (int col = 0; col < out.width; ++col) {
+      out.values[static_cast<size_t>(row) * out.width + col] = tent(rows, 2 * row, 2 * col, false);
+    }
+  }
+  collapse_pole_rows(out);
+  out.description = r.description + ", halved to " + std::to_string(out.width) + " x " +
+                    std::to_string(out.height);
+  return out;
 }
 
 }  // namespace spherelet::ingest

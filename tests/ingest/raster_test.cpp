@@ -199,3 +199,42 @@ TEST(RasterSampler, RefusesNonFinitePointsAndLatitudesBeyondThePoles) {
 
 }  // namespace
 }  // namespace spherelet::ingest
+
+namespace spherelet::ingest {
+namespace {
+
+TEST(HalveResolution, KeepsConstantsAndLinearFieldsAndHalvesTheGrid) {
+  const TempDir dir;
+  const auto path = dir.file("grid.tif");
+  write_geotiff(path, 361, 181, {-180.5, 1, 0, 90.5, 0, -1},
+                [](double lat, double) { return 3 * lat + 7; });
+  const auto r = load_raster(path, nullptr);
+  ASSERT_TRUE(r);
+  const Raster h = halve_resolution(*r);
+  EXPECT_EQ(h.width, 180);
+  EXPECT_EQ(h.height, 91);
+  EXPECT_TRUE(h.wraps);
+  EXPECT_DOUBLE_EQ(h.dlon, 2);
+  EXPECT_DOUBLE_EQ(h.lat_of_row(0), 90);
+  EXPECT_DOUBLE_EQ(h.lat_of_row(90), -90);
+  for (int row = 1; row < h.height - 1; row += 11) {
+    // The tent keeps a field linear in latitude, away from the clamped first and last rows.
+    EXPECT_NEAR(h.at(row, 17), 3 * h.lat_of_row(row) + 7, 1e-9);
+  }
+}
+
+TEST(HalveResolution, SmoothsAwayDetailAtTheFinestScale) {
+  const TempDir dir;
+  const auto path = dir.file("checker.tif");
+  write_geotiff(path, 360, 180, {-180, 1, 0, 90, 0, -1}, [](double lat, double lon) {
+    return (static_cast<int>(std::floor(lat)) + static_cast<int>(std::floor(lon))) % 2 ? 1.0 : -1.0;
+  });
+  const auto r = load_raster(path, nullptr);
+  ASSERT_TRUE(r);
+  const Raster h = halve_resolution(*r);
+  // A one-sample checkerboard is the tent's null frequency.
+  for (int row = 1; row < h.height - 1; row += 7) EXPECT_NEAR(h.at(row, 33), 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace spherelet::ingest

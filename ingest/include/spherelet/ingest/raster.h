@@ -34,3 +34,13 @@ struct Raster {
 std::optional<Raster> load_raster(const std::string& path, std::string* error);
 
 }  // namespace spherelet::ingest
+
+namespace spherelet::ingest {
+
+// Half the resolution: every second sample of every second row, after a [1/4 1/2 1/4] tent filter
+// in both directions (wrapping across the antimeridian when the raster wraps, clamped at its
+// first and last rows). The paper resampled ETOPO5 to 10 arc minutes this way before expanding
+// it (section 5.1). REQUIRES: width, height >= 3.
+Raster halve_resolution(const Raster& r);
+
+}  // namespace spherelet::ingest
