@@ -61,6 +61,24 @@ void run_sqrt_abs(const ExperimentOptions& o) {
   }
 }
 
+// Figure 12: the map as raw float32 (for other tools) and as a pseudo-coloured PNG.
+void write_picture(const ExperimentOptions& o, const experiments::EarthResult::Picture& p) {
+  const std::string stem =
+      (std::filesystem::path(o.out) / ("earth-butterfly-" + std::to_string(p.point.coefficients)))
+          .string();
+  write_file(stem + ".f32", std::string(reinterpret_cast<const char*>(p.metres.data()),
+                                        p.metres.size() * sizeof(float)));
+  char title[160];
+  std::snprintf(title, sizeof title, "Butterfly, %zu coefficients, relative l1 %.3f (Figure 12)",
+                p.point.coefficients, p.point.error.relative_l1);
+  std::string error;
+  if (!experiments::plot_map(stem + ".f32", p.width, p.height, stem + ".png", title, &error)) {
+    throw std::runtime_error(error);
+  }
+  std::printf("picture: %zu coefficients, relative l1 %.4f -> %s.png\n", p.point.coefficients,
+              p.point.error.relative_l1, stem.c_str());
+}
+
 void run_earth(const ExperimentOptions& o) {
   experiments::EarthOptions e;
   e.raster = o.raster;
@@ -80,6 +98,7 @@ void run_earth(const ExperimentOptions& o) {
   write_curves(o, result.points,
                "ETOPO5, " + std::string(shape_name(e.shape)) + " to level " +
                    std::to_string(e.level) + " (Figure 11, left)");
+  for (const auto& p : result.pictures) write_picture(o, p);
 }
 
 }  // namespace

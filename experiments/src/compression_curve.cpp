@@ -4,39 +4,81 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "spherelet/core/threshold.h"
 #include "spherelet/core/wavelet_transform.h"
 
 namespace spherelet::experiments {
 
+namespace {
+
+// f sampled one level below the expansion and analysed, with the expansion's finest level left
+// out: the common start of every experiment of section 5.1.
+struct Prepared {
+  std::unique_ptr<WaveletTransform> transform;
+  FlatVector<double> samples, weights, analysed;
+  double range = 0;
+  int expansion = 0;
+};
+
+Prepared prepare(const GeodesicForest& forest, Basis basis, const SphereFunction& f) {
+  assert(forest.level() >= 2);
+  Prepared p;
+  const int fine = forest.level();
+  p.expansion = fine - 1;
+  p.transform = make_transform(forest, basis);
+  const bool faces = is_face_basis(basis);
+  p.samples = faces ? sample_faces(forest, fine, f) : sample_vertices(forest, fine, f);
+  p.weights = faces ? face_areas(forest, fine) : vertex_areas(forest, fine);
+  const auto [lo, hi] = std::minmax_element(p.samples.begin(), p.samples.end());
+  p.range = *hi - *lo;
+  p.analysed = p.samples;
+  p.transform->analyse(p.analysed, fine);
+  std::fill(
+      p.analysed.begin() + static_cast<ptrdiff_t>(p.transform->coefficient_count(p.expansion)),
+      p.analysed.end(), 0.0);
+  return p;
+}
+
+size_t kept_at(const Prepared& p, double eps, FlatVector<double>& c) {
+  std::copy(p.analysed.begin(), p.analysed.end(), c.begin());
+  return apply_threshold(*p.transform, c, p.expansion, eps, p.range).kept;
+}
+
+}  // namespace
+
 std::vector<CurvePoint> compression_curve(const GeodesicForest& forest, Basis basis,
                                           const SphereFunction& f, int max_exponent) {
-  assert(forest.level() >= 2);
-  const int fine = forest.level(), expansion = fine - 1;
-  const auto t = make_transform(forest, basis);
-  const bool faces = is_face_basis(basis);
-  const FlatVector<double> samples =
-      faces ? sample_faces(forest, fine, f) : sample_vertices(forest, fine, f);
-  const FlatVector<double> weights = faces ? face_areas(forest, fine) : vertex_areas(forest, fine);
-  const auto [lo, hi] = std::minmax_element(samples.begin(), samples.end());
-  const double range = *hi - *lo;
-
-  FlatVector<double> analysed = samples;
-  t->analyse(analysed, fine);
-  // The expansion stops at `expansion`: the finest gammas are not part of it.
-  std::fill(analysed.begin() + static_cast<ptrdiff_t>(t->coefficient_count(expansion)),
-            analysed.end(), 0.0);
-
+  const Prepared p = prepare(forest, basis, f);
   std::vector<CurvePoint> curve;
-  FlatVector<double> c(analysed.size());
+  FlatVector<double> c(p.analysed.size());
   for (int i = 0; i <= max_exponent; ++i) {
-    std::copy(analysed.begin(), analysed.end(), c.begin());
-    const ThresholdCount kept = apply_threshold(*t, c, expansion, std::ldexp(1.0, -i), range);
-    t->synthesise(c, 0, fine);
-    curve.push_back({basis, i, kept.kept, error_norms(samples, c, weights)});
+    const size_t kept = kept_at(p, std::ldexp(1.0, -i), c);
+    p.transform->synthesise(c, 0, forest.level());
+    curve.push_back({basis, i, kept, error_norms(p.samples, c, p.weights)});
   }
   return curve;
+}
+
+ThresholdedExpansion expansion_with_count(const GeodesicForest& forest, Basis basis,
+                                          const SphereFunction& f, size_t target) {
+  const Prepared p = prepare(forest, basis, f);
+  FlatVector<double> c(p.analysed.size());
+  // The kept count falls as the exponent falls: bisect on it.
+  double lo = 0, hi = 40;
+  for (int step = 0; step < 40; ++step) {
+    const double mid = 0.5 * (lo + hi);
+    (kept_at(p, std::exp2(-mid), c) < target ? lo : hi) = mid;
+  }
+  ThresholdedExpansion out;
+  out.threshold = std::exp2(-hi);
+  const size_t kept = kept_at(p, out.threshold, c);
+  p.transform->synthesise(c, 0, forest.level());
+  out.point = {basis, static_cast<int>(std::lround(hi)), kept,
+               error_norms(p.samples, c, p.weights)};
+  out.reconstruction = std::move(c);
+  return out;
 }
 
 double coefficients_for_error(std::span<const CurvePoint> curve, double relative_l1) {

@@ -43,20 +43,38 @@ std::string quoted(const std::string& s) {
   return out + "'";
 }
 
-}  // namespace
+constexpr const char* kMapScript = R"PY(
+import sys
+import numpy as np
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+from matplotlib.colors import LinearSegmentedColormap, TwoSlopeNorm
+raw_path, width, height, png_path, title = sys.argv[1:6]
+z = np.fromfile(raw_path, dtype=np.float32).reshape(int(height), int(width))
+sea = ["#08306b", "#2171b5", "#6baed6", "#c6dbef"]
+land = ["#1a9850", "#a6d96a", "#fee08b", "#d8b365", "#8c510a", "#ffffff"]
+cmap = LinearSegmentedColormap.from_list("hypsometric", sea + land)
+norm = TwoSlopeNorm(vmin=min(float(z.min()), -1.0), vcenter=0.0, vmax=max(float(z.max()), 1.0))
+fig, ax = plt.subplots(figsize=(10, 5.4), dpi=120)
+im = ax.imshow(z, extent=[-180, 180, -90, 90], cmap=cmap, norm=norm, interpolation="nearest")
+ax.set_xlabel("longitude")
+ax.set_ylabel("latitude")
+ax.set_title(title)
+fig.colorbar(im, ax=ax, shrink=0.8, label="metres")
+fig.tight_layout()
+fig.savefig(png_path)
+)PY";
 
-bool plot_curves(const std::string& csv_path, const std::string& png_path, const PlotSpec& spec,
-                 std::string* error) {
-  const std::string command = std::string(kPython) + " - " + quoted(csv_path) + " " +
-                              quoted(png_path) + " " + quoted(spec.title) + " " +
-                              quoted(spec.y_column) + " " + quoted(spec.y_label) +
-                              " >/dev/null 2>&1";
+bool run_script(const char* script, const std::string& args, const std::string& png_path,
+                std::string* error) {
+  const std::string command = std::string(kPython) + " - " + args + " >/dev/null 2>&1";
   FILE* pipe = popen(command.c_str(), "w");
   if (pipe == nullptr) {
     if (error != nullptr) *error = "cannot start " + std::string(kPython);
     return false;
   }
-  std::fputs(kScript, pipe);
+  std::fputs(script, pipe);
   const int status = pclose(pipe);
   if (status != 0) {
     if (error != nullptr) {
@@ -67,6 +85,24 @@ bool plot_curves(const std::string& csv_path, const std::string& png_path, const
     return false;
   }
   return true;
+}
+
+}  // namespace
+
+bool plot_curves(const std::string& csv_path, const std::string& png_path, const PlotSpec& spec,
+                 std::string* error) {
+  return run_script(kScript,
+                    quoted(csv_path) + " " + quoted(png_path) + " " + quoted(spec.title) + " " +
+                        quoted(spec.y_column) + " " + quoted(spec.y_label),
+                    png_path, error);
+}
+
+bool plot_map(const std::string& raw_path, int width, int height, const std::string& png_path,
+              const std::string& title, std::string* error) {
+  return run_script(kMapScript,
+                    quoted(raw_path) + " " + std::to_string(width) + " " + std::to_string(height) +
+                        " " + quoted(png_path) + " " + quoted(title),
+                    png_path, error);
 }
 
 }  // namespace spherelet::experiments

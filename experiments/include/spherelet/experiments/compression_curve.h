@@ -30,6 +30,16 @@ struct CurvePoint {
 std::vector<CurvePoint> compression_curve(const GeodesicForest& forest, Basis basis,
                                           const SphereFunction& f, int max_exponent);
 
+// The expansion thresholded so that about `target` coefficients remain (the threshold found by
+// bisection), synthesised at forest.level() as compression_curve measures it.
+struct ThresholdedExpansion {
+  double threshold = 0;  // eps of section 5
+  CurvePoint point;
+  FlatVector<double> reconstruction;  // finest-level scaling coefficients
+};
+ThresholdedExpansion expansion_with_count(const GeodesicForest& forest, Basis basis,
+                                          const SphereFunction& f, size_t target);
+
 // The number of coefficients a curve needs for a given relative l1 error, interpolated in
 // log-log between its points; 0 when the curve never gets there.
 double coefficients_for_error(std::span<const CurvePoint> curve, double relative_l1);

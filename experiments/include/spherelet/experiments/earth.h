@@ -22,6 +22,9 @@ struct EarthOptions {
   int max_exponent = 17;
   // As the paper, halve ETOPO5's resolution to 10 arc minutes first (ingest::halve_resolution).
   bool halve_resolution = true;
+  // Figure 12: Butterfly expansions with about these many coefficients, drawn as maps.
+  std::vector<size_t> picture_coefficients = {15000, 190000};
+  int picture_width = 1440;  // equirectangular, height = width / 2
 };
 
 struct EarthResult {
@@ -32,7 +35,17 @@ struct EarthResult {
     double at_7_percent = 0, at_2_percent = 0;  // coefficients needed, interpolated
   };
   std::vector<Row> rows;
+  struct Picture {
+    CurvePoint point;  // coefficients kept and the error, as for the curves
+    int width = 0, height = 0;
+    std::vector<float> metres;  // rows north to south, pixel centres
+  };
+  std::vector<Picture> pictures;
 };
+
+// The expansion's values on an equirectangular grid of pixel centres, rows north to south.
+std::vector<float> render_equirectangular(const GeodesicForest& forest, Basis basis,
+                                          std::span<const double> lambda, int width, int height);
 
 // Throws std::runtime_error with one clear sentence when the raster cannot be used (not
 // readable, not global).

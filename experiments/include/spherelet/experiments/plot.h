@@ -19,4 +19,10 @@ struct PlotSpec {
 bool plot_curves(const std::string& csv_path, const std::string& png_path, const PlotSpec& spec,
                  std::string* error);
 
+// A pseudo-coloured map (Figure 12): `raw_path` holds height x width float32 values in metres,
+// rows from north to south on an equirectangular grid; blues below sea level, greens to browns
+// and white above.
+bool plot_map(const std::string& raw_path, int width, int height, const std::string& png_path,
+              const std::string& title, std::string* error);
+
 }  // namespace spherelet::experiments

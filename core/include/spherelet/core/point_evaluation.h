@@ -1,0 +1,23 @@
+#pragma once
+
+// The value a dense expansion takes at any point, in O(level): locate the finest triangle that
+// holds the point, then interpolate there. Vertex bases interpolate their finest scaling
+// coefficients linearly along the triangle (gnomonic barycentric weights, exact along its great-
+// circle edges); face bases are constant on each finest triangle (section 3.6).
+
+#include <optional>
+#include <span>
+
+#include "spherelet/core/basis.h"
+#include "spherelet/core/geodesic_forest.h"
+#include "spherelet/core/sphere.h"
+
+namespace spherelet {
+
+// `lambda` holds the finest level's scaling coefficients (a synthesised array): one per vertex
+// for vertex bases, one per face for face bases. nullopt outside the shape (the hemisphere's
+// south) or for a non-finite point. REQUIRES: lambda.size() >= the finest level's count.
+std::optional<double> evaluate(const GeodesicForest& forest, Basis basis,
+                               std::span<const double> lambda, LatLon p);
+
+}  // namespace spherelet
