@@ -176,7 +176,8 @@ void normalise_columns(Raster& r) {
 std::optional<Raster> load_raster(const std::string& path, std::string* error) {
   QuietGdal quiet;
   Source src;
-  src.file.reset(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
+  src.file.reset(
+      GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY | GDAL_OF_VERBOSE_ERROR));
   if (!src.file) return fail(error, path + " is not a raster GDAL can read" + QuietGdal::last());
   if (src.file->GetRasterCount() < 1) return fail(error, path + " has no raster band");
   const auto crs_note = make_geographic(src, path, error);
