@@ -26,19 +26,32 @@ struct ExperimentOptions {
 // Written next to its final name and renamed, so a failure never leaves half a file.
 void write_file(const std::filesystem::path& path, const std::string& text) {
   const std::filesystem::path tmp = path.string() + ".partial";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out.flush()) throw std::runtime_error("cannot write " + tmp.string());
+  try {
+    {
+      std::ofstream out(tmp, std::ios::binary);
+      out << text;
+      if (!out.flush()) throw std::runtime_error("cannot write " + tmp.string());
+    }
+    std::filesystem::rename(tmp, path);
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw;
   }
-  std::filesystem::rename(tmp, path);
+}
+
+// The output folder, made (or found unusable) before any long computation starts.
+void prepare_output(const ExperimentOptions& o) {
+  std::filesystem::create_directories(o.out);
+  const auto probe = std::filesystem::path(o.out) / ".spherelet-write-test";
+  write_file(probe, "");
+  std::filesystem::remove(probe);
 }
 
 // Writes NAME.csv and NAME.png into the output folder.
 void write_curves(const ExperimentOptions& o, const std::vector<experiments::CurvePoint>& points,
                   const std::string& title) {
   const std::filesystem::path dir(o.out);
-  std::filesystem::create_directories(dir);
   const auto csv = dir / (o.name + ".csv");
   write_file(csv, experiments::curves_csv(points));
   std::string error;
@@ -62,10 +75,10 @@ void run_sqrt_abs(const ExperimentOptions& o) {
 }
 
 // Figure 12: the map as raw float32 (for other tools) and as a pseudo-coloured PNG.
-void write_picture(const ExperimentOptions& o, const experiments::EarthResult::Picture& p) {
+void write_picture(const ExperimentOptions& o, const experiments::EarthResult::Picture& p,
+                   size_t target) {
   const std::string stem =
-      (std::filesystem::path(o.out) / ("earth-butterfly-" + std::to_string(p.point.coefficients)))
-          .string();
+      (std::filesystem::path(o.out) / ("earth-butterfly-" + std::to_string(target))).string();
   write_file(stem + ".f32", std::string(reinterpret_cast<const char*>(p.metres.data()),
                                         p.metres.size() * sizeof(float)));
   char title[160];
@@ -75,7 +88,8 @@ void write_picture(const ExperimentOptions& o, const experiments::EarthResult::P
   if (!experiments::plot_map(stem + ".f32", p.width, p.height, stem + ".png", title, &error)) {
     throw std::runtime_error(error);
   }
-  std::printf("picture: %zu coefficients, relative l1 %.4f -> %s.png\n", p.point.coefficients,
+  std::printf("picture: %zu coefficients%s, relative l1 %.4f -> %s.png\n", p.point.coefficients,
+              p.point.coefficients < target * 95 / 100 ? " (all the expansion holds)" : "",
               p.point.error.relative_l1, stem.c_str());
 }
 
@@ -95,10 +109,13 @@ void run_earth(const ExperimentOptions& o) {
                 r.at_2_percent);
   }
   std::printf("%-18s %16d %16d\n", "paper (any basis)", 7200, 119000);
+  const std::string source = o.raster == experiments::kEtopo5 ? "ETOPO5" : o.raster;
   write_curves(o, result.points,
-               "ETOPO5, " + std::string(shape_name(e.shape)) + " to level " +
+               source + ", " + std::string(shape_name(e.shape)) + " to level " +
                    std::to_string(e.level) + " (Figure 11, left)");
-  for (const auto& p : result.pictures) write_picture(o, p);
+  for (size_t i = 0; i < result.pictures.size(); ++i) {
+    write_picture(o, result.pictures[i], e.picture_coefficients[i]);
+  }
 }
 
 }  // namespace
@@ -121,6 +138,7 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_flag("--full-resolution", o->full_resolution,
                 "earth: expand the raster as it is, not halved as the paper did (5' -> 10')");
   cmd->callback([o] {
+    prepare_output(*o);
     if (o->name == "sqrt-abs") run_sqrt_abs(*o);
     if (o->name == "earth") run_earth(*o);
   });

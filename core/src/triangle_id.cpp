@@ -63,8 +63,7 @@ bool TriangleId::valid() const {
 }
 
 int TriangleId::level() const {
-  assert(valid());
-  if (!valid()) return -1;  // release builds: defined, and no shift below can go wrong
+  if (!valid()) return -1;  // defined, so that no shift below can go wrong
   return (kRootSentinelBit - std::countr_zero(raw_)) / 2;
 }
 
@@ -74,7 +73,6 @@ uint32_t TriangleId::root_index() const {
 }
 
 uint64_t TriangleId::index() const {
-  assert(valid());
   if (!valid()) return 0;
   return raw_ >> (kRootSentinelBit - 2 * level() + 1);
 }
@@ -85,7 +83,6 @@ int TriangleId::child_position(int k) const {
 }
 
 TriangleId TriangleId::child(int c) const {
-  assert(level() < kMaxLevel && c >= 0 && c <= 3);
   if (!valid() || level() >= kMaxLevel || c < 0 || c > 3) return TriangleId();
   // Replace the sentinel by the child's two bits followed by a new sentinel two bits lower.
   const uint64_t lsb = lowest_bit(raw_);
@@ -112,13 +109,11 @@ bool TriangleId::contains(TriangleId other) const {
 }
 
 TriangleId TriangleId::range_min(int level) const {
-  assert(level >= this->level() && level <= kMaxLevel);
   if (!valid() || level < this->level() || level > kMaxLevel) return TriangleId();
   return TriangleId(raw_ - lowest_bit(raw_) + sentinel_for_level(level));
 }
 
 TriangleId TriangleId::range_max(int level) const {
-  assert(level >= this->level() && level <= kMaxLevel);
   if (!valid() || level < this->level() || level > kMaxLevel) return TriangleId();
   return TriangleId(raw_ + lowest_bit(raw_) - sentinel_for_level(level));
 }

@@ -33,7 +33,10 @@ ax.set_title(title)
 ax.grid(True, which="both", alpha=0.3)
 ax.legend()
 fig.tight_layout()
-fig.savefig(png_path)
+import os
+partial = png_path + ".partial"
+fig.savefig(partial, format="png")
+os.replace(partial, png_path)
 )PY";
 
 // Single-quoted for the shell.
@@ -63,7 +66,10 @@ ax.set_ylabel("latitude")
 ax.set_title(title)
 fig.colorbar(im, ax=ax, shrink=0.8, label="metres")
 fig.tight_layout()
-fig.savefig(png_path)
+import os
+partial = png_path + ".partial"
+fig.savefig(partial, format="png")
+os.replace(partial, png_path)
 )PY";
 
 bool run_script(const char* script, const std::string& args, const std::string& png_path,

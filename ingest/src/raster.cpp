@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <numeric>
+#include <stdexcept>
 
 namespace spherelet::ingest {
 namespace {
@@ -57,6 +58,8 @@ struct Source {
   GDALDataset* get() const { return warped ? warped.get() : file.get(); }
 };
 
+constexpr double kWarpNoData = -1.0e30;
+
 // Rasters in a projected CRS are warped to WGS 84 longitude/latitude; a raster without a CRS is
 // taken to be geographic already (ETOPO's netCDF files carry none). Returns a note for the
 // description, or nullopt when the CRS cannot be handled.
@@ -70,8 +73,20 @@ std::optional<std::string> make_geographic(Source& src, const std::string& path,
   wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   char* wkt = nullptr;
   wgs84.exportToWkt(&wkt);
-  GDALDatasetH warped = GDALAutoCreateWarpedVRT(GDALDataset::ToHandle(src.file.get()), nullptr, wkt,
-                                                GRA_Bilinear, 0.125, nullptr);
+  // Pixels of the warped grid that no source pixel reaches are marked NODATA (and so filled from
+  // their neighbours), instead of the warper's default zeros, which would be cliffs.
+  GDALWarpOptions* options = GDALCreateWarpOptions();
+  options->nBandCount = 1;
+  options->panSrcBands = static_cast<int*>(CPLMalloc(sizeof(int)));
+  options->panSrcBands[0] = 1;
+  options->panDstBands = static_cast<int*>(CPLMalloc(sizeof(int)));
+  options->panDstBands[0] = 1;
+  options->padfDstNoDataReal = static_cast<double*>(CPLMalloc(sizeof(double)));
+  options->padfDstNoDataReal[0] = kWarpNoData;
+  options->papszWarpOptions = CSLSetNameValue(options->papszWarpOptions, "INIT_DEST", "NO_DATA");
+  GDALDatasetH warped = GDALAutoCreateWarpedVRTEx(GDALDataset::ToHandle(src.file.get()), nullptr,
+                                                  wkt, GRA_Bilinear, 0.125, options, nullptr);
+  GDALDestroyWarpOptions(options);
   CPLFree(wkt);
   if (warped == nullptr) {
     fail(error, path + ": cannot reproject from " + crs_name(*srs) + " to longitude/latitude" +
@@ -80,6 +95,21 @@ std::optional<std::string> make_geographic(Source& src, const std::string& path,
   }
   src.warped.reset(GDALDataset::FromHandle(warped));
   return "reprojected from " + crs_name(*srs) + " to WGS 84";
+}
+
+// More than this many samples (4 GB of doubles) is refused with a message, not a bad_alloc.
+constexpr uint64_t kMaxSamples = uint64_t{1} << 29;
+
+// Rows centred within a tenth of a sample of a pole are put exactly on it, so that the pole row is
+// recognised, collapsed to one value and reached by the sampler.
+void snap_to_poles(Raster& r) {
+  const double tolerance = 0.1 * std::abs(r.dlat);
+  const double end = r.lat_of_row(r.height - 1);
+  const double first =
+      std::abs(std::abs(r.lat0) - 90) < tolerance ? std::copysign(90.0, r.lat0) : r.lat0;
+  const double last = std::abs(std::abs(end) - 90) < tolerance ? std::copysign(90.0, end) : end;
+  r.lat0 = first;
+  r.dlat = (last - first) / (r.height - 1);
 }
 
 // NODATA, netCDF's missing and fill values, and non-finite numbers all mark a missing sample.
@@ -154,7 +184,7 @@ void drop_duplicate_column(Raster& r) {
 // All samples of a row centred on a pole stand for one point: give them their mean.
 void collapse_pole_rows(Raster& r) {
   for (int row : {0, r.height - 1}) {
-    if (std::abs(std::abs(r.lat_of_row(row)) - 90) > 1e-9) continue;
+    if (std::abs(std::abs(r.lat_of_row(row)) - 90) > 1e-9) continue;  // see snap_to_poles
     double* first = &r.values[static_cast<size_t>(row) * r.width];
     const double mean = std::accumulate(first, first + r.width, 0.0) / r.width;
     std::fill(first, first + r.width, mean);
@@ -198,23 +228,41 @@ std::optional<Raster> load_raster(const std::string& path, std::string* error) {
   r.dlat = gt[5];
   r.lon0 = gt[0] + 0.5 * gt[1];
   r.lat0 = gt[3] + 0.5 * gt[5];
-  const double lat_end = r.lat_of_row(r.height - 1);
-  if (std::max(std::abs(r.lat0), std::abs(lat_end)) > 90 + 1e-6 * std::abs(r.dlat) ||
-      std::abs(r.dlon) * (r.width - 1) > 360 + 0.1 * std::abs(r.dlon)) {
-    return fail(error, path + " does not have longitude/latitude coordinates (latitudes reach " +
-                           std::to_string(std::max(std::abs(r.lat0), std::abs(lat_end))) + ")");
+  if (static_cast<uint64_t>(r.width) * static_cast<uint64_t>(r.height) > kMaxSamples) {
+    return fail(error, path + " has " + std::to_string(r.width) + " x " + std::to_string(r.height) +
+                           " samples, more than the " + std::to_string(kMaxSamples) +
+                           " this reader holds in memory");
   }
+  // A tenth of a sample of slack: files with float32 coordinates are off in the sixth digit.
+  const double lat_end = r.lat_of_row(r.height - 1);
+  const double reach = std::max(std::abs(r.lat0), std::abs(lat_end));
+  if (reach > 90 + 0.1 * std::abs(r.dlat)) {
+    return fail(error, path + " does not have longitude/latitude coordinates (latitudes reach " +
+                           std::to_string(reach) + ")");
+  }
+  if (std::abs(r.dlon) * (r.width - 1) > 360 + 0.1 * std::abs(r.dlon)) {
+    return fail(error, path + " does not have longitude/latitude coordinates (its columns span " +
+                           std::to_string(std::abs(r.dlon) * (r.width - 1)) + " degrees)");
+  }
+  snap_to_poles(r);
   GDALRasterBand* band = ds->GetRasterBand(1);
   r.values.resize(static_cast<size_t>(r.width) * r.height);
   if (band->RasterIO(GF_Read, 0, 0, r.width, r.height, r.values.data(), r.width, r.height,
                      GDT_Float64, 0, 0, nullptr) != CE_None) {
     return fail(error, path + ": reading the samples failed" + QuietGdal::last());
   }
-  const std::vector<double> markers = missing_markers(band);
+  std::vector<double> markers = missing_markers(band);
+  if (src.warped) markers.push_back(kWarpNoData);
+  // Packed files store heights as raw * scale + offset.
+  int has_scale = 0, has_offset = 0;
+  const double scale = band->GetScale(&has_scale), offset = band->GetOffset(&has_offset);
   std::vector<bool> missing(r.values.size());
   for (size_t i = 0; i < r.values.size(); ++i) {
     missing[i] = is_missing(r.values[i], markers);
     r.filled += missing[i];
+    if (!missing[i] && (has_scale || has_offset)) {
+      r.values[i] = r.values[i] * (has_scale ? scale : 1.0) + (has_offset ? offset : 0.0);
+    }
   }
   if (r.filled == r.values.size()) return fail(error, path + " holds no valid sample");
   if (r.filled > 0 && !fill_missing(r, missing)) {
@@ -236,43 +284,72 @@ std::optional<Raster> load_raster(const std::string& path, std::string* error) {
 namespace spherelet::ingest {
 namespace {
 
-// The [1/4 1/2 1/4] tent along a row or column of n samples, wrapping or clamping at the ends.
-double tent(const Raster& r, int row, int col, bool along_row) {
-  const int n = along_row ? r.width : r.height;
-  const int i = along_row ? col : row;
-  auto at = [&](int k) {
-    if (along_row) {
-      k = r.wraps ? (k + n) % n : std::clamp(k, 0, n - 1);
-      return r.at(row, k);
-    }
-    return r.at(std::clamp(k, 0, n - 1), col);
+// One axis of the halving: `n` samples spaced `d` apart from `first`.
+struct Axis {
+  int n;
+  double first, d;
+  bool wraps;
+};
+
+// How an axis halves: an even count averages neighbouring pairs (the new centres fall between the
+// old, so pixel-registered cells keep their extent, poles included); an odd count keeps every
+// second sample after a [1/4 1/2 1/4] tent (grid-registered, keeping both ends, e.g. the poles).
+struct Halving {
+  bool pairs;
+  Axis out;
+};
+
+Halving halving(const Axis& a) {
+  if (a.n % 2 == 0) return {true, {a.n / 2, a.first + 0.5 * a.d, 2 * a.d, a.wraps}};
+  return {false, {(a.n + 1) / 2, a.first, 2 * a.d, false}};
+}
+
+// The halved value at new index i of a line of samples read through `at(k)`.
+template <typename At>
+double halved(const Halving& h, const Axis& a, int i, At at) {
+  if (h.pairs) return 0.5 * (at(2 * i) + at(2 * i + 1));
+  auto clamped = [&](int k) {
+    if (a.wraps) return at((k + a.n) % a.n);
+    return at(std::clamp(k, 0, a.n - 1));
   };
-  return 0.25 * at(i - 1) + 0.5 * at(i) + 0.25 * at(i + 1);
+  return 0.25 * clamped(2 * i - 1) + 0.5 * clamped(2 * i) + 0.25 * clamped(2 * i + 1);
 }
 
 }  // namespace
 
 Raster halve_resolution(const Raster& r) {
-  // Filter along rows into a temporary, then along columns while subsampling.
-  Raster rows = r;
+  const Axis cols{r.width, r.lon0, r.dlon, r.wraps}, rows{r.height, r.lat0, r.dlat, false};
+  const Halving hc = halving(cols), hr = halving(rows);
+  if (r.wraps && !hc.pairs) {
+    throw std::invalid_argument("cannot halve a raster that wraps with an odd number (" +
+                                std::to_string(r.width) + ") of columns");
+  }
+  if (hc.out.n < 2 || hr.out.n < 2) {
+    throw std::invalid_argument("a " + std::to_string(r.width) + " x " + std::to_string(r.height) +
+                                " raster is too small to halve");
+  }
+  // Along rows into a temporary, then along columns.
+  std::vector<double> by_row(static_cast<size_t>(hc.out.n) * r.height);
   for (int row = 0; row < r.height; ++row) {
-    for (int col = 0; col < r.width; ++col) {
-      rows.values[static_cast<size_t>(row) * r.width + col] = tent(r, row, col, true);
+    for (int i = 0; i < hc.out.n; ++i) {
+      by_row[static_cast<size_t>(row) * hc.out.n + i] =
+          halved(hc, cols, i, [&](int k) { return r.at(row, k); });
     }
   }
   Raster out;
-  out.width = (r.width + 1) / 2;
-  out.height = (r.height + 1) / 2;
-  out.lon0 = r.lon0;
-  out.lat0 = r.lat0;
-  out.dlon = 2 * r.dlon;
-  out.dlat = 2 * r.dlat;
-  out.wraps = r.wraps && r.width % 2 == 0;
+  out.width = hc.out.n;
+  out.height = hr.out.n;
+  out.lon0 = hc.out.first;
+  out.dlon = hc.out.d;
+  out.lat0 = hr.out.first;
+  out.dlat = hr.out.d;
+  out.wraps = hc.out.wraps;
   out.filled = r.filled;
   out.values.resize(static_cast<size_t>(out.width) * out.height);
-  for (int row = 0; row < out.height; ++row) {
+  for (int i = 0; i < out.height; ++i) {
     for (int col = 0; col < out.width; ++col) {
-      out.values[static_cast<size_t>(row) * out.width + col] = tent(rows, 2 * row, 2 * col, false);
+      out.values[static_cast<size_t>(i) * out.width + col] = halved(
+          hr, rows, i, [&](int k) { return by_row[static_cast<size_t>(k) * out.width + col]; });
     }
   }
   collapse_pole_rows(out);

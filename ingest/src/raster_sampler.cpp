@@ -21,7 +21,8 @@ RasterSampler::RasterSampler(const Raster& raster) : raster_(&raster) {
   const bool north_first = raster.dlat < 0;
   north_row_ = north_first ? 0 : raster.height - 1;
   south_row_ = north_first ? raster.height - 1 : 0;
-  const double half = 0.5 * std::abs(raster.dlat) + 1e-9;
+  // A tenth of a sample of slack, as the loader allows for float32 coordinates.
+  const double half = 0.6 * std::abs(raster.dlat);
   reaches_north_ = raster.lat_of_row(north_row_) + half >= 90;
   reaches_south_ = raster.lat_of_row(south_row_) - half <= -90;
   north_pole_ = row_mean(raster, north_row_);
@@ -47,7 +48,10 @@ double RasterSampler::row_value(int row, double col) const {
 std::optional<double> RasterSampler::at(LatLon p) const {
   const Raster& r = *raster_;
   if (!std::isfinite(p.lat) || !std::isfinite(p.lon) || std::abs(p.lat) > 90) return std::nullopt;
-  double col = (p.lon - r.lon0) / r.dlon;
+  // Longitudes are ambiguous by whole turns: take the one at or east of the first column.
+  double lon = std::fmod(p.lon - r.lon0, 360.0);
+  if (lon < 0) lon += 360;
+  double col = lon / r.dlon;
   if (r.wraps) {
     col = std::fmod(col, r.width);
     if (col < 0) col += r.width;

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 
 #include "raster_files.h"
 #include "spherelet/ingest/raster_sampler.h"
@@ -234,6 +236,121 @@ TEST(HalveResolution, SmoothsAwayDetailAtTheFinestScale) {
   const Raster h = halve_resolution(*r);
   // A one-sample checkerboard is the tent's null frequency.
   for (int row = 1; row < h.height - 1; row += 7) EXPECT_NEAR(h.at(row, 33), 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace spherelet::ingest
+
+namespace spherelet::ingest {
+namespace {
+
+TEST(HalveResolution, PixelRegisteredRastersStillReachBothPoles) {
+  const auto r = load_raster("NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE", nullptr);
+  ASSERT_TRUE(r);
+  const Raster h = halve_resolution(*r);
+  EXPECT_EQ(h.width, 180);
+  EXPECT_EQ(h.height, 90);
+  EXPECT_TRUE(h.wraps);
+  EXPECT_TRUE(RasterSampler(h).global());
+  EXPECT_NEAR(std::abs(h.lat0), 89.0, 1e-9);  // pairs of 89.5 and 88.5
+}
+
+TEST(HalveResolution, RefusesOddWrappingWidthsAndTinyRasters) {
+  Raster odd;
+  odd.width = 3;
+  odd.height = 4;
+  odd.dlon = 120;
+  odd.dlat = -45;
+  odd.lon0 = -120;
+  odd.lat0 = 67.5;
+  odd.wraps = true;
+  odd.values.assign(12, 1.0);
+  EXPECT_THROW(halve_resolution(odd), std::invalid_argument);
+  Raster tiny = odd;
+  tiny.width = 2;
+  tiny.height = 2;
+  tiny.dlon = 180;
+  tiny.values.assign(4, 1.0);
+  EXPECT_THROW(halve_resolution(tiny), std::invalid_argument);
+}
+
+TEST(LoadRaster, Float32CoordinatesStillReachThePoles) {
+  // etopo20's first row is centred at 89.8333154 with a spacing of 0.3333333: a hair short of
+  // the pole by its own numbers.
+  const auto r = load_raster("NETCDF:\"/usr/share/ferret-vis/data/etopo20.cdf\":ROSE", nullptr);
+  ASSERT_TRUE(r);
+  const RasterSampler s(*r);
+  EXPECT_TRUE(s.global());
+  EXPECT_TRUE(s.at({90, 0}));
+  EXPECT_TRUE(s.at({-90, 45}));
+}
+
+TEST(LoadRaster, AGridRegisteredPoleRowSlightlyPastThePoleIsStillOnePoint) {
+  const TempDir dir;
+  const auto path = dir.file("past.tif");
+  write_geotiff(path, 8, 5, {-202.5, 45, 0, 90.0000004 + 22.5, 0, -45},
+                [](double lat, double lon) { return lat + lon; });
+  const auto r = load_raster(path, nullptr);
+  ASSERT_TRUE(r);
+  const RasterSampler s(*r);
+  EXPECT_DOUBLE_EQ(*s.at({90, 0}), *s.at({90, 45}));
+  EXPECT_DOUBLE_EQ(*s.at({90, 0}), *s.at({90, 90}));
+}
+
+TEST(RasterSampler, RegionalRastersAnswerForEitherNameOfALongitude) {
+  const TempDir dir;
+  const auto path = dir.file("pacific.tif");
+  write_geotiff(path, 50, 20, {200, 1, 0, 30, 0, -1}, [](double, double lon) { return lon; });
+  const auto r = load_raster(path, nullptr);
+  ASSERT_TRUE(r);
+  const RasterSampler s(*r);
+  ASSERT_TRUE(s.at({20, 210.5}));
+  EXPECT_DOUBLE_EQ(*s.at({20, -149.5}), *s.at({20, 210.5}));
+  EXPECT_NEAR(*s.at({20, 210.5}), 210.5, 1e-9);
+  EXPECT_FALSE(s.at({20, 100}));
+}
+
+TEST(LoadRaster, ReprojectionLeavesNoFalseZerosOutsideTheSourceFootprint) {
+  const TempDir dir;
+  const auto path = dir.file("utm.tif");
+  // UTM zone 33N: the warped lon/lat box has corners the source does not reach.
+  write_geotiff(
+      path, 60, 60, {400000, 1000, 0, 5500000, 0, -1000}, [](double, double) { return 250.0; },
+      GDT_Float32, std::nullopt, {}, 32633);
+  std::string error;
+  const auto r = load_raster(path, &error);
+  ASSERT_TRUE(r) << error;
+  const auto [lo, hi] = std::minmax_element(r->values.begin(), r->values.end());
+  EXPECT_NEAR(*lo, 250.0, 1e-6);
+  EXPECT_NEAR(*hi, 250.0, 1e-6);
+  EXPECT_GT(r->filled, 0u);  // the corners, reported as filled
+}
+
+TEST(LoadRaster, ScaleAndOffsetOfPackedRastersAreApplied) {
+  const TempDir dir;
+  const auto path = dir.file("packed.tif");
+  write_geotiff(
+      path, 36, 18, {-180, 10, 0, 90, 0, -10}, [](double lat, double) { return lat; }, GDT_Int16);
+  {
+    GDALDataset* ds = GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_UPDATE);
+    ASSERT_NE(ds, nullptr);
+    ds->GetRasterBand(1)->SetScale(0.5);
+    ds->GetRasterBand(1)->SetOffset(100);
+    GDALClose(GDALDataset::ToHandle(ds));
+  }
+  const auto r = load_raster(path, nullptr);
+  ASSERT_TRUE(r);
+  EXPECT_DOUBLE_EQ(r->at(0, 0), 85 * 0.5 + 100);
+  EXPECT_DOUBLE_EQ(r->at(17, 3), -85 * 0.5 + 100);
+}
+
+TEST(LoadRaster, WideColumnsAreRefusedForTheirLongitudes) {
+  const TempDir dir;
+  const auto path = dir.file("wide.tif");
+  write_geotiff(path, 400, 10, {-180, 1, 0, 90, 0, -1}, [](double, double) { return 1.0; });
+  std::string error;
+  EXPECT_FALSE(load_raster(path, &error));
+  EXPECT_NE(error.find("columns span"), std::string::npos) << error;
 }
 
 }  // namespace

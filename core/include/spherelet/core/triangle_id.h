@@ -42,9 +42,10 @@ class TriangleId {
   constexpr uint64_t raw() const { return raw_; }
   // A sentinel is present, at an even distance below the root bits, and the root is < 20.
   bool valid() const;
-  // REQUIRES (all below): valid(), checked by debug asserts. Ids decoded from untrusted bytes
-  // must be checked with valid() first; should one slip through, release builds still do nothing
-  // undefined: level() is -1, index() 0, and ids derived from it are invalid.
+  // REQUIRES (below, unless said otherwise): valid(), checked by debug asserts. Ids decoded from
+  // untrusted bytes are checked with valid() first; level(), index(), child() and range_min/max
+  // stay total all the same: level() of an invalid id is -1, index() 0, and ids derived from it,
+  // or from arguments out of range, are invalid.
   int level() const;
   uint32_t root_index() const;
   uint64_t index() const;

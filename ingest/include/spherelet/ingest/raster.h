@@ -37,10 +37,12 @@ std::optional<Raster> load_raster(const std::string& path, std::string* error);
 
 namespace spherelet::ingest {
 
-// Half the resolution: every second sample of every second row, after a [1/4 1/2 1/4] tent filter
-// in both directions (wrapping across the antimeridian when the raster wraps, clamped at its
-// first and last rows). The paper resampled ETOPO5 to 10 arc minutes this way before expanding
-// it (section 5.1). REQUIRES: width, height >= 3.
+// Half the resolution in both directions, keeping the raster's extent: an even number of samples
+// is averaged in pairs (pixel-registered cells, whose new centres fall between the old), an odd
+// number keeps every second sample after a [1/4 1/2 1/4] tent (grid-registered, ends kept, so a
+// pole row stays on its pole). The paper resampled ETOPO5 to 10 arc minutes before expanding it
+// (section 5.1). Throws std::invalid_argument for a wrapping raster with an odd number of
+// columns and for a result smaller than 2 x 2.
 Raster halve_resolution(const Raster& r);
 
 }  // namespace spherelet::ingest
