@@ -1,5 +1,6 @@
 #include "spherelet/core/threshold.h"
 
+#include <cassert>
 #include <cmath>
 
 #include "spherelet/core/quadrature.h"
@@ -7,55 +8,60 @@
 namespace spherelet {
 namespace {
 
-size_t threshold_vertex_level(const GeodesicForest& forest, std::span<double> c, int j,
-                              std::span<const double> area, double bound) {
+// Vertex wavelets of level j: the two level-j faces on either side of the vertex's edge.
+void vertex_supports(const GeodesicForest& forest, int j, std::span<const double> area,
+                     double* out) {
   const VertexStencils& s = forest.stencils(j);
-  size_t kept = 0;
   for (size_t i = 0; i < s.size(); ++i) {
     const uint32_t a = s.origin[i] >> 2;
     const FaceEdge b = forest.across(j, a, static_cast<int>(s.origin[i] & 3));
-    const double support = area[a] + (b.valid() ? area[b.face] : 0.0);
-    double& gamma = c[s.first_vertex + i];
-    if (std::abs(gamma) * std::sqrt(support) < bound) {
-      gamma = 0;
-    } else {
-      ++kept;
-    }
+    out[i] = std::sqrt(area[a] + (b.valid() ? area[b.face] : 0.0));
   }
-  return kept;
 }
 
-size_t threshold_face_level(std::span<double> c, size_t faces, std::span<const double> area,
-                            double bound) {
-  size_t kept = 0;
+// Face wavelets of level j: their parent face, three wavelets each.
+void face_supports(size_t faces, std::span<const double> area, double* out) {
   for (size_t f = 0; f < faces; ++f) {
     const double root = std::sqrt(area[f]);
-    for (int m = 0; m < 3; ++m) {
-      double& gamma = c[faces + 3 * f + m];
-      if (std::abs(gamma) * root < bound) {
-        gamma = 0;
-      } else {
-        ++kept;
-      }
-    }
+    out[3 * f] = out[3 * f + 1] = out[3 * f + 2] = root;
   }
-  return kept;
 }
 
 }  // namespace
 
-ThresholdCount apply_threshold(const WaveletTransform& t, std::span<double> c, int level,
-                               double eps, double range) {
+Thresholder::Thresholder(const WaveletTransform& t, int level) : roots_(t.coefficient_count(0)) {
   const GeodesicForest& forest = t.forest();
-  const double bound = eps * range;
-  ThresholdCount count{t.coefficient_count(0), t.coefficient_count(level)};
+  assert(level >= 0 && level <= forest.level());
+  root_support_.resize(t.coefficient_count(level) - roots_);
   for (int j = 0; j < level; ++j) {
     const FlatVector<double> area = face_areas(forest, j);
-    count.kept += is_face_basis(t.basis())
-                      ? threshold_face_level(c, forest.face_count(j), area, bound)
-                      : threshold_vertex_level(forest, c, j, area, bound);
+    double* out = root_support_.data() + (t.coefficient_count(j) - roots_);
+    if (is_face_basis(t.basis())) {
+      face_supports(forest.face_count(j), area, out);
+    } else {
+      vertex_supports(forest, j, area, out);
+    }
+  }
+}
+
+ThresholdCount Thresholder::apply(std::span<double> c, double eps, double range) const {
+  assert(c.size() >= roots_ + root_support_.size());
+  const double bound = eps * range;
+  ThresholdCount count{roots_, roots_ + root_support_.size()};
+  double* gamma = c.data() + roots_;
+  for (size_t i = 0; i < root_support_.size(); ++i) {
+    if (std::abs(gamma[i]) * root_support_[i] < bound) {
+      gamma[i] = 0;
+    } else {
+      ++count.kept;
+    }
   }
   return count;
+}
+
+ThresholdCount apply_threshold(const WaveletTransform& t, std::span<double> c, int level,
+                               double eps, double range) {
+  return Thresholder(t, level).apply(c, eps, range);
 }
 
 }  // namespace spherelet

@@ -17,6 +17,7 @@ namespace {
 // out: the common start of every experiment of section 5.1.
 struct Prepared {
   std::unique_ptr<WaveletTransform> transform;
+  std::unique_ptr<Thresholder> thresholder;
   FlatVector<double> samples, weights, analysed;
   double range = 0;
   int expansion = 0;
@@ -33,6 +34,7 @@ Prepared prepare(const GeodesicForest& forest, Basis basis, const SphereFunction
   p.weights = faces ? face_areas(forest, fine) : vertex_areas(forest, fine);
   const auto [lo, hi] = std::minmax_element(p.samples.begin(), p.samples.end());
   p.range = *hi - *lo;
+  p.thresholder = std::make_unique<Thresholder>(*p.transform, p.expansion);
   p.analysed = p.samples;
   p.transform->analyse(p.analysed, fine);
   std::fill(
@@ -43,7 +45,7 @@ Prepared prepare(const GeodesicForest& forest, Basis basis, const SphereFunction
 
 size_t kept_at(const Prepared& p, double eps, FlatVector<double>& c) {
   std::copy(p.analysed.begin(), p.analysed.end(), c.begin());
-  return apply_threshold(*p.transform, c, p.expansion, eps, p.range).kept;
+  return p.thresholder->apply(c, eps, p.range).kept;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <span>
 
+#include "spherelet/core/huge_page_allocator.h"
 #include "spherelet/core/wavelet_transform.h"
 
 namespace spherelet {
@@ -18,7 +19,22 @@ struct ThresholdCount {
   size_t total = 0;  // all coefficients
 };
 
-// Zeroes the small gammas of an analysed array c of level `level` in place.
+// sqrt(supp(psi)) for every wavelet coefficient of an expansion to `level`, computed once, so
+// that trying many thresholds is one streaming pass each.
+class Thresholder {
+ public:
+  // REQUIRES: 0 <= level <= t.forest().level(); t outlives the thresholder.
+  Thresholder(const WaveletTransform& t, int level);
+
+  // Zeroes the small gammas of an analysed array c (at least coefficient_count(level) long).
+  ThresholdCount apply(std::span<double> c, double eps, double range) const;
+
+ private:
+  size_t roots_;
+  FlatVector<double> root_support_;  // indexed like the coefficients from roots_ on
+};
+
+// One-off convenience: Thresholder(t, level).apply(c, eps, range).
 ThresholdCount apply_threshold(const WaveletTransform& t, std::span<double> c, int level,
                                double eps, double range);
 
