@@ -32,6 +32,22 @@ TEST(Threshold, ZeroToleranceKeepsEveryNonzeroCoefficient) {
   }
 }
 
+TEST(Threshold, AThresholderReusedAcrossTolerancesMatchesOneOffThresholding) {
+  const GeodesicForest forest(ShapeKind::kTetrahedron, 5);
+  for (Basis b : {Basis::kButterfly, Basis::kLiftedBioHaar}) {
+    const auto t = make_transform(forest, b);
+    const Thresholder reusable(*t, 5);
+    for (int i : {2, 6, 10}) {
+      auto a = analysed(*t, 5);
+      auto c = a;
+      const ThresholdCount once = apply_threshold(*t, a, 5, std::ldexp(1.0, -i), 1.0);
+      const ThresholdCount again = reusable.apply(c, std::ldexp(1.0, -i), 1.0);
+      EXPECT_EQ(once.kept, again.kept);
+      EXPECT_EQ(a, c);
+    }
+  }
+}
+
 TEST(Threshold, HugeToleranceLeavesOnlyTheRoots) {
   const GeodesicForest forest(ShapeKind::kOctahedron, 4);
   const auto t = make_transform(forest, Basis::kLinear);
