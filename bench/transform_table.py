@@ -57,9 +57,9 @@ def main(path, peers):
             basis, shape, level = rest
             sizes[(shape, level)].append(basis)
     ctx = data["context"]
-    print(f"Machine: {ctx.get('num_cpus')} CPUs at {ctx.get('mhz_per_cpu')} MHz, "
-          f"caches {', '.join(str(c['size'] // 1024) + ' KiB L' + str(c['level']) for c in ctx.get('caches', []))}; "
-          f"one thread; {ctx.get('date')}.\n")
+    caches = ", ".join(f"{c['size'] // 1024} KiB L{c['level']}" for c in ctx.get("caches", []))
+    print(f"Machine: {ctx.get('num_cpus')} CPUs at {ctx.get('mhz_per_cpu')} MHz"
+          f"{', caches ' + caches if caches else ''}; one thread; {ctx.get('date')}.\n")
     for (shape, level), bases in sizes.items():
         where = f"{shape}/{level}"
         band = ms[f"bandwidth/{where}"]
