@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "spherelet/core/error_metrics.h"
 #include "spherelet/core/quadrature.h"
 #include "spherelet/core/threshold.h"
 #include "spherelet/core/wavelet_transform.h"
@@ -21,17 +22,6 @@ struct DemoOptions {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// Area-weighted relative l1 error, sum w |f - g| / sum w |f|, at the finest level's samples.
-double relative_l1(std::span<const double> f, std::span<const double> g,
-                   std::span<const double> w) {
-  double num = 0, den = 0;
-  for (size_t k = 0; k < f.size(); ++k) {
-    num += w[k] * std::abs(f[k] - g[k]);
-    den += w[k] * std::abs(f[k]);
-  }
-  return num / den;
 }
 
 void run_basis(const GeodesicForest& forest, Basis basis) {
@@ -59,7 +49,7 @@ void run_basis(const GeodesicForest& forest, Basis basis) {
     transform->synthesise(c, 0, level);
     const double synthesis = seconds_since(t0);
     std::printf("%10s %12zu %12.5f %9.1fms %9.1fms\n", ("2^-" + std::to_string(i)).c_str(),
-                count.kept, relative_l1(samples, c, weights), analysis * 1e3, synthesis * 1e3);
+                count.kept, error_norms(samples, c, weights).relative_l1, analysis * 1e3, synthesis * 1e3);
   }
 }
 
