@@ -49,7 +49,8 @@ void run_basis(const GeodesicForest& forest, Basis basis) {
     transform->synthesise(c, 0, level);
     const double synthesis = seconds_since(t0);
     std::printf("%10s %12zu %12.5f %9.1fms %9.1fms\n", ("2^-" + std::to_string(i)).c_str(),
-                count.kept, error_norms(samples, c, weights).relative_l1, analysis * 1e3, synthesis * 1e3);
+                count.kept, error_norms(samples, c, weights).relative_l1, analysis * 1e3,
+                synthesis * 1e3);
   }
 }
 
