@@ -43,6 +43,8 @@ find_package(CLI11 REQUIRED)
 add_subdirectory(core)
 add_subdirectory(ingest)
 add_subdirectory(experiments)
+add_subdirectory(proto)
+add_subdirectory(server)
 add_subdirectory(cli)
 
 if(SPHERELET_BUILD_TESTS)
