@@ -6,12 +6,16 @@
 
 #include "demo.h"
 #include "experiment.h"
+#include "forest_commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"spherelet: spherical wavelets (Schroeder & Sweldens 1995) for planetary relief"};
   app.require_subcommand(1);
   spherelet::cli::add_demo_command(app);
   spherelet::cli::add_experiment_command(app);
+  spherelet::cli::add_build_command(app);
+  spherelet::cli::add_info_command(app);
+  spherelet::cli::add_query_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -4,5 +4,6 @@ file(GLOB SPHERELET_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s
 add_library(spherelet_core ${SPHERELET_CORE_SOURCES})
 add_library(spherelet::core ALIAS spherelet_core)
 target_include_directories(spherelet_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(spherelet_core PUBLIC Eigen3::Eigen PRIVATE spherelet_warnings)
+find_package(ZLIB REQUIRED)
+target_link_libraries(spherelet_core PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB spherelet_warnings)
 target_compile_features(spherelet_core PUBLIC cxx_std_20)

@@ -43,6 +43,14 @@ class VertexTransform final : public WaveletTransform {
 
   // The stencil predicting the vertices new at level j+1.
   const PredictionStencil& prediction(int j) const { return prediction_[j]; }
+  // The primal lifting weights s_{j,v1,m} and s_{j,v2,m} of the vertices new at level j+1, in
+  // stencil order; empty for the unlifted bases.
+  std::span<const double> lift_v1(int j) const {
+    return lift_v1_.empty() ? std::span<const double>() : std::span<const double>(lift_v1_[j]);
+  }
+  std::span<const double> lift_v2(int j) const {
+    return lift_v2_.empty() ? std::span<const double>() : std::span<const double>(lift_v2_[j]);
+  }
 
  protected:
   void analyse_level(std::span<double> c, int j, std::span<double> scratch) const override;

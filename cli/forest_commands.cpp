@@ -1,0 +1,232 @@
+#include "forest_commands.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <thread>
+
+#include "spherelet/core/forest_builder.h"
+#include "spherelet/core/forest_service.h"
+#include "spherelet/core/point_evaluation.h"
+#include "spherelet/ingest/raster.h"
+#include "spherelet/ingest/raster_sampler.h"
+
+namespace spherelet::cli {
+namespace {
+
+constexpr const char* kEtopo5 = "NETCDF:\"/usr/share/ferret-vis/data/etopo5.cdf\":ROSE";
+
+struct BuildCommand {
+  std::string input = kEtopo5;
+  std::string output;
+  std::string shape = "icosahedron", basis = "lifted-butterfly";
+  int level = 10, band = 3;
+  double quantum = 1;
+};
+
+// The representation against the raster at every one of its samples, weighted by the area a
+// sample stands for (cos latitude on a lon/lat grid). Split over the cores: this is the build's
+// longest stage at ETOPO5's 9.3 million samples.
+ErrorSummary error_against(const ingest::Raster& r, const GeodesicForest& forest, Basis basis,
+                           std::span<const double> lambda) {
+  const unsigned workers = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  struct Part {
+    double max = 0, sq = 0, abs = 0, ref = 0, w = 0;
+  };
+  std::vector<Part> parts(workers);
+  std::vector<std::thread> threads;
+  for (unsigned k = 0; k < workers; ++k) {
+    threads.emplace_back([&, k] {
+      Part& p = parts[k];
+      for (int row = static_cast<int>(k); row < r.height; row += static_cast<int>(workers)) {
+        const double lat = r.lat_of_row(row);
+        const double w = std::max(0.0, std::cos(lat * M_PI / 180));
+        for (int col = 0; col < r.width; ++col) {
+          const auto v = evaluate(forest, basis, lambda, {lat, r.lon_of_col(col)});
+          const double f = r.at(row, col), d = std::abs(*v - f);
+          p.max = std::max(p.max, d);
+          p.sq += w * d * d;
+          p.abs += w * d;
+          p.ref += w * std::abs(f);
+          p.w += w;
+        }
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  Part all;
+  for (const Part& p : parts) {
+    all.max = std::max(all.max, p.max);
+    all.sq += p.sq;
+    all.abs += p.abs;
+    all.ref += p.ref;
+    all.w += p.w;
+  }
+  return {all.max, std::sqrt(all.sq / all.w), all.ref > 0 ? all.abs / all.ref : 0};
+}
+
+std::string default_output(const BuildCommand& o) {
+  return (o.input == kEtopo5 ? std::string("etopo5") : std::string("forest")) + "-" + o.shape +
+         "-" + std::to_string(o.level) + ".forest";
+}
+
+void run_build(BuildCommand o) {
+  const auto start = std::chrono::steady_clock::now();
+  const bool terminal = ::isatty(STDERR_FILENO);
+  auto stage = [&](const char* what) {
+    if (!terminal) return;
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::fprintf(stderr, "\r\033[K[%6.1f s] %s...", s, what);
+  };
+  BuildOptions b;
+  const auto shape = parse_shape(o.shape);
+  const auto basis = parse_basis(o.basis);
+  if (!shape) throw std::invalid_argument("unknown shape " + o.shape);
+  if (!basis) throw std::invalid_argument("unknown basis " + o.basis);
+  b.shape = *shape;
+  b.basis = *basis;
+  b.level = o.level;
+  b.band = o.band;
+  b.quantum = o.quantum;
+  if (o.output.empty()) o.output = default_output(o);
+  stage("reading the raster");
+  std::string error;
+  const auto raster = ingest::load_raster(o.input, &error);
+  if (!raster) throw std::runtime_error(error);
+  const ingest::RasterSampler sampler(*raster);
+  if (!sampler.global()) {
+    throw std::runtime_error(o.input +
+                             " does not cover the whole sphere; spherelet builds global "
+                             "forests (a regional raster is not supported yet)");
+  }
+  b.source = raster->description;
+  const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
+  BuiltForest built = build_forest(b, f, stage);
+  stage("measuring against the raster");
+  built.header.representation_error =
+      error_against(*raster, *built.forest, b.basis, built.representation);
+  stage("writing");
+  if (!write_forest(o.output, built.header, built.patches, &error)) throw std::runtime_error(error);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (terminal) std::fprintf(stderr, "\r\033[K");
+  const auto store = ForestStore::open(o.output, &error);
+  if (!store) throw std::runtime_error(error);
+  const ErrorSummary& e = built.header.representation_error;
+  std::printf(
+      "wrote %s: %s %s level %d, %llu coefficients (%llu non-zero), %zu bytes, %.1f s\n"
+      "error against the raster at its %d x %d samples: max %.3g, rms %.3g, relative l1 %.3g "
+      "(%s)\n",
+      o.output.c_str(), o.shape.c_str(), o.basis.c_str(), o.level,
+      static_cast<unsigned long long>(built.header.coefficient_count),
+      static_cast<unsigned long long>(built.header.nonzero_count), store->file_size(), seconds,
+      raster->width, raster->height, e.max, e.rms, e.relative_l1, built.header.units.c_str());
+}
+
+nlohmann::json info_json(const ForestStore& s) {
+  const ForestHeader& h = s.header();
+  return {{"version", h.version},
+          {"digest", s.digest()},
+          {"shape", shape_name(h.shape)},
+          {"basis", basis_name(h.basis)},
+          {"level", h.level},
+          {"band", h.band},
+          {"patch_levels", s.patch_levels()},
+          {"quantum", h.quantum},
+          {"units", h.units},
+          {"source", h.source},
+          {"value_range", {h.min_value, h.max_value}},
+          {"representation_error",
+           {{"max", h.representation_error.max},
+            {"rms", h.representation_error.rms},
+            {"relative_l1", h.representation_error.relative_l1}}},
+          {"coefficients", h.coefficient_count},
+          {"nonzero_coefficients", h.nonzero_count},
+          {"min_max_error", 0.0},
+          {"root_lambda", h.root_lambda},
+          {"bytes", s.file_size()}};
+}
+
+}  // namespace
+
+void add_build_command(CLI::App& app) {
+  auto o = std::make_shared<BuildCommand>();
+  CLI::App* cmd = app.add_subcommand("build", "Build a forest file from a raster");
+  cmd->add_option("--input", o->input, "Any raster GDAL reads")->capture_default_str();
+  cmd->add_option("--output", o->output, "Forest file (default: etopo5-SHAPE-LEVEL.forest)");
+  cmd->add_option("--shape", o->shape, "Base shape")
+      ->check(CLI::IsMember({"tetrahedron", "octahedron", "icosahedron", "hemisphere"}))
+      ->capture_default_str();
+  cmd->add_option("--basis", o->basis, "Wavelet basis")
+      ->check(CLI::IsMember({"linear", "lifted-linear", "quadratic", "lifted-quadratic",
+                             "butterfly", "lifted-butterfly"}))
+      ->capture_default_str();
+  cmd->add_option("--level", o->level, "Finest level")
+      ->check(CLI::Range(1, 11))
+      ->capture_default_str();
+  cmd->add_option("--band", o->band, "Levels per patch")
+      ->check(CLI::Range(1, 6))
+      ->capture_default_str();
+  cmd->add_option("--quantum", o->quantum,
+                  "Quantization step of the coefficients, in the "
+                  "raster's units")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->callback([o] { run_build(*o); });
+}
+
+void add_info_command(CLI::App& app) {
+  auto path = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("info", "What a forest file holds, as JSON");
+  cmd->add_option("file", *path, "Forest file")->required();
+  cmd->callback([path] {
+    std::string error;
+    const auto store = ForestStore::open(*path, &error);
+    if (!store) throw std::runtime_error(error);
+    std::printf("%s\n", info_json(*store).dump(2).c_str());
+  });
+}
+
+void add_query_command(CLI::App& app) {
+  struct Query {
+    std::string file;
+    std::vector<double> bbox{-180, -90, 180, 90};
+    double max_error = 0;
+    std::optional<double> have;
+  };
+  auto q = std::make_shared<Query>();
+  CLI::App* cmd = app.add_subcommand("query", "The patches of a region, one JSON line each");
+  cmd->add_option("file", q->file, "Forest file")->required();
+  cmd->add_option("--bbox", q->bbox, "west,south,east,north in degrees")
+      ->delimiter(',')
+      ->expected(4);
+  cmd->add_option("--max-error", q->max_error, "Error bound")
+      ->required()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--have", q->have, "Bound the client already holds")
+      ->check(CLI::NonNegativeNumber);
+  cmd->callback([q] {
+    const LatLonBox box{q->bbox[0], q->bbox[1], q->bbox[2], q->bbox[3]};
+    if (const auto why = check_box(box)) throw std::invalid_argument(*why);
+    std::string error;
+    const auto s = ForestService::open(q->file, &error);
+    if (!s) throw std::runtime_error(error);
+    for (TriangleId t : s->region(box, q->max_error, q->have)) {
+      const auto p = s->patch(t);
+      std::printf("%s\n", nlohmann::json{{"name", t.to_string()},
+                                         {"levels", {p->first_level, p->last_level}},
+                                         {"coefficients", p->coefficient_count},
+                                         {"bytes", p->coefficients.size()},
+                                         {"bound", p->bound}}
+                              .dump()
+                              .c_str());
+    }
+  });
+}
+
+}  // namespace spherelet::cli

@@ -1,0 +1,57 @@
+#pragma once
+
+// ForestService: the one facade of the engine that the server uses (the OSRM pattern): a forest
+// store opened for serving, with its patches, the region rule that keeps DESIGN.md's error
+// promise, and point evaluation. Thread-safe: every method is const and may run on any number of
+// threads at once.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "spherelet/core/forest_store.h"
+#include "spherelet/core/region.h"
+#include "spherelet/core/sphere.h"
+#include "spherelet/core/triangle_id.h"
+
+namespace spherelet {
+
+struct Elevation {
+  double value = 0;  // the representation at the point, from the coefficients at levels <= level
+  double bound = 0;  // |value - full-resolution representation| <= bound there
+  int level = 0;     // the finest level of coefficients used
+};
+
+class ForestService {
+ public:
+  // Opens the store and makes what evaluation needs. Nullopt with one sentence in *error.
+  static std::unique_ptr<ForestService> open(const std::string& path, std::string* error);
+  ~ForestService();
+
+  const ForestStore& store() const { return *store_; }
+  const ForestHeader& header() const { return store_->header(); }
+
+  // The patch of `id`, or nullopt if `id` is not a patch triangle of this forest.
+  std::optional<PatchView> patch(TriangleId id) const { return store_->patch(id); }
+
+  // The patches a client must apply, coarse to fine (by level, then id), so that its synthesis
+  // differs from the full-resolution representation by at most max_error at every vertex inside
+  // `box` (../shared/DESIGN.md, "The error bound"). With `have`, leaves out those the same query
+  // at max_error = *have selects (a client holding them still lacks only the rest).
+  // REQUIRES: check_box(box) is nullopt; max_error >= 0; *have >= 0 (all finite).
+  std::vector<TriangleId> region(const LatLonBox& box, double max_error,
+                                 std::optional<double> have = std::nullopt) const;
+
+  // The value at `p` that a client holding region(max_error) around p synthesises, in O(level).
+  // Nullopt outside the shape (the hemisphere's south). REQUIRES: max_error >= 0.
+  std::optional<Elevation> elevation(LatLon p, double max_error) const;
+
+ private:
+  struct Engine;
+  ForestService() = default;
+  std::unique_ptr<ForestStore> store_;
+  std::unique_ptr<Engine> engine_;
+};
+
+}  // namespace spherelet

@@ -1,0 +1,123 @@
+#pragma once
+
+// ForestStore: a built forest on disk, memory-mapped for serving (format: docs/format.md).
+//
+// The file holds a header (shape, basis, levels, quantum, units, source, value range, the error of
+// the representation against its source raster), the root scaling coefficients, one index entry
+// per patch triangle (where its bytes are, how many coefficients it has, its error bound), and the
+// packed coefficients (coefficient_codec.h). Every section carries a CRC-32; opening checks them
+// all, so a truncated, corrupt or future-version file is refused with a message that says which.
+//
+// Files are written atomically (temporary file, fsync, rename) and deterministically: the same
+// input and options give the same bytes, so replicas serve the same ETags.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "spherelet/core/base_shape.h"
+#include "spherelet/core/basis.h"
+#include "spherelet/core/triangle_id.h"
+
+namespace spherelet {
+
+struct ErrorSummary {
+  double max = 0, rms = 0, relative_l1 = 0;
+};
+
+struct ForestHeader {
+  static constexpr uint32_t kVersion = 1;
+  uint32_t version = kVersion;
+  ShapeKind shape = ShapeKind::kIcosahedron;
+  Basis basis = Basis::kLiftedButterfly;
+  int level = 0;       // finest level L
+  int band = 3;        // levels per patch (patch_layout.h)
+  double quantum = 1;  // gamma = q * quantum
+  std::string units = "m";
+  std::string source;                   // what was read, and how
+  double min_value = 0, max_value = 0;  // of the representation at its finest vertices
+  ErrorSummary representation_error;    // against the source raster at its own samples
+  uint64_t coefficient_count = 0;       // gammas in all patches
+  uint64_t nonzero_count = 0;           // of which non-zero after quantization
+  std::vector<double> root_lambda;      // lambda_0: one per base vertex (or root face)
+};
+
+// One patch as stored: views into the mapped file, valid while the store lives.
+struct PatchView {
+  TriangleId id;
+  int first_level = 0, last_level = 0;  // the gammas of levels first..last (first = level + 1)
+  uint32_t coefficient_count = 0;       // n for decode_coefficients
+  std::span<const uint8_t> coefficients;
+  // The error bound in this triangle once the patch is applied (with all that the region rule
+  // sends with it), and the stop bound of each descendant at last_level in quadtree order
+  // (4^(last - level) of them), as bound codes (encode_bound below).
+  double bound = 0;
+  std::vector<uint8_t> child_bounds;
+};
+
+// Bounds travel as one byte: 0 is exactly 0, code 1 <= c <= 254 stands for 2^((c - 128) / 8)
+// (in the forest's units), 255 for unbounded; encoding rounds up, so a decoded bound is never
+// below the true one.
+uint8_t encode_bound(double bound);
+double decode_bound(uint8_t code);
+
+// What a build hands to write_forest: the header, and for each patch level (PatchLayout order)
+// one entry per face of that level in quadtree order: its packed coefficients and stop bound.
+struct ForestPatches {
+  struct Entry {
+    std::vector<uint8_t> coefficients;  // coefficient_codec.h
+    uint32_t coefficient_count = 0;
+    float stop_bound = 0;
+  };
+  std::vector<int> patch_levels;
+  std::vector<std::vector<Entry>> entries;  // per patch level
+};
+
+// Writes the forest file atomically: a temporary file beside `path`, fsync, rename, fsync of the
+// folder. On failure returns false with one sentence in *error and leaves any old file intact.
+bool write_forest(const std::string& path, const ForestHeader& header, const ForestPatches& patches,
+                  std::string* error);
+
+class ForestStore {
+ public:
+  // Maps and checks `path`. Nullopt with one sentence in *error if it cannot be read, is not a
+  // spherelet forest, is from a future version, is truncated or fails a checksum.
+  static std::unique_ptr<ForestStore> open(const std::string& path, std::string* error);
+  ~ForestStore();
+  ForestStore(const ForestStore&) = delete;
+  ForestStore& operator=(const ForestStore&) = delete;
+
+  const ForestHeader& header() const { return header_; }
+  // A short hex digest of the whole file: the forest's version for ETags.
+  const std::string& digest() const { return digest_; }
+  size_t file_size() const { return size_; }
+
+  // Patch levels coarse to fine, as in PatchLayout.
+  const std::vector<int>& patch_levels() const { return patch_levels_; }
+  bool is_patch_level(int level) const;
+  // The patch of `id`; nullopt if id is not a face of this forest's shape at a patch level.
+  std::optional<PatchView> patch(TriangleId id) const;
+  // The error bound in `id` (a face at a patch level, or at level L: 0) when a client holds every
+  // coefficient of the bands above it near it and nothing finer: the "stop" bound of the region
+  // rule. REQUIRES: id a face of the shape at a patch level or L.
+  double stop_bound(TriangleId id) const;
+
+ private:
+  ForestStore() = default;
+  bool parse(std::string* error);
+
+  ForestHeader header_;
+  std::string digest_;
+  const uint8_t* data_ = nullptr;
+  size_t size_ = 0;
+  std::vector<int> patch_levels_;
+  std::vector<int> band_end_;         // per level 0..L: last level of its band, or -1
+  std::vector<size_t> index_offset_;  // per level 0..L: byte offset of its index entries, or 0
+  size_t data_offset_ = 0;
+  void* mapping_ = nullptr;
+};
+
+}  // namespace spherelet

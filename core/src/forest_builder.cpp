@@ -1,0 +1,138 @@
+#include "spherelet/core/forest_builder.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <stdexcept>
+
+#include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/error_bound.h"
+#include "spherelet/core/patch_layout.h"
+#include "spherelet/core/vertex_transform.h"
+
+namespace spherelet {
+namespace {
+
+void tell(const std::function<void(const char*)>& progress, const char* stage) {
+  if (progress) progress(stage);
+}
+
+// Quantizes the gammas in place (prefix layout: entries at and above vertex_count(0)) and
+// returns the integers.
+std::vector<int64_t> quantize(FlatVector<double>& c, size_t first, double quantum) {
+  std::vector<int64_t> q(c.size(), 0);
+  for (size_t m = first; m < c.size(); ++m) {
+    const double r = std::nearbyint(c[m] / quantum);
+    if (!(std::abs(r) < 9e15))
+      throw std::invalid_argument("a coefficient does not fit the quantum");
+    q[m] = static_cast<int64_t>(r);
+    c[m] = r * quantum;
+  }
+  return q;
+}
+
+ForestPatches cut_patches(const PatchLayout& layout, const std::vector<int64_t>& q,
+                          const std::vector<std::vector<float>>& stop) {
+  const GeodesicForest& forest = layout.forest();
+  ForestPatches out;
+  const uint32_t roots = forest.shape().root_count();
+  std::vector<int64_t> values;
+  for (size_t i = 0; i < layout.patch_levels().size(); ++i) {
+    const int a = layout.patch_levels()[i];
+    out.patch_levels.push_back(a);
+    auto& entries = out.entries.emplace_back(roots * PatchLayout::faces_per_root(a));
+    for (uint64_t f = 0; f < entries.size(); ++f) {
+      const std::vector<uint32_t> vertices = layout.patch_vertices(TriangleId::from_index(a, f));
+      values.resize(vertices.size());
+      for (size_t k = 0; k < vertices.size(); ++k) values[k] = q[vertices[k]];
+      encode_coefficients(values, entries[f].coefficients);
+      entries[f].coefficient_count = static_cast<uint32_t>(vertices.size());
+      entries[f].stop_bound = stop[i][f];
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
+                         const std::function<void(const char*)>& progress) {
+  if (!is_vertex_basis(o.basis) || o.basis == Basis::kLazy) {
+    throw std::invalid_argument("serving supports the vertex bases other than lazy for now");
+  }
+  if (o.level < 1 || o.level > GeodesicForest::kMaxLevel) {
+    throw std::invalid_argument("level must lie in 1.." +
+                                std::to_string(GeodesicForest::kMaxLevel));
+  }
+  if (o.band < 1 || o.band > 6) throw std::invalid_argument("band must lie in 1..6");
+  if (!(o.quantum > 0) || !std::isfinite(o.quantum)) {
+    throw std::invalid_argument("quantum must be a positive number");
+  }
+  BuiltForest b;
+  tell(progress, "subdividing");
+  b.forest = std::make_unique<GeodesicForest>(o.shape, o.level);
+  const GeodesicForest& forest = *b.forest;
+  tell(progress, "sampling");
+  FlatVector<double> c = sample_vertices(forest, o.level, f);
+  tell(progress, "analysing");
+  const VertexTransform t(forest, o.basis);
+  t.analyse(c, o.level);
+  const std::vector<int64_t> q = quantize(c, forest.vertex_count(0), o.quantum);
+
+  tell(progress, "bounding");
+  const PatchLayout layout(forest, o.band);
+  std::vector<std::vector<float>> stop;
+  for (int a : layout.patch_levels()) {
+    const FlatVector<double> u = truncation_magnitude(t, c, a);
+    stop.push_back(face_maxima(forest, u, a));
+  }
+  tell(progress, "cutting patches");
+  b.patches = cut_patches(layout, q, stop);
+
+  ForestHeader& h = b.header;
+  h.shape = o.shape;
+  h.basis = o.basis;
+  h.level = o.level;
+  h.band = o.band;
+  h.quantum = o.quantum;
+  h.units = o.units;
+  h.source = o.source;
+  h.root_lambda.assign(c.begin(), c.begin() + forest.vertex_count(0));
+  h.coefficient_count = c.size() - forest.vertex_count(0);
+  h.nonzero_count = static_cast<uint64_t>(
+      std::count_if(q.begin() + forest.vertex_count(0), q.end(), [](int64_t v) { return v != 0; }));
+
+  tell(progress, "synthesising");
+  t.synthesise(c, 0, o.level);
+  h.min_value = *std::min_element(c.begin(), c.end());
+  h.max_value = *std::max_element(c.begin(), c.end());
+  b.representation = std::move(c);
+  return b;
+}
+
+bool load_coefficients(const ForestStore& store, const GeodesicForest& forest,
+                       FlatVector<double>& c, std::string* error) {
+  const ForestHeader& h = store.header();
+  assert(h.shape == forest.shape_kind() && h.level == forest.level());
+  const PatchLayout layout(forest, h.band);
+  c.assign(forest.vertex_count(h.level), 0.0);
+  std::copy(h.root_lambda.begin(), h.root_lambda.end(), c.begin());
+  const uint32_t roots = forest.shape().root_count();
+  for (int a : layout.patch_levels()) {
+    for (uint64_t f = 0; f < roots * PatchLayout::faces_per_root(a); ++f) {
+      const auto p = store.patch(TriangleId::from_index(a, f));
+      if (!p) {
+        if (error) *error = "the store lacks a patch of level " + std::to_string(a);
+        return false;
+      }
+      std::string why;
+      if (!apply_patch(layout, p->id, p->coefficients, p->coefficient_count, h.quantum, c, &why)) {
+        if (error) *error = "patch " + p->id.to_string() + ": " + why;
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace spherelet

@@ -1,0 +1,357 @@
+#include "spherelet/core/forest_store.h"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cassert>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+
+#include "byte_io.h"
+
+namespace spherelet {
+namespace {
+
+// docs/format.md. The magic's CR LF catches files mangled by text-mode transfers.
+constexpr char kMagic[8] = {'S', 'P', 'H', 'L', 'E', 'T', '\r', '\n'};
+constexpr uint32_t kSectionCount = 3;
+enum Section : uint32_t { kHeaderSection = 1, kIndexSection = 2, kDataSection = 3 };
+constexpr size_t kPreamble = 16;  // magic, version, section count
+constexpr size_t kTableEntry = 24;
+constexpr size_t kIndexEntry = 20;
+
+uint32_t crc(std::span<const uint8_t> b) {
+  uLong c = crc32(0L, Z_NULL, 0);
+  size_t pos = 0;
+  while (pos < b.size()) {
+    const size_t n = std::min<size_t>(b.size() - pos, 1u << 30);
+    c = crc32(c, b.data() + pos, static_cast<uInt>(n));
+    pos += n;
+  }
+  return static_cast<uint32_t>(c);
+}
+
+std::vector<uint8_t> encode_header(const ForestHeader& h) {
+  ByteWriter w;
+  w.u8(static_cast<uint8_t>(h.shape));
+  w.u8(static_cast<uint8_t>(h.basis));
+  w.u8(static_cast<uint8_t>(h.level));
+  w.u8(static_cast<uint8_t>(h.band));
+  w.f64(h.quantum);
+  w.str(h.units);
+  w.str(h.source);
+  w.f64(h.min_value);
+  w.f64(h.max_value);
+  w.f64(h.representation_error.max);
+  w.f64(h.representation_error.rms);
+  w.f64(h.representation_error.relative_l1);
+  w.u64(h.coefficient_count);
+  w.u64(h.nonzero_count);
+  w.u32(static_cast<uint32_t>(h.root_lambda.size()));
+  for (double v : h.root_lambda) w.f64(v);
+  return w.take();
+}
+
+bool decode_header(std::span<const uint8_t> bytes, ForestHeader& h, std::string* error) {
+  ByteReader r(bytes);
+  const uint8_t shape = r.u8(), basis = r.u8(), level = r.u8(), band = r.u8();
+  h.quantum = r.f64();
+  h.units = r.str();
+  h.source = r.str();
+  h.min_value = r.f64();
+  h.max_value = r.f64();
+  h.representation_error = {r.f64(), r.f64(), r.f64()};
+  h.coefficient_count = r.u64();
+  h.nonzero_count = r.u64();
+  const uint32_t roots = r.u32();
+  if (r.ok() && roots <= 64) {
+    h.root_lambda.resize(roots);
+    for (double& v : h.root_lambda) v = r.f64();
+  }
+  const char* why = nullptr;
+  if (!r.ok() || roots > 64)
+    why = "its header is truncated";
+  else if (!r.at_end())
+    why = "its header has trailing bytes";
+  else if (shape > static_cast<uint8_t>(ShapeKind::kHemisphere))
+    why = "its shape is unknown";
+  else if (basis > static_cast<uint8_t>(Basis::kLiftedBioHaar))
+    why = "its basis is unknown";
+  else if (level < 1 || level > 16 || band < 1 || band > level)
+    why = "its levels are invalid";
+  else if (!(h.quantum > 0) || !std::isfinite(h.quantum))
+    why = "its quantum is invalid";
+  if (why) {
+    if (error) *error = why;
+    return false;
+  }
+  h.shape = static_cast<ShapeKind>(shape);
+  h.basis = static_cast<Basis>(basis);
+  h.level = level;
+  h.band = band;
+  const size_t want = is_vertex_basis(h.basis) ? base_shape(h.shape).vertices.size()
+                                               : base_shape(h.shape).root_count();
+  if (h.root_lambda.size() != want) {
+    if (error) *error = "its root coefficients do not match its shape";
+    return false;
+  }
+  return true;
+}
+
+std::vector<uint8_t> encode_index(const ForestPatches& p) {
+  ByteWriter w;
+  uint64_t offset = 0;
+  for (const auto& level : p.entries) {
+    for (const auto& e : level) {
+      w.u64(offset);
+      w.u32(static_cast<uint32_t>(e.coefficients.size()));
+      w.u32(e.coefficient_count);
+      w.f32(e.stop_bound);
+      offset += e.coefficients.size();
+    }
+  }
+  return w.take();
+}
+
+// Writes all of `bytes` or fails.
+bool write_all(int fd, std::span<const uint8_t> bytes) {
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+bool fail(std::string* error, const std::string& why) {
+  if (error) *error = why;
+  return false;
+}
+
+}  // namespace
+
+uint8_t encode_bound(double bound) {
+  if (!(bound > 0)) return 0;
+  const double c = std::ceil(8 * std::log2(bound) + 128);
+  if (c < 1) return 1;
+  if (c > 254) return 255;  // beyond 2^15.75 units: "unbounded", never an understatement
+  uint8_t code = static_cast<uint8_t>(c);
+  // log2 rounding may land one step low; never encode below the bound.
+  while (code < 255 && decode_bound(code) < bound) ++code;
+  return code;
+}
+
+double decode_bound(uint8_t code) {
+  if (code == 255) return std::numeric_limits<double>::infinity();
+  return code == 0 ? 0.0 : std::exp2((static_cast<int>(code) - 128) / 8.0);
+}
+
+bool write_forest(const std::string& path, const ForestHeader& header, const ForestPatches& patches,
+                  std::string* error) {
+  const std::vector<uint8_t> head = encode_header(header);
+  const std::vector<uint8_t> index = encode_index(patches);
+  std::vector<uint8_t> data;
+  for (const auto& level : patches.entries) {
+    for (const auto& e : level)
+      data.insert(data.end(), e.coefficients.begin(), e.coefficients.end());
+  }
+  ByteWriter pre;
+  for (char c : kMagic) pre.u8(static_cast<uint8_t>(c));
+  pre.u32(ForestHeader::kVersion);
+  pre.u32(kSectionCount);
+  uint64_t offset = kPreamble + kTableEntry * kSectionCount + 4;
+  const std::pair<Section, const std::vector<uint8_t>*> sections[] = {
+      {kHeaderSection, &head}, {kIndexSection, &index}, {kDataSection, &data}};
+  for (const auto& [kind, bytes] : sections) {
+    pre.u32(kind);
+    pre.u32(crc(*bytes));
+    pre.u64(offset);
+    pre.u64(bytes->size());
+    offset += bytes->size();
+  }
+  std::vector<uint8_t> table = pre.take();
+  ByteWriter table_crc;
+  table_crc.u32(crc(table));
+  const std::vector<uint8_t> tc = table_crc.take();
+
+  const std::filesystem::path final_path(path);
+  const std::filesystem::path dir =
+      final_path.has_parent_path() ? final_path.parent_path() : std::filesystem::path(".");
+  std::string tmp = (dir / ("." + final_path.filename().string() + ".XXXXXX")).string();
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0)
+    return fail(error,
+                "cannot create a temporary file in " + dir.string() + ": " + std::strerror(errno));
+  ::fchmod(fd, 0644);
+  bool ok = write_all(fd, table) && write_all(fd, tc) && write_all(fd, head) &&
+            write_all(fd, index) && write_all(fd, data) && ::fsync(fd) == 0;
+  const int saved = errno;
+  ok = ::close(fd) == 0 && ok;
+  if (!ok || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(ok ? errno : saved);
+    ::unlink(tmp.c_str());
+    return fail(error, "cannot write " + path + ": " + why);
+  }
+  // The rename itself is durable only once the folder is.
+  if (const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY); dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+  return true;
+}
+
+ForestStore::~ForestStore() {
+  if (mapping_) ::munmap(mapping_, size_);
+}
+
+std::unique_ptr<ForestStore> ForestStore::open(const std::string& path, std::string* error) {
+  std::unique_ptr<ForestStore> s(new ForestStore());
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    fail(error, "cannot open " + path + ": " + std::strerror(errno));
+    return nullptr;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    fail(error, path + " is not a regular file");
+    return nullptr;
+  }
+  s->size_ = static_cast<size_t>(st.st_size);
+  if (s->size_ > 0) {
+    void* m = ::mmap(nullptr, s->size_, PROT_READ, MAP_PRIVATE, fd, 0);
+    if (m == MAP_FAILED) {
+      ::close(fd);
+      fail(error, "cannot map " + path + ": " + std::strerror(errno));
+      return nullptr;
+    }
+    s->mapping_ = m;
+    s->data_ = static_cast<const uint8_t*>(m);
+  }
+  ::close(fd);
+  std::string why;
+  if (!s->parse(&why)) {
+    fail(error, path + " is refused: " + why);
+    return nullptr;
+  }
+  return s;
+}
+
+bool ForestStore::parse(std::string* error) {
+  const std::span<const uint8_t> file(data_, size_);
+  if (size_ < kPreamble || std::memcmp(data_, kMagic, sizeof kMagic) != 0) {
+    return fail(error, "it is not a spherelet forest (bad magic)");
+  }
+  ByteReader pre(file.subspan(8, 8));
+  const uint32_t version = pre.u32(), sections = pre.u32();
+  if (version > ForestHeader::kVersion) {
+    return fail(error, "it was written by a newer spherelet (format version " +
+                           std::to_string(version) + "; this one reads " +
+                           std::to_string(ForestHeader::kVersion) + ")");
+  }
+  if (version == 0 || sections != kSectionCount) return fail(error, "its preamble is corrupt");
+  const size_t table_end = kPreamble + kTableEntry * kSectionCount;
+  if (size_ < table_end + 4) return fail(error, "it is truncated (no section table)");
+  ByteReader tc(file.subspan(table_end, 4));
+  if (tc.u32() != crc(file.first(table_end))) {
+    return fail(error, "its section table fails its checksum (corrupt)");
+  }
+  ByteReader table(file.subspan(kPreamble, kTableEntry * kSectionCount));
+  std::span<const uint8_t> parts[kSectionCount];
+  for (uint32_t i = 0; i < kSectionCount; ++i) {
+    const uint32_t kind = table.u32(), sum = table.u32();
+    const uint64_t off = table.u64(), len = table.u64();
+    if (kind != i + 1) return fail(error, "its section table is corrupt");
+    if (off > size_ || len > size_ - off) {
+      return fail(error, "it is truncated (section " + std::to_string(kind) + " ends past " +
+                             std::to_string(size_) + " bytes)");
+    }
+    parts[i] = file.subspan(off, len);
+    if (crc(parts[i]) != sum) {
+      static const char* names[] = {"header", "index", "coefficient"};
+      return fail(error, std::string("its ") + names[i] + " section fails its checksum (corrupt)");
+    }
+  }
+  if (!decode_header(parts[0], header_, error)) return false;
+  header_.version = version;
+  // The patch levels follow from the header exactly as PatchLayout makes them.
+  const int L = header_.level;
+  band_end_.assign(L + 1, -1);
+  for (int end = L; end > 0; end -= header_.band) {
+    const int start = std::max(0, end - header_.band);
+    patch_levels_.insert(patch_levels_.begin(), start);
+    band_end_[start] = end;
+  }
+  index_offset_.assign(L + 1, 0);
+  const uint64_t roots = base_shape(header_.shape).root_count();
+  uint64_t entries = 0;
+  for (int a : patch_levels_) {
+    index_offset_[a] = static_cast<size_t>(parts[1].data() - data_) + entries * kIndexEntry;
+    entries += roots << (2 * a);
+  }
+  if (parts[1].size() != entries * kIndexEntry) return fail(error, "its index has the wrong size");
+  data_offset_ = static_cast<size_t>(parts[2].data() - data_);
+  // Every entry must point inside the coefficient section.
+  ByteReader idx(parts[1]);
+  for (uint64_t i = 0; i < entries; ++i) {
+    const uint64_t off = idx.u64();
+    const uint32_t len = idx.u32();
+    idx.u32();
+    const float stop = idx.f32();
+    if (off > parts[2].size() || len > parts[2].size() - off || !(stop >= 0)) {
+      return fail(error, "its index points outside its coefficients (corrupt)");
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%08x%08x", crc(file.first(table_end + 4)),
+                crc(parts[0]) ^ static_cast<uint32_t>(size_));
+  digest_ = hex;
+  return true;
+}
+
+bool ForestStore::is_patch_level(int level) const {
+  return level >= 0 && level <= header_.level && band_end_[level] >= 0 && level < header_.level;
+}
+
+std::optional<PatchView> ForestStore::patch(TriangleId id) const {
+  if (!id.valid() || id.level() > header_.level || !is_patch_level(id.level())) return std::nullopt;
+  if (id.root_index() >= base_shape(header_.shape).root_count()) return std::nullopt;
+  const int a = id.level();
+  ByteReader e({data_ + index_offset_[a] + id.index() * kIndexEntry, kIndexEntry});
+  PatchView p;
+  p.id = id;
+  p.first_level = a + 1;
+  p.last_level = band_end_[a];
+  const uint64_t off = e.u64();
+  const uint32_t len = e.u32();
+  p.coefficient_count = e.u32();
+  p.coefficients = {data_ + data_offset_ + off, len};
+  // What holds once it is applied: the largest stop bound of the faces it refines to.
+  const int b = p.last_level;
+  const uint64_t per = uint64_t{1} << (2 * (b - a));
+  p.child_bounds.resize(per);
+  for (uint64_t c = 0; c < per; ++c) {
+    const double bound = stop_bound(TriangleId::from_index(b, id.index() * per + c));
+    p.child_bounds[c] = encode_bound(bound);
+    p.bound = std::max(p.bound, bound);
+  }
+  return p;
+}
+
+double ForestStore::stop_bound(TriangleId id) const {
+  const int a = id.level();
+  if (a == header_.level) return 0;
+  assert(is_patch_level(a));
+  ByteReader e({data_ + index_offset_[a] + id.index() * kIndexEntry + 16, 4});
+  return e.f32();
+}
+
+}  // namespace spherelet

@@ -1,0 +1,169 @@
+#include "spherelet/core/forest_service.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "spherelet/core/forest_builder.h"
+#include "spherelet/core/patch_layout.h"
+#include "spherelet/core/sphere.h"
+#include "spherelet/core/wavelet_transform.h"
+
+namespace spherelet {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Relief-like test data: a few sharp ridges and a rough band, metres.
+double relief(const Vec3& p) {
+  const double ridge = 3000 * std::exp(-200 * (p.x - 0.3) * (p.x - 0.3));
+  const double rough = 500 * std::sin(40 * p.y) * std::cos(25 * p.z);
+  return ridge + rough - 2000 * p.z * p.z;
+}
+
+struct Fixture {
+  std::string path;
+  std::unique_ptr<ForestService> service;
+  std::unique_ptr<GeodesicForest> forest;
+  std::unique_ptr<WaveletTransform> transform;
+  FlatVector<double> full;  // the representation at every finest vertex
+};
+
+Fixture& fixture(Basis basis) {
+  static std::map<Basis, Fixture> all;
+  Fixture& f = all[basis];
+  if (f.service) return f;
+  BuildOptions o;
+  o.shape = ShapeKind::kIcosahedron;
+  o.basis = basis;
+  o.level = 6;
+  o.band = 2;
+  o.quantum = 0.25;
+  const BuiltForest built = build_forest(o, relief);
+  f.path = (fs::temp_directory_path() /
+            ("spherelet-service-" + std::string(basis_name(basis)) + ".forest"))
+               .string();
+  std::string error;
+  EXPECT_TRUE(write_forest(f.path, built.header, built.patches, &error)) << error;
+  f.service = ForestService::open(f.path, &error);
+  EXPECT_TRUE(f.service) << error;
+  f.forest = std::make_unique<GeodesicForest>(o.shape, o.level);
+  f.transform = make_transform(*f.forest, basis);
+  EXPECT_TRUE(load_coefficients(f.service->store(), *f.forest, f.full, &error)) << error;
+  f.transform->synthesise(f.full, 0, o.level);
+  return f;
+}
+
+// What a client holding `patches` synthesises: those patches' gammas, zero elsewhere.
+FlatVector<double> client_synthesis(const Fixture& f, const std::vector<TriangleId>& patches) {
+  const ForestHeader& h = f.service->header();
+  const PatchLayout layout(*f.forest, h.band);
+  FlatVector<double> c(f.forest->vertex_count(h.level), 0.0);
+  std::copy(h.root_lambda.begin(), h.root_lambda.end(), c.begin());
+  for (TriangleId t : patches) {
+    const auto p = f.service->patch(t);
+    EXPECT_TRUE(p);
+    std::string error;
+    EXPECT_TRUE(apply_patch(layout, t, p->coefficients, p->coefficient_count, h.quantum, c, &error))
+        << error;
+  }
+  f.transform->synthesise(c, 0, h.level);
+  return c;
+}
+
+double max_difference_in_box(const Fixture& f, const FlatVector<double>& client,
+                             const LatLonBox& box) {
+  double worst = 0;
+  const auto pos = f.forest->positions();
+  for (size_t v = 0; v < client.size(); ++v) {
+    if (box.contains(to_lat_lon(pos[v]))) worst = std::max(worst, std::abs(client[v] - f.full[v]));
+  }
+  return worst;
+}
+
+const LatLonBox kBoxes[] = {
+    {170, -20, -160, 15},  // across the antimeridian
+    {-180, 70, 180, 90},   // the north pole
+    {10, 44, 12, 46},      // small
+    {-180, -90, 180, 90},  // the whole globe
+};
+
+class ForestServiceBases : public ::testing::TestWithParam<Basis> {};
+
+TEST_P(ForestServiceBases, RegionMeetsTheErrorBoundAtEveryVertexInTheBox) {
+  const Fixture& f = fixture(GetParam());
+  for (const LatLonBox& box : kBoxes) {
+    for (double e : {1.0, 10.0, 100.0, 1000.0}) {
+      const auto patches = f.service->region(box, e);
+      const double worst = max_difference_in_box(f, client_synthesis(f, patches), box);
+      EXPECT_LE(worst, e) << "box " << box.west << "," << box.south << "," << box.east << ","
+                          << box.north << " E " << e << " patches " << patches.size();
+    }
+  }
+}
+
+TEST_P(ForestServiceBases, RegionIsOrderedCoarseToFineWithoutRepeats) {
+  const Fixture& f = fixture(GetParam());
+  const auto patches = f.service->region(kBoxes[0], 1);
+  ASSERT_FALSE(patches.empty());
+  std::set<TriangleId> unique(patches.begin(), patches.end());
+  EXPECT_EQ(unique.size(), patches.size());
+  for (size_t i = 1; i < patches.size(); ++i) {
+    EXPECT_LE(patches[i - 1].level(), patches[i].level());
+  }
+}
+
+// Progressive: a smaller bound only adds patches, and `have` sends just the addition.
+TEST_P(ForestServiceBases, HaveSendsOnlyWhatTheClientLacks) {
+  const Fixture& f = fixture(GetParam());
+  const LatLonBox& box = kBoxes[2];
+  const auto coarse = f.service->region(box, 1000);
+  const auto fine = f.service->region(box, 1);
+  const std::set<TriangleId> fine_set(fine.begin(), fine.end());
+  for (TriangleId t : coarse) EXPECT_TRUE(fine_set.contains(t)) << t.to_string();
+  const auto rest = f.service->region(box, 1, 1000);
+  EXPECT_EQ(rest.size() + coarse.size(), fine.size());
+  std::vector<TriangleId> both = coarse;
+  both.insert(both.end(), rest.begin(), rest.end());
+  EXPECT_LE(max_difference_in_box(f, client_synthesis(f, both), box), 1.0);
+}
+
+TEST_P(ForestServiceBases, LargerBoundsNeedFewerPatches) {
+  const Fixture& f = fixture(GetParam());
+  const size_t all = f.service->region(kBoxes[3], 0).size();
+  const size_t some = f.service->region(kBoxes[3], 1500).size();
+  EXPECT_LT(some, all);
+  EXPECT_EQ(f.service->region(kBoxes[3], 1e9).size(), 0u);
+}
+
+TEST_P(ForestServiceBases, ElevationIsTheRepresentationAtAVertex) {
+  const Fixture& f = fixture(GetParam());
+  const auto pos = f.forest->positions();
+  for (uint32_t v : {0u, 17u, 999u, 30000u}) {
+    const auto e = f.service->elevation(to_lat_lon(pos[v]), 0);
+    ASSERT_TRUE(e);
+    EXPECT_NEAR(e->value, f.full[v], 1e-6 * (1 + std::abs(f.full[v])));
+    EXPECT_GE(e->bound, 0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Bases, ForestServiceBases,
+                         ::testing::Values(Basis::kLinear, Basis::kLiftedLinear,
+                                           Basis::kLiftedQuadratic, Basis::kButterfly,
+                                           Basis::kLiftedButterfly),
+                         [](const ::testing::TestParamInfo<Basis>& p) {
+                           std::string n(basis_name(p.param));
+                           for (char& c : n) c = c == '-' ? '_' : c;
+                           return n;
+                         });
+
+TEST(ForestService, OpenFailsWithMissingFile) {
+  std::string error;
+  EXPECT_FALSE(ForestService::open("/nonexistent/x.forest", &error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace spherelet

@@ -1,0 +1,168 @@
+#include "spherelet/core/forest_store.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "spherelet/core/forest_builder.h"
+
+namespace spherelet {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A small real forest: octahedron level 4, lifted Butterfly, of a smooth function.
+BuiltForest small_forest() {
+  BuildOptions o;
+  o.shape = ShapeKind::kOctahedron;
+  o.level = 4;
+  o.band = 2;
+  o.quantum = 0.001;
+  o.source = "test function";
+  return build_forest(o, [](const Vec3& p) { return std::sin(3 * p.x) + p.y * p.z; });
+}
+
+class ForestStoreFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("spherelet-store-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    path_ = (dir_ / "f.forest").string();
+    built_ = small_forest();
+    std::string error;
+    ASSERT_TRUE(write_forest(path_, built_.header, built_.patches, &error)) << error;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::vector<char> bytes() const {
+    std::ifstream in(path_, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), {}};
+  }
+  void overwrite(const std::vector<char>& b) const {
+    std::ofstream out(path_, std::ios::binary | std::ios::trunc);
+    out.write(b.data(), static_cast<std::streamsize>(b.size()));
+  }
+  std::string refusal() const {
+    std::string error;
+    EXPECT_EQ(ForestStore::open(path_, &error), nullptr);
+    return error;
+  }
+
+  fs::path dir_;
+  std::string path_;
+  BuiltForest built_;
+};
+
+TEST_F(ForestStoreFile, OpensWhatWasWritten) {
+  std::string error;
+  const auto s = ForestStore::open(path_, &error);
+  ASSERT_TRUE(s) << error;
+  const ForestHeader& h = s->header();
+  EXPECT_EQ(h.shape, ShapeKind::kOctahedron);
+  EXPECT_EQ(h.basis, Basis::kLiftedButterfly);
+  EXPECT_EQ(h.level, 4);
+  EXPECT_EQ(h.band, 2);
+  EXPECT_EQ(h.quantum, 0.001);
+  EXPECT_EQ(h.source, "test function");
+  EXPECT_EQ(h.root_lambda, built_.header.root_lambda);
+  EXPECT_EQ(s->patch_levels(), (std::vector<int>{0, 2}));
+  for (size_t i = 0; i < built_.patches.entries.size(); ++i) {
+    const int a = built_.patches.patch_levels[i];
+    for (uint64_t f = 0; f < built_.patches.entries[i].size(); ++f) {
+      const auto& e = built_.patches.entries[i][f];
+      const auto p = s->patch(TriangleId::from_index(a, f));
+      ASSERT_TRUE(p);
+      EXPECT_EQ(p->coefficient_count, e.coefficient_count);
+      EXPECT_TRUE(std::equal(p->coefficients.begin(), p->coefficients.end(), e.coefficients.begin(),
+                             e.coefficients.end()));
+      EXPECT_EQ(s->stop_bound(p->id), e.stop_bound);
+      EXPECT_EQ(p->child_bounds.size(), size_t{1} << (2 * (p->last_level - a)));
+    }
+  }
+}
+
+TEST_F(ForestStoreFile, PatchIsNulloptForTrianglesItDoesNotHold) {
+  const auto s = ForestStore::open(path_, nullptr);
+  ASSERT_TRUE(s);
+  EXPECT_FALSE(s->patch(TriangleId()));
+  EXPECT_FALSE(s->patch(TriangleId::from_index(1, 0)));   // not a patch level
+  EXPECT_FALSE(s->patch(TriangleId::from_index(4, 0)));   // the finest level has no patch
+  EXPECT_FALSE(s->patch(TriangleId::root(9)));            // the octahedron has 8 roots
+  EXPECT_FALSE(s->patch(TriangleId::from_index(10, 0)));  // deeper than the forest
+}
+
+TEST_F(ForestStoreFile, SameContentGivesIdenticalBytes) {
+  const std::vector<char> first = bytes();
+  const BuiltForest again = small_forest();
+  ASSERT_TRUE(write_forest(path_, again.header, again.patches, nullptr));
+  EXPECT_EQ(bytes(), first);
+}
+
+TEST_F(ForestStoreFile, OpenFailsWithTruncatedFile) {
+  const std::vector<char> b = bytes();
+  for (size_t keep : {size_t{0}, size_t{5}, size_t{20}, size_t{100}, b.size() / 2, b.size() - 1}) {
+    overwrite(std::vector<char>(b.begin(), b.begin() + static_cast<long>(keep)));
+    const std::string why = refusal();
+    EXPECT_FALSE(why.empty()) << keep;
+  }
+  overwrite(std::vector<char>(b.begin(), b.end() - 1));
+  EXPECT_NE(refusal().find("truncated"), std::string::npos);
+}
+
+TEST_F(ForestStoreFile, OpenFailsWithAnyFlippedBit) {
+  const std::vector<char> b = bytes();
+  for (size_t pos = 0; pos < b.size(); pos += std::max<size_t>(1, b.size() / 97)) {
+    std::vector<char> flipped = b;
+    flipped[pos] = static_cast<char>(flipped[pos] ^ (1 << (pos % 8)));
+    overwrite(flipped);
+    EXPECT_FALSE(refusal().empty()) << "bit flip at " << pos;
+  }
+}
+
+TEST_F(ForestStoreFile, OpenFailsWithFutureVersion) {
+  std::vector<char> b = bytes();
+  b[8] = 9;  // the version field follows the magic
+  overwrite(b);
+  EXPECT_NE(refusal().find("newer"), std::string::npos);
+}
+
+TEST_F(ForestStoreFile, OpenFailsWithSomethingElse) {
+  overwrite({'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd', '!', '!', '!', '!', '!', '!'});
+  EXPECT_NE(refusal().find("not a spherelet forest"), std::string::npos);
+  std::string error;
+  EXPECT_FALSE(ForestStore::open((dir_ / "missing").string(), &error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos);
+  EXPECT_FALSE(ForestStore::open(dir_.string(), &error));
+}
+
+TEST_F(ForestStoreFile, FailedWriteLeavesTheOldFile) {
+  const std::vector<char> old = bytes();
+  std::string error;
+  EXPECT_FALSE(write_forest((dir_ / "no-such-dir" / "f.forest").string(), built_.header,
+                            built_.patches, &error));
+  EXPECT_FALSE(error.empty());
+  EXPECT_EQ(bytes(), old);
+  // No temporary files are left behind.
+  size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1u);
+}
+
+TEST(BoundCode, NeverDecodesBelowTheBound) {
+  for (double b = 1e-6; b < 1e6; b *= 1.013) {
+    const uint8_t code = encode_bound(b);
+    EXPECT_GE(decode_bound(code), b) << b;
+    if (code > 1) {
+      EXPECT_LT(decode_bound(code - 1), b) << b;
+    }
+  }
+  EXPECT_EQ(encode_bound(0), 0);
+  EXPECT_EQ(decode_bound(0), 0.0);
+}
+
+}  // namespace
+}  // namespace spherelet
