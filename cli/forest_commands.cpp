@@ -45,8 +45,11 @@ ErrorSummary error_against(const ingest::Raster& r, const GeodesicForest& forest
       for (int row = static_cast<int>(k); row < r.height; row += static_cast<int>(workers)) {
         const double lat = r.lat_of_row(row);
         const double w = std::max(0.0, std::cos(lat * M_PI / 180));
+        uint32_t hint = 0;
         for (int col = 0; col < r.width; ++col) {
-          const auto v = evaluate(forest, basis, lambda, {lat, r.lon_of_col(col)});
+          const LatLon at{lat, r.lon_of_col(col)};
+          const auto v = is_vertex_basis(basis) ? evaluate_near(forest, lambda, at, hint)
+                                                : evaluate(forest, basis, lambda, at);
           const double f = r.at(row, col), d = std::abs(*v - f);
           p.max = std::max(p.max, d);
           p.sq += w * d * d;

@@ -31,4 +31,44 @@ std::optional<double> evaluate(const GeodesicForest& forest, Basis basis,
   return w0 * lambda[t[0]] + w1 * lambda[t[1]] + w2 * lambda[t[2]];
 }
 
+namespace {
+
+// Interpolates in `face` if the point's central projection falls inside it (all weights >= 0).
+std::optional<double> try_face(const GeodesicForest& forest, std::span<const double> lambda,
+                               const Vec3& q, uint32_t face) {
+  const int level = forest.level();
+  const Triangle& t = forest.faces(level)[face];
+  const auto pos = forest.positions();
+  const Vec3 &a = pos[t[0]], &b = pos[t[1]], &c = pos[t[2]];
+  if (dot(q, a + b + c) <= 0) return std::nullopt;  // the antipodal face's cone
+  const double w0 = triple(q, b, c), w1 = triple(q, c, a), w2 = triple(q, a, b);
+  // Inside when the three weights share a sign (which sign follows the faces' orientation).
+  const bool inside = (w0 >= 0 && w1 >= 0 && w2 >= 0) || (w0 <= 0 && w1 <= 0 && w2 <= 0);
+  if (!inside) return std::nullopt;
+  const double sum = w0 + w1 + w2;
+  return (w0 * lambda[t[0]] + w1 * lambda[t[1]] + w2 * lambda[t[2]]) / sum;
+}
+
+}  // namespace
+
+std::optional<double> evaluate_near(const GeodesicForest& forest, std::span<const double> lambda,
+                                    LatLon p, uint32_t& hint) {
+  const int level = forest.level();
+  assert(hint < forest.face_count(level));
+  const Vec3 q = to_unit_vector(p);
+  if (auto v = try_face(forest, lambda, q, hint)) return v;
+  for (int e = 0; e < 3; ++e) {
+    const FaceEdge n = forest.across(level, hint, e);
+    if (!n.valid()) continue;
+    if (auto v = try_face(forest, lambda, q, static_cast<uint32_t>(n.face))) {
+      hint = static_cast<uint32_t>(n.face);
+      return v;
+    }
+  }
+  const auto id = locate(forest.shape(), p, level);
+  if (!id) return std::nullopt;
+  hint = static_cast<uint32_t>(id->index());
+  return evaluate(forest, Basis::kLinear, lambda, p);
+}
+
 }  // namespace spherelet

@@ -60,3 +60,25 @@ TEST(Evaluate, PointsOutsideTheShapeHaveNoValue) {
 
 }  // namespace
 }  // namespace spherelet
+
+namespace spherelet {
+namespace {
+
+// Walking along a row with a hint gives exactly what locating from the root gives.
+TEST(EvaluateNear, AgreesWithEvaluateAlongARow) {
+  const GeodesicForest forest(ShapeKind::kIcosahedron, 5);
+  FlatVector<double> lambda(forest.vertex_count(5));
+  for (size_t i = 0; i < lambda.size(); ++i) lambda[i] = std::sin(0.37 * static_cast<double>(i));
+  uint32_t hint = 0;
+  for (double lat : {-90.0, -45.5, 0.0, 12.25, 89.9, 90.0}) {
+    for (double lon = -180; lon <= 180; lon += 0.7) {
+      const auto slow = evaluate(forest, Basis::kLinear, lambda, {lat, lon});
+      const auto fast = evaluate_near(forest, lambda, {lat, lon}, hint);
+      ASSERT_TRUE(slow && fast);
+      EXPECT_NEAR(*fast, *slow, 1e-12) << lat << " " << lon;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace spherelet

@@ -20,4 +20,11 @@ namespace spherelet {
 std::optional<double> evaluate(const GeodesicForest& forest, Basis basis,
                                std::span<const double> lambda, LatLon p);
 
+// The same value, for a walk through nearby points (a raster row, say): `hint` holds the finest
+// face of the previous point (or any face, at first) and is updated. A point in that face or one of
+// its edge neighbours costs a few products instead of a location from the root; any other falls
+// back to evaluate(). Vertex bases only. REQUIRES: hint < the finest level's face count.
+std::optional<double> evaluate_near(const GeodesicForest& forest, std::span<const double> lambda,
+                                    LatLon p, uint32_t& hint);
+
 }  // namespace spherelet
