@@ -33,20 +33,27 @@ std::optional<double> evaluate(const GeodesicForest& forest, Basis basis,
 
 namespace {
 
-// Interpolates in `face` if the point's central projection falls inside it (all weights >= 0).
-std::optional<double> try_face(const GeodesicForest& forest, std::span<const double> lambda,
-                               const Vec3& q, uint32_t face) {
+// Walks from `face` towards q across the edge whose barycentric weight is most negative (edge e is
+// opposite corner e), as in a mesh walk; at most `steps` moves. Returns the face that holds q, or
+// nullopt if the walk leaves the shape or runs out of steps.
+std::optional<uint32_t> walk(const GeodesicForest& forest, const Vec3& q, uint32_t face,
+                             int steps) {
   const int level = forest.level();
-  const Triangle& t = forest.faces(level)[face];
   const auto pos = forest.positions();
-  const Vec3 &a = pos[t[0]], &b = pos[t[1]], &c = pos[t[2]];
-  if (dot(q, a + b + c) <= 0) return std::nullopt;  // the antipodal face's cone
-  const double w0 = triple(q, b, c), w1 = triple(q, c, a), w2 = triple(q, a, b);
-  // Inside when the three weights share a sign (which sign follows the faces' orientation).
-  const bool inside = (w0 >= 0 && w1 >= 0 && w2 >= 0) || (w0 <= 0 && w1 <= 0 && w2 <= 0);
-  if (!inside) return std::nullopt;
-  const double sum = w0 + w1 + w2;
-  return (w0 * lambda[t[0]] + w1 * lambda[t[1]] + w2 * lambda[t[2]]) / sum;
+  for (int i = 0; i < steps; ++i) {
+    const Triangle& t = forest.faces(level)[face];
+    const Vec3 &a = pos[t[0]], &b = pos[t[1]], &c = pos[t[2]];
+    if (dot(q, a + b + c) <= 0) return std::nullopt;  // the far side: start again from the root
+    // Oriented so that inside means all weights >= 0 (the faces are counter-clockwise).
+    const double sign = triple(a, b, c) >= 0 ? 1 : -1;
+    const double w[3] = {sign * triple(q, b, c), sign * triple(q, c, a), sign * triple(q, a, b)};
+    const int e = w[0] <= w[1] && w[0] <= w[2] ? 0 : (w[1] <= w[2] ? 1 : 2);
+    if (w[e] >= 0) return face;
+    const FaceEdge n = forest.across(level, face, e);
+    if (!n.valid()) return std::nullopt;
+    face = static_cast<uint32_t>(n.face);
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -56,14 +63,13 @@ std::optional<double> evaluate_near(const GeodesicForest& forest, std::span<cons
   const int level = forest.level();
   assert(hint < forest.face_count(level));
   const Vec3 q = to_unit_vector(p);
-  if (auto v = try_face(forest, lambda, q, hint)) return v;
-  for (int e = 0; e < 3; ++e) {
-    const FaceEdge n = forest.across(level, hint, e);
-    if (!n.valid()) continue;
-    if (auto v = try_face(forest, lambda, q, static_cast<uint32_t>(n.face))) {
-      hint = static_cast<uint32_t>(n.face);
-      return v;
-    }
+  if (const auto face = walk(forest, q, hint, 16)) {
+    hint = *face;
+    const Triangle& t = forest.faces(level)[*face];
+    const auto pos = forest.positions();
+    const Vec3 &a = pos[t[0]], &b = pos[t[1]], &c = pos[t[2]];
+    const double w0 = triple(q, b, c), w1 = triple(q, c, a), w2 = triple(q, a, b);
+    return (w0 * lambda[t[0]] + w1 * lambda[t[1]] + w2 * lambda[t[2]]) / (w0 + w1 + w2);
   }
   const auto id = locate(forest.shape(), p, level);
   if (!id) return std::nullopt;
