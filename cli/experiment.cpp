@@ -1,12 +1,15 @@
 #include "experiment.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
+#include "spherelet/experiments/brdf.h"
 #include "spherelet/experiments/earth.h"
 #include "spherelet/experiments/plot.h"
 #include "spherelet/experiments/sqrt_abs.h"
@@ -21,6 +24,8 @@ struct ExperimentOptions {
   int level = 0;      // 0: the experiment's own default
   std::string raster = experiments::kEtopo5;
   bool full_resolution = false;
+  double incidence_azimuth = 30;  // brdf, degrees
+  bool no_reemission = false;     // brdf
 };
 
 // Written next to its final name and renamed, so a failure never leaves half a file.
@@ -118,6 +123,71 @@ void run_earth(const ExperimentOptions& o) {
   }
 }
 
+// Figure 13: a function over the hemisphere as raw float32 on its polar grid and as a PNG.
+void write_hemisphere(const ExperimentOptions& o, const experiments::BrdfResult::Picture& p,
+                      const std::string& name, const std::string& title, double z_max) {
+  const std::string stem = (std::filesystem::path(o.out) / name).string();
+  write_file(stem + ".f32", std::string(reinterpret_cast<const char*>(p.values.data()),
+                                        p.values.size() * sizeof(float)));
+  std::string error;
+  if (!experiments::plot_hemisphere(stem + ".f32", p.rows, p.cols, stem + ".png", title, z_max,
+                                    &error)) {
+    throw std::runtime_error(error);
+  }
+  std::printf("picture: %s -> %s.png\n", title.c_str(), stem.c_str());
+}
+
+void print_brdf_tables(const experiments::BrdfResult& r) {
+  std::printf("Figure 13, lifted Butterfly:\n%9s %13s %11s %13s %11s\n", "threshold",
+              "paper coeffs", "paper l1", "our coeffs", "our l1");
+  for (const auto& row : r.paper_rows) {
+    std::printf("%6s-%-2d %13zu %11.3f %13zu %11.4f\n", "2^", row.exponent, row.paper_coefficients,
+                row.paper_relative_l1, row.lifted_butterfly.coefficients,
+                row.lifted_butterfly.error.relative_l1);
+  }
+  std::printf("coefficients needed for the paper's errors:\n%-18s %10s %10s %10s\n", "basis",
+              "l1 0.35", "l1 0.065", "l1 0.015");
+  for (const auto& b : r.bases) {
+    std::printf("%-18s %10.0f %10.0f %10.0f\n", std::string(basis_name(b.basis)).c_str(),
+                b.at_paper_errors[0], b.at_paper_errors[1], b.at_paper_errors[2]);
+  }
+  std::printf("%-18s %10d %10d %10d\n", "paper (lifted bf.)", 19, 73, 203);
+}
+
+void run_brdf(const ExperimentOptions& o) {
+  if (!o.shape.empty() && o.shape != "hemisphere") {
+    throw std::runtime_error("brdf expands over the hemisphere only, not the " + o.shape);
+  }
+  experiments::BrdfOptions b;
+  if (o.level > 0) b.level = o.level;
+  b.phi_i = o.incidence_azimuth * std::numbers::pi / 180;
+  b.reemission = !o.no_reemission;
+  char setting[160];
+  std::snprintf(setting, sizeof setting, "Schlick%s, theta_i = pi/3 at %g deg, r = 0.05, p = 1",
+                b.reemission ? "" : " without re-emission", o.incidence_azimuth);
+  std::fprintf(stderr, "brdf: %s, hemisphere to level %d (error at level %d), eight bases...\n",
+               setting, b.level, b.level + 1);
+  const auto result = experiments::run_brdf(b);
+  print_brdf_tables(result);
+  char curves_title[120];
+  std::snprintf(curves_title, sizeof curves_title,
+                "Schlick BRDF%s, azimuth %g deg, level %d (Figure 11, right)",
+                b.reemission ? "" : " without re-emission", o.incidence_azimuth, b.level);
+  write_curves(o, result.points, curves_title);
+  const auto& exact = result.exact.values;
+  const double top = *std::max_element(exact.begin(), exact.end());
+  write_hemisphere(o, result.exact, "brdf-exact", std::string("cos(theta_o) f_r: ") + setting, top);
+  for (const auto& p : result.pictures) {
+    char title[160];
+    std::snprintf(title, sizeof title,
+                  "lifted Butterfly, threshold 2^-%d: %zu coefficients, relative l1 %.3f "
+                  "(Figure 13)",
+                  p.point.exponent, p.point.coefficients, p.point.error.relative_l1);
+    write_hemisphere(o, p, "brdf-lifted-butterfly-threshold" + std::to_string(p.point.exponent),
+                     title, top);
+  }
+}
+
 }  // namespace
 
 void add_experiment_command(CLI::App& app) {
@@ -125,22 +195,31 @@ void add_experiment_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("experiment", "The paper's experiments: CSV and PNG plots");
   cmd->add_option("name", o->name, "Experiment")
       ->required()
-      ->check(CLI::IsMember({"sqrt-abs", "earth"}));
+      ->check(CLI::IsMember({"sqrt-abs", "earth", "brdf"}));
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
   cmd->add_option("--shape", o->shape,
-                  "Base shape (default: icosahedron for sqrt-abs, tetrahedron for earth)")
+                  "Base shape (default: icosahedron for sqrt-abs, tetrahedron for earth; brdf: "
+                  "hemisphere only)")
       ->check(CLI::IsMember({"tetrahedron", "octahedron", "icosahedron", "hemisphere"}));
   cmd->add_option("--level", o->level,
-                  "Finest level of the expansion (default: 8 for sqrt-abs, 9 for earth)")
+                  "Finest level of the expansion (default: 8 for sqrt-abs, 9 for earth and brdf)")
       ->check(CLI::Range(2, 10));
   cmd->add_option("--raster", o->raster, "earth: the raster to expand (any GDAL dataset name)")
       ->capture_default_str();
   cmd->add_flag("--full-resolution", o->full_resolution,
                 "earth: expand the raster as it is, not halved as the paper did (5' -> 10')");
+  cmd->add_option("--incidence-azimuth", o->incidence_azimuth,
+                  "brdf: azimuth of the incoming direction in degrees from x (30: the plane of "
+                  "incidence through two base vertices)")
+      ->capture_default_str()
+      ->check(CLI::Range(-360.0, 360.0));
+  cmd->add_flag("--no-reemission", o->no_reemission,
+                "brdf: leave out Schlick's re-emission term (1 - G G') / (4 pi v v')");
   cmd->callback([o] {
     prepare_output(*o);
     if (o->name == "sqrt-abs") run_sqrt_abs(*o);
     if (o->name == "earth") run_earth(*o);
+    if (o->name == "brdf") run_brdf(*o);
   });
 }
 

@@ -72,6 +72,49 @@ fig.savefig(partial, format="png")
 os.replace(partial, png_path)
 )PY";
 
+constexpr const char* kHemisphereScript = R"PY(
+import sys
+import numpy as np
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+raw_path, rows, cols, png_path, title, z_max = sys.argv[1:7]
+rows, cols = int(rows), int(cols)
+z = np.fromfile(raw_path, dtype=np.float32).reshape(rows, cols).astype(float)
+theta = (np.arange(rows) + 0.5) * (np.pi / 2) / rows
+phi = -np.pi + (np.arange(cols) + 0.5) * 2 * np.pi / cols
+z = np.concatenate([z, z[:, :1]], axis=1)  # close the surface across longitude 180
+phi = np.append(phi, phi[0] + 2 * np.pi)
+z = np.vstack([np.full((1, cols + 1), z[0].mean()), z])  # and over the pole
+theta = np.concatenate([[0.0], theta])
+t, p = np.meshgrid(theta, phi, indexing="ij")
+x, y = np.sin(t) * np.cos(p), np.sin(t) * np.sin(p)
+top = max(float(z_max), float(z.max()))
+bottom = min(0.0, float(z.min()))
+fig = plt.figure(figsize=(12, 5.6), dpi=120)
+ax = fig.add_subplot(1, 2, 1, projection="3d")
+ax.plot_surface(x, y, z, cmap="viridis", vmin=bottom, vmax=top, rcount=rows + 1, ccount=cols + 1,
+                linewidth=0, antialiased=False)
+ax.set_zlim(bottom, top)
+ax.set_xlabel("x = sin(theta) cos(phi)")
+ax.set_ylabel("y = sin(theta) sin(phi)")
+ax.set_zlabel("value")
+ax.view_init(elev=28, azim=-120)
+top_view = fig.add_subplot(1, 2, 2)
+mesh = top_view.pcolormesh(x, y, z, cmap="viridis", vmin=bottom, vmax=top, shading="gouraud")
+top_view.set_aspect("equal")
+top_view.set_xlabel("x = sin(theta) cos(phi)")
+top_view.set_ylabel("y = sin(theta) sin(phi)")
+top_view.set_title("seen from the normal")
+fig.colorbar(mesh, ax=top_view, shrink=0.85, label="value")
+fig.suptitle(title)
+fig.subplots_adjust(left=0.02, right=0.97, bottom=0.1, top=0.9, wspace=0.15)
+import os
+partial = png_path + ".partial"
+fig.savefig(partial, format="png")
+os.replace(partial, png_path)
+)PY";
+
 bool run_script(const char* script, const std::string& args, const std::string& png_path,
                 std::string* error) {
   const std::string command = std::string(kPython) + " - " + args + " >/dev/null 2>&1";
@@ -108,6 +151,14 @@ bool plot_map(const std::string& raw_path, int width, int height, const std::str
   return run_script(kMapScript,
                     quoted(raw_path) + " " + std::to_string(width) + " " + std::to_string(height) +
                         " " + quoted(png_path) + " " + quoted(title),
+                    png_path, error);
+}
+
+bool plot_hemisphere(const std::string& raw_path, int rows, int cols, const std::string& png_path,
+                     const std::string& title, double z_max, std::string* error) {
+  return run_script(kHemisphereScript,
+                    quoted(raw_path) + " " + std::to_string(rows) + " " + std::to_string(cols) +
+                        " " + quoted(png_path) + " " + quoted(title) + " " + std::to_string(z_max),
                     png_path, error);
 }
 

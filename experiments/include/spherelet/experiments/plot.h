@@ -25,4 +25,13 @@ bool plot_curves(const std::string& csv_path, const std::string& png_path, const
 bool plot_map(const std::string& raw_path, int width, int height, const std::string& png_path,
               const std::string& title, std::string* error);
 
+// A function over the hemisphere (Figure 13): `raw_path` holds rows x cols float32 values on a
+// polar grid, rows from the pole to the horizon (zenith angle 90 / rows * (row + 0.5) degrees),
+// columns at longitudes -180 + 360 / cols * (col + 0.5). Drawn as the graph of the function over
+// the unit disk x = sin(theta) cos(phi), y = sin(theta) sin(phi), in 3D and seen from above, with
+// heights from 0 (or the data's minimum, if negative) to `z_max` (or the data's maximum, if
+// larger), so that pictures drawn with the same z_max compare.
+bool plot_hemisphere(const std::string& raw_path, int rows, int cols, const std::string& png_path,
+                     const std::string& title, double z_max, std::string* error);
+
 }  // namespace spherelet::experiments

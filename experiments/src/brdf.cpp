@@ -1,0 +1,175 @@
+#include "spherelet/experiments/brdf.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+#include <span>
+#include <stdexcept>
+
+#include "spherelet/core/base_shape.h"
+#include "spherelet/core/geodesic_forest.h"
+#include "spherelet/experiments/earth.h"
+
+namespace spherelet::experiments {
+
+// The factors of Schlick 1994 as its Eq. 28 (Z, A), 31 (G) and 30 (their combination for one
+// slope) give them. Found through the search tool in LuxRender (LuxRender/Lux,
+// core/reflection/bxdf/schlickbrdf.h: SchlickG, SchlickZ, SchlickA and SchlickD's "multibounce"
+// branch, which adds the same (1 - G) / (4 pi v v') re-emission, there clamped to [0, 1]), in
+// RISE (aravindkrishnaswamy/RISE, src/Library/Materials/SchlickBRDF.cpp, which cites Eq. 31 for
+// G), and in notes transcribing the paper's Eq. 22, 28, 30 and 31. Schlick's isotropic form has
+// A = 1; without a tangent component of H (H = N) the azimuth is undefined and A is taken as 1,
+// as LuxRender does.
+namespace {
+
+double schlick_g(double v, double r) {
+  return v / (r - r * v + v);
+}
+double schlick_z(double t, double r) {
+  const double d = 1 + r * t * t - t * t;
+  return r / (d * d);
+}
+double schlick_a(double w, double p) {
+  return std::sqrt(p / (p * p - p * p * w * w + w * w));
+}
+
+// G(v) G(v') Z(t) A(w) + 1 - G(v) G(v'): f_r times 4 pi v v' (without re-emission, the first
+// term alone).
+double numerator(const SchlickBrdf& b, const Vec3& outgoing, double v) {
+  const double r = b.roughness, p = b.isotropy;
+  // Only outgoing = -incoming, below the horizon, has no half vector; take the normal there.
+  const Vec3 sum = b.incoming + outgoing;
+  const Vec3 h = norm(sum) > 0 ? normalized(sum) : Vec3{0, 0, 1};
+  const double t = std::clamp(h.z, 0.0, 1.0);
+  const double tangential = std::hypot(h.x, h.y);
+  const double a = tangential > 0 ? schlick_a(h.x / tangential, p) : 1.0;
+  const double g = schlick_g(v, r) * schlick_g(b.incoming.z, r);
+  return g * schlick_z(t, r) * a + (b.reemission ? 1 - g : 0.0);
+}
+
+}  // namespace
+
+double SchlickBrdf::value(const Vec3& outgoing) const {
+  assert(incoming.z > 0 && outgoing.z > 0);
+  const double v = outgoing.z;
+  return numerator(*this, outgoing, v) / (4 * std::numbers::pi * v * incoming.z);
+}
+
+double SchlickBrdf::cosine_weighted(const Vec3& outgoing) const {
+  assert(incoming.z > 0);
+  const double v = std::clamp(outgoing.z, 0.0, 1.0);
+  return numerator(*this, outgoing, v) / (4 * std::numbers::pi * incoming.z);
+}
+
+Vec3 hemisphere_direction(double theta, double phi) {
+  return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+}
+
+namespace {
+
+void check(const BrdfOptions& o) {
+  const bool ok = o.level >= 1 && o.theta_i >= 0 && o.theta_i < std::numbers::pi / 2 &&
+                  std::isfinite(o.phi_i) && o.roughness > 0 && o.roughness <= 1 && o.isotropy > 0 &&
+                  o.isotropy <= 1 && o.max_exponent >= 0 && o.picture_width >= 4 &&
+                  o.picture_width % 4 == 0;
+  if (!ok) {
+    throw std::invalid_argument(
+        "brdf: needs level >= 1, 0 <= theta_i < pi/2, a finite phi_i, roughness and isotropy "
+        "in (0, 1], max_exponent >= 0 and a picture width divisible by 4");
+  }
+}
+
+std::vector<Basis> bases_or_all_but_lazy(const std::vector<Basis>& bases) {
+  if (!bases.empty()) return bases;
+  std::vector<Basis> out;
+  for (Basis b : all_bases()) {
+    if (b != Basis::kLazy) out.push_back(b);
+  }
+  return out;
+}
+
+// The northern half of an equirectangular rendering is the polar grid of BrdfResult::Picture.
+BrdfResult::Picture picture_of(const GeodesicForest& forest, std::span<const double> lambda,
+                               int width, const CurvePoint& point) {
+  BrdfResult::Picture p{point, width / 4, width, {}};
+  p.values = render_equirectangular(forest, Basis::kLiftedButterfly, lambda, width, width / 2);
+  p.values.resize(static_cast<size_t>(p.rows) * p.cols);
+  return p;
+}
+
+BrdfResult::Picture exact_picture(const SphereFunction& f, int width) {
+  BrdfResult::Picture p{{}, width / 4, width, {}};
+  const double step = std::numbers::pi / 2 / p.rows;
+  for (int row = 0; row < p.rows; ++row) {
+    for (int col = 0; col < p.cols; ++col) {
+      const double phi = -std::numbers::pi + (col + 0.5) * 2 * std::numbers::pi / p.cols;
+      p.values.push_back(static_cast<float>(f(hemisphere_direction((row + 0.5) * step, phi))));
+    }
+  }
+  return p;
+}
+
+// Figure 13's rows: coefficients and relative l1 of the lifted Butterfly at 2^-3, 2^-6, 2^-9.
+struct PaperRow {
+  int exponent;
+  size_t coefficients;
+  double relative_l1;
+};
+constexpr PaperRow kPaperRows[] = {{3, 19, 0.35}, {6, 73, 0.065}, {9, 203, 0.015}};
+
+const CurvePoint* at_exponent(std::span<const CurvePoint> curve, int exponent) {
+  for (const CurvePoint& p : curve) {
+    if (p.exponent == exponent) return &p;
+  }
+  return nullptr;
+}
+
+// The curves of every basis, and the table of what each needs for the paper's errors; returns
+// the lifted Butterfly's curve (empty when it is not among the bases).
+std::vector<CurvePoint> add_curves(const GeodesicForest& forest, const SphereFunction& f,
+                                   const BrdfOptions& options, BrdfResult& result) {
+  std::vector<CurvePoint> lifted_butterfly;
+  for (Basis b : bases_or_all_but_lazy(options.bases)) {
+    const auto curve = compression_curve(forest, b, f, options.max_exponent);
+    result.points.insert(result.points.end(), curve.begin(), curve.end());
+    if (b == Basis::kLiftedButterfly) lifted_butterfly = curve;
+    BrdfResult::BasisRow row{b, {}};
+    for (size_t i = 0; i < std::size(kPaperRows); ++i) {
+      row.at_paper_errors[i] = coefficients_for_error(curve, kPaperRows[i].relative_l1);
+    }
+    result.bases.push_back(row);
+  }
+  return lifted_butterfly;
+}
+
+}  // namespace
+
+BrdfResult run_brdf(const BrdfOptions& options) {
+  check(options);
+  const SchlickBrdf brdf{options.roughness, options.isotropy,
+                         hemisphere_direction(options.theta_i, options.phi_i), options.reemission};
+  const SphereFunction f = [brdf](const Vec3& s) { return brdf.cosine_weighted(s); };
+  const GeodesicForest forest(ShapeKind::kHemisphere, options.level + 1);
+  BrdfResult result;
+  const auto lifted_butterfly = add_curves(forest, f, options, result);
+  for (const PaperRow& row : kPaperRows) {
+    if (const CurvePoint* p = at_exponent(lifted_butterfly, row.exponent)) {
+      result.paper_rows.push_back({row.exponent, *p, row.coefficients, row.relative_l1});
+    }
+  }
+  result.exact = exact_picture(f, options.picture_width);
+  for (int exponent : options.picture_exponents) {
+    // The kept sets are nested in the threshold, so asking for the count a threshold keeps gives
+    // back that threshold's expansion.
+    const CurvePoint* p = at_exponent(lifted_butterfly, exponent);
+    if (p == nullptr) continue;
+    const auto e = expansion_with_count(forest, Basis::kLiftedButterfly, f, p->coefficients);
+    CurvePoint point = e.point;
+    point.exponent = exponent;
+    result.pictures.push_back(picture_of(forest, e.reconstruction, options.picture_width, point));
+  }
+  return result;
+}
+
+}  // namespace spherelet::experiments
