@@ -8,6 +8,7 @@
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
+#include "spherelet/core/point_synthesis.h"
 #include "spherelet/core/wavelet_transform.h"
 
 namespace spherelet {
@@ -39,7 +40,8 @@ struct IdHash {
 struct ForestService::Engine {
   std::unique_ptr<GeodesicForest> forest;
   std::unique_ptr<WaveletTransform> transform;
-  FlatVector<double> finest;  // the full-resolution representation at the finest vertices
+  FlatVector<double> coefficients;  // every dequantized coefficient, prefix layout
+  std::unique_ptr<DenseCoefficients> source;
 };
 
 ForestService::~ForestService() = default;
@@ -57,11 +59,11 @@ std::unique_ptr<ForestService> ForestService::open(const std::string& path, std:
   e->forest = std::make_unique<GeodesicForest>(h.shape, h.level);
   e->transform = make_transform(*e->forest, h.basis);
   std::string why;
-  if (!load_coefficients(*s->store_, *e->forest, e->finest, &why)) {
+  if (!load_coefficients(*s->store_, *e->forest, e->coefficients, &why)) {
     if (error) *error = path + " is refused: " + why;
     return nullptr;
   }
-  e->transform->synthesise(e->finest, 0, h.level);
+  e->source = std::make_unique<DenseCoefficients>(*e->transform, e->coefficients);
   s->engine_ = std::move(e);
   return s;
 }
@@ -133,12 +135,24 @@ std::vector<TriangleId> ForestService::region(const LatLonBox& box, double max_e
 
 std::optional<Elevation> ForestService::elevation(LatLon p, double max_error) const {
   assert(max_error >= 0);
-  (void)max_error;
   const Engine& e = *engine_;
-  const auto v = evaluate(*e.forest, header().basis, e.finest, p);
+  const BaseShape& shape = base_shape(header().shape);
+  // The coarsest patch level along the point's path whose stop bound meets the error: what the
+  // region rule would stop at there; synthesis from the levels up to it, in O(level).
+  int cut = header().level;
+  double bound = 0;
+  for (int a : store_->patch_levels()) {
+    const auto t = locate(shape, p, a);
+    if (!t) return std::nullopt;
+    if (const double b = store_->stop_bound(*t); b <= max_error) {
+      cut = a;
+      bound = b;
+      break;
+    }
+  }
+  const auto v = synthesise_at(*e.transform, *e.source, p, cut);
   if (!v) return std::nullopt;
-  // For now the full-resolution value: within any bound of itself.
-  return Elevation{*v, 0.0, header().level};
+  return Elevation{*v, bound, cut};
 }
 
 }  // namespace spherelet

@@ -149,6 +149,21 @@ TEST_P(ForestServiceBases, ElevationIsTheRepresentationAtAVertex) {
   }
 }
 
+// With a bound, the value is the truncated representation's, and within the bound of the full one.
+TEST_P(ForestServiceBases, ElevationMeetsItsBound) {
+  const Fixture& f = fixture(GetParam());
+  const auto pos = f.forest->positions();
+  for (double e : {10.0, 300.0, 3000.0}) {
+    for (uint32_t v = 0; v < f.full.size(); v += 997) {
+      const auto got = f.service->elevation(to_lat_lon(pos[v]), e);
+      ASSERT_TRUE(got);
+      EXPECT_LE(got->bound, e);
+      EXPECT_LE(std::abs(got->value - f.full[v]), got->bound + 1e-6) << v << " E " << e;
+      EXPECT_LE(got->level, f.service->header().level);
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Bases, ForestServiceBases,
                          ::testing::Values(Basis::kLinear, Basis::kLiftedLinear,
                                            Basis::kLiftedQuadratic, Basis::kButterfly,
