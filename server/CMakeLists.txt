@@ -1,2 +1,22 @@
-# spherelet::server: the Boost.Beast HTTP server (../shared/DESIGN.md, "HTTP API"); depends on
-# spherelet::core, spherelet::proto and nlohmann/json only.
+# spherelet::server: the Boost.Beast HTTP server (../shared/DESIGN.md, "HTTP API"; docs/http.md);
+# depends on spherelet::core, spherelet::proto and nlohmann/json, with zlib for gzip and spdlog
+# for the request log.
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+
+file(GLOB SPHERELET_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(spherelet_server STATIC ${SPHERELET_SERVER_SOURCES})
+add_library(spherelet::server ALIAS spherelet_server)
+target_include_directories(spherelet_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(spherelet_server
+                      PUBLIC spherelet::core spherelet::proto
+                      PRIVATE Boost::headers nlohmann_json::nlohmann_json ZLIB::ZLIB
+                              spdlog::spdlog Threads::Threads spherelet_warnings)
+# Asio without its deprecated interfaces. (No BOOST_BEAST_USE_STD_STRING_VIEW: Beast tests only
+# whether it is defined, and every translation unit that includes Beast must agree on it.)
+target_compile_definitions(spherelet_server PRIVATE BOOST_ASIO_NO_DEPRECATED)
+target_compile_features(spherelet_server PUBLIC cxx_std_20)

@@ -1,0 +1,113 @@
+#include "serve.h"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "spherelet/core/forest_service.h"
+#include "spherelet/server/server.h"
+
+extern char** environ;
+
+namespace spherelet::cli {
+namespace {
+
+struct ServeCommand {
+  std::string forest;
+  uint16_t port = 8080;
+  std::string address = "127.0.0.1";
+  std::string web;
+  int threads = 0;
+  bool quiet = false;
+};
+
+void run_serve(const ServeCommand& o) {
+  std::string path = o.forest;
+  if (path.empty()) {
+    path = default_forest_path();
+    ensure_default_forest(path);
+  }
+  std::string error;
+  std::shared_ptr<const ForestService> forest = ForestService::open(path, &error);
+  if (!forest) throw std::runtime_error(error);
+  server::ServerOptions options;
+  options.address = o.address;
+  options.port = o.port;
+  options.web_root = o.web;
+  options.io_threads = o.threads;
+  options.quiet = o.quiet;
+  server::Server server(forest, options);
+  server.start();
+  // The one line scripts and tests wait for (with --port 0 it names the port chosen).
+  std::printf("spherelet: serving %s at %s\n", path.c_str(), server.url().c_str());
+  std::fflush(stdout);
+  server.wait();
+  if (!o.quiet) std::fprintf(stderr, "spherelet: stopped\n");
+}
+
+}  // namespace
+
+std::string default_forest_path() {
+  const char* data = std::getenv("SPHERELET_DATA");
+  const std::filesystem::path folder =
+      data != nullptr && *data != '\0' ? data : "/var/lib/spherelet";
+  return (folder / "etopo5-icosahedron-10.forest").string();
+}
+
+void ensure_default_forest(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) return;
+  const auto folder = std::filesystem::path(path).parent_path();
+  if (!folder.empty()) std::filesystem::create_directories(folder, ec);
+  if (ec) {
+    throw std::runtime_error("cannot create " + folder.string() + " for the default forest: " +
+                             ec.message() + " (set SPHERELET_DATA or pass --forest)");
+  }
+  std::fprintf(stderr, "spherelet: %s is missing; building it from ETOPO5 (a few minutes)\n",
+               path.c_str());
+  // The build is this same program's `build` command; running it as a child keeps its memory
+  // (the level-10 forest's tables) out of the server's.
+  std::vector<std::string> args = {"spherelet", "build",       "--output", path,
+                                   "--shape",   "icosahedron", "--basis",  "lifted-butterfly",
+                                   "--level",   "10"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, argv.data(), environ) != 0) {
+    throw std::runtime_error("cannot start the build of the default forest");
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) throw std::runtime_error("lost the build of the default forest");
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw std::runtime_error("building the default forest " + path + " failed");
+  }
+}
+
+void add_serve_command(CLI::App& app) {
+  auto o = std::make_shared<ServeCommand>();
+  CLI::App* cmd = app.add_subcommand("serve", "Serve a forest over HTTP (docs/http.md)");
+  cmd->add_option("--forest", o->forest,
+                  "Forest file (default: $SPHERELET_DATA or /var/lib/spherelet, "
+                  "etopo5-icosahedron-10.forest, built if missing)");
+  cmd->add_option("--port", o->port, "TCP port; 0 picks a free one")->capture_default_str();
+  cmd->add_option("--address", o->address, "Address to listen on")->capture_default_str();
+  cmd->add_option("--web", o->web, "Folder of the web client's files, served at /")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--threads", o->threads, "I/O threads (default: the cores)")
+      ->check(CLI::Range(1, 256));
+  cmd->add_flag("--quiet", o->quiet, "No log line per request");
+  cmd->callback([o] { run_serve(*o); });
+}
+
+}  // namespace spherelet::cli

@@ -1,0 +1,39 @@
+#pragma once
+
+// The wire forms of the engine's answers (proto/spherelet/v1/*.proto): a stored patch as a Patch
+// message, the forest's header as Info, the length-delimited framing of the region stream, and
+// the JSON bodies (protobuf's canonical JSON mapping with the proto field names; errors as
+// {"error":{"code":"...","message":"..."}}).
+
+#include <string>
+#include <string_view>
+
+#include "spherelet/core/forest_service.h"
+#include "spherelet/core/forest_store.h"
+#include "spherelet/v1/error.pb.h"
+#include "spherelet/v1/info.pb.h"
+#include "spherelet/v1/patch.pb.h"
+
+namespace spherelet::server {
+
+// The Patch message of one stored patch: its coefficient bytes and bound codes copied verbatim.
+spherelet::v1::Patch to_proto(const PatchView& patch, double quantum);
+
+// The Info message of a served forest (digest = ForestStore::digest()).
+spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
+                              const std::string& digest);
+
+// Appends the message's size as a base-128 varint and then its bytes: one record of the region
+// stream (protobuf's standard length-delimited framing).
+void append_delimited(std::string_view message_bytes, std::string& out);
+// Reads one record from the front of `stream`: false (stream untouched) when it holds no whole
+// record; on true, `record` views its bytes and `stream` starts after it. For tests and clients.
+bool read_delimited(std::string_view& stream, std::string_view& record);
+
+// The canonical JSON mapping of `message`, field names as in the .proto, defaults included.
+std::string to_json(const google::protobuf::Message& message);
+
+// {"error":{"code":"...","message":"..."}}
+std::string error_json(std::string_view code, std::string_view message);
+
+}  // namespace spherelet::server

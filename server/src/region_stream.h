@@ -1,0 +1,44 @@
+#pragma once
+
+// RegionStream: the body of /v1/region: the patches that ForestService::region selects,
+// coarse to fine, each as a length-delimited Patch message (wire.h), cut from the store (or
+// the patch cache) a chunk at a time, so the first chunk leaves before the last patch is cut and
+// a slow or vanished client costs no more than one chunk of work. Optionally gzip-encoded as one
+// gzip stream flushed at every chunk.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "router.h"
+#include "spherelet/core/region.h"
+#include "spherelet/server/gzip.h"
+
+namespace spherelet::server {
+
+class RegionStream : public ChunkSource {
+ public:
+  RegionStream(std::shared_ptr<SharedState> state, LatLonBox box, double max_error,
+               std::optional<double> have, bool gzip);
+
+  void prepare(Response& head) override;
+  bool next(std::string& chunk) override;
+
+ private:
+  std::shared_ptr<SharedState> state_;
+  LatLonBox box_;
+  double max_error_;
+  std::optional<double> have_;
+  std::unique_ptr<GzipStream> gzip_;
+  std::vector<TriangleId> ids_;
+  size_t next_ = 0;
+  bool done_ = false;
+  bool first_ = true;
+};
+
+// The serialized Patch of `id` in the requested encoding, through the cache; nullptr if `id`
+// is not a patch triangle. gzip is used only where it makes the body smaller (Entry::gzip).
+PatchCache::Value patch_body(SharedState& state, TriangleId id, bool gzip);
+
+}  // namespace spherelet::server

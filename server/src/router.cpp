@@ -1,0 +1,406 @@
+#include "router.h"
+
+#include <cinttypes>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "region_stream.h"
+#include "spherelet/core/base_shape.h"
+#include "spherelet/server/api_error.h"
+#include "spherelet/server/gzip.h"
+#include "spherelet/server/query.h"
+#include "spherelet/server/wire.h"
+
+namespace spherelet::server {
+namespace {
+
+constexpr std::string_view kJson = "application/json";
+constexpr std::string_view kProtobuf = "application/x-protobuf; messageType=\"spherelet.v1.Patch\"";
+constexpr std::string_view kProtobufInfo =
+    "application/x-protobuf; messageType=\"spherelet.v1.Info\"";
+constexpr std::string_view kProtobufStream =
+    "application/x-protobuf; messageType=\"spherelet.v1.Patch\"; delimited=true";
+constexpr std::string_view kImmutable = "public, max-age=31536000, immutable";
+constexpr size_t kGzipMin = 1024;         // smaller bodies are not worth a gzip header
+constexpr size_t kGzipInline = 64 << 10;  // bigger ones are compressed on the CPU pool
+
+Reply make_reply(const Request& req, Endpoint endpoint, http::status status) {
+  Reply reply;
+  reply.endpoint = endpoint;
+  reply.response.result(status);
+  reply.response.version(req.version());
+  reply.response.keep_alive(req.keep_alive());
+  reply.head_only = req.method() == http::verb::head;
+  return reply;
+}
+
+std::string_view header(const Request& req, http::field f) {
+  const auto it = req.find(f);
+  return it == req.end() ? std::string_view{} : sv(it->value());
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+// If-None-Match (RFC 9110 13.1.2): "*" or a list of entity tags, compared weakly.
+bool none_match(const Request& req, std::string_view etag) {
+  std::string_view list = header(req, http::field::if_none_match);
+  while (!list.empty()) {
+    const size_t comma = list.find(',');
+    std::string_view tag = trim(list.substr(0, comma));
+    list = comma == std::string_view::npos ? std::string_view{} : list.substr(comma + 1);
+    if (tag.starts_with("W/")) tag.remove_prefix(2);
+    if (tag == "*" || tag == etag) return true;
+  }
+  return false;
+}
+
+std::string etag(const SharedState& state, std::string_view what) {
+  return "\"" + state.digest + "-" + std::string(what) + "\"";
+}
+
+// 304 Not Modified with the validators a 200 would carry (RFC 9110 15.4.5).
+Reply not_modified(const Request& req, Endpoint endpoint, const std::string& tag,
+                   std::string_view cache_control) {
+  Reply reply = make_reply(req, endpoint, http::status::not_modified);
+  reply.response.set(http::field::etag, tag);
+  reply.response.set(http::field::cache_control, bsv(cache_control));
+  reply.response.set(http::field::vary, "Accept-Encoding");
+  return reply;
+}
+
+void set_body(Reply& reply, std::string_view content_type, std::string body) {
+  reply.response.set(http::field::content_type, bsv(content_type));
+  reply.response.body() = std::move(body);
+}
+
+// gzip for a body that may be large: inline when small, on the CPU pool when big.
+void maybe_gzip(Reply& reply, const Request& req) {
+  reply.response.set(http::field::vary, "Accept-Encoding");
+  if (reply.response.body().size() < kGzipMin) return;
+  if (!accepts_gzip(header(req, http::field::accept_encoding))) return;
+  reply.response.set(http::field::content_encoding, "gzip");
+  if (reply.response.body().size() <= kGzipInline) {
+    reply.response.body() = gzip_compress(reply.response.body());
+    return;
+  }
+  reply.finish = [](Reply& r) { r.response.body() = gzip_compress(r.response.body()); };
+}
+
+std::optional<std::string> format_of(const QueryParams& params) {
+  const std::string* f = params.find("format");
+  if (f == nullptr) return std::nullopt;
+  if (*f != "json" && *f != "protobuf") {
+    throw bad_request("bad_parameter", "format: expected 'json' or 'protobuf'");
+  }
+  return *f;
+}
+
+Reply info(SharedState& state, const Request& req, const QueryParams& params) {
+  params.allow_only({"format"});
+  const bool proto = format_of(params).value_or("json") == "protobuf";
+  const std::string tag = etag(state, proto ? "info.pb" : "info");
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kInfo, tag, "no-cache");
+  Reply reply = make_reply(req, Endpoint::kInfo, http::status::ok);
+  set_body(reply, proto ? kProtobufInfo : kJson, proto ? state.info_proto : state.info_json);
+  reply.response.set(http::field::etag, tag);
+  reply.response.set(http::field::cache_control, "no-cache");
+  maybe_gzip(reply, req);
+  return reply;
+}
+
+TriangleId parse_patch_name(SharedState& state, std::string_view encoded) {
+  const auto name = percent_decode(encoded);
+  if (!name) throw bad_request("bad_name", "malformed percent-escape in the triangle name");
+  std::string why;
+  const auto id = TriangleId::parse(*name, &why);
+  if (!id) throw bad_request("bad_name", "bad triangle name: " + why);
+  const ForestHeader& h = state.forest->header();
+  if (id->level() > h.level) {
+    throw bad_request("bad_name", "level " + std::to_string(id->level()) +
+                                      " is finer than the forest's finest level " +
+                                      std::to_string(h.level));
+  }
+  return *id;
+}
+
+// Whether the store has a patch for `id`, without cutting it (so 304s cost nothing).
+bool has_patch(const SharedState& state, TriangleId id) {
+  const ForestStore& store = state.forest->store();
+  return store.is_patch_level(id.level()) &&
+         id.root_index() < base_shape(state.forest->header().shape).root_count();
+}
+
+ApiError no_patch(TriangleId id) {
+  return ApiError(404, "not_found",
+                  "no patch for triangle " + id.to_string() + " (see patch_levels in /v1/info)");
+}
+
+Reply patch(SharedState& state, const Request& req, const QueryParams& params,
+            std::string_view name) {
+  params.allow_only({"max_error", "format"});
+  // max_error is accepted and checked, but a patch is indivisible (DESIGN.md "Patches": what is
+  // sent must never be re-sent in another form), so it does not change the body.
+  if (const std::string* e = params.find("max_error")) parse_max_error(*e, "max_error");
+  const bool json = format_of(params).value_or("protobuf") == "json";
+  const TriangleId id = parse_patch_name(state, name);
+  if (!has_patch(state, id)) throw no_patch(id);
+  const bool gzip = !json && accepts_gzip(header(req, http::field::accept_encoding));
+  const std::string tag = etag(state, id.to_string() + (json ? ".json" : gzip ? ".gz" : ""));
+  const std::string plain_tag = etag(state, id.to_string());
+  if (none_match(req, tag) || (!json && none_match(req, plain_tag))) {
+    return not_modified(req, Endpoint::kPatch, tag, kImmutable);
+  }
+  Reply reply = make_reply(req, Endpoint::kPatch, http::status::ok);
+  reply.response.set(http::field::cache_control, bsv(kImmutable));
+  reply.response.set(http::field::vary, "Accept-Encoding");
+  if (json) {
+    const std::optional<PatchView> view = state.forest->patch(id);
+    if (!view) throw no_patch(id);
+    set_body(reply, kJson, to_json(to_proto(*view, state.forest->header().quantum)));
+    reply.response.set(http::field::etag, tag);
+    maybe_gzip(reply, req);
+    return reply;
+  }
+  const PatchCache::Value body = patch_body(state, id, gzip);
+  if (body == nullptr) throw no_patch(id);
+  set_body(reply, kProtobuf, body->body);
+  if (body->gzip) reply.response.set(http::field::content_encoding, "gzip");
+  reply.response.set(http::field::etag, body->gzip ? tag : plain_tag);
+  return reply;
+}
+
+// The region's validator: the forest's digest and the query's numbers, exactly.
+std::string region_tag(SharedState& state, const LatLonBox& box, double e,
+                       std::optional<double> have, bool gzip) {
+  char text[256];
+  std::snprintf(text, sizeof text, "%.17g,%.17g,%.17g,%.17g;%.17g;%.17g;%d", box.west, box.south,
+                box.east, box.north, e, have.value_or(-1), gzip ? 1 : 0);
+  uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (const char* p = text; *p != '\0'; ++p) h = (h ^ static_cast<uint8_t>(*p)) * 1099511628211ull;
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "region-%016" PRIx64, h);
+  return etag(state, hex);
+}
+
+Reply region(const std::shared_ptr<SharedState>& state, const Request& req,
+             const QueryParams& params) {
+  params.allow_only({"bbox", "max_error", "have"});
+  const LatLonBox box = parse_bbox(params.require("bbox"));
+  const double e = parse_max_error(params.require("max_error"), "max_error");
+  std::optional<double> have;
+  if (const std::string* h = params.find("have")) have = parse_max_error(*h, "have");
+  if (const auto why = check_box(box)) throw bad_request("bad_parameter", "bbox: " + *why);
+  const bool gzip = accepts_gzip(header(req, http::field::accept_encoding));
+  const std::string tag = region_tag(*state, box, e, have, gzip);
+  constexpr std::string_view kCache = "public, max-age=86400";
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kRegion, tag, kCache);
+  Reply reply = make_reply(req, Endpoint::kRegion, http::status::ok);
+  reply.response.set(http::field::content_type, bsv(kProtobufStream));
+  reply.response.set(http::field::cache_control, bsv(kCache));
+  reply.response.set(http::field::etag, tag);
+  reply.response.set(http::field::vary, "Accept-Encoding");
+  if (gzip) reply.response.set(http::field::content_encoding, "gzip");
+  reply.response.chunked(true);
+  if (!reply.head_only) reply.stream = std::make_shared<RegionStream>(state, box, e, have, gzip);
+  return reply;
+}
+
+Reply elevation(SharedState& state, const Request& req, const QueryParams& params) {
+  params.allow_only({"lat", "lon", "max_error"});
+  const double lat = parse_latitude(params.require("lat"));
+  const double lon = parse_longitude(params.require("lon"));
+  double e = 0;
+  if (const std::string* m = params.find("max_error")) e = parse_max_error(*m, "max_error");
+  const std::optional<Elevation> r = state.forest->elevation(LatLon{lat, lon}, e);
+  if (!r) throw ApiError(404, "outside_forest", "the forest does not cover that point");
+  nlohmann::json body = {{"lat", lat},
+                         {"lon", lon},
+                         {"max_error", e},
+                         {"value", r->value},
+                         {"bound", r->bound},
+                         {"level", r->level},
+                         {"units", state.forest->header().units}};
+  Reply reply = make_reply(req, Endpoint::kElevation, http::status::ok);
+  set_body(reply, kJson, body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  reply.response.set(http::field::cache_control, "public, max-age=86400");
+  return reply;
+}
+
+Reply healthz(SharedState& state, const Request& req, const QueryParams& params) {
+  params.allow_only({});
+  const bool stopping = state.stopping.load();
+  Reply reply = make_reply(req, Endpoint::kHealthz,
+                           stopping ? http::status::service_unavailable : http::status::ok);
+  set_body(reply, "text/plain; charset=utf-8", stopping ? "stopping\n" : "ok\n");
+  reply.response.set(http::field::cache_control, "no-store");
+  return reply;
+}
+
+Reply metrics(SharedState& state, const Request& req, const QueryParams& params) {
+  params.allow_only({});
+  Reply reply = make_reply(req, Endpoint::kMetrics, http::status::ok);
+  set_body(reply, "text/plain; version=0.0.4; charset=utf-8", state.metrics.render());
+  reply.response.set(http::field::cache_control, "no-store");
+  maybe_gzip(reply, req);
+  return reply;
+}
+
+constexpr std::string_view kHomePage = R"(<!doctype html>
+<html><head><meta charset="utf-8"><title>spherelet</title></head>
+<body><h1>spherelet</h1>
+<p>This server was started without <code>--web DIR</code>, so the web client is not served.
+The HTTP API (docs/http.md):</p>
+<ul><li><a href="/v1/info">/v1/info</a></li>
+<li>/v1/patch/{name}?max_error=E</li>
+<li>/v1/region?bbox=west,south,east,north&amp;max_error=E[&amp;have=E0]</li>
+<li><a href="/v1/elevation?lat=27.988&amp;lon=86.925">/v1/elevation?lat=..&amp;lon=..</a></li>
+<li><a href="/healthz">/healthz</a>, <a href="/metrics">/metrics</a></li></ul></body></html>
+)";
+
+std::string read_file(const std::filesystem::path& path, uint64_t size) {
+  std::ifstream in(path, std::ios::binary);
+  std::string data(size, '\0');
+  if (!in.read(data.data(), static_cast<std::streamsize>(size))) {
+    throw std::runtime_error("cannot read " + path.filename().string());
+  }
+  return data;
+}
+
+bool compressible(std::string_view type) {
+  return type.starts_with("text/") || type.starts_with("application/json") ||
+         type.starts_with("application/wasm") || type.starts_with("image/svg");
+}
+
+Reply static_file(SharedState& state, const Request& req, std::string_view path) {
+  if (!state.web) {
+    if (path != "/") throw ApiError(404, "not_found", "no such resource");
+    Reply reply = make_reply(req, Endpoint::kStatic, http::status::ok);
+    set_body(reply, "text/html; charset=utf-8", std::string(kHomePage));
+    reply.response.set(http::field::cache_control, "no-cache");
+    return reply;
+  }
+  const auto file = state.web->resolve(path);
+  if (!file) throw ApiError(404, "not_found", "no such file");
+  const bool gzip =
+      compressible(file->content_type) && accepts_gzip(header(req, http::field::accept_encoding));
+  const std::string tag = gzip ? file->etag.substr(0, file->etag.size() - 1) + "-gz\"" : file->etag;
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kStatic, tag, "no-cache");
+  Reply reply = make_reply(req, Endpoint::kStatic, http::status::ok);
+  reply.response.set(http::field::content_type, bsv(file->content_type));
+  reply.response.set(http::field::cache_control, "no-cache");
+  reply.response.set(http::field::etag, tag);
+  if (compressible(file->content_type)) reply.response.set(http::field::vary, "Accept-Encoding");
+  if (gzip) reply.response.set(http::field::content_encoding, "gzip");
+  // Disk reads and gzip run on the CPU pool, never on an I/O thread.
+  reply.finish = [path = file->path, size = file->size, gzip](Reply& r) {
+    r.response.body() = read_file(path, size);
+    if (gzip) r.response.body() = gzip_compress(r.response.body());
+  };
+  return reply;
+}
+
+Reply options_reply(const Request& req) {
+  Reply reply = make_reply(req, Endpoint::kOther, http::status::no_content);
+  reply.response.set(http::field::access_control_allow_methods, "GET, HEAD, OPTIONS");
+  reply.response.set(http::field::access_control_allow_headers,
+                     "If-None-Match, Accept-Encoding, Content-Type");
+  reply.response.set(http::field::access_control_max_age, "86400");
+  return reply;
+}
+
+Endpoint endpoint_of(std::string_view path) {
+  if (path == "/v1/info") return Endpoint::kInfo;
+  if (path.starts_with("/v1/patch/")) return Endpoint::kPatch;
+  if (path == "/v1/region") return Endpoint::kRegion;
+  if (path == "/v1/elevation") return Endpoint::kElevation;
+  if (path == "/healthz") return Endpoint::kHealthz;
+  if (path == "/metrics") return Endpoint::kMetrics;
+  if (path == "/v1" || path.starts_with("/v1/")) return Endpoint::kOther;
+  return Endpoint::kStatic;
+}
+
+Reply route(const std::shared_ptr<SharedState>& state, const Request& req) {
+  const Target target = split_target(sv(req.target()));
+  const Endpoint endpoint = endpoint_of(target.path);
+  if (req.method() == http::verb::options) return options_reply(req);
+  if (req.method() != http::verb::get && req.method() != http::verb::head) {
+    Reply reply = error_reply(405, "method_not_allowed", "only GET, HEAD and OPTIONS are allowed",
+                              req.version(), endpoint);
+    reply.response.keep_alive(req.keep_alive());
+    reply.response.set(http::field::allow, "GET, HEAD, OPTIONS");
+    return reply;
+  }
+  if (endpoint == Endpoint::kStatic) return static_file(*state, req, target.path);
+  const QueryParams params = QueryParams::parse(target.query);
+  switch (endpoint) {
+    case Endpoint::kInfo:
+      return info(*state, req, params);
+    case Endpoint::kPatch:
+      return patch(*state, req, params, target.path.substr(10));
+    case Endpoint::kRegion:
+      return region(state, req, params);
+    case Endpoint::kElevation:
+      return elevation(*state, req, params);
+    case Endpoint::kHealthz:
+      return healthz(*state, req, params);
+    case Endpoint::kMetrics:
+      return metrics(*state, req, params);
+    default:
+      throw ApiError(404, "not_found", "no such endpoint (see docs/http.md)");
+  }
+}
+
+}  // namespace
+
+Reply error_reply(unsigned status, std::string_view code, std::string_view message,
+                  unsigned version, Endpoint endpoint) {
+  Reply reply;
+  reply.endpoint = endpoint;
+  reply.response.result(status);
+  reply.response.version(version);
+  reply.response.set(http::field::content_type, bsv(kJson));
+  reply.response.set(http::field::cache_control, "no-store");
+  reply.response.body() = error_json(code, message);
+  return reply;
+}
+
+Reply handle_request(const std::shared_ptr<SharedState>& state, const Request& req) {
+  Reply reply;
+  try {
+    reply = route(state, req);
+  } catch (const ApiError& e) {
+    const std::string_view target = sv(req.target());
+    reply = error_reply(e.status(), e.code(), e.what(), req.version(),
+                        endpoint_of(target.substr(0, target.find('?'))));
+    reply.head_only = req.method() == http::verb::head;
+    reply.response.keep_alive(req.keep_alive());
+  } catch (const std::exception& e) {
+    if (state->log) {
+      state->log->error("{} {}: {}", sv(req.method_string()), sv(req.target()), e.what());
+    }
+    reply = error_reply(500, "internal", "internal error", req.version());
+    reply.response.keep_alive(false);
+  }
+  if (state->stopping.load()) reply.response.keep_alive(false);
+  return reply;
+}
+
+void finalize(Reply& reply) {
+  Response& res = reply.response;
+  res.set(http::field::server, "spherelet/0.1");
+  res.set(http::field::access_control_allow_origin, "*");
+  res.set(http::field::access_control_expose_headers,
+          "ETag, Content-Encoding, Content-Length, X-Spherelet-Patch-Count");
+  if (!res.chunked()) {
+    const auto s = res.result_int();
+    if (s != 304 && s != 204) res.content_length(res.body().size());
+  }
+}
+
+}  // namespace spherelet::server

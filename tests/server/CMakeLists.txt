@@ -1,0 +1,15 @@
+# tests/server/foo_test.cpp tests server/include/spherelet/server/foo.h; server_test.cpp and
+# server_region_test.cpp start the real server (server.h) on an ephemeral loopback port, on a
+# forest built in the set-up from Debian's etopo60, and talk to it with Beast's client.
+include(GoogleTest)
+find_package(GTest REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(GDAL 3 REQUIRED)
+file(GLOB SPHERELET_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(spherelet_server_tests ${SPHERELET_SERVER_TESTS})
+target_link_libraries(spherelet_server_tests PRIVATE spherelet::server spherelet::ingest
+                                                     Boost::headers nlohmann_json::nlohmann_json
+                                                     GTest::gtest GTest::gtest_main
+                                                     spherelet_warnings)
+gtest_discover_tests(spherelet_server_tests DISCOVERY_TIMEOUT 60)

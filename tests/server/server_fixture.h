@@ -1,0 +1,198 @@
+#pragma once
+
+// What the server tests share: a forest built once per test binary from Debian's etopo60 (the
+// real earth at 1 degree, icosahedron level 6, lifted Butterfly, patches of two levels), a real
+// server on an ephemeral loopback port, and a small synchronous Beast client with a timeout on
+// every operation so that a broken server fails a test instead of hanging it.
+
+// Boost 1.74's asio needs <utility> first (server/src/beast.h says why).
+// clang-format off
+#include <utility>
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+// clang-format on
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "spherelet/core/forest_builder.h"
+#include "spherelet/core/forest_service.h"
+#include "spherelet/ingest/raster.h"
+#include "spherelet/ingest/raster_sampler.h"
+#include "spherelet/server/server.h"
+
+namespace spherelet::server::testing {
+
+namespace beast = boost::beast;
+namespace http = boost::beast::http;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+inline constexpr const char* kEtopo60 = "NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE";
+inline constexpr int kLevel = 7;
+
+// A folder under /tmp, removed at exit.
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "spherelet-server-XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = pattern;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// The test forest: built at the first call, shared by every test of the binary.
+inline const std::shared_ptr<const ForestService>& test_forest() {
+  static TempDir dir;
+  static const std::shared_ptr<const ForestService> service = [] {
+    std::string error;
+    const auto raster = ingest::load_raster(kEtopo60, &error);
+    if (!raster) throw std::runtime_error(error);
+    const ingest::RasterSampler sampler(*raster);
+    BuildOptions o;
+    o.level = kLevel;
+    o.band = 2;
+    o.quantum = 0.5;
+    o.source = raster->description;
+    const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
+    const BuiltForest built = build_forest(o, f);
+    const std::string path = (dir.path() / "etopo60.forest").string();
+    if (!write_forest(path, built.header, built.patches, &error)) throw std::runtime_error(error);
+    std::shared_ptr<const ForestService> s = ForestService::open(path, &error);
+    if (!s) throw std::runtime_error(error);
+    return s;
+  }();
+  return service;
+}
+
+// Quiet, ephemeral-port options for tests: no signal handling, short grace.
+inline ServerOptions test_options() {
+  ServerOptions o;
+  o.port = 0;
+  o.quiet = true;
+  o.handle_signals = false;
+  o.io_threads = 2;
+  o.cpu_threads = 2;
+  o.shutdown_grace = std::chrono::milliseconds(3000);
+  return o;
+}
+
+// A started server, stopped and joined when it goes.
+class RunningServer {
+ public:
+  explicit RunningServer(ServerOptions options = test_options())
+      : server_(std::make_unique<Server>(test_forest(), options)) {
+    server_->start();
+  }
+  ~RunningServer() {
+    server_->stop();
+    server_->wait();
+  }
+  Server& server() { return *server_; }
+  uint16_t port() const { return server_->port(); }
+
+ private:
+  std::unique_ptr<Server> server_;
+};
+
+struct Reply {
+  unsigned status = 0;
+  std::map<std::string, std::string> headers;  // names in lower case
+  std::string body;
+  size_t chunks = 0;  // chunks of a chunked body
+  bool keep_alive = false;
+
+  std::string header(const std::string& name) const {
+    const auto it = headers.find(name);
+    return it == headers.end() ? std::string() : it->second;
+  }
+  bool has(const std::string& name) const { return headers.count(name) != 0; }
+};
+
+// One keep-alive connection to the server, synchronous, every operation with a 10 s deadline.
+class Client {
+ public:
+  explicit Client(uint16_t port) : stream_(ioc_) {
+    stream_.expires_after(std::chrono::seconds(10));
+    stream_.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  }
+
+  Reply get(const std::string& target, const std::map<std::string, std::string>& headers = {}) {
+    return request(http::verb::get, target, headers);
+  }
+  Reply request(http::verb method, const std::string& target,
+                const std::map<std::string, std::string>& headers = {}) {
+    send(method, target, headers);
+    return read(method == http::verb::head);
+  }
+  void send(http::verb method, const std::string& target,
+            const std::map<std::string, std::string>& headers = {}) {
+    http::request<http::string_body> req{method, target, 11};
+    req.set(http::field::host, "127.0.0.1");
+    for (const auto& [k, v] : headers) req.set(k, v);
+    stream_.expires_after(std::chrono::seconds(10));
+    http::write(stream_, req);
+  }
+  void send_raw(const std::string& bytes) {
+    stream_.expires_after(std::chrono::seconds(10));
+    net::write(stream_, net::buffer(bytes));
+  }
+  Reply read(bool head = false) {
+    http::response_parser<http::string_body> parser;
+    parser.body_limit(1u << 30);
+    parser.skip(head);
+    Reply reply;
+    auto on_chunk = [&reply](std::uint64_t, beast::string_view, beast::error_code&) {
+      ++reply.chunks;
+    };
+    parser.on_chunk_header(on_chunk);
+    stream_.expires_after(std::chrono::seconds(10));
+    http::read(stream_, buffer_, parser);
+    const auto& res = parser.get();
+    reply.status = res.result_int();
+    for (const auto& field : res) {
+      std::string name(field.name_string());
+      for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      reply.headers[name] = std::string(field.value());
+    }
+    reply.body = res.body();
+    reply.keep_alive = res.keep_alive();
+    // The final zero-size chunk is counted too.
+    if (reply.chunks > 0) --reply.chunks;
+    return reply;
+  }
+  // True once the server has closed the connection (end of stream or reset) within 10 s.
+  bool closed_by_server() {
+    stream_.expires_after(std::chrono::seconds(10));
+    char byte;
+    beast::error_code ec;
+    stream_.read_some(net::buffer(&byte, 1), ec);
+    return ec == net::error::eof || ec == net::error::connection_reset;
+  }
+  beast::tcp_stream& stream() { return stream_; }
+  beast::flat_buffer& buffer() { return buffer_; }
+
+ private:
+  net::io_context ioc_;
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+};
+
+}  // namespace spherelet::server::testing
