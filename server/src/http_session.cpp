@@ -151,12 +151,10 @@ void HttpSession::run_on_cpu_pool() {
         self->more_chunks_ = r.stream->next(self->chunk_);
         if (self->more_chunks_) self->chunk_ = frame_chunk(self->chunk_);
       }
-    } catch (const std::exception& e) {
-      if (self->state_->log)
-        self->state_->log->error("{} {}: {}", self->method_, self->target_, e.what());
-      const bool keep = r.response.keep_alive();
+    } catch (...) {
+      self->log_failure("failed");
       r = error_reply(500, "internal", "internal error", r.response.version(), r.endpoint);
-      r.response.keep_alive(keep);
+      r.response.keep_alive(false);
     }
     net::post(self->stream_.get_executor(), [self] { self->write_reply(); });
   });
@@ -199,10 +197,8 @@ void HttpSession::build_next_chunk() {
     try {
       self->more_chunks_ = self->reply_.stream->next(self->chunk_);
       if (self->more_chunks_) self->chunk_ = frame_chunk(self->chunk_);
-    } catch (const std::exception& e) {
-      if (self->state_->log)
-        self->state_->log->error("{} {}: stream failed: {}", self->method_, self->target_,
-                                 e.what());
+    } catch (...) {
+      self->log_failure("stream failed");
       self->chunk_failed_ = true;
     }
     net::post(self->stream_.get_executor(), [self] {
@@ -212,6 +208,18 @@ void HttpSession::build_next_chunk() {
       self->write_next_chunk();
     });
   });
+}
+
+// Called inside a catch block: logs the exception in flight.
+void HttpSession::log_failure(const char* what) {
+  if (!state_->log) return;
+  try {
+    throw;
+  } catch (const std::exception& e) {
+    state_->log->error("{} {}: {}: {}", method_, target_, what, e.what());
+  } catch (...) {
+    state_->log->error("{} {}: {}", method_, target_, what);
+  }
 }
 
 void HttpSession::finish(bool keep_alive) {

@@ -41,6 +41,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void write_next_chunk();
   void on_chunk_written(beast::error_code ec, size_t n);
   void build_next_chunk();
+  void log_failure(const char* what);
   void finish(bool keep_alive);
   void close();
   void on_drained(beast::error_code ec, size_t n);
