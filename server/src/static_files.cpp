@@ -21,8 +21,9 @@ bool inside(const fs::path& root, const fs::path& path) {
   return true;
 }
 
-// The decoded relative path, refusing anything that could climb or alias.
-std::string safe_relative(std::string_view url_path) {
+// The decoded path relative to the root, refusing anything that could climb or alias. It is
+// rebuilt from its non-empty segments, so "//etc/passwd" cannot become an absolute path.
+fs::path safe_relative(std::string_view url_path) {
   auto decoded = percent_decode(url_path);
   if (!decoded) throw bad_request("bad_path", "malformed percent-escape in the path");
   const std::string& s = *decoded;
@@ -30,6 +31,7 @@ std::string safe_relative(std::string_view url_path) {
   if (s.find('\\') != std::string::npos) {
     throw bad_request("bad_path", "backslashes are not allowed in paths");
   }
+  fs::path relative;
   size_t start = 1;
   while (start <= s.size()) {
     const size_t slash = std::min(s.find('/', start), s.size());
@@ -37,9 +39,10 @@ std::string safe_relative(std::string_view url_path) {
     if (segment == "." || segment == "..") {
       throw bad_request("bad_path", "'.' and '..' are not allowed in paths");
     }
+    if (!segment.empty()) relative /= fs::path(std::string(segment));
     start = slash + 1;
   }
-  return s.substr(1);
+  return relative;
 }
 
 }  // namespace

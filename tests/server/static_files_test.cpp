@@ -80,6 +80,10 @@ TEST(StaticFilesTest, FollowsNoLinkOutOfTheRoot) {
   Web web;
   const StaticFiles files(web.root);
   EXPECT_FALSE(files.resolve("/link"));
+  // A doubled slash does not make the rest an absolute path.
+  EXPECT_FALSE(files.resolve("//etc/passwd"));
+  EXPECT_FALSE(files.resolve("/%2Fetc%2Fpasswd"));
+  EXPECT_TRUE(files.resolve("//js//app.js"));
   EXPECT_TRUE(files.resolve("/inner-link.js"));  // a link that stays inside is fine
   // Prefix-named sibling folders are outside, however they are reached.
   EXPECT_TRUE(refused(files, "/../web-private/key"));
