@@ -1,6 +1,6 @@
 # The `spherelet` command (../shared/DESIGN.md, "Commands").
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(spherelet main.cpp demo.cpp experiment.cpp forest_commands.cpp)
+add_executable(spherelet main.cpp demo.cpp experiment.cpp forest_commands.cpp serve.cpp)
 target_include_directories(spherelet PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(spherelet PRIVATE spherelet::core spherelet::ingest spherelet::experiments
+target_link_libraries(spherelet PRIVATE spherelet::core spherelet::ingest spherelet::experiments spherelet::server
                                         CLI11::CLI11 nlohmann_json::nlohmann_json spherelet_warnings)

@@ -7,6 +7,7 @@
 #include "demo.h"
 #include "experiment.h"
 #include "forest_commands.h"
+#include "serve.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"spherelet: spherical wavelets (Schroeder & Sweldens 1995) for planetary relief"};
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   spherelet::cli::add_build_command(app);
   spherelet::cli::add_info_command(app);
   spherelet::cli::add_query_command(app);
+  spherelet::cli::add_serve_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# Set-up, build and the main job. Until the server exists (issue 4) that is the demo of section
-# 3.8: f = sqrt(|s_x|) on the icosahedron, analysed, thresholded and synthesised with each basis.
+# Set-up, build and the main job: the ETOPO5 earth served at http://localhost:8080. The first run
+# builds the default forest (ETOPO5, icosahedron, lifted Butterfly, level 10) into
+# $SPHERELET_DATA (default /var/lib/spherelet), which takes well under a minute.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset release
 cmake --build --preset release --target spherelet
-exec build/release/cli/spherelet demo "$@"
+web=()
+[[ -f web-client/dist/index.html ]] && web=(--web web-client/dist)
+exec build/release/cli/spherelet serve --address 0.0.0.0 --port 8080 "${web[@]}" "$@"

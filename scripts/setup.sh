@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build
   libeigen3-dev libcli11-dev zlib1g-dev nlohmann-json3-dev
-  libboost1.74-dev libprotobuf-dev protobuf-compiler
+  libboost1.74-dev libprotobuf-dev protobuf-compiler libspdlog-dev
   libgdal-dev ferret-datasets
   python3-matplotlib
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -23,3 +23,6 @@ add_executable(spherelet_experiment_tests ${SPHERELET_EXPERIMENT_TESTS})
 target_link_libraries(spherelet_experiment_tests PRIVATE spherelet::experiments GTest::gtest
                                                          GTest::gtest_main spherelet_warnings)
 gtest_discover_tests(spherelet_experiment_tests DISCOVERY_TIMEOUT 60)
+
+# tests/server/: the HTTP server, unit and integration (the real server on loopback).
+add_subdirectory(server)

@@ -120,7 +120,8 @@ std::vector<TriangleId> ForestService::region(const LatLonBox& box, double max_e
   std::sort(chosen.begin(), chosen.end(), [](TriangleId a, TriangleId b) {
     return a.level() != b.level() ? a.level() < b.level() : a < b;
   });
-  if (have && *have > max_error) {
+  if (have && *have <= max_error) return {};  // the client already holds all of it
+  if (have) {
     const std::vector<TriangleId> held = region(box, *have);
     std::vector<TriangleId> rest;
     rest.reserve(chosen.size());

@@ -311,8 +311,8 @@ bool ForestStore::parse(std::string* error) {
     }
   }
   char hex[17];
-  std::snprintf(hex, sizeof hex, "%08x%08x", crc(file.first(table_end + 4)),
-                crc(parts[0]) ^ static_cast<uint32_t>(size_));
+  std::snprintf(hex, sizeof hex, "%08x%08x", crc(file.first(table_end)),
+                crc(parts[2]) ^ crc(parts[1]));
   digest_ = hex;
   return true;
 }

@@ -130,6 +130,12 @@ TEST_P(ForestServiceBases, HaveSendsOnlyWhatTheClientLacks) {
   EXPECT_LE(max_difference_in_box(f, client_synthesis(f, both), box), 1.0);
 }
 
+TEST_P(ForestServiceBases, HaveAtOrBelowTheBoundLeavesNothingToSend) {
+  const Fixture& f = fixture(GetParam());
+  EXPECT_TRUE(f.service->region(kBoxes[3], 100, 100).empty());
+  EXPECT_TRUE(f.service->region(kBoxes[3], 100, 10).empty());
+}
+
 TEST_P(ForestServiceBases, LargerBoundsNeedFewerPatches) {
   const Fixture& f = fixture(GetParam());
   const size_t all = f.service->region(kBoxes[3], 0).size();

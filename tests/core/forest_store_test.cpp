@@ -152,6 +152,19 @@ TEST_F(ForestStoreFile, FailedWriteLeavesTheOldFile) {
   EXPECT_EQ(files, 1u);
 }
 
+// ETags rest on the digest: forests that differ only in a coefficient must not share one.
+TEST_F(ForestStoreFile, DigestChangesWithTheCoefficients) {
+  const std::string first = ForestStore::open(path_, nullptr)->digest();
+  ForestPatches changed = built_.patches;
+  auto& entry = changed.entries.back().back();
+  entry.coefficients = {0, 2};  // a single coefficient of 1 where the patch had others
+  ASSERT_TRUE(write_forest(path_, built_.header, changed, nullptr));
+  const auto s = ForestStore::open(path_, nullptr);
+  ASSERT_TRUE(s);
+  EXPECT_NE(s->digest(), first);
+  EXPECT_EQ(s->digest().size(), 16u);
+}
+
 TEST(BoundCode, NeverDecodesBelowTheBound) {
   for (double b = 1e-6; b < 1e6; b *= 1.013) {
     const uint8_t code = encode_bound(b);
