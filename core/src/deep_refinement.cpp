@@ -9,37 +9,12 @@
 
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/sphere.h"
+#include "spherelet/core/subdivision.h"
 
 namespace spherelet {
 namespace {
 
-using Corners = std::array<Vec3, 3>;
 using Values = std::array<double, 3>;
-
-Corners midpoints(const Corners& t) {
-  return {normalized(t[1] + t[2]), normalized(t[2] + t[0]), normalized(t[0] + t[1])};
-}
-
-// Child c >= 1 keeps corner c - 1 in its slot; child 0 is the central one (base_shape.h). The
-// same selection serves positions and the values at them.
-template <typename T>
-std::array<T, 3> child_of(const std::array<T, 3>& t, const std::array<T, 3>& m, int c) {
-  switch (c) {
-    case 0:
-      return m;
-    case 1:
-      return {t[0], m[2], m[1]};
-    case 2:
-      return {m[2], t[1], m[0]};
-    default:
-      return {m[1], m[0], t[2]};
-  }
-}
-
-Corners root_corners(const BaseShape& shape, uint32_t root) {
-  const Triangle& f = shape.faces[root];
-  return {shape.vertices[f[0]], shape.vertices[f[1]], shape.vertices[f[2]]};
-}
 
 double area(const Corners& c) {
   return spherical_triangle_area(c[0], c[1], c[2]);

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "spherelet/core/subdivision.h"
+
 namespace spherelet {
 
 GeodesicForest::GeodesicForest(ShapeKind shape, int level)
@@ -84,7 +86,7 @@ void GeodesicForest::subdivide(int j) {
       // finds it in the owner's central child, whose corner e' is the midpoint of edge e'.
       if (n == kNoNeighbour || (n >> 2) > f) {
         m[e] = static_cast<uint32_t>(positions_.size());
-        positions_.push_back(normalized(positions_[a[(e + 1) % 3]] + positions_[a[(e + 2) % 3]]));
+        positions_.push_back(edge_midpoint(positions_[a[(e + 1) % 3]], positions_[a[(e + 2) % 3]]));
         origin.push_back(f << 2 | static_cast<uint32_t>(e));
       } else {
         m[e] = fine[4 * size_t{n >> 2}][n & 3];

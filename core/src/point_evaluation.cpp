@@ -22,13 +22,7 @@ std::optional<double> evaluate(const GeodesicForest& forest, Basis basis,
   const auto pos = forest.positions();
   const Vec3 q = to_unit_vector(p);
   const Vec3 &a = pos[t[0]], &b = pos[t[1]], &c = pos[t[2]];
-  // Barycentric weights of the point's central projection onto the triangle's plane.
-  double w0 = triple(q, b, c), w1 = triple(q, c, a), w2 = triple(q, a, b);
-  const double sum = w0 + w1 + w2;
-  w0 /= sum;
-  w1 /= sum;
-  w2 /= sum;
-  return w0 * lambda[t[0]] + w1 * lambda[t[1]] + w2 * lambda[t[2]];
+  return interpolate_gnomonic(q, a, b, c, lambda[t[0]], lambda[t[1]], lambda[t[2]]);
 }
 
 namespace {
@@ -68,8 +62,7 @@ std::optional<double> evaluate_near(const GeodesicForest& forest, std::span<cons
     const Triangle& t = forest.faces(level)[*face];
     const auto pos = forest.positions();
     const Vec3 &a = pos[t[0]], &b = pos[t[1]], &c = pos[t[2]];
-    const double w0 = triple(q, b, c), w1 = triple(q, c, a), w2 = triple(q, a, b);
-    return (w0 * lambda[t[0]] + w1 * lambda[t[1]] + w2 * lambda[t[2]]) / (w0 + w1 + w2);
+    return interpolate_gnomonic(q, a, b, c, lambda[t[0]], lambda[t[1]], lambda[t[2]]);
   }
   const auto id = locate(forest.shape(), p, level);
   if (!id) return std::nullopt;

@@ -3,43 +3,14 @@
 #include <cassert>
 #include <cmath>
 
+#include "spherelet/core/subdivision.h"
+
 namespace spherelet {
 namespace {
-
-using Corners = std::array<Vec3, 3>;
 
 // Tolerance of the root test, in units of the triple product (about radians at root size): a
 // point on a root edge, or the hemisphere's equator, must not fall between two roots.
 constexpr double kRootSlack = 1e-12;
-
-// The dense forest computes midpoints the same way, so both agree to the last bit.
-Vec3 midpoint(const Vec3& a, const Vec3& b) {
-  return normalized(a + b);
-}
-
-// m[e] is the midpoint of edge e, the one opposite corner e.
-Corners midpoints(const Corners& t) {
-  return {midpoint(t[1], t[2]), midpoint(t[2], t[0]), midpoint(t[0], t[1])};
-}
-
-// Child c >= 1 keeps corner c - 1 in its slot; child 0 is the central one.
-Corners child_corners(const Corners& t, const Corners& m, int c) {
-  switch (c) {
-    case 0:
-      return m;
-    case 1:
-      return {t[0], m[2], m[1]};
-    case 2:
-      return {m[2], t[1], m[0]};
-    default:
-      return {m[1], m[0], t[2]};
-  }
-}
-
-Corners root_corners(const BaseShape& shape, uint32_t root) {
-  const Triangle& f = shape.faces[root];
-  return {shape.vertices[f[0]], shape.vertices[f[1]], shape.vertices[f[2]]};
-}
 
 // a . (b x p), which is > 0 when p is left of the great circle a -> b, evaluated as
 // (a x (b - a)) . (p - a): the same value, but the plain triple product loses everything to
@@ -91,7 +62,7 @@ bool belongs_to(const BaseShape& shape, TriangleId id) {
 std::optional<std::array<Vec3, 3>> triangle_vertices(const BaseShape& shape, TriangleId id) {
   if (!belongs_to(shape, id)) return std::nullopt;
   Corners t = root_corners(shape, id.root_index());
-  for (int k = 1; k <= id.level(); ++k) t = child_corners(t, midpoints(t), id.child_position(k));
+  for (int k = 1; k <= id.level(); ++k) t = child_of(t, midpoints(t), id.child_position(k));
   return t;
 }
 
@@ -122,7 +93,7 @@ std::optional<TriangleId> locate(const BaseShape& shape, const Vec3& p, int leve
   for (int k = 0; k < level; ++k) {
     const Corners m = midpoints(t);
     const int c = child_holding(m, *u);
-    t = child_corners(t, m, c);
+    t = child_of(t, m, c);
     id = id.child(c);
   }
   return id;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "spherelet/core/face_transform.h"
+#include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/vertex_transform.h"
 
@@ -106,15 +107,9 @@ double VertexSynthesis::run(uint32_t face, const Vec3& q) {
   }
   for (int j = 0; j < top; ++j) synthesise_level(j);
 
-  // Exactly point_evaluation.cpp's interpolation: gnomonic barycentric weights.
   const auto pos = forest_.positions();
-  const Vec3 &a = pos[t[0]], &b = pos[t[1]], &c = pos[t[2]];
-  double w0 = triple(q, b, c), w1 = triple(q, c, a), w2 = triple(q, a, b);
-  const double sum = w0 + w1 + w2;
-  w0 /= sum;
-  w1 /= sum;
-  w2 /= sum;
-  return w0 * lambda_[0] + w1 * lambda_[1] + w2 * lambda_[2];
+  return interpolate_gnomonic(q, pos[t[0]], pos[t[1]], pos[t[2]], lambda_[0], lambda_[1],
+                              lambda_[2]);
 }
 
 // S_{j+1} -> S_j: an old vertex needs its own lambda_j, a new one the sites of its stencil.

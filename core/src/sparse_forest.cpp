@@ -12,12 +12,12 @@
 #include "spherelet/core/moment_system.h"
 #include "spherelet/core/quadrature.h"
 #include "spherelet/core/sphere.h"
+#include "spherelet/core/subdivision.h"
 #include "spherelet/core/vertex_transform.h"
 
 namespace spherelet {
 namespace {
 
-using Corners = std::array<Vec3, 3>;
 constexpr uint32_t kEmpty = UINT32_MAX;
 
 // Butterfly weights (section 3.4), as vertex_transform.cpp: 1/2, 1/8, -1/16.
@@ -44,28 +44,9 @@ bool same_bits(const Vec3& a, const Vec3& b) {
          std::bit_cast<uint64_t>(a.z) == std::bit_cast<uint64_t>(b.z);
 }
 
-// The midpoint rule of geodesic_forest.cpp and point_location.cpp, child by child.
-Corners midpoints(const Corners& t) {
-  return {normalized(t[1] + t[2]), normalized(t[2] + t[0]), normalized(t[0] + t[1])};
-}
-
-Corners child_corners(const Corners& t, const Corners& m, int c) {
-  switch (c) {
-    case 0:
-      return m;
-    case 1:
-      return {t[0], m[2], m[1]};
-    case 2:
-      return {m[2], t[1], m[0]};
-    default:
-      return {m[1], m[0], t[2]};
-  }
-}
-
 // The corners of id from those of its ancestor at level `from`.
 Corners descend(Corners t, TriangleId id, int from) {
-  for (int k = from + 1; k <= id.level(); ++k)
-    t = child_corners(t, midpoints(t), id.child_position(k));
+  for (int k = from + 1; k <= id.level(); ++k) t = child_of(t, midpoints(t), id.child_position(k));
   return t;
 }
 
@@ -378,7 +359,7 @@ const IdGeometryCache::Entry& IdGeometryCache::entry(TriangleId id) {
     const TriangleId parent = id.parent();
     const Entry p = entry(parent);  // a copy: its slot may be the one reused below
     const int c = id.child_position(id.level());
-    e.corners = child_corners(p.corners, midpoints(p.corners), c);
+    e.corners = child_of(p.corners, midpoints(p.corners), c);
     for (int k = 0; k < 3; ++k) {
       e.across[k] = child_across(parent.index(), c, k, [&](int i) { return p.across[i]; });
     }
@@ -588,8 +569,7 @@ FaceSums face_sums(const Corners& c, int level, int stop, bool moments) {
   }
   const Corners m = midpoints(c);
   std::array<FaceSums, 4> child;
-  for (int k = 0; k < 4; ++k)
-    child[k] = face_sums(child_corners(c, m, k), level + 1, stop, moments);
+  for (int k = 0; k < 4; ++k) child[k] = face_sums(child_of(c, m, k), level + 1, stop, moments);
   s.area = child[0].area + child[1].area + child[2].area + child[3].area;
   for (int i = 0; i < 3 && moments; ++i) {
     double sum = 0;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <set>
 
+#include "param_names.h"
 #include "spherelet/core/forest_builder.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/sphere.h"
@@ -174,11 +175,7 @@ INSTANTIATE_TEST_SUITE_P(Bases, ForestServiceBases,
                          ::testing::Values(Basis::kLinear, Basis::kLiftedLinear,
                                            Basis::kLiftedQuadratic, Basis::kButterfly,
                                            Basis::kLiftedButterfly),
-                         [](const ::testing::TestParamInfo<Basis>& p) {
-                           std::string n(basis_name(p.param));
-                           for (char& c : n) c = c == '-' ? '_' : c;
-                           return n;
-                         });
+                         testing_names::basis_param_name);
 
 TEST(ForestService, OpenFailsWithMissingFile) {
   std::string error;

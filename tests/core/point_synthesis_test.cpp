@@ -11,19 +11,14 @@
 #include <tuple>
 #include <vector>
 
+#include "param_names.h"
 #include "spherelet/core/point_evaluation.h"
 
 namespace spherelet {
 namespace {
 
-using BasisOnShape = std::tuple<Basis, ShapeKind>;
-
-std::string basis_on_shape_name(const ::testing::TestParamInfo<BasisOnShape>& param) {
-  std::string name = std::string(basis_name(std::get<0>(param.param))) + "_" +
-                     std::string(shape_name(std::get<1>(param.param)));
-  std::replace(name.begin(), name.end(), '-', '_');
-  return name;
-}
+using testing_names::basis_on_shape_name;
+using testing_names::BasisOnShape;
 
 // Every shape: the icosahedron's base vertices have valence 5, the octahedron's 4, the
 // tetrahedron's 3; the hemisphere adds a boundary (section 4.2) and a valence-4 pole.

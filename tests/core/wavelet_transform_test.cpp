@@ -11,19 +11,14 @@
 #include <type_traits>
 #include <vector>
 
+#include "param_names.h"
 #include "spherelet/core/quadrature.h"
 
 namespace spherelet {
 namespace {
 
-using BasisOnShape = std::tuple<Basis, ShapeKind>;
-
-std::string basis_on_shape_name(const ::testing::TestParamInfo<BasisOnShape>& param) {
-  std::string name = std::string(basis_name(std::get<0>(param.param))) + "_" +
-                     std::string(shape_name(std::get<1>(param.param)));
-  std::replace(name.begin(), name.end(), '-', '_');
-  return name;
-}
+using testing_names::basis_on_shape_name;
+using testing_names::BasisOnShape;
 
 class EveryBasisOnEveryShape : public ::testing::TestWithParam<BasisOnShape> {
  protected:
