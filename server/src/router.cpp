@@ -370,7 +370,40 @@ Reply error_reply(unsigned status, std::string_view code, std::string_view messa
   return reply;
 }
 
+namespace {
+
+// The size of the request line and headers as sent, but for optional whitespace.
+size_t header_size(const Request& req) {
+  size_t n = req.method_string().size() + req.target().size() + 13;  // " HTTP/1.1\r\n", "\r\n"
+  for (const auto& field : req) n += field.name_string().size() + field.value().size() + 4;
+  return n;
+}
+
+// Requests whose framing cannot be trusted, refused before routing (the connection then closes).
+// Beast checks the header limit only while the header is incomplete, so a header that arrives
+// whole in one read may exceed it; and it reads a Transfer-Encoding that does not end in chunked
+// as no body, leaving the body to be parsed as the next request (a smuggling vector: RFC 9112
+// section 6.1 requires a 400 and close).
+std::optional<Reply> refuse_framing(const SharedState& state, const Request& req) {
+  std::optional<Reply> reply;
+  if (header_size(req) > state.options.header_limit) {
+    reply = error_reply(
+        431, "header_too_large",
+        "request header larger than " + std::to_string(state.options.header_limit) + " bytes",
+        req.version());
+  } else if (req.find(http::field::transfer_encoding) != req.end() && !req.chunked()) {
+    reply = error_reply(400, "bad_request",
+                        "malformed HTTP request: a Transfer-Encoding other than chunked",
+                        req.version());
+  }
+  if (reply) reply->response.keep_alive(false);
+  return reply;
+}
+
+}  // namespace
+
 Reply handle_request(const std::shared_ptr<SharedState>& state, const Request& req) {
+  if (auto refused = refuse_framing(*state, req)) return std::move(*refused);
   Reply reply;
   try {
     reply = route(state, req);

@@ -409,6 +409,32 @@ TEST(ServerTest, OversizedHeaderIs431AndClosed) {
   EXPECT_TRUE(c.closed_by_server());
 }
 
+// Beast checks its header limit only while a header is incomplete: 24 KB of headers arriving
+// whole used to be answered 200 (found by scripts/reliability/malformed.py).
+TEST(ServerTest, OversizedHeaderArrivingInOneWriteIs431AndClosed) {
+  Client c = client();
+  std::string headers;
+  for (int i = 0; i < 3000; ++i) headers += "X-A: b\r\n";
+  c.send_raw("GET /v1/info HTTP/1.1\r\nHost: x\r\n" + headers + "\r\n");
+  const Reply r = c.read();
+  expect_json_error(r, 431, "header_too_large");
+  EXPECT_FALSE(r.keep_alive);
+  EXPECT_TRUE(c.closed_by_server());
+}
+
+// A Transfer-Encoding that does not end in chunked leaves the body's length unknown (RFC 9112
+// 6.1); it used to be read as no body, so the body was parsed as a second request (smuggling).
+TEST(ServerTest, TransferEncodingOtherThanChunkedIs400AndClosedWithoutReadingTheBody) {
+  Client c = client();
+  c.send_raw(
+      "GET /v1/info HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: gzip\r\n\r\n"
+      "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n");
+  const Reply r = c.read();
+  expect_json_error(r, 400, "bad_request");
+  EXPECT_FALSE(r.keep_alive);
+  EXPECT_TRUE(c.closed_by_server());
+}
+
 TEST(ServerTest, OversizedBodyIs413AndClosed) {
   Client c = client();
   const std::string body(100000, 'x');
