@@ -10,6 +10,7 @@ packages=(
   libgdal-dev ferret-datasets
   python3-matplotlib
   libgtest-dev libgmock-dev libbenchmark-dev
+  nginx-light wrk curl  # tests/docker/: docker/nginx/ in front of two replicas, under wrk load
 )
 
 missing=()

@@ -26,3 +26,6 @@ gtest_discover_tests(spherelet_experiment_tests DISCOVERY_TIMEOUT 60)
 
 # tests/server/: the HTTP server, unit and integration (the real server on loopback).
 add_subdirectory(server)
+
+# tests/docker/: nginx from compose.yaml in front of two replicas, on loopback.
+add_subdirectory(docker)
