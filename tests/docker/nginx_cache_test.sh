@@ -133,7 +133,7 @@ request = function()
 end
 LUA
 : > "$WORK/access.log"  # nginx keeps its descriptor; the log restarts here
-wrk -t2 -c16 -d6s -s "$WORK/load.lua" "$N" > "$WORK/wrk.log" 2>&1 &
+wrk -t2 -c16 -d5s -s "$WORK/load.lua" "$N" > "$WORK/wrk.log" 2>&1 &
 wrk_pid=$!
 pids+=("$wrk_pid")
 sleep 2
