@@ -6,3 +6,8 @@ target_link_libraries(spherelet_transform_bench PRIVATE spherelet::core benchmar
 add_executable(spherelet_point_synthesis_bench point_synthesis_bench.cpp)
 target_link_libraries(spherelet_point_synthesis_bench PRIVATE spherelet::core benchmark::benchmark
                                                               spherelet_warnings)
+
+# Issue 8's fidelity against the raster at its own samples, per basis and threshold (bench/run-all).
+add_executable(spherelet_fidelity_bench fidelity.cpp)
+target_link_libraries(spherelet_fidelity_bench PRIVATE spherelet::core spherelet::ingest
+                                                       spherelet_warnings)
