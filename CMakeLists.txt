@@ -46,6 +46,7 @@ add_subdirectory(experiments)
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(cli)
+add_subdirectory(web-client/wasm)
 
 if(SPHERELET_BUILD_TESTS)
   enable_testing()

@@ -11,7 +11,12 @@ packages=(
   python3-matplotlib
   libgtest-dev libgmock-dev libbenchmark-dev
   nginx-light wrk curl  # tests/docker/: docker/nginx/ in front of two replicas, under wrk load
+  emscripten
 )
+# The web client's Node tests and build need node and npm: Debian's, unless another node (e.g.
+# NodeSource's, which carries its own npm) is installed already.
+command -v node >/dev/null || packages+=(nodejs)
+command -v npm >/dev/null || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do

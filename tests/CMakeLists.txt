@@ -29,3 +29,22 @@ add_subdirectory(server)
 
 # tests/docker/: nginx from compose.yaml in front of two replicas, on loopback.
 add_subdirectory(docker)
+
+# tests/web-client/: the web client's synthesis core (web-client/wasm/), native; then the Node
+# test (web-client/tests/synthesis/) that checks the WebAssembly build of the same core against the native
+# tool on a real server's region stream.
+add_executable(spherelet_client_tests web-client/client_core_test.cpp)
+target_link_libraries(spherelet_client_tests PRIVATE spherelet::client GTest::gtest
+                                                     GTest::gtest_main spherelet_warnings)
+gtest_discover_tests(spherelet_client_tests DISCOVERY_TIMEOUT 60)
+if(SPHERELET_CLIENT_WASM)
+  find_program(SPHERELET_NODE node REQUIRED)
+  add_test(NAME web_client.synthesis
+           COMMAND ${SPHERELET_NODE} --test ${PROJECT_SOURCE_DIR}/web-client/tests/synthesis/synthesis.test.mjs
+                   ${PROJECT_SOURCE_DIR}/web-client/tests/synthesis/triangle-name.test.mjs)
+  set_tests_properties(
+    web_client.synthesis
+    PROPERTIES ENVIRONMENT
+               "SPHERELET=$<TARGET_FILE:spherelet>;SPHERELET_CLIENT=$<TARGET_FILE:spherelet-client>;SPHERELET_CLIENT_WASM=${SPHERELET_CLIENT_WASM}"
+               TIMEOUT 300)
+endif()

@@ -1,0 +1,279 @@
+#include "client_core.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "../core/param_names.h"
+#include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/forest_builder.h"
+#include "spherelet/core/patch_layout.h"
+#include "spherelet/core/vertex_transform.h"
+
+namespace spherelet::client {
+namespace {
+
+constexpr int kLevel = 5;
+
+// A smooth relief with detail at every level, so every patch carries non-zero gammas.
+double relief(const Vec3& p) {
+  return 3000 * std::sin(3 * p.x + 1) * std::cos(5 * p.y) + 800 * std::sin(17 * p.z * p.x) +
+         120 * std::cos(40 * p.y + 7 * p.z);
+}
+
+struct Built {
+  BuiltForest forest;
+  ClientInfo info;
+};
+
+Built build(ShapeKind shape, Basis basis) {
+  BuildOptions o;
+  o.shape = shape;
+  o.basis = basis;
+  o.level = kLevel;
+  o.band = 2;
+  o.quantum = 0.25;
+  Built b{build_forest(o, relief), {}};
+  b.info = {shape, basis, kLevel, o.band, o.quantum, b.forest.header.root_lambda};
+  return b;
+}
+
+PatchInput input(const Built& b, size_t level_index, uint64_t face) {
+  const ForestPatches::Entry& e = b.forest.patches.entries[level_index][face];
+  const int a = b.forest.patches.patch_levels[level_index];
+  const auto& levels = b.forest.patches.patch_levels;
+  const int end = level_index + 1 < levels.size() ? levels[level_index + 1] : kLevel;
+  return {TriangleId::from_index(a, face),
+          a + 1,
+          end,
+          e.coefficient_count,
+          b.info.quantum,
+          e.coefficients};
+}
+
+// The patches of every level over root face `root`, and all of the coarsest level: what a
+// region stream over part of the sphere looks like.
+std::vector<PatchInput> region_over(const Built& b, uint32_t root) {
+  std::vector<PatchInput> out;
+  const auto& levels = b.forest.patches.patch_levels;
+  for (size_t i = 0; i < levels.size(); ++i) {
+    for (uint64_t f = 0; f < b.forest.patches.entries[i].size(); ++f) {
+      const TriangleId t = TriangleId::from_index(levels[i], f);
+      if (i == 0 || t.root_index() == root) out.push_back(input(b, i, f));
+    }
+  }
+  return out;
+}
+
+// The dense synthesis of the same coefficients with every absent one zero.
+FlatVector<double> dense_truth(const Built& b, const std::vector<PatchInput>& applied) {
+  const GeodesicForest& dense = *b.forest.forest;
+  const PatchLayout layout(dense, b.info.band);
+  FlatVector<double> c(dense.vertex_count(kLevel), 0.0);
+  std::copy(b.info.root_lambda.begin(), b.info.root_lambda.end(), c.begin());
+  for (const PatchInput& p : applied) {
+    std::string error;
+    EXPECT_TRUE(
+        apply_patch(layout, p.id, p.coefficients, p.coefficient_count, p.quantum, c, &error))
+        << error;
+  }
+  VertexTransform(dense, b.info.basis).synthesise(c, 0, kLevel);
+  return c;
+}
+
+// A sparse vertex's number in the dense forest: a midpoint is corner e of its owner's central
+// child (geodesic_forest.cpp), as synthesise_on_dense numbers them.
+uint32_t dense_index(const SparseForest& f, const GeodesicForest& dense, uint32_t v) {
+  if (f.vertex_level(v) == 0) return v;
+  const IdEdge o = f.origin(v);
+  return dense.faces(o.id.level() + 1)[4 * o.id.index()][o.edge];
+}
+
+class ClientCoreBases : public ::testing::TestWithParam<testing_names::BasisOnShape> {};
+
+TEST_P(ClientCoreBases, SynthesisIsTheDenseSynthesisOfWhatIsHeld) {
+  const auto [basis, shape] = GetParam();
+  const Built b = build(shape, basis);
+  ClientCore core(b.info);
+  const std::vector<PatchInput> region = region_over(b, 1);
+  std::string error;
+  for (const PatchInput& p : region) ASSERT_TRUE(core.apply_patch(p, &error)) << error;
+  const Mesh& mesh = core.synthesise();
+  const FlatVector<double> truth = dense_truth(b, region);
+  ASSERT_EQ(mesh.values.size(), core.forest().vertex_count());
+  const auto pos = b.forest.forest->positions();
+  for (uint32_t v = 0; v < mesh.values.size(); ++v) {
+    const uint32_t d = dense_index(core.forest(), *b.forest.forest, v);
+    ASSERT_EQ(core.forest().position(v), pos[d]);
+    ASSERT_NEAR(mesh.values[v], truth[d], 1e-9 * (1 + std::abs(truth[d]))) << v;
+  }
+  EXPECT_EQ(mesh.deepest_level, kLevel);
+  EXPECT_GT(core.stats().coefficients, 0u);
+  EXPECT_EQ(core.stats().patches, region.size());
+}
+
+// Every edge of the mesh is used once in each direction (the triangles agree in orientation
+// and leave no T-junction), except on the hemisphere's rim, used once.
+TEST_P(ClientCoreBases, MeshHasNoCracks) {
+  const auto [basis, shape] = GetParam();
+  const Built b = build(shape, basis);
+  ClientCore core(b.info);
+  std::string error;
+  for (const PatchInput& p : region_over(b, 2)) ASSERT_TRUE(core.apply_patch(p, &error)) << error;
+  const Mesh& mesh = core.synthesise();
+  std::map<std::pair<uint32_t, uint32_t>, int> directed;
+  for (size_t i = 0; i < mesh.indices.size(); i += 3) {
+    for (int k = 0; k < 3; ++k) {
+      ++directed[{mesh.indices[i + k], mesh.indices[i + (k + 1) % 3]}];
+    }
+  }
+  size_t rim = 0;
+  for (const auto& [edge, count] : directed) {
+    ASSERT_EQ(count, 1);
+    if (directed.count({edge.second, edge.first})) continue;
+    const Vec3 &a = core.forest().position(edge.first), &c = core.forest().position(edge.second);
+    ASSERT_TRUE(shape == ShapeKind::kHemisphere && a.z == 0 && c.z == 0)
+        << "an edge with one triangle off the rim";
+    ++rim;
+  }
+  if (shape == ShapeKind::kHemisphere) {
+    EXPECT_GT(rim, 0u);
+  }
+  // Hanging vertices were fanned: more triangles than leaves.
+  size_t leaves = 0;
+  for (uint32_t t = 0; t < core.forest().triangle_count(); ++t)
+    leaves += !core.forest().subdivided(t);
+  EXPECT_GT(mesh.indices.size() / 3, leaves);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    ServedBases, ClientCoreBases,
+    ::testing::Combine(::testing::Values(Basis::kLinear, Basis::kQuadratic, Basis::kButterfly),
+                       ::testing::Values(ShapeKind::kTetrahedron, ShapeKind::kOctahedron,
+                                         ShapeKind::kIcosahedron, ShapeKind::kHemisphere)),
+    testing_names::basis_on_shape_name);
+
+class ClientCoreErrors : public ::testing::Test {
+ protected:
+  ClientCoreErrors() : b_(build(ShapeKind::kIcosahedron, Basis::kButterfly)), core_(b_.info) {
+    std::string error;
+    EXPECT_TRUE(core_.apply_patch(input(b_, 0, 3), &error)) << error;
+    before_ = core_.synthesise().values;
+  }
+  // The patch is refused with a reason, and nothing held changes.
+  void expect_refused(const PatchInput& p) {
+    std::string error;
+    EXPECT_FALSE(core_.apply_patch(p, &error));
+    EXPECT_FALSE(error.empty());
+    EXPECT_EQ(core_.stats().patches, 1u);
+    EXPECT_EQ(core_.synthesise().values, before_);
+  }
+  Built b_;
+  ClientCore core_;
+  std::vector<double> before_;
+};
+
+TEST_F(ClientCoreErrors, ApplyFailsWithWrongCount) {
+  PatchInput p = input(b_, 1, 7);
+  p.coefficient_count += 1;
+  expect_refused(p);
+}
+
+TEST_F(ClientCoreErrors, ApplyFailsWithTruncatedBytes) {
+  PatchInput p = input(b_, 1, 7);
+  ASSERT_GT(p.coefficients.size(), 2u);
+  p.coefficients = p.coefficients.first(p.coefficients.size() - 1);
+  expect_refused(p);
+}
+
+TEST_F(ClientCoreErrors, ApplyFailsWithWrongLevels) {
+  PatchInput p = input(b_, 1, 7);
+  p.last_level += 1;
+  expect_refused(p);
+}
+
+TEST_F(ClientCoreErrors, ApplyFailsOffThePatchLevels) {
+  PatchInput p = input(b_, 1, 7);
+  p.id = p.id.child(2);
+  expect_refused(p);
+}
+
+TEST_F(ClientCoreErrors, ApplyFailsForATriangleTheShapeLacks) {
+  const Built tetra = build(ShapeKind::kTetrahedron, Basis::kButterfly);
+  ClientCore core(tetra.info);
+  PatchInput p = input(b_, 0, 19);  // root 19 of the icosahedron
+  std::string error;
+  EXPECT_FALSE(core.apply_patch(p, &error));
+  EXPECT_FALSE(error.empty());
+  p.id = TriangleId();
+  EXPECT_FALSE(core.apply_patch(p, &error));
+}
+
+TEST_F(ClientCoreErrors, ApplyFailsWithABadQuantum) {
+  PatchInput p = input(b_, 1, 7);
+  p.quantum = std::nan("");
+  expect_refused(p);
+}
+
+TEST(ClientCore, RemovingAPatchEqualsNeverHavingIt) {
+  const Built b = build(ShapeKind::kOctahedron, Basis::kButterfly);
+  std::vector<PatchInput> all = region_over(b, 5);
+  const TriangleId dropped = TriangleId::from_index(1, 4 * 5 + 2);  // a level-1 face of root 5
+  std::vector<PatchInput> kept;
+  for (const PatchInput& p : all) {
+    if (!dropped.contains(p.id)) kept.push_back(p);
+  }
+  ASSERT_LT(kept.size(), all.size());
+  ClientCore a(b.info), c(b.info);
+  std::string error;
+  for (const PatchInput& p : all) ASSERT_TRUE(a.apply_patch(p, &error)) << error;
+  for (const PatchInput& p : kept) ASSERT_TRUE(c.apply_patch(p, &error)) << error;
+  EXPECT_EQ(a.remove_patch(dropped), all.size() - kept.size());
+  EXPECT_EQ(a.stats().patches, kept.size());
+  EXPECT_EQ(a.stats().coefficients, c.stats().coefficients);
+  EXPECT_EQ(a.synthesise().values, c.synthesise().values);
+  EXPECT_EQ(a.synthesise().indices, c.synthesise().indices);
+  EXPECT_EQ(a.remove_patch(dropped), 0u);
+}
+
+TEST(ClientCore, ElevationAtAVertexIsItsSynthesisedValue) {
+  const Built b = build(ShapeKind::kHemisphere, Basis::kButterfly);
+  ClientCore core(b.info);
+  std::string error;
+  for (const PatchInput& p : region_over(b, 0)) ASSERT_TRUE(core.apply_patch(p, &error)) << error;
+  const Mesh& mesh = core.synthesise();
+  for (uint32_t v = 0; v < mesh.values.size(); v += 7) {
+    const Vec3& p = core.forest().position(v);
+    if (p.z < 1e-9) continue;  // the rim: the southern side is outside
+    EXPECT_NEAR(core.elevation(to_lat_lon(p)), mesh.values[v], 1e-6) << v;
+  }
+  EXPECT_TRUE(std::isnan(core.elevation({-45, 10})));
+  EXPECT_TRUE(std::isnan(core.elevation({std::nan(""), 10})));
+}
+
+TEST(ClientCore, CheckInfoRefusesWhatItCannotSynthesise) {
+  ClientInfo info{ShapeKind::kIcosahedron,     Basis::kButterfly, 10, 3, 1.0,
+                  std::vector<double>(12, 0.0)};
+  EXPECT_FALSE(check_info(info).has_value());
+  ClientInfo bad = info;
+  bad.basis = Basis::kBioHaar;
+  EXPECT_TRUE(check_info(bad).has_value());
+  bad = info;
+  bad.root_lambda.pop_back();
+  EXPECT_TRUE(check_info(bad).has_value());
+  bad = info;
+  bad.band = 0;
+  EXPECT_TRUE(check_info(bad).has_value());
+  bad = info;
+  bad.quantum = -1;
+  EXPECT_TRUE(check_info(bad).has_value());
+  bad = info;
+  bad.level = 30;
+  EXPECT_TRUE(check_info(bad).has_value());
+}
+
+}  // namespace
+}  // namespace spherelet::client

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Compiles the client core (client_api.cpp, client_core.cpp and the core sources it uses) with
+# Debian's em++ into one glue-free WebAssembly module (../shared/PLATFORM.md, "WebAssembly").
+#   bash web-client/wasm/build-wasm.sh [OUT.wasm]   (default: web-client/src/synthesis/spherelet_client.wasm)
+# CMake's spherelet_client_wasm target and `npm run build:wasm` both call this, so there is one
+# set of flags. The core sources are listed, not globbed: what runs in the browser must not
+# need threads, mmap or files (forest_store.cpp and forest_service.cpp stay out).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+out="${1:-$root/web-client/src/synthesis/spherelet_client.wasm}"
+core_sources=(sparse_forest patch_order coefficient_codec triangle_id base_shape basis
+              point_location moment_system quadrature sphere face_transform vertex_transform
+              geodesic_forest)
+exports=(sp_alloc sp_free sp_reset sp_apply_patch sp_remove_patch sp_synthesise sp_vertex_count
+         sp_positions sp_heights sp_values sp_positions_f64 sp_index_count sp_indices sp_deepest_level
+         sp_elevation sp_stat sp_synthesis_pass sp_error)
+sources=("$here/client_api.cpp" "$here/client_core.cpp")
+for s in "${core_sources[@]}"; do sources+=("$root/core/src/$s.cpp"); done
+# Up to date: nothing to do (npm's prebuild calls this on every `npm run build`).
+if [[ -f "$out" && -z "${SPHERELET_WASM_FORCE:-}" ]] &&
+   [[ -z "$(find "$here" "$root/core/src" "$root/core/include" -newer "$out" -type f -print -quit)" ]]; then
+  echo "up to date: $out"
+  exit 0
+fi
+export NODE_PATH="${NODE_PATH:-/usr/share/nodejs}"  # em++'s JS optimiser needs acorn from here
+mkdir -p "$(dirname "$out")"
+tmp="${out%.wasm}.partial.wasm"  # em++ writes a bare module only for a name ending in .wasm
+em++ -std=c++20 -O3 -DNDEBUG -include "$here/bit_cast_compat.h" \
+  -I"$root/core/include" -I/usr/include/eigen3 \
+  -sSTANDALONE_WASM --no-entry -sALLOW_MEMORY_GROWTH=1 -sINITIAL_MEMORY=33554432 \
+  -sEXPORTED_FUNCTIONS="$(printf '_%s,' "${exports[@]}" | sed 's/,$//')" \
+  "${sources[@]}" -o "$tmp"
+mv "$tmp" "$out"
+echo "wrote $out"

@@ -1,0 +1,288 @@
+#include "client_core.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/patch_order.h"
+#include "spherelet/core/point_evaluation.h"
+#include "spherelet/core/point_location.h"
+#include "spherelet/core/subdivision.h"
+
+namespace spherelet::client {
+namespace {
+
+bool say(std::string* error, std::string message) {
+  if (error) *error = std::move(message);
+  return false;
+}
+
+// Edge k of a triangle is the one opposite corner k (base_shape.h); bit k of `real` says that
+// edge k lies on an edge of the subdivision, where a finer neighbour may have put a midpoint.
+constexpr unsigned kAllEdges = 7;
+
+}  // namespace
+
+std::optional<std::string> check_info(const ClientInfo& info) {
+  if (!is_vertex_basis(info.basis) || info.basis == Basis::kLazy) {
+    return "the client synthesises the vertex bases other than lazy";
+  }
+  if (info.level < 1 || info.level > TriangleId::kMaxLevel) return "level outside 1..29";
+  if (patch_levels_for(info.level, info.band).empty()) return "band must be at least 1";
+  if (!(info.quantum > 0) || !std::isfinite(info.quantum)) return "quantum must be positive";
+  if (info.root_lambda.size() != base_shape(info.shape).vertices.size()) {
+    return "root_lambda needs one value per base vertex (" +
+           std::to_string(base_shape(info.shape).vertices.size()) + ")";
+  }
+  for (double x : info.root_lambda) {
+    if (!std::isfinite(x)) return "root_lambda holds a value that is not finite";
+  }
+  return std::nullopt;
+}
+
+ClientCore::ClientCore(ClientInfo info) : info_(std::move(info)) {
+  rebuild();
+}
+
+ClientCore::~ClientCore() = default;
+
+bool ClientCore::validate(const PatchInput& p, std::vector<int64_t>& q, std::string* error) {
+  const BaseShape& shape = forest_->shape();
+  if (!belongs_to(shape, p.id)) return say(error, "the patch's triangle is not one of this shape");
+  const int a = p.id.level();
+  const int b = band_end_for(info_.level, info_.band, a);
+  if (b < 0 || a >= info_.level) {
+    return say(error, "the patch's triangle " + p.id.to_string() + " is not at a patch level");
+  }
+  if (p.first_level != a + 1 || p.last_level != b) {
+    return say(error, "patch " + p.id.to_string() + " should carry levels " +
+                          std::to_string(a + 1) + ".." + std::to_string(b));
+  }
+  if (!(p.quantum > 0) || !std::isfinite(p.quantum)) {
+    return say(error, "patch " + p.id.to_string() + ": quantum must be positive");
+  }
+  const size_t n = patch_edges(*geometry_, p.id, b).size();
+  if (p.coefficient_count != n) {
+    return say(error, "patch " + p.id.to_string() + " has " + std::to_string(p.coefficient_count) +
+                          " coefficients, its triangle " + std::to_string(n));
+  }
+  std::string why;
+  if (!decode_coefficients(p.coefficients, n, q, &why)) {
+    return say(error, "patch " + p.id.to_string() + ": " + why);
+  }
+  return true;
+}
+
+// Every face of id's band above its last level is subdivided, so that the vertices new at
+// levels id.level()+1 .. last_level exist; the forest adds what the restriction needs.
+void ClientCore::refine_band(TriangleId id, int last_level) {
+  forest_->insert(id);
+  for (int l = id.level(); l < last_level; ++l) {
+    const uint64_t first = id.range_min(l).index(), last = id.range_max(l).index();
+    for (uint64_t i = first; i <= last; ++i) forest_->refine(TriangleId::from_index(l, i));
+  }
+}
+
+void ClientCore::store_gammas(TriangleId id, int last_level, std::span<const int64_t> q,
+                              double quantum) {
+  gamma_.resize(forest_->vertex_count(), 0.0);
+  const std::vector<IdEdge> edges = patch_edges(*geometry_, id, last_level);
+  for (size_t i = 0; i < edges.size(); ++i) {
+    // The midpoint of edge e of a face is corner e of its central child (sparse_forest.cpp).
+    const uint32_t t = *forest_->find(edges[i].id);
+    const uint32_t v = forest_->corners(forest_->child(t, 0))[edges[i].edge];
+    gamma_[v] = static_cast<double>(q[i]) * quantum;
+  }
+}
+
+bool ClientCore::apply_patch(const PatchInput& p, std::string* error) {
+  std::vector<int64_t> q;
+  if (!validate(p, q, error)) return false;
+  const uint32_t vertices = forest_->vertex_count(), triangles = forest_->triangle_count();
+  refine_band(p.id, p.last_level);
+  store_gammas(p.id, p.last_level, q, p.quantum);
+  if (forest_->vertex_count() != vertices || forest_->triangle_count() != triangles) {
+    transform_.reset();
+  }
+  HeldPatch& held = patches_[p.id.raw()];
+  held_coefficients_ -= held.count;
+  held_bytes_ -= held.coefficients.size();
+  held.coefficients.assign(p.coefficients.begin(), p.coefficients.end());
+  held.count = p.coefficient_count;
+  held.quantum = p.quantum;
+  held.last_level = p.last_level;
+  held_coefficients_ += held.count;
+  held_bytes_ += held.coefficients.size();
+  synthesised_ = false;
+  return true;
+}
+
+size_t ClientCore::remove_patch(TriangleId id) {
+  if (!id.valid()) return 0;
+  size_t removed = 0;
+  for (auto it = patches_.begin(); it != patches_.end();) {
+    if (id.contains(TriangleId::from_raw(it->first))) {
+      held_coefficients_ -= it->second.count;
+      held_bytes_ -= it->second.coefficients.size();
+      it = patches_.erase(it);
+      ++removed;
+    } else {
+      ++it;
+    }
+  }
+  if (removed > 0) rebuild();
+  return removed;
+}
+
+// A fresh forest with the held patches applied coarse to fine (they were checked on arrival).
+void ClientCore::rebuild() {
+  forest_ = std::make_unique<SparseForest>(info_.shape, restriction_for(info_.basis));
+  geometry_ = std::make_unique<IdGeometryCache>(forest_->shape());
+  transform_.reset();
+  gamma_.assign(info_.root_lambda.begin(), info_.root_lambda.end());
+  std::vector<TriangleId> order;
+  for (const auto& [raw, held] : patches_) order.push_back(TriangleId::from_raw(raw));
+  std::stable_sort(order.begin(), order.end(),
+                   [](TriangleId a, TriangleId b) { return a.level() < b.level(); });
+  std::vector<int64_t> q;
+  for (TriangleId id : order) {
+    const HeldPatch& held = patches_.at(id.raw());
+    decode_coefficients(held.coefficients, held.count, q, nullptr);
+    refine_band(id, held.last_level);
+    store_gammas(id, held.last_level, q, held.quantum);
+  }
+  gamma_.resize(forest_->vertex_count(), 0.0);
+  synthesised_ = false;
+}
+
+const SparseTransform& ClientCore::transform() {
+  if (!transform_) transform_ = std::make_unique<SparseTransform>(*forest_, info_.basis);
+  return *transform_;
+}
+
+size_t ClientCore::synthesise_values(std::vector<double>& lambda) {
+  const SparseTransform& t = transform();
+  lambda.assign(gamma_.begin(), gamma_.end());
+  lambda.resize(t.coefficient_count(), 0.0);
+  t.synthesise(lambda);
+  return lambda.size();
+}
+
+const Mesh& ClientCore::synthesise() {
+  if (synthesised_) return mesh_;
+  synthesise_values(lambda_);
+  build_mesh();
+  synthesised_ = true;
+  return mesh_;
+}
+
+void ClientCore::build_mesh() {
+  const SparseForest& f = *forest_;
+  const uint32_t n = f.vertex_count();
+  mesh_.positions.resize(size_t{3} * n);
+  mesh_.heights.resize(n);
+  mesh_.values.assign(lambda_.begin(), lambda_.begin() + n);
+  for (uint32_t v = 0; v < n; ++v) {
+    const Vec3& p = f.position(v);
+    mesh_.positions[3 * v] = static_cast<float>(p.x);
+    mesh_.positions[3 * v + 1] = static_cast<float>(p.y);
+    mesh_.positions[3 * v + 2] = static_cast<float>(p.z);
+    mesh_.heights[v] = static_cast<float>(lambda_[v]);
+  }
+  mesh_.indices.clear();
+  for (uint32_t t = 0; t < f.triangle_count(); ++t) {
+    if (f.subdivided(t)) continue;
+    const auto& c = f.corners(t);
+    emit_leaf(c[0], c[1], c[2], kAllEdges);
+  }
+  mesh_.deepest_level = f.level();
+}
+
+// Triangle (a, b, c), counter-clockwise. A subdivision edge (bit set in `real`) holds a vertex at
+// its midpoint exactly when the face across it is subdivided deeper; such edges are split, and
+// the pieces are handled again (a Linear forest is not restricted, so a neighbour may be several
+// levels finer). The splits follow the restricted quadtree's usual patterns: one midpoint, two
+// triangles from the opposite corner; two, a corner triangle and two more; three, the four
+// children of the subdivision itself.
+void ClientCore::emit_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real) {
+  const SparseForest& f = *forest_;
+  const std::array<uint32_t, 3> v = {a, b, c};
+  std::array<uint32_t, 3> m{};
+  std::array<bool, 3> has{};
+  int count = 0;
+  for (int e = 0; e < 3; ++e) {
+    if (!(real & (1u << e))) continue;
+    const auto mid =
+        f.find_vertex(edge_midpoint(f.position(v[(e + 1) % 3]), f.position(v[(e + 2) % 3])));
+    if (mid) {
+      m[e] = *mid;
+      has[e] = true;
+      ++count;
+    }
+  }
+  if (count == 0) {
+    mesh_.indices.insert(mesh_.indices.end(), {a, b, c});
+    return;
+  }
+  if (count == 3) {
+    emit_leaf(v[0], m[2], m[1], 0b110);  // child 1: its edges 1 and 2 halve the parent's
+    emit_leaf(m[2], v[1], m[0], 0b101);  // child 2
+    emit_leaf(m[1], m[0], v[2], 0b011);  // child 3
+    emit_leaf(m[0], m[1], m[2], 0);      // child 0, inside the leaf
+    return;
+  }
+  if (count == 1) {
+    const int e = has[0] ? 0 : has[1] ? 1 : 2;
+    const uint32_t p = v[e], q = v[(e + 1) % 3], r = v[(e + 2) % 3];
+    emit_leaf(p, q, m[e], 0b001);
+    emit_leaf(p, m[e], r, 0b001);
+    return;
+  }
+  // Two: edge e has no midpoint; corner p = v[e] sees the two split edges.
+  const int e = !has[0] ? 0 : !has[1] ? 1 : 2;
+  const uint32_t p = v[e], q = v[(e + 1) % 3], r = v[(e + 2) % 3];
+  const uint32_t on_pq = m[(e + 2) % 3], on_rp = m[(e + 1) % 3];
+  emit_leaf(p, on_pq, on_rp, 0b110);
+  emit_leaf(on_pq, q, r, 0b100);
+  emit_leaf(on_pq, r, on_rp, 0b001);
+}
+
+double ClientCore::elevation(LatLon p) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!std::isfinite(p.lat) || !std::isfinite(p.lon) || std::abs(p.lat) > 90) return nan;
+  synthesise();
+  const Vec3 u = to_unit_vector(p);
+  const SparseForest& f = *forest_;
+  std::optional<TriangleId> id = locate(f.shape(), u, 0);
+  if (!id) return nan;
+  uint32_t t = *f.find(*id);
+  // Down the quadtree to the leaf: O(level) steps, each a location at the next level.
+  while (f.subdivided(t)) {
+    const int next = f.id(t).level() + 1;
+    const std::optional<TriangleId> child = locate(f.shape(), u, next);
+    if (!child || child->parent() != f.id(t)) break;
+    t = *f.find(*child);
+  }
+  const auto& c = f.corners(t);
+  return interpolate_gnomonic(u, f.position(c[0]), f.position(c[1]), f.position(c[2]),
+                              lambda_[c[0]], lambda_[c[1]], lambda_[c[2]]);
+}
+
+Stats ClientCore::stats() const {
+  Stats s;
+  s.coefficients = held_coefficients_;
+  s.patches = patches_.size();
+  s.vertices = forest_->vertex_count();
+  s.triangles = mesh_.indices.size() / 3;
+  s.bytes_held =
+      forest_->memory_bytes() + held_bytes_ +
+      patches_.size() * (sizeof(HeldPatch) + 4 * sizeof(void*)) +
+      (gamma_.capacity() + lambda_.capacity() + mesh_.values.capacity()) * sizeof(double) +
+      (mesh_.positions.capacity() + mesh_.heights.capacity()) * sizeof(float) +
+      mesh_.indices.capacity() * sizeof(uint32_t) + (transform_ ? transform_->memory_bytes() : 0) +
+      geometry_->memory_bytes();
+  return s;
+}
+
+}  // namespace spherelet::client

@@ -1,0 +1,127 @@
+#pragma once
+
+// ClientCore: what a client (the browser's Web Worker, through WebAssembly) holds of a served
+// forest: the patches it was sent, the sparse restricted forest they refine (section 4.1) and the
+// synthesis of their coefficients on it with the core's SparseTransform, as a crack-free mesh.
+//
+// The same C++ is compiled twice: by em++ into the .wasm the web client loads (client_api.cpp's C
+// functions) and natively (spherelet_client, and the tool client_tool.cpp), so tests compare both
+// on the same patches. Nothing here throws on bad input: malformed patches and info are refused
+// with one sentence and change nothing (em++ builds without exception catching).
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "spherelet/core/base_shape.h"
+#include "spherelet/core/basis.h"
+#include "spherelet/core/sparse_forest.h"
+#include "spherelet/core/sphere.h"
+#include "spherelet/core/triangle_id.h"
+
+namespace spherelet::client {
+
+// The part of /v1/info a client needs (proto/spherelet/v1/info.proto).
+struct ClientInfo {
+  ShapeKind shape = ShapeKind::kIcosahedron;
+  Basis basis = Basis::kButterfly;
+  int level = 0;  // finest level L
+  int band = 0;   // levels per patch band
+  double quantum = 1;
+  std::vector<double> root_lambda;  // one per base vertex
+};
+
+// Nullopt when `info` is one a client can synthesise, else why not.
+std::optional<std::string> check_info(const ClientInfo& info);
+
+// One decoded Patch message (proto/spherelet/v1/patch.proto); the bytes are only read.
+struct PatchInput {
+  TriangleId id;
+  int first_level = 0, last_level = 0;
+  uint32_t coefficient_count = 0;
+  double quantum = 0;
+  std::span<const uint8_t> coefficients;
+};
+
+// The synthesised surface: every vertex of the sparse forest, and the leaves as triangles, where a
+// leaf next to finer neighbours is fanned through the hanging midpoints on its edges.
+struct Mesh {
+  std::vector<float> positions;   // unit vectors, x y z per vertex
+  std::vector<float> heights;     // the forest's units, per vertex
+  std::vector<double> values;     // the same heights unrounded (for tests against native runs)
+  std::vector<uint32_t> indices;  // three per triangle, counter-clockwise from outside
+  int deepest_level = 0;
+};
+
+struct Stats {
+  uint64_t coefficients = 0;  // gammas held (the sum of the held patches' counts)
+  uint64_t patches = 0;
+  uint64_t vertices = 0;
+  uint64_t triangles = 0;  // of the last mesh
+  uint64_t bytes_held = 0;
+};
+
+class ClientCore {
+ public:
+  // REQUIRES: check_info(info) is nullopt.
+  explicit ClientCore(ClientInfo info);
+  ~ClientCore();
+  ClientCore(const ClientCore&) = delete;
+  ClientCore& operator=(const ClientCore&) = delete;
+
+  const ClientInfo& info() const { return info_; }
+
+  // Refines the forest so that the patch's vertices exist and stores its gammas. False with the
+  // reason in *error, and nothing changed, when the patch is not one of this forest (a triangle
+  // the shape lacks or not at a patch level, wrong levels, a coefficient count other than its
+  // triangle's, a bad quantum) or its bytes do not decode. A patch already held is replaced.
+  bool apply_patch(const PatchInput& patch, std::string* error);
+  // Drops the patch of `id` and every held patch inside it, then rebuilds the forest from the
+  // rest. Returns how many patches were dropped (0: nothing changes).
+  size_t remove_patch(TriangleId id);
+
+  // The synthesis of what is held, at every vertex of the forest.
+  const Mesh& synthesise();
+  // The held surface at p, interpolated in the leaf that holds p (point_evaluation.h's gnomonic
+  // weights) from the synthesised values; NaN outside the shape or for a non-finite point.
+  double elevation(LatLon p);
+
+  // The synthesis alone (SparseTransform::synthesise on a copy of the coefficients), for the
+  // benchmark: the number of coefficients synthesised.
+  size_t synthesise_values(std::vector<double>& lambda);
+  Stats stats() const;
+  const SparseForest& forest() const { return *forest_; }
+
+ private:
+  struct HeldPatch {
+    std::vector<uint8_t> coefficients;  // as sent, decoded again on a rebuild
+    uint32_t count = 0;
+    double quantum = 0;
+    int last_level = 0;
+  };
+
+  bool validate(const PatchInput& p, std::vector<int64_t>& q, std::string* error);
+  void refine_band(TriangleId id, int last_level);
+  void store_gammas(TriangleId id, int last_level, std::span<const int64_t> q, double quantum);
+  void rebuild();
+  const SparseTransform& transform();
+  void build_mesh();
+  void emit_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real);
+
+  ClientInfo info_;
+  std::unique_ptr<SparseForest> forest_;
+  std::unique_ptr<IdGeometryCache> geometry_;
+  std::unique_ptr<SparseTransform> transform_;
+  std::vector<double> gamma_;  // per forest vertex: lambda_0 at base vertices, gammas elsewhere
+  std::map<uint64_t, HeldPatch> patches_;
+  uint64_t held_coefficients_ = 0, held_bytes_ = 0;
+  Mesh mesh_;
+  std::vector<double> lambda_;  // the last synthesis
+  bool synthesised_ = false;
+};
+
+}  // namespace spherelet::client

@@ -1,0 +1,134 @@
+// spherelet-client: the web client's synthesis, native, on what a server sent: the /v1/info JSON
+// and a /v1/region body (length-delimited Patch messages). It goes through the same C functions
+// as the WebAssembly module (client_api.h), so tests compare the two on the same bytes.
+//
+//   spherelet-client --info INFO.json --region REGION.bin [--mesh OUT.bin] [--bench N]
+//
+// Prints one JSON line (vertices, triangles, coefficients, patches, deepest level; with --bench,
+// the fastest and median of N syntheses). --mesh writes the mesh as little-endian binary:
+// u32 vertex count n, u32 index count k, f32 positions[3n], f64 values[n], u32 indices[k].
+
+#include <google/protobuf/io/coded_stream.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "client_api.h"
+#include "spherelet/v1/patch.pb.h"
+
+namespace {
+
+std::vector<uint8_t> read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void reset_from(const nlohmann::json& info) {
+  const std::string shape = info.at("shape").get<std::string>();
+  const std::string basis = info.at("basis").get<std::string>();
+  const std::vector<double> root = info.at("root_lambda").get<std::vector<double>>();
+  if (sp_reset(shape.c_str(), basis.c_str(), info.at("level").get<int>(),
+               info.at("band").get<int>(), info.at("quantum").get<double>(), root.data(),
+               static_cast<uint32_t>(root.size())) != 0) {
+    throw std::runtime_error(std::string("info: ") + sp_error());
+  }
+}
+
+// Applies every Patch of a length-delimited stream, in order.
+size_t apply_stream(const std::vector<uint8_t>& bytes) {
+  google::protobuf::io::CodedInputStream in(bytes.data(), static_cast<int>(bytes.size()));
+  in.SetTotalBytesLimit(INT32_MAX);
+  size_t count = 0;
+  spherelet::v1::Patch patch;
+  while (in.CurrentPosition() < static_cast<int>(bytes.size())) {
+    uint32_t size = 0;
+    if (!in.ReadVarint32(&size)) throw std::runtime_error("region: truncated length");
+    const auto limit = in.PushLimit(static_cast<int>(size));
+    if (!patch.ParseFromCodedStream(&in) || !in.ConsumedEntireMessage() ||
+        in.BytesUntilLimit() != 0) {
+      throw std::runtime_error("region: patch " + std::to_string(count) + " does not parse");
+    }
+    in.PopLimit(limit);
+    const std::string& c = patch.coefficients();
+    if (sp_apply_patch(static_cast<uint32_t>(patch.id() >> 32), static_cast<uint32_t>(patch.id()),
+                       patch.first_level(), patch.last_level(), patch.coefficient_count(),
+                       patch.quantum(), reinterpret_cast<const uint8_t*>(c.data()),
+                       static_cast<uint32_t>(c.size())) != 0) {
+      throw std::runtime_error("region: " + std::string(sp_error()));
+    }
+    ++count;
+  }
+  return count;
+}
+
+void write_mesh(const std::string& path) {
+  std::ofstream out(path, std::ios::binary);
+  const uint32_t n = sp_vertex_count(), k = sp_index_count();
+  out.write(reinterpret_cast<const char*>(&n), 4);
+  out.write(reinterpret_cast<const char*>(&k), 4);
+  out.write(reinterpret_cast<const char*>(sp_positions()), std::streamsize{12} * n);
+  out.write(reinterpret_cast<const char*>(sp_values()), std::streamsize{8} * n);
+  out.write(reinterpret_cast<const char*>(sp_indices()), std::streamsize{4} * k);
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+nlohmann::json bench(int repeats) {
+  std::vector<double> seconds;
+  int coefficients = 0;
+  for (int r = 0; r < repeats; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    coefficients = sp_synthesis_pass();
+    seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(seconds.begin(), seconds.end());
+  return {{"repeats", repeats},
+          {"synthesised_coefficients", coefficients},
+          {"seconds_min", seconds.front()},
+          {"seconds_median", seconds[seconds.size() / 2]},
+          {"coefficients_per_second", coefficients / seconds[seconds.size() / 2]}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"The web client's synthesis, native: info JSON + region stream -> mesh"};
+  std::string info_path, region_path, mesh_path;
+  int repeats = 0;
+  app.add_option("--info", info_path, "the /v1/info JSON")->required();
+  app.add_option("--region", region_path, "a /v1/region body")->required();
+  app.add_option("--mesh", mesh_path, "write the mesh here (binary, see the source)");
+  app.add_option("--bench", repeats, "time this many syntheses")->check(CLI::Range(1, 100000));
+  CLI11_PARSE(app, argc, argv);
+  try {
+    reset_from(nlohmann::json::parse(read_file(info_path)));
+    const auto start = std::chrono::steady_clock::now();
+    const size_t patches = apply_stream(read_file(region_path));
+    if (sp_synthesise() != 0) throw std::runtime_error(sp_error());
+    const double first =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    nlohmann::json out = {{"patches", patches},
+                          {"coefficients", sp_stat(0)},
+                          {"vertices", sp_vertex_count()},
+                          {"triangles", sp_index_count() / 3},
+                          {"deepest_level", sp_deepest_level()},
+                          {"bytes_held", sp_stat(4)},
+                          {"apply_and_synthesise_seconds", first}};
+    if (!mesh_path.empty()) write_mesh(mesh_path);
+    if (repeats > 0) out["bench"] = bench(repeats);
+    std::cout << out.dump() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "spherelet-client: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
