@@ -20,4 +20,4 @@ fi
 SPHERELET="$build/cli/spherelet" SPHERELET_CLIENT="$build/web-client/wasm/spherelet-client" \
   SPHERELET_CLIENT_WASM="$build/web-client/wasm/spherelet_client.wasm" \
   node "$root/web-client/bench/synthesis-bench.mjs" --forest "$forest" \
-  --bbox "${2:-70,20,100,40}" --max-error "${3:-0}" --repeats 21
+  --bbox "${2:-70,20,100,40}" --max-error "${3:-0}" --repeats 51

@@ -9,7 +9,9 @@
 // Prints one JSON object: the region (patches, coefficients held, vertices synthesised), the
 // median seconds of one synthesis (the transform alone: SparseTransform::synthesise on every
 // vertex of the sparse forest) in WASM and native, coefficients/s for both and their ratio, and
-// the first apply-everything-and-synthesise (mesh included) for both.
+// the first apply-everything-and-synthesise (mesh included) for both; the same from the fastest
+// run, and from the processes' CPU time over all runs (the figures to read on a loaded machine:
+// the wall clock's median counts the time the process waited for a core).
 
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -24,7 +26,7 @@ const { values } = parseArgs({
     forest: { type: 'string' },
     bbox: { type: 'string', default: '70,20,100,40' },
     'max-error': { type: 'string', default: '0' },
-    repeats: { type: 'string', default: '15' },
+    repeats: { type: 'string', default: '51' },
   },
 });
 if (!values.forest) throw new Error('--forest FILE is required');
@@ -40,24 +42,33 @@ try {
     `${server.url}/v1/region?bbox=${values.bbox}&max_error=${values['max-error']}`);
 
   const t0 = performance.now();
+  const cpu0 = process.cpuUsage();
   const core = await loadCore(readFileSync(env('SPHERELET_CLIENT_WASM')));
   core.reset(info);
   const patches = decodePatchStream(region);
   for (const p of patches) core.applyPatch(p);
   const mesh = core.synthesise();
   const firstWasm = (performance.now() - t0) / 1000;
+  const firstCpu = process.cpuUsage(cpu0);
 
   core.synthesisPass();  // warm-up
   const seconds = [];
   let synthesised = 0;
+  const cpuStart = process.cpuUsage();
   for (let r = 0; r < repeats; r++) {
     const s = performance.now();
     synthesised = core.synthesisPass();
     seconds.push((performance.now() - s) / 1000);
   }
+  const cpu = process.cpuUsage(cpuStart);
+  const wasmCpu = (cpu.user + cpu.system) / 1e6 / repeats;
   const native = await nativeClient(dir.path, info, region, ['--bench', String(repeats + 1)]);
   const wasmRate = synthesised / median(seconds);
   const nativeRate = native.summary.bench.coefficients_per_second;
+  // The fastest run too: on a shared machine the median includes time the process was not
+  // scheduled, the minimum is the closest to the code's own speed.
+  const wasmBest = synthesised / Math.min(...seconds);
+  const nativeBest = synthesised / native.summary.bench.seconds_min;
   const out = {
     forest: values.forest,
     shape: info.shape,
@@ -77,8 +88,20 @@ try {
     wasm_coefficients_per_second: wasmRate,
     native_coefficients_per_second: nativeRate,
     wasm_over_native_time: nativeRate / wasmRate,
+    wasm_synthesis_seconds_min: Math.min(...seconds),
+    native_synthesis_seconds_min: native.summary.bench.seconds_min,
+    wasm_coefficients_per_second_best: wasmBest,
+    native_coefficients_per_second_best: nativeBest,
+    wasm_over_native_time_best: nativeBest / wasmBest,
+    wasm_cpu_seconds_per_run: wasmCpu,
+    native_cpu_seconds_per_run: native.summary.bench.cpu_seconds_per_run,
+    wasm_coefficients_per_cpu_second: synthesised / wasmCpu,
+    native_coefficients_per_cpu_second: synthesised / native.summary.bench.cpu_seconds_per_run,
+    wasm_over_native_cpu_time: wasmCpu / native.summary.bench.cpu_seconds_per_run,
     wasm_first_apply_and_synthesise_seconds: firstWasm,
     native_first_apply_and_synthesise_seconds: native.summary.apply_and_synthesise_seconds,
+    wasm_first_apply_and_synthesise_cpu_seconds: (firstCpu.user + firstCpu.system) / 1e6,
+    native_first_apply_and_synthesise_cpu_seconds: native.summary.apply_and_synthesise_cpu_seconds,
     wasm_bytes_held: core.stats().bytesHeld,
   };
   const text = JSON.stringify(out, null, 2);

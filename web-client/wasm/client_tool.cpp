@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -81,17 +82,28 @@ void write_mesh(const std::string& path) {
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
+// The process's CPU time: unlike the wall clock, it does not count the time a loaded machine
+// keeps the process waiting.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 nlohmann::json bench(int repeats) {
   std::vector<double> seconds;
   int coefficients = 0;
+  const double cpu_start = cpu_seconds();
   for (int r = 0; r < repeats; ++r) {
     const auto start = std::chrono::steady_clock::now();
     coefficients = sp_synthesis_pass();
     seconds.push_back(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
+  const double cpu = (cpu_seconds() - cpu_start) / repeats;
   std::sort(seconds.begin(), seconds.end());
   return {{"repeats", repeats},
+          {"cpu_seconds_per_run", cpu},
           {"synthesised_coefficients", coefficients},
           {"seconds_min", seconds.front()},
           {"seconds_median", seconds[seconds.size() / 2]},
@@ -112,6 +124,7 @@ int main(int argc, char** argv) {
   try {
     reset_from(nlohmann::json::parse(read_file(info_path)));
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = cpu_seconds();
     const size_t patches = apply_stream(read_file(region_path));
     if (sp_synthesise() != 0) throw std::runtime_error(sp_error());
     const double first =
@@ -122,7 +135,8 @@ int main(int argc, char** argv) {
                           {"triangles", sp_index_count() / 3},
                           {"deepest_level", sp_deepest_level()},
                           {"bytes_held", sp_stat(4)},
-                          {"apply_and_synthesise_seconds", first}};
+                          {"apply_and_synthesise_seconds", first},
+                          {"apply_and_synthesise_cpu_seconds", cpu_seconds() - cpu_start}};
     if (!mesh_path.empty()) write_mesh(mesh_path);
     if (repeats > 0) out["bench"] = bench(repeats);
     std::cout << out.dump() << "\n";
