@@ -299,15 +299,21 @@ bool ForestStore::parse(std::string* error) {
   }
   if (parts[1].size() != entries * kIndexEntry) return fail(error, "its index has the wrong size");
   data_offset_ = static_cast<size_t>(parts[2].data() - data_);
-  // Every entry must point inside the coefficient section.
+  // Every entry must point inside the coefficient section, and count no more gammas than its
+  // band has new vertices inside the triangle (4^(b-a) - 1: 3 x 4^(l-1-a) edge midpoints at each
+  // level l of (a, b]), so that decoding a patch never allocates what the file merely claims.
   ByteReader idx(parts[1]);
-  for (uint64_t i = 0; i < entries; ++i) {
-    const uint64_t off = idx.u64();
-    const uint32_t len = idx.u32();
-    idx.u32();
-    const float stop = idx.f32();
-    if (off > parts[2].size() || len > parts[2].size() - off || !(stop >= 0)) {
-      return fail(error, "its index points outside its coefficients (corrupt)");
+  for (int a : patch_levels_) {
+    const uint64_t most = (uint64_t{1} << (2 * (band_end_[a] - a))) - 1;
+    for (uint64_t i = 0; i < roots << (2 * a); ++i) {
+      const uint64_t off = idx.u64();
+      const uint32_t len = idx.u32();
+      const uint32_t count = idx.u32();
+      const float stop = idx.f32();
+      if (off > parts[2].size() || len > parts[2].size() - off || !(stop >= 0)) {
+        return fail(error, "its index points outside its coefficients (corrupt)");
+      }
+      if (count > most) return fail(error, "its index claims too many coefficients (corrupt)");
     }
   }
   char hex[17];

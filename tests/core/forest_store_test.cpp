@@ -123,6 +123,21 @@ TEST_F(ForestStoreFile, OpenFailsWithAnyFlippedBit) {
   }
 }
 
+// Found by fuzz/forest_file_fuzz: a file with valid checksums whose index claims 4 billion
+// coefficients for a patch made decoding it allocate 32 GB.
+TEST_F(ForestStoreFile, OpenFailsWhenAnIndexEntryClaimsMoreCoefficientsThanItsBandHas) {
+  ForestPatches patches = built_.patches;
+  patches.entries.back().front().coefficient_count = 0xffffffffu;
+  ASSERT_TRUE(write_forest(path_, built_.header, patches, nullptr));
+  EXPECT_NE(refusal().find("too many coefficients"), std::string::npos);
+  // The largest count the band allows still opens (the bytes are checked when decoded).
+  const int a = built_.patches.patch_levels.back();
+  patches.entries.back().front().coefficient_count = (1u << (2 * (built_.header.level - a))) - 1;
+  ASSERT_TRUE(write_forest(path_, built_.header, patches, nullptr));
+  std::string error;
+  EXPECT_NE(ForestStore::open(path_, &error), nullptr) << error;
+}
+
 TEST_F(ForestStoreFile, OpenFailsWithFutureVersion) {
   std::vector<char> b = bytes();
   b[8] = 9;  // the version field follows the magic
