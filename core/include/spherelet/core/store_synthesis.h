@@ -1,0 +1,96 @@
+#pragma once
+
+// Point synthesis straight from a forest store (forest_store.h), without a dense forest, a dense
+// transform or a dense coefficient array: what a server needs to answer /v1/elevation in memory
+// proportional to the file, not to 4^level.
+//
+// The answer is point_synthesis.h's synthesise_at on the store's coefficients (load_coefficients),
+// computed from triangle ids alone. Synthesis is local (section 3.2): walking from the point's
+// finest triangle up to the roots collects, per level j, the vertices whose lambda_j the answer
+// needs; each is a corner (face, slot) of a level-j triangle id. A corner of a level-(j+1) face is
+// either old (the parent's vertex its child keeps) or the midpoint of one of the parent's edges,
+// predicted from the sites of Figure 5 around the edge's owner face (the lower-numbered of the two,
+// as the dense forest and the patch layout both take it; sparse_forest.h's edge_stencil_with and
+// site_prediction). Geometry comes from IdGeometryCache, bit-identical to the dense forest's.
+//
+// The gammas come from the store's patches, decoded on demand (the few on the point's path) into a
+// small bounded cache shared by all threads.
+//
+// Bases: the unlifted vertex bases (Lazy, Linear, Quadratic, Butterfly). The lifted ones need their
+// primal lifting weights s_{j,k,m} (section 3.5), which the paper's rule takes from integrals down
+// to the finest level; supports() says false for them.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "spherelet/core/basis.h"
+#include "spherelet/core/forest_store.h"
+#include "spherelet/core/sphere.h"
+#include "spherelet/core/triangle_id.h"
+#include "spherelet/core/vec3.h"
+
+namespace spherelet {
+
+// The dequantized gammas of a store's patches, by the face of level l-1 that owns the vertex new
+// at level l and the edge it is the midpoint of (patch_layout.h's ownership). Decoded patches are
+// kept in a direct-mapped cache of `slots` entries (rounded up to a power of two; a few hundred
+// bytes each). Thread-safe.
+class StoreGammas {
+ public:
+  // REQUIRES: the store outlives this; slots >= 1.
+  explicit StoreGammas(const ForestStore& store, size_t slots = 1024);
+
+  // gamma of the vertex new at level owner.level() + 1 on edge `edge` of `owner`, which must own
+  // it. Throws std::runtime_error when its patch does not decode or has the wrong count (a
+  // damaged file that passed its checksums).
+  double gamma(TriangleId owner, int edge) const;
+
+  // Patches decoded since construction (misses of the cache), for tests and benchmarks.
+  size_t decoded_count() const;
+  size_t memory_bytes() const;
+
+ private:
+  struct Decoded {
+    TriangleId id;
+    std::vector<double> value;  // 3 per face of each level of the band, by level, face, edge
+  };
+  std::shared_ptr<const Decoded> decode(TriangleId patch) const;
+
+  const ForestStore* store_;
+  std::vector<int> patch_level_of_;  // per wavelet level l = 1..L: the patch level holding it
+  mutable std::mutex mutex_;
+  int shift_ = 64;  // 64 - log2(slots)
+  mutable std::vector<std::shared_ptr<const Decoded>> slot_;
+  mutable size_t decoded_ = 0;
+};
+
+class StoreSynthesis {
+ public:
+  // True for the bases this class synthesises (the unlifted vertex bases).
+  static bool supports(Basis basis);
+
+  // REQUIRES: supports(store.header().basis); the store outlives this.
+  explicit StoreSynthesis(const ForestStore& store, size_t cache_slots = 1024);
+
+  // synthesise_at(transform, dense coefficients of the store, p, cut_level): the value at p with
+  // every gamma new at levels > cut_level taken as zero. nullopt outside the shape or for a
+  // non-finite point. Throws std::invalid_argument for cut_level outside 0..L, std::runtime_error
+  // for a patch that does not decode. Thread-safe.
+  std::optional<double> value_at(LatLon p, int cut_level) const;
+  std::optional<double> value_at(const Vec3& p, int cut_level) const;
+
+  const StoreGammas& gammas() const { return gammas_; }
+
+ private:
+  void check_cut(int cut_level) const;
+  std::optional<double> value_at_unit(const Vec3& q, int cut_level) const;
+
+  const ForestStore* store_;
+  StoreGammas gammas_;
+};
+
+}  // namespace spherelet
