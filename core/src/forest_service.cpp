@@ -2,13 +2,17 @@
 
 #include <algorithm>
 #include <cassert>
+#include <iterator>
 #include <unordered_set>
 
+#include "spherelet/core/coefficient_codec.h"
 #include "spherelet/core/forest_builder.h"
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/point_synthesis.h"
+#include "spherelet/core/sparse_forest.h"
+#include "spherelet/core/store_synthesis.h"
 #include "spherelet/core/wavelet_transform.h"
 
 namespace spherelet {
@@ -31,13 +35,12 @@ int reach(Basis b) {
   }
 }
 
-struct IdHash {
-  size_t operator()(TriangleId id) const { return std::hash<uint64_t>()(id.raw()); }
-};
-
 }  // namespace
 
+// Elevation either from the store alone (the unlifted bases) or, for the lifted bases, whose
+// weights rest on integrals down to the finest level (section 3.5), from dense tables.
 struct ForestService::Engine {
+  std::unique_ptr<StoreSynthesis> points;
   std::unique_ptr<GeodesicForest> forest;
   std::unique_ptr<WaveletTransform> transform;
   FlatVector<double> coefficients;  // every dequantized coefficient, prefix layout
@@ -45,6 +48,29 @@ struct ForestService::Engine {
 };
 
 ForestService::~ForestService() = default;
+
+namespace {
+
+// Every patch's bytes decode to its count (varints well formed, no run past the count), so that
+// a damaged file is refused when opened rather than when a point needs it.
+bool check_patches(const ForestStore& store, std::string* why) {
+  const uint32_t roots = base_shape(store.header().shape).root_count();
+  std::vector<int64_t> q;
+  for (int a : store.patch_levels()) {
+    if (a == store.header().level) continue;
+    for (uint64_t f = 0; f < roots * (uint64_t{1} << (2 * a)); ++f) {
+      const auto p = store.patch(TriangleId::from_index(a, f));
+      std::string e;
+      if (!p || !decode_coefficients(p->coefficients, p->coefficient_count, q, &e)) {
+        *why = "patch " + TriangleId::from_index(a, f).to_string() + ": " + e;
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
 
 std::unique_ptr<ForestService> ForestService::open(const std::string& path, std::string* error) {
   std::unique_ptr<ForestService> s(new ForestService());
@@ -56,80 +82,140 @@ std::unique_ptr<ForestService> ForestService::open(const std::string& path, std:
     return nullptr;
   }
   auto e = std::make_unique<Engine>();
-  e->forest = std::make_unique<GeodesicForest>(h.shape, h.level);
-  e->transform = make_transform(*e->forest, h.basis);
   std::string why;
-  if (!load_coefficients(*s->store_, *e->forest, e->coefficients, &why)) {
-    if (error) *error = path + " is refused: " + why;
-    return nullptr;
+  if (StoreSynthesis::supports(h.basis)) {
+    if (!check_patches(*s->store_, &why)) {
+      if (error) *error = path + " is refused: " + why;
+      return nullptr;
+    }
+    e->points = std::make_unique<StoreSynthesis>(*s->store_);
+  } else {
+    e->forest = std::make_unique<GeodesicForest>(h.shape, h.level);
+    e->transform = make_transform(*e->forest, h.basis);
+    if (!load_coefficients(*s->store_, *e->forest, e->coefficients, &why)) {
+      if (error) *error = path + " is refused: " + why;
+      return nullptr;
+    }
+    e->source = std::make_unique<DenseCoefficients>(*e->transform, e->coefficients);
   }
-  e->source = std::make_unique<DenseCoefficients>(*e->transform, e->coefficients);
   s->engine_ = std::move(e);
   return s;
 }
 
+bool ForestService::sparse_elevation() const {
+  return engine_->points != nullptr;
+}
+
+// --- the region rule ---------------------------------------------------------------------------
+
+// One bound's choice, level by level. The depth-first rule: a patch triangle that meets the box
+// and whose stop bound exceeds the error needs its patch and its children's verdicts (at the end
+// of its band); one whose stop bound meets the error needs nothing finer. Then the closure: the
+// triangles of the same level within reach() steps across edges of a chosen one, whose wavelets
+// reach into it (a multi-source breadth-first walk: the union of every seed's own ring).
+struct RegionWalk::Selection {
+  Selection(const ForestService& s, const LatLonBox& b, double e)
+      : store(s.store()),
+        shape(base_shape(s.header().shape)),
+        geometry(shape, 13),
+        box(b),
+        max_error(e),
+        depth(reach(s.header().basis)) {
+    for (uint32_t r = 0; r < shape.root_count(); ++r) frontier.push_back(TriangleId::root(r));
+  }
+
+  // The next patch level's choice, sorted; false once no level is left.
+  bool level(std::vector<TriangleId>& chosen);
+  int band_end(int a) const;
+
+  const ForestStore& store;
+  const BaseShape& shape;
+  IdGeometryCache geometry;
+  LatLonBox box;
+  double max_error;
+  int depth;
+  std::vector<TriangleId> frontier;  // the current patch level's candidates
+};
+
+int RegionWalk::Selection::band_end(int a) const {
+  for (int p : store.patch_levels()) {
+    if (p > a) return p;
+  }
+  return store.header().level;
+}
+
+bool RegionWalk::Selection::level(std::vector<TriangleId>& chosen) {
+  chosen.clear();
+  if (frontier.empty()) return false;
+  const int a = frontier.front().level();
+  const int b = band_end(a);
+  const int L = store.header().level;
+  std::vector<TriangleId> next;
+  for (TriangleId t : frontier) {
+    const auto c = geometry.corners(t);
+    if (!box.may_intersect(c[0], c[1], c[2])) continue;
+    if (store.stop_bound(t) <= max_error) continue;
+    chosen.push_back(t);
+    if (b >= L || a == L) continue;
+    const uint64_t per = uint64_t{1} << (2 * (b - a));
+    for (uint64_t k = 0; k < per; ++k)
+      next.push_back(TriangleId::from_index(b, t.index() * per + k));
+  }
+  frontier.swap(next);
+  std::unordered_set<uint64_t> seen;
+  seen.reserve(8 * chosen.size());
+  for (TriangleId t : chosen) seen.insert(t.raw());
+  std::vector<TriangleId> ring = chosen, grown;
+  for (int d = 0; d < depth && !ring.empty(); ++d) {
+    grown.clear();
+    for (TriangleId t : ring) {
+      for (int e = 0; e < 3; ++e) {
+        const auto nb = geometry.across(t, e);
+        if (nb && seen.insert(nb->id.raw()).second) grown.push_back(nb->id);
+      }
+    }
+    chosen.insert(chosen.end(), grown.begin(), grown.end());
+    ring.swap(grown);
+  }
+  std::sort(chosen.begin(), chosen.end());
+  return true;
+}
+
+RegionWalk::RegionWalk(const ForestService& service, const LatLonBox& box, double max_error,
+                       std::optional<double> have) {
+  assert(!check_box(box) && max_error >= 0);
+  if (have && *have <= max_error) return;  // the client already holds all of it
+  want_ = std::make_unique<Selection>(service, box, max_error);
+  if (have) held_ = std::make_unique<Selection>(service, box, *have);
+}
+
+RegionWalk::~RegionWalk() = default;
+
+bool RegionWalk::next(std::vector<TriangleId>& out) {
+  if (!want_) return false;
+  std::vector<TriangleId> level, held;
+  while (want_->level(level)) {
+    if (held_) {
+      // A larger bound's choice at each level is a subset of this one's (smaller stop bounds pass
+      // fewer triangles, and its frontier is a subset): leave out what the holder has.
+      held_->level(held);
+      std::vector<TriangleId> rest;
+      std::set_difference(level.begin(), level.end(), held.begin(), held.end(),
+                          std::back_inserter(rest));
+      level.swap(rest);
+    }
+    if (level.empty()) continue;
+    out.insert(out.end(), level.begin(), level.end());
+    return true;
+  }
+  return false;
+}
+
 std::vector<TriangleId> ForestService::region(const LatLonBox& box, double max_error,
                                               std::optional<double> have) const {
-  assert(!check_box(box) && max_error >= 0);
-  const ForestStore& st = *store_;
-  const BaseShape& shape = base_shape(header().shape);
-  const int L = header().level;
+  RegionWalk walk(*this, box, max_error, have);
   std::vector<TriangleId> chosen;
-  std::unordered_set<TriangleId, IdHash> seen;
-  // Depth first over the patch triangles that meet the box: a triangle whose stop bound meets
-  // the error needs nothing finer; any other needs its patch and its children's verdicts.
-  std::vector<TriangleId> stack;
-  for (uint32_t r = shape.root_count(); r-- > 0;) stack.push_back(TriangleId::root(r));
-  while (!stack.empty()) {
-    const TriangleId t = stack.back();
-    stack.pop_back();
-    const auto corners = triangle_vertices(shape, t);
-    if (!corners || !box.may_intersect((*corners)[0], (*corners)[1], (*corners)[2])) continue;
-    if (st.stop_bound(t) <= max_error) continue;
-    chosen.push_back(t);
-    seen.insert(t);
-    const auto p = st.patch(t);
-    const int b = p->last_level;
-    if (b >= L) continue;
-    const uint64_t per = uint64_t{1} << (2 * (b - t.level()));
-    for (uint64_t c = per; c-- > 0;)
-      stack.push_back(TriangleId::from_index(b, t.index() * per + c));
-  }
-  // Closure: the neighbours whose wavelets reach into a chosen triangle (see reach()). Each
-  // seed's ring is walked in full (its own visited list), whatever other seeds have added.
-  const int depth = reach(header().basis);
-  const size_t n = chosen.size();
-  std::vector<TriangleId> ring, next, visited;
-  for (size_t i = 0; i < n; ++i) {
-    ring.assign(1, chosen[i]);
-    visited.assign(1, chosen[i]);
-    for (int d = 0; d < depth; ++d) {
-      next.clear();
-      for (TriangleId t : ring) {
-        for (int e = 0; e < 3; ++e) {
-          const auto nb = edge_neighbour(shape, t, e);
-          if (!nb || std::find(visited.begin(), visited.end(), nb->id) != visited.end()) continue;
-          visited.push_back(nb->id);
-          next.push_back(nb->id);
-          if (seen.insert(nb->id).second) chosen.push_back(nb->id);
-        }
-      }
-      ring.swap(next);
-    }
-  }
-  std::sort(chosen.begin(), chosen.end(), [](TriangleId a, TriangleId b) {
-    return a.level() != b.level() ? a.level() < b.level() : a < b;
-  });
-  if (have && *have <= max_error) return {};  // the client already holds all of it
-  if (have) {
-    const std::vector<TriangleId> held = region(box, *have);
-    std::vector<TriangleId> rest;
-    rest.reserve(chosen.size());
-    std::unordered_set<TriangleId, IdHash> h(held.begin(), held.end());
-    for (TriangleId t : chosen) {
-      if (!h.contains(t)) rest.push_back(t);
-    }
-    chosen.swap(rest);
+  while (walk.next(chosen)) {
   }
   return chosen;
 }
@@ -151,7 +237,8 @@ std::optional<Elevation> ForestService::elevation(LatLon p, double max_error) co
       break;
     }
   }
-  const auto v = synthesise_at(*e.transform, *e.source, p, cut);
+  const auto v =
+      e.points ? e.points->value_at(p, cut) : synthesise_at(*e.transform, *e.source, p, cut);
   if (!v) return std::nullopt;
   return Elevation{*v, bound, cut};
 }

@@ -17,7 +17,6 @@ std::string frame_chunk(const std::string& data) {
   return out;
 }
 
-constexpr std::string_view kLastChunk = "0\r\n\r\n";
 constexpr size_t kMaxDrain = 1 << 20;
 constexpr size_t kLogTarget = 200;
 
@@ -179,7 +178,7 @@ void HttpSession::on_written(beast::error_code ec, size_t n) {
 }
 
 void HttpSession::write_next_chunk() {
-  if (!more_chunks_) chunk_ = kLastChunk;
+  if (!more_chunks_) chunk_ = "0\r\n" + reply_.stream->trailer() + "\r\n";  // the last chunk
   stream_.expires_after(state_->options.write_timeout);
   net::async_write(stream_, net::buffer(chunk_),
                    beast::bind_front_handler(&HttpSession::on_chunk_written, shared_from_this()));

@@ -41,9 +41,9 @@ RegionStream::RegionStream(std::shared_ptr<SharedState> state, LatLonBox box, do
 
 void RegionStream::prepare(Response& head) {
   // A client holding the stream of a bound no larger than max_error lacks nothing (a smaller bound
-  // selects a superset, byte for byte); ForestService::region applies `have` only when larger.
-  if (!have_ || *have_ > max_error_) ids_ = state_->forest->region(box_, max_error_, have_);
-  head.set("X-Spherelet-Patch-Count", std::to_string(ids_.size()));
+  // selects a superset, byte for byte); RegionWalk is then empty at once.
+  walk_ = std::make_unique<RegionWalk>(*state_->forest, box_, max_error_, have_);
+  head.set(http::field::trailer, "X-Spherelet-Patch-Count");
 }
 
 bool RegionStream::next(std::string& chunk) {
@@ -54,12 +54,18 @@ bool RegionStream::next(std::string& chunk) {
       first_ ? state_->options.region_chunk_bytes / 8 : state_->options.region_chunk_bytes;
   first_ = false;
   std::string raw;
-  while (next_ < ids_.size() && raw.size() < target) {
+  while (raw.size() < target) {
+    if (next_ == ids_.size()) {
+      ids_.clear();
+      next_ = 0;
+      if (!walk_->next(ids_)) break;  // the next level is chosen only when it is needed
+    }
     const PatchCache::Value body = patch_body(*state_, ids_[next_++], false);
     if (body == nullptr) throw std::logic_error("region selected a triangle without a patch");
     append_delimited(body->body, raw);
+    ++sent_;
   }
-  done_ = next_ == ids_.size();
+  done_ = raw.size() < target;
   if (!gzip_) {
     chunk = std::move(raw);
   } else {
@@ -67,6 +73,10 @@ bool RegionStream::next(std::string& chunk) {
     if (done_) chunk += gzip_->finish();
   }
   return !chunk.empty();
+}
+
+std::string RegionStream::trailer() const {
+  return "X-Spherelet-Patch-Count: " + std::to_string(sent_) + "\r\n";
 }
 
 }  // namespace spherelet::server

@@ -1,10 +1,11 @@
 #pragma once
 
 // RegionStream: the body of /v1/region: the patches that ForestService::region selects,
-// coarse to fine, each as a length-delimited Patch message (wire.h), cut from the store (or
-// the patch cache) a chunk at a time, so the first chunk leaves before the last patch is cut and
-// a slow or vanished client costs no more than one chunk of work. Optionally gzip-encoded as one
-// gzip stream flushed at every chunk.
+// coarse to fine, each as a length-delimited Patch message (wire.h). Both the choice (RegionWalk,
+// one patch level at a time) and the cutting from the store (or the patch cache) go a chunk at a
+// time, so the first chunk leaves before the finer levels are even chosen, and a slow or vanished
+// client costs no more than one chunk of work. The patch count, known only at the end, is a
+// trailer field. Optionally gzip-encoded as one gzip stream flushed at every chunk.
 
 #include <memory>
 #include <optional>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "router.h"
+#include "spherelet/core/forest_service.h"
 #include "spherelet/core/region.h"
 #include "spherelet/server/gzip.h"
 
@@ -24,6 +26,7 @@ class RegionStream : public ChunkSource {
 
   void prepare(Response& head) override;
   bool next(std::string& chunk) override;
+  std::string trailer() const override;
 
  private:
   std::shared_ptr<SharedState> state_;
@@ -31,8 +34,10 @@ class RegionStream : public ChunkSource {
   double max_error_;
   std::optional<double> have_;
   std::unique_ptr<GzipStream> gzip_;
-  std::vector<TriangleId> ids_;
+  std::unique_ptr<RegionWalk> walk_;
+  std::vector<TriangleId> ids_;  // the levels chosen so far, not yet all sent
   size_t next_ = 0;
+  size_t sent_ = 0;
   bool done_ = false;
   bool first_ = true;
 };

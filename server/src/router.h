@@ -26,6 +26,9 @@ class ChunkSource {
   // The next non-empty piece of the body, or false when there is none. If it throws, the
   // connection is closed without the final chunk, so the client sees a truncated stream.
   virtual bool next(std::string& chunk) = 0;
+  // Trailer fields (RFC 9112 7.1.2), "Name: value\r\n" each, once next() has returned false;
+  // announced in the header's Trailer field by prepare(). None by default.
+  virtual std::string trailer() const { return {}; }
 };
 
 struct Reply {

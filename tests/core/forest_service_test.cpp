@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -9,6 +10,7 @@
 #include "param_names.h"
 #include "spherelet/core/forest_builder.h"
 #include "spherelet/core/patch_layout.h"
+#include "spherelet/core/point_location.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/wavelet_transform.h"
 
@@ -172,10 +174,100 @@ TEST_P(ForestServiceBases, ElevationMeetsItsBound) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Bases, ForestServiceBases,
-                         ::testing::Values(Basis::kLinear, Basis::kLiftedLinear,
+                         ::testing::Values(Basis::kLinear, Basis::kLiftedLinear, Basis::kQuadratic,
                                            Basis::kLiftedQuadratic, Basis::kButterfly,
                                            Basis::kLiftedButterfly),
                          testing_names::basis_param_name);
+
+// The region rule as first written: depth first from the roots, then each chosen triangle's own
+// ring of reach(basis) steps across edges, walked from the root for every triangle.
+std::vector<TriangleId> reference_region(const ForestService& s, const LatLonBox& box, double e) {
+  const ForestStore& st = s.store();
+  const BaseShape& shape = base_shape(s.header().shape);
+  const int L = s.header().level;
+  const Basis b = s.header().basis;
+  const int depth = b == Basis::kLazy                                    ? 1
+                    : (b == Basis::kLinear || b == Basis::kLiftedLinear) ? 3
+                                                                         : 5;
+  std::vector<TriangleId> chosen, stack;
+  std::set<TriangleId> seen;
+  for (uint32_t r = shape.root_count(); r-- > 0;) stack.push_back(TriangleId::root(r));
+  while (!stack.empty()) {
+    const TriangleId t = stack.back();
+    stack.pop_back();
+    const auto c = triangle_vertices(shape, t);
+    if (!c || !box.may_intersect((*c)[0], (*c)[1], (*c)[2]) || st.stop_bound(t) <= e) continue;
+    chosen.push_back(t);
+    seen.insert(t);
+    const int last = st.patch(t)->last_level;
+    if (last >= L) continue;
+    const uint64_t per = uint64_t{1} << (2 * (last - t.level()));
+    for (uint64_t k = 0; k < per; ++k)
+      stack.push_back(TriangleId::from_index(last, t.index() * per + k));
+  }
+  const size_t n = chosen.size();
+  for (size_t i = 0; i < n; ++i) {
+    std::vector<TriangleId> ring = {chosen[i]}, visited = ring, next;
+    for (int d = 0; d < depth; ++d) {
+      next.clear();
+      for (TriangleId t : ring) {
+        for (int k = 0; k < 3; ++k) {
+          const auto nb = edge_neighbour(shape, t, k);
+          if (!nb || std::find(visited.begin(), visited.end(), nb->id) != visited.end()) continue;
+          visited.push_back(nb->id);
+          next.push_back(nb->id);
+          if (seen.insert(nb->id).second) chosen.push_back(nb->id);
+        }
+      }
+      ring.swap(next);
+    }
+  }
+  std::sort(chosen.begin(), chosen.end(), [](TriangleId x, TriangleId y) {
+    return x.level() != y.level() ? x.level() < y.level() : x < y;
+  });
+  return chosen;
+}
+
+TEST_P(ForestServiceBases, RegionEqualsThePerSeedRule) {
+  const Fixture& f = fixture(GetParam());
+  for (const LatLonBox& box : kBoxes) {
+    for (double e : {0.0, 10.0, 300.0}) {
+      EXPECT_EQ(f.service->region(box, e), reference_region(*f.service, box, e))
+          << box.west << "," << box.south << " E " << e;
+    }
+  }
+}
+
+// RegionWalk hands out one patch level per step, coarse to fine, each sorted: region() cut there.
+TEST_P(ForestServiceBases, RegionWalkGivesOneLevelPerStep) {
+  const Fixture& f = fixture(GetParam());
+  for (std::optional<double> have : {std::optional<double>(), std::optional<double>(300.0)}) {
+    RegionWalk walk(*f.service, kBoxes[0], 1, have);
+    std::vector<TriangleId> all;
+    int last_level = -1;
+    size_t steps = 0;
+    while (true) {
+      const size_t before = all.size();
+      if (!walk.next(all)) break;
+      ++steps;
+      ASSERT_GT(all.size(), before);
+      const int level = all[before].level();
+      EXPECT_GT(level, last_level);
+      for (size_t i = before; i < all.size(); ++i) EXPECT_EQ(all[i].level(), level);
+      EXPECT_TRUE(std::is_sorted(all.begin() + static_cast<std::ptrdiff_t>(before), all.end()));
+      last_level = level;
+    }
+    if (!have) {
+      EXPECT_GT(steps, 1u);
+    }
+    EXPECT_EQ(all, f.service->region(kBoxes[0], 1, have));
+    EXPECT_FALSE(walk.next(all));  // done stays done
+  }
+}
+
+TEST_P(ForestServiceBases, ElevationNeedsNoDenseTablesForTheUnliftedBases) {
+  EXPECT_EQ(fixture(GetParam()).service->sparse_elevation(), !is_lifted(GetParam()));
+}
 
 TEST(ForestService, OpenFailsWithMissingFile) {
   std::string error;

@@ -44,14 +44,40 @@ class ForestService {
                                  std::optional<double> have = std::nullopt) const;
 
   // The value at `p` that a client holding region(max_error) around p synthesises, in O(level).
-  // Nullopt outside the shape (the hemisphere's south). REQUIRES: max_error >= 0.
+  // Nullopt outside the shape (the hemisphere's south). REQUIRES: max_error >= 0. Throws
+  // std::runtime_error for a patch on the point's path that does not decode.
   std::optional<Elevation> elevation(LatLon p, double max_error) const;
+
+  // Whether elevation() reads the store alone (store_synthesis.h), without dense tables.
+  bool sparse_elevation() const;
 
  private:
   struct Engine;
   ForestService() = default;
   std::unique_ptr<ForestStore> store_;
   std::unique_ptr<Engine> engine_;
+};
+
+// region() one patch level at a time, coarse to fine: its result cut where the level changes, so
+// that a stream can send the coarse patches before the fine ones are chosen. The choice at a
+// patch level depends only on the coarser levels' (the depth-first rule descends level by level,
+// and the closure stays within a level), so each step costs what its own level costs.
+class RegionWalk {
+ public:
+  // REQUIRES as region(). The service must outlive the walk.
+  RegionWalk(const ForestService& service, const LatLonBox& box, double max_error,
+             std::optional<double> have = std::nullopt);
+  ~RegionWalk();
+  RegionWalk(const RegionWalk&) = delete;
+  RegionWalk& operator=(const RegionWalk&) = delete;
+
+  // The next non-empty patch level's triangles, sorted by id, appended to `out`; false once every
+  // level is done (nothing appended).
+  bool next(std::vector<TriangleId>& out);
+
+ private:
+  struct Selection;
+  std::unique_ptr<Selection> want_, held_;
 };
 
 }  // namespace spherelet
