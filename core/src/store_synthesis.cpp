@@ -8,6 +8,7 @@
 #include <string>
 
 #include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/patch_order.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/sparse_forest.h"
@@ -74,27 +75,25 @@ std::shared_ptr<const StoreGammas::Decoded> StoreGammas::decode(TriangleId t) co
   if (!decode_coefficients(p->coefficients, p->coefficient_count, q, &why)) {
     throw std::runtime_error("patch " + t.to_string() + " does not decode: " + why);
   }
-  // Canonical order (patch_layout.h): by level, by owning face of the level above in quadtree
-  // order, by edge; the slots of edges the face does not own stay NaN.
+  // The canonical order from ids (patch_order.h); the slots of edges a face does not own stay NaN.
+  IdGeometryCache& g = geometry(base_shape(store_->header().shape));
+  const std::vector<IdEdge> edges = patch_edges(g, t, p->last_level);
+  if (edges.size() != q.size()) {
+    throw std::runtime_error("patch " + t.to_string() + " has " + std::to_string(q.size()) +
+                             " coefficients, its triangle " + std::to_string(edges.size()));
+  }
   auto d = std::make_shared<Decoded>();
   d->id = t;
   const int a = t.level();
   d->value.assign(quad(p->last_level - a) - 1, std::nan(""));
-  IdGeometryCache& g = geometry(base_shape(store_->header().shape));
   const double quantum = store_->header().quantum;
-  size_t k = 0;
-  for (int l = a + 1; l <= p->last_level; ++l) {
-    const uint64_t per = quad(l - 1 - a);
-    for (uint64_t i = 0; i < per; ++i) {
-      const TriangleId f = TriangleId::from_index(l - 1, t.index() * per + i);
-      for (int e = 0; e < 3; ++e) {
-        if (owner_of(g, f, e).face != f) continue;
-        if (k >= q.size()) throw std::runtime_error("patch " + t.to_string() + " is too short");
-        d->value[per - 1 + 3 * i + static_cast<size_t>(e)] = static_cast<double>(q[k++]) * quantum;
-      }
-    }
+  for (size_t k = 0; k < edges.size(); ++k) {
+    const TriangleId f = edges[k].id;
+    const uint64_t per = quad(f.level() - a);
+    const uint64_t local = f.index() - t.index() * per;
+    d->value[per - 1 + 3 * local + static_cast<size_t>(edges[k].edge)] =
+        static_cast<double>(q[k]) * quantum;
   }
-  if (k != q.size()) throw std::runtime_error("patch " + t.to_string() + " is too long");
   const std::lock_guard lock(mutex_);
   slot_[h] = d;
   ++decoded_;
