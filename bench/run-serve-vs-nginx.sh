@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# spherelet serve against nginx (one worker) serving the same patch bodies as static files, in the
-# same run, with wrk on loopback (issue 4's serving targets); then a 10 x 10 degree region's time
-# to first and last byte. Usage: bash bench/run-serve-vs-nginx.sh [FOREST]
-# (default: the ETOPO5 icosahedron level-10 forest, built into $WORK if missing).
+# spherelet serve against nginx (one worker) serving the same bodies as static files, in the same
+# run, on loopback (issue 4's serving targets): patch requests with wrk; a 10 x 10 degree region's
+# time to first and last byte (spherelet streaming it, nginx sending the same bytes as a file);
+# the server's start-up time and resident memory against the forest file's size.
+# Usage: bash bench/run-serve-vs-nginx.sh [FOREST]
+# (default: the ETOPO5 icosahedron level-10 forest, built into $WORK if missing). BIN=... picks
+# the spherelet binary (default build/release/cli/spherelet).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 for p in wrk nginx-light curl; do
@@ -15,12 +18,15 @@ WORK=${WORK:-/tmp/spherelet-serve-bench}
 mkdir -p "$WORK/www/v1/patch"
 FOREST=${1:-$WORK/etopo5-icosahedron-10.forest}
 [[ -f $FOREST ]] || "$BIN" build --output "$FOREST"
-SP=18181 NG=18182
+SP=${SP:-18181} NG=${NG:-18182}  # ports on loopback
 
+start=$(date +%s.%N)
 "$BIN" serve --forest "$FOREST" --port $SP --quiet > "$WORK/serve.out" 2>&1 &
 serve_pid=$!
 trap 'kill $serve_pid ${nginx_pid:-} 2>/dev/null || true' EXIT
-for _ in $(seq 60); do grep -q serving "$WORK/serve.out" && break; sleep 1; done
+for _ in $(seq 600); do grep -q serving "$WORK/serve.out" && break; sleep 0.1; done
+started=$(date +%s.%N)
+rss_start=$(ps -o rss= -p $serve_pid)
 
 # 1,000 random level-7 patches (a patch level of the default forest), fetched once as bodies.
 /usr/bin/python3 - "$WORK/names.txt" <<'PY'
@@ -31,6 +37,8 @@ with open(sys.argv[1], "w") as f:
         f.write("%02d-%s\n" % (r.randrange(20), "".join(str(r.randrange(4)) for _ in range(7))))
 PY
 while read -r n; do curl -sf -o "$WORK/www/v1/patch/$n" "http://127.0.0.1:$SP/v1/patch/$n"; done < "$WORK/names.txt"
+REGION="/v1/region?bbox=80,20,90,30&max_error=50"
+curl -sf -o "$WORK/www/region.bin" "http://127.0.0.1:$SP$REGION"
 
 cat > "$WORK/nginx.conf" <<CONF
 worker_processes 1;
@@ -67,13 +75,42 @@ run() {  # port -> "requests/s p99(ms)"
 }
 read -r ng_rps ng_p99 < <(run $NG)
 read -r sp_rps sp_p99 < <(run $SP)
+ratio() { /usr/bin/python3 -c "print(round($1 / $2, 2))"; }
 echo "patch requests (wrk -t1 -c64 -d8s, 1,000 level-7 patches)"
 echo "  nginx:     $ng_rps req/s, p99 $ng_p99"
 echo "  spherelet: $sp_rps req/s, p99 $sp_p99"
-echo "  ratio spherelet/nginx: $(/usr/bin/python3 -c "print(round($sp_rps / $ng_rps, 2))")"
-echo "10 x 10 degree region at E = 50 m (time to first byte, to last byte, bytes), 3 runs:"
-for _ in 1 2 3; do
-  curl -s -o /dev/null -w "  %{time_starttransfer} s  %{time_total} s  %{size_download} B\n" \
-    "http://127.0.0.1:$SP/v1/region?bbox=80,20,90,30&max_error=50"
-done
-echo "spherelet resident memory: $(ps -o rss= -p $serve_pid) kB; forest file: $(stat -c %s "$FOREST") B"
+echo "  ratio spherelet/nginx: $(ratio "$sp_rps" "$ng_rps") (target >= 1.0; p99 target <= 5 ms)"
+
+# Time to first and last byte (ms) of one GET, as curl measures them; median and worst of 15.
+times() {  # url -> "first_median first_max whole_median whole_max bytes"
+  for _ in $(seq 15); do
+    curl -s -o /dev/null -w "%{time_starttransfer} %{time_total} %{size_download}\n" "$1"
+  done | /usr/bin/python3 -c '
+import statistics, sys
+rows = [list(map(float, l.split())) for l in sys.stdin]
+f = [r[0] * 1e3 for r in rows]; w = [r[1] * 1e3 for r in rows]
+print("%.1f %.1f %.1f %.1f %d" % (statistics.median(f), max(f), statistics.median(w), max(w), rows[-1][2]))'
+}
+curl -s -o /dev/null "http://127.0.0.1:$SP$REGION"  # warm
+read -r sp_f sp_fmax sp_w sp_wmax sp_bytes < <(times "http://127.0.0.1:$SP$REGION")
+read -r ng_f ng_fmax ng_w ng_wmax ng_bytes < <(times "http://127.0.0.1:$NG/region.bin")
+echo "10 x 10 degree region at E = 50 m ($sp_bytes B; 15 runs, median / worst, ms)"
+echo "  nginx (the same bytes as a file): first byte $ng_f / $ng_fmax, whole $ng_w / $ng_wmax"
+echo "  spherelet (streamed):             first byte $sp_f / $sp_fmax, whole $sp_w / $sp_wmax"
+echo "  ratio spherelet/nginx (medians): first byte $(ratio "$sp_f" "$ng_f"), whole $(ratio "$sp_w" "$ng_w")"
+echo "  (targets: first byte <= 10 ms, whole <= 50 ms)"
+
+size=$(stat -c %s "$FOREST")
+rss=$(ps -o rss= -p $serve_pid)
+ng_rss=$(ps -o rss= --ppid "$(cat "$WORK/nginx.pid")" | head -1)
+/usr/bin/python3 - "$size" "$rss_start" "$rss" "$ng_rss" "$start" "$started" <<'PY'
+import sys
+size, rss0, rss, ng, t0, t1 = (float(x) for x in sys.argv[1:])
+mb = 1e6
+target = 1.5 * size + 50 * mb
+print("memory and start-up")
+print("  forest file %.1f MB; start-up (launch to listening) %.2f s" % (size / mb, t1 - t0))
+print("  spherelet resident: %.1f MB after start-up, %.1f MB after the runs above" % (rss0 * 1024 / mb, rss * 1024 / mb))
+print("  = %.2f x the file; target 1.5 x file + 50 MB = %.1f MB: %.2f of it" % (rss * 1024 / size, target / mb, rss * 1024 / target))
+print("  nginx worker resident: %.1f MB" % (ng * 1024 / mb))
+PY
