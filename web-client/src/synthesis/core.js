@@ -56,7 +56,10 @@ export async function loadCore(wasmSource) {
 }
 
 function idOf(id) {
-  if (typeof id === 'bigint') return id;
+  if (typeof id === 'bigint') {
+    if (id < 0n || id >= 1n << 64n) throw new Error('a triangle id is an unsigned 64-bit value');
+    return id;
+  }
   if (typeof id === 'string') return triangleIdFromName(id);
   throw new TypeError('a patch id is a BigInt or a triangle name such as "07-0312"');
 }

@@ -161,6 +161,8 @@ test('a patch with the wrong count or truncated coefficients is refused, changin
   assert.throws(() => core.applyPatch({ ...p, lastLevel: p.lastLevel + 1 }), /levels/);
   assert.throws(() => core.applyPatch({ ...p, id: 'x7-01' }), /not a triangle name/);
   assert.throws(() => core.applyPatch({ ...p, id: 0n }), /triangle/);
+  assert.throws(() => core.applyPatch({ ...p, id: p.id + (1n << 64n) }), /64-bit/);
+  assert.throws(() => core.applyPatch({ ...p, id: -p.id }), /64-bit/);
   assert.deepEqual(core.stats(), statsBefore);
   const after = core.synthesise({ values: true });
   assert.deepEqual(after.values, before.values);
