@@ -339,6 +339,9 @@ def serving(out, md):
               "on loopback, then a 10 x 10 degree region stream at E = 50 m with curl. Its output, "
               "verbatim:\n")
     md.append("```\n" + text.strip() + "\n```\n")
+    if os.path.exists(f"{out}/build.txt"):
+        md.append("The forest was built in the same run by `spherelet build` (defaults):\n")
+        md.append("```\n" + open(f"{out}/build.txt").read().strip() + "\n```\n")
     rows = []
     for who in ["nginx", "spherelet"]:
         path = f"{out}/wrk-{who}.txt"
