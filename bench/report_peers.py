@@ -80,7 +80,8 @@ def run_zfp(args):
     import zfpy
     grid = Grid(args.grid)
     print(CSV_HEADER)
-    for tol in [1, 2, 5, 10, 20, 50, 100, 200, 500]:
+    # Issue 8's range is 1..500 m; the coarser tolerances show where ZFP meets spherelet's curve.
+    for tol in [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000]:
         packed = zfpy.compress_numpy(grid.values, tolerance=float(tol))
         back = zfpy.decompress_numpy(packed)
         # ZFP stores no coefficient count a user would trade against: bytes only.

@@ -59,7 +59,11 @@ def spherelet_rates(path):
             continue
         name = b.get("run_name", b["name"]).removesuffix("/real_time")
         scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
-        out[name] = (b["real_time"] * scale, b.get("items_per_second", 0.0))
+        # items/s is by real time; the CPU-time rate is kept beside it for a loaded machine.
+        cpu = b["cpu_time"] * scale
+        items = b.get("items_per_second", 0.0) * b["real_time"] * scale
+        out[name] = (b["real_time"] * scale, b.get("items_per_second", 0.0),
+                     items / cpu if cpu > 0 else 0.0)
     return out
 
 
@@ -97,25 +101,28 @@ def transforms(out, plots, md):
               "at lmax = 3 nside - 1 on a HEALPix map, per pixel. The bandwidth reference is one "
               "read+write pass over the vertex array per level (from cache: it is the fastest "
               "conceivable pass over the same data, not DRAM bandwidth).\n")
+    md.append("Rates are by elapsed (wall) time, as the peers are timed; on a loaded machine a "
+              "process gets only part of a core, so spherelet's rate by its own CPU time is given "
+              "beside it (PyWavelets' and healpy's would rise likewise).\n")
     md.append("| what | analysis M samples/s | synthesis M samples/s | analysis / bior2.2 "
-              "| analysis time / bandwidth pass |")
-    md.append("|---|---:|---:|---:|---:|")
+              "| analysis time / bandwidth pass | analysis M/s by CPU time |")
+    md.append("|---|---:|---:|---:|---:|---:|")
     bars = []
     if band:
         md.append(f"| bandwidth reference, icosahedron/10 | {fmt_rate(band[1])} | | "
-                  f"{band[1] / bior[2]:.1f}x | 1.0x |")
-    for name, (ms, rate) in rates.items():
+                  f"{band[1] / bior[2]:.1f}x | 1.0x | {fmt_rate(band[2])} |")
+    for name, (ms, rate, cpu_rate) in rates.items():
         kind, *rest = name.split("/")
         if kind != "analysis" or "/".join(rest[1:]) != where:
             continue
         syn = rates.get(f"synthesis/{rest[0]}/{where}", (0, 0))[1]
         ratio = f"{ms / band[0]:.1f}x" if band else ""
         md.append(f"| spherelet {rest[0]} | {fmt_rate(rate)} | {fmt_rate(syn)} | "
-                  f"{rate / bior[2]:.2f}x | {ratio} |")
+                  f"{rate / bior[2]:.2f}x | {ratio} | {fmt_rate(cpu_rate)} |")
         bars.append((f"spherelet {rest[0]}", rate, syn))
     for label, (peer, n, a, s, runs) in peers.items():
         md.append(f"| {label} ({n:,} samples) | {fmt_rate(a)} | {fmt_rate(s)} | "
-                  f"{a / bior[2]:.2f}x | |")
+                  f"{a / bior[2]:.2f}x | | |")
         bars.append((label, a, s))
     md.append("")
     goal = rates.get(f"analysis/lifted-butterfly/{where}")
@@ -155,7 +162,10 @@ def loglog_at(points, x_key, y_key, y):
     pts = sorted((float(p[y_key]), float(p[x_key])) for p in points
                  if p[x_key] not in ("", None) and float(p[y_key]) > 0 and float(p[x_key]) > 0)
     for (y0, x0), (y1, x1) in zip(pts, pts[1:]):
-        if y0 <= y <= y1:
+        # Only between points measured close together: across a gap of more than 8x in x (the
+        # level-11 curve's jump from 2^-14 to everything kept) a straight log-log line says
+        # nothing.
+        if y0 <= y <= y1 and max(x0, x1) <= 8 * min(x0, x1):
             if y1 == y0:
                 return min(x0, x1)
             t = (math.log(y) - math.log(y0)) / (math.log(y1) - math.log(y0))
@@ -165,11 +175,16 @@ def loglog_at(points, x_key, y_key, y):
 
 def fidelity(out, plots, md, env):
     sp = []
-    for name in sorted(os.listdir(out)):
-        if re.fullmatch(r"fidelity-spherelet.*\.csv", name):
+    # The default level's files first (fidelity-spherelet.csv, then -deep, -more), -11 last.
+    names = [n for n in os.listdir(out) if re.fullmatch(r"fidelity-spherelet.*\.csv", n)]
+    for name in sorted(names, key=lambda n: (n.endswith("-11.csv"), len(n), n)):
+        if True:
             sp += read_csv(f"{out}/{name}")
     for r in sp:
         r["basis"] = f"{r['basis']} L{r['level']}"
+    # Curves run from few coefficients to many, whichever invocation measured a point.
+    order = list(dict.fromkeys(r["basis"] for r in sp))
+    sp.sort(key=lambda r: (order.index(r["basis"]), int(r["coefficients"])))
     zfp = read_csv(f"{out}/fidelity-zfp.csv")
     pw = read_csv(f"{out}/fidelity-pywt.csv")
     hp = read_csv(f"{out}/fidelity-healpy.csv")
@@ -182,7 +197,8 @@ def fidelity(out, plots, md, env):
               f"(`spherelet_fidelity_bench`, bench/fidelity.cpp): the grid sampled bilinearly at the "
               f"icosahedron's level-{level} vertices (L{level}; L11 where shown: one level finer), "
               "analysed, thresholded by section 5's rule at eps = 2^-i (2^-30: everything kept, the "
-              "expansion's floor), the kept gammas quantized to whole metres as `spherelet build` does, "
+              "expansion's floor; the L11 curve is measured to 2^-14 and at everything kept, the "
+              "plotted line between those two is not data), the kept gammas quantized to whole metres as `spherelet build` does, "
               "synthesised and evaluated at the grid samples (gnomonic linear interpolation on the "
               "finest triangles). Its coefficients: the non-zero quantized gammas plus the roots; "
               "its bytes: the gammas packed as the forest file packs them (zero runs + zigzag "
@@ -259,8 +275,9 @@ def fidelity(out, plots, md, env):
     best_floor = {k: min(float(r[k]) for r in sp) for k in ["relative_l1", "relative_l2"]}
     md.append("### Goals at equal error\n")
     md.append("For each peer point, the coefficients (or bytes) spherelet needs for the same error, "
-              "interpolated log-log along each basis's curve; the best basis is named. A blank means "
-              "no spherelet curve of this run reaches that error (the finest, unthresholded "
+              "interpolated log-log along each basis's curve between neighbouring points at most 8x "
+              "apart; the best basis is named. A blank means no spherelet curve of this run "
+              "reaches that error (or none was measured densely enough there) (the finest, unthresholded "
               f"level-{level} expansion stops at relative l1 {floor['relative_l1']:.3g}, relative l2 "
               f"{floor['relative_l2']:.3g}; the finest of the run at {best_floor['relative_l1']:.3g} "
               f"and {best_floor['relative_l2']:.3g}: the icosahedron's vertices cannot hold "
@@ -287,6 +304,8 @@ def fidelity(out, plots, md, env):
                     md.append(f"| {r['peer']} {r['setting']} | {key.replace('_', ' ')} {e:.3g} | "
                               f"{n:,} | | | |")
     md.append("")
+    md.append("ZFP points with relative l2 >= 2e-3; issue 8's tolerances stop at 500 m, the "
+              "coarser ones are added to show where the two curves meet.\n")
     md.append("| ZFP point | relative l2 | ZFP bytes | spherelet best basis | spherelet bytes | "
               "spherelet / ZFP |")
     md.append("|---|---:|---:|---|---:|---:|")
@@ -494,10 +513,13 @@ def losses(env):
             f"the grid by relative l1 {f['floor']['relative_l1']:.3g} / l2 "
             f"{f['floor']['relative_l2']:.3g}. The planar wavelets and the spherical harmonics "
             "are computed on the grid (or a finer HEALPix map) itself, so at their finest settings "
-            "they reproduce detail the icosahedron never holds. Where the curves overlap, the "
-            "table above gives the ratio. What would change it: a finer forest (level 11, 42 M "
-            "vertices, 4x the memory) or sampling by area averages (the face bases' rule) instead "
-            "of point values.")
+            "they reproduce detail the icosahedron never holds; near its floor spherelet's curve "
+            "flattens while theirs keeps falling, which is where the ratios above turn against "
+            "it. Elsewhere (far from the floor) spherelet needs fewer: the ratio column. One level "
+            f"finer moves the floor to relative l1 {f['best_floor']['relative_l1']:.3g} / l2 "
+            f"{f['best_floor']['relative_l2']:.3g} (the L11 rows, 42 M vertices, about 6 GB to "
+            "compute). What would change it: a level-11 forest for the earth (4x the memory and "
+            "build time), or a shape whose finest vertices include the grid's own samples.")
     if not f["met_b"]:
         any_loss = True
         out.append(
@@ -506,9 +528,10 @@ def losses(env):
             f"below relative l2 {f['floor']['relative_l2']:.3g}, so every ZFP point between 2e-3 "
             "and that floor is out of reach. Where both reach the same error, the ratio is in the "
             "table. spherelet's bytes are the packed whole-metre gammas, not entropy coded beyond "
-            "zigzag varints and zero runs; ZFP's embedded coder spends fewer bits per small "
-            "coefficient. What would change it: a finer level, and an entropy coder "
-            "(e.g. zstd or an adaptive arithmetic coder over the varints) in the forest file.")
+            "zigzag varints and zero runs. What would change it: a finer level, and an entropy coder "
+            "(e.g. zstd or an adaptive arithmetic coder over the varints) in the forest file. "
+            "Even everything kept at level 11 (the L11 'all' row) does not reach ZFP's 500 m "
+            "point.")
     r, met, ts, tc = SECTION["stream"]
     st = SECTION["stream_steps"]
     first = st[0]
@@ -517,14 +540,13 @@ def losses(env):
         out.append(
             f"- **Streaming**: the zoom cost {ts:,} bytes against {tc:,} ({r:.2f} of Cesium's). "
             f"The globe view alone took {first['spherelet_bytes']:,} bytes against "
-            f"{first['cesium_bytes']:,}: at E = {first['max_error']:.0f} m the server already "
-            "sends most level-4 patches (the gammas of levels 4 to 7), although the surface it "
-            f"then synthesises is within {first['spherelet_max_error_vs_grid']:.0f} m of the grid "
-            "at the view's samples. The region rule stops refining a triangle only when its stop "
+            f"{first['cesium_bytes']:,}, far more than the bound asks for: the surface it then "
+            f"synthesises is within {first['spherelet_max_error_vs_grid']:.0f} m of the grid at "
+            f"the view's samples where {first['max_error']:.0f} m were allowed (Cesium's two "
+            f"level-0 tiles: {first['cesium_max_error_vs_grid']:.0f} m). The region rule stops refining a triangle only when its stop "
             "bound (error_bound.h) is below E, and that bound is the magnitude synthesis, "
             "sum |gamma| |psi| by the triangle inequality over every finer level: a worst case "
-            "that holds for any subset a client might lack, several times the real error in "
-            "rough terrain. What would change it: bounds from the signed synthesis of exactly "
+            "that holds for any subset a client might lack. What would change it: bounds from the signed synthesis of exactly "
             "what the region rule leaves out (it always leaves out whole subtrees, coarse to "
             "fine), computed at build time; and patches of fewer levels near the root, so a "
             "coarse view does not pull three levels at once.")
