@@ -7,6 +7,11 @@ add_executable(spherelet_point_synthesis_bench point_synthesis_bench.cpp)
 target_link_libraries(spherelet_point_synthesis_bench PRIVATE spherelet::core benchmark::benchmark
                                                               spherelet_warnings)
 
+# The serving engine on a forest file: region selection, elevation from the store against dense.
+add_executable(spherelet_serve_engine_bench serve_engine_bench.cpp)
+target_link_libraries(spherelet_serve_engine_bench PRIVATE spherelet::core benchmark::benchmark
+                                                           spherelet_warnings)
+
 # Issue 8's fidelity against the raster at its own samples, per basis and threshold (bench/run-all).
 add_executable(spherelet_fidelity_bench fidelity.cpp)
 target_link_libraries(spherelet_fidelity_bench PRIVATE spherelet::core spherelet::ingest
