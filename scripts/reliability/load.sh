@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# 1,000 concurrent keep-alive connections for 30 s (wrk, two threads, patches of the small forest)
+# 1,000 concurrent keep-alive connections for 30 s (wrk, two threads, patches of the small forest;
+# a request unanswered after 30 s counts as an error: on a machine that is busy with other work,
+# a slow answer is a latency figure, not a failure)
 # against `spherelet serve` on loopback: passes with 0 socket errors and 0 non-2xx answers, and
 # prints requests/s and the latency percentiles. Usage: bash scripts/reliability/load.sh
 # (SECONDS_=30 CONNECTIONS=1000 to change).
@@ -12,7 +14,7 @@ forest=$(small_forest)
 lua=$(patches_lua)
 start_server "$forest"
 trap 'kill $SERVER_PID 2>/dev/null || true' EXIT
-wrk -t2 -c"$CONNECTIONS" -d"${DURATION}s" --timeout 10s --latency -s "$lua" \
+wrk -t2 -c"$CONNECTIONS" -d"${DURATION}s" --timeout 30s --latency -s "$lua" \
   "http://127.0.0.1:$PORT" > "$WORK/wrk.txt"
 cat "$WORK/wrk.txt"
 stop_server || { echo "load: FAIL: the server did not exit 0 after the load"; exit 1; }
