@@ -1,7 +1,7 @@
 """SIGTERM under load drains cleanly: starts N slow readers of whole-earth region streams (each
 hundreds of patches) and a wrk load, sends SIGTERM to the server once every stream has begun,
 then checks that every stream ends with its final chunk and holds exactly the patches its
-X-Spherelet-Patch-Count announced, that new connections are refused, and that the server exits 0
+X-Spherelet-Patch-Count (a trailer) announces, that new connections are refused, and that the server exits 0
 within its 10 s grace. Usage: python3 drain.py PID PORT LUA STAMP (the time of the signal is written to STAMP)"""
 
 import os
@@ -32,12 +32,14 @@ def varint(data, pos):
 
 
 def dechunk(body):
+    """The payload, the trailer's lines, and whether the body ended with its last chunk."""
     out, pos = b"", 0
     while True:
         end = body.index(b"\r\n", pos)
         size = int(body[pos:end], 16)
         if size == 0:
-            return out, body[end:] == b"\r\n\r\n"
+            trailer = body[end + 2:]
+            return out, trailer.split(b"\r\n")[:-2], trailer.endswith(b"\r\n")
         out += body[end + 2:end + 2 + size]
         pos = end + 2 + size + 2
 
@@ -58,15 +60,15 @@ def slow_reader(i):
         results[i] = "read failed: %s" % e
         return
     head, _, body = data.partition(b"\r\n\r\n")
-    count = None
-    for line in head.split(b"\r\n"):
-        if line.lower().startswith(b"x-spherelet-patch-count:"):
-            count = int(line.split(b":")[1])
     try:
-        payload, complete = dechunk(body)
+        payload, trailer, complete = dechunk(body)
     except (ValueError, IndexError):
         results[i] = "malformed chunking (%d bytes)" % len(body)
         return
+    count = None  # a header field once, a trailer field now (docs/http.md)
+    for line in head.split(b"\r\n") + trailer:
+        if line.lower().startswith(b"x-spherelet-patch-count:"):
+            count = int(line.split(b":")[1])
     pos = n = 0
     while pos < len(payload):
         size, pos = varint(payload, pos)
