@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nginx-light wrk curl  # tests/docker/: docker/nginx/ in front of two replicas, under wrk load
   emscripten
+  clang libclang-rt-14-dev  # the asan-ubsan (with libFuzzer) and tsan presets
 )
 # The web client's Node tests and build need node and npm: Debian's, unless another node (e.g.
 # NodeSource's, which carries its own npm) is installed already.
