@@ -12,7 +12,6 @@ cmake --preset ci
 cmake --build --preset ci
 ctest --preset ci --parallel "$(nproc)"
 
-
 # Load and faults on loopback against the real server (docs/reliability.md): malformed requests,
 # corrupt forests, kill -9 during build, SIGTERM drain, 1,000 keep-alive connections (2 minutes).
 bash scripts/reliability/run-all.sh --ci
