@@ -15,13 +15,16 @@ build() {  # basis
   "$BIN" build --input "$ETOPO60" --output "$out" --level 7 --band 2 --basis "$1" > /dev/null 2>&1
 }
 digest() { "$BIN" info "$out" | $PY -c 'import json,sys; print(json.load(sys.stdin)["digest"])'; }
+t0=$(date +%s%N)
 build lifted-butterfly
 old=$(digest)
-t0=$(date +%s%N)
+t1=$(date +%s%N)
 build lifted-linear
-ms=$((($(date +%s%N) - t0) / 1000000))
+t2=$(date +%s%N)
 new=$(digest)
 build lifted-butterfly
+# The slower of two builds, so that on a busy machine some kills still come after the rename.
+ms=$((($(( t1 - t0 > t2 - t1 ? t1 - t0 : t2 - t1 ))) / 1000000))
 echo "kill9: a build takes ${ms} ms; digests $old (butterfly) and $new (linear)"
 seen_old=0 seen_new=0
 for round in $(seq "$ROUNDS"); do
