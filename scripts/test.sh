@@ -15,3 +15,15 @@ ctest --preset ci --parallel "$(nproc)"
 # Load and faults on loopback against the real server (docs/reliability.md): malformed requests,
 # corrupt forests, kill -9 during build, SIGTERM drain, 1,000 keep-alive connections (2 minutes).
 bash scripts/reliability/run-all.sh --ci
+
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (clang) with a 10 s smoke run
+# of every fuzz target, then the server tests under ThreadSanitizer. Not yet part of CI (they have
+# not been seen to pass: docs/reliability.md, "Not done"): SPHERELET_SANITIZERS=1 runs them.
+if [[ ${SPHERELET_SANITIZERS:-0} == 1 ]]; then
+  cmake --preset asan-ubsan
+  nice cmake --build --preset asan-ubsan
+  ctest --preset asan-ubsan --parallel "$(nproc)"
+  cmake --preset tsan
+  nice cmake --build --preset tsan
+  ctest --preset tsan --parallel "$(nproc)"
+fi
