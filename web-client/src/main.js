@@ -1,0 +1,228 @@
+// The page: a three.js globe drawn from the meshes the worker posts, the controls, the panel.
+// The view is kept in the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..) so it can be shared.
+
+import * as THREE from 'three';
+import { GlobeControls } from './controls.js';
+import { toUnitVector, visibleRegion, maxErrorFor } from './geo.js';
+import { Panel } from './panel.js';
+import { globeMaterial } from './material.js';
+import './style.css';
+
+const marks = { ...window.sphereletMarks, mainStart: performance.now() };
+const canvas = document.getElementById('globe');
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0x05070d);
+const camera = new THREE.PerspectiveCamera(45, 1, 0.01, 20);
+camera.up.set(0, 0, 1); // the core's frame: z towards the north pole
+const material = globeMaterial();
+const geometry = new THREE.BufferGeometry();
+const globe = new THREE.Mesh(geometry, material);
+globe.frustumCulled = false;
+scene.add(globe);
+// Compile the globe's shaders now, while the worker loads (one triangle stands for the mesh:
+// the program depends on the material and the attributes present, not their size).
+for (const name of ['position', 'normal', 'color']) {
+  geometry.setAttribute(name, new THREE.BufferAttribute(new Float32Array(9), 3));
+}
+const compiled = renderer.compileAsync(scene, camera).catch(() => {});
+
+marks.renderer = performance.now();
+const panel = new Panel(document.getElementById('panel'));
+// Started by boot.js before three.js was even parsed, so the core and the first stream load
+// while the renderer starts.
+const worker = window.sphereletWorker;
+const settings = { tolerance: 2, exaggeration: 10 };
+const app = { firstGlobeMs: null, meshes: 0, stats: {}, info: null, errors: [], picks: [], viewSeq: 0 };
+app.marks = marks;
+window.spherelet = app; // read by the end-to-end test and handy in the console
+
+const controls = new GlobeControls(canvas, {
+  onChange: () => {
+    placeCamera();
+    scheduleView();
+    writeHash();
+  },
+  onClick: (x, y) => pick(x, y),
+});
+controls.fovY = (camera.fov * Math.PI) / 180;
+
+function placeCamera() {
+  const { lat, lon, altitude } = controls.view;
+  const p = toUnitVector(lat, lon).map((c) => c * (1 + altitude));
+  camera.position.set(p[0], p[1], p[2]);
+  camera.near = Math.max(altitude * 0.2, 1e-6);
+  camera.far = 1 + altitude + 1.2;
+  camera.lookAt(0, 0, 0);
+  camera.updateProjectionMatrix();
+  camera.updateMatrixWorld();
+  // Light from over the viewer's left shoulder, so relief reads the same wherever one looks.
+  const right = new THREE.Vector3().setFromMatrixColumn(camera.matrixWorld, 0);
+  const up = new THREE.Vector3().setFromMatrixColumn(camera.matrixWorld, 1);
+  const toward = camera.position.clone().normalize();
+  material.uniforms.lightDirection.value
+    .copy(toward)
+    .addScaledVector(right, -0.6)
+    .addScaledVector(up, 0.8)
+    .normalize();
+  requestRender();
+}
+
+// What the view needs: the visible box and the max_error of its finest visible point.
+let viewTimer = 0;
+function scheduleView() {
+  clearTimeout(viewTimer);
+  viewTimer = setTimeout(() => {
+    viewTimer = 0;
+    sendView();
+  }, 120);
+}
+
+function sendView() {
+  if (!app.info) return;
+  camera.updateMatrixWorld();
+  const eye = camera.position.toArray();
+  const v = new THREE.Vector3();
+  const rayDir = (x, y) => v.set(x, y, 0.5).unproject(camera).sub(camera.position).normalize().toArray();
+  const project = (p) => {
+    v.set(p[0], p[1], p[2]).project(camera);
+    return [v.x, v.y];
+  };
+  const region = visibleRegion(eye, rayDir, project);
+  if (!region) return;
+  const { maxError, metresPerPixel } = maxErrorFor({
+    nearest: region.nearest,
+    fovY: controls.fovY,
+    heightPx: canvas.clientHeight,
+    tolerance: settings.tolerance,
+    exaggeration: settings.exaggeration,
+    floor: Number(app.info.min_max_error) || 0,
+  });
+  app.view = { box: region.box, maxError, metresPerPixel, ...controls.view };
+  panel.setView(app.view);
+  app.viewSeq += 1;
+  worker.postMessage({ type: 'view', box: region.box, maxError, seq: app.viewSeq });
+}
+
+function pick(x, y) {
+  const ndc = new THREE.Vector2((x / canvas.clientWidth) * 2 - 1, 1 - (y / canvas.clientHeight) * 2);
+  const ray = new THREE.Raycaster();
+  ray.setFromCamera(ndc, camera);
+  const id = app.picks.length;
+  app.picks.push({ id, x, y, pending: true });
+  worker.postMessage({
+    type: 'pick',
+    id,
+    eye: ray.ray.origin.toArray(),
+    dir: ray.ray.direction.toArray(),
+  });
+}
+
+function onMessage(m) {
+  if (m.type === 'info') {
+    marks.info = performance.now();
+    app.info = m.info;
+    panel.setInfo(m.info);
+    sendView();
+  } else if (m.type === 'mesh') {
+    showMesh(m);
+  } else if (m.type === 'stats') {
+    app.stats = m.stats;
+    panel.setStats(m.stats);
+  } else if (m.type === 'pick') {
+    Object.assign(app.picks[m.id], m, { pending: false });
+    panel.setPick(m);
+  } else if (m.type === 'error') {
+    app.errors.push(m.message);
+    panel.setError(m.message);
+  }
+}
+for (const m of window.sphereletEarly.splice(0)) onMessage(m);
+worker.onmessage = (event) => onMessage(event.data);
+worker.onerror = (e) => {
+  app.errors.push(e.message);
+  panel.setError(e.message || 'the worker failed to start');
+};
+
+async function showMesh(m) {
+  await compiled;
+  geometry.setAttribute('position', new THREE.BufferAttribute(m.positions, 3));
+  geometry.setAttribute('normal', new THREE.BufferAttribute(m.normals, 3));
+  geometry.setAttribute('color', new THREE.BufferAttribute(m.colors, 3));
+  geometry.setIndex(new THREE.BufferAttribute(m.indices, 1));
+  geometry.computeBoundingSphere();
+  app.meshes += 1;
+  app.stats = m.stats;
+  panel.setStats(m.stats);
+  requestRender(() => {
+    // From the navigation's start to the first globe drawn from patches (not the 20 root
+    // triangles alone, which come before any).
+    if (app.firstGlobeMs === null && m.stats.patchesHeld > 0) {
+      app.firstGlobeMs = performance.now();
+      panel.setFirstGlobe(app.firstGlobeMs);
+    }
+  });
+}
+
+let renderQueued = false;
+const afterRender = [];
+function requestRender(then) {
+  if (then) afterRender.push(then);
+  if (renderQueued) return;
+  renderQueued = true;
+  requestAnimationFrame(() => {
+    renderQueued = false;
+    renderer.render(scene, camera);
+    for (const f of afterRender.splice(0)) f();
+  });
+}
+
+function resize() {
+  const w = canvas.clientWidth;
+  const h = canvas.clientHeight;
+  renderer.setSize(w, h, false);
+  camera.aspect = w / Math.max(h, 1);
+  camera.updateProjectionMatrix();
+  requestRender();
+  scheduleView();
+}
+new ResizeObserver(resize).observe(canvas);
+
+// Settings and the view from the hash; the panel's sliders write them back.
+function readHash() {
+  const q = new URLSearchParams(location.hash.slice(1));
+  const num = (k) => (q.has(k) && Number.isFinite(Number(q.get(k))) ? Number(q.get(k)) : undefined);
+  if (num('tol') !== undefined) settings.tolerance = Math.min(8, Math.max(1, num('tol')));
+  if (num('exag') !== undefined) settings.exaggeration = Math.min(100, Math.max(1, num('exag')));
+  panel.setSettings(settings);
+  controls.setView({ lat: num('lat'), lon: num('lon'), altitude: num('alt') });
+}
+
+let writing = false;
+function writeHash() {
+  if (writing) return;
+  const { lat, lon, altitude } = controls.view;
+  const hash = `#lat=${lat.toFixed(4)}&lon=${lon.toFixed(4)}&alt=${altitude.toPrecision(4)}` +
+    `&tol=${settings.tolerance}&exag=${settings.exaggeration}`;
+  writing = true;
+  history.replaceState(null, '', hash);
+  writing = false;
+}
+window.addEventListener('hashchange', readHash);
+
+panel.onSettings((s) => {
+  const exaggerationChanged = s.exaggeration !== settings.exaggeration;
+  Object.assign(settings, s);
+  if (exaggerationChanged) worker.postMessage({ type: 'exaggeration', value: settings.exaggeration });
+  writeHash();
+  scheduleView();
+});
+
+app.setView = (view) => controls.setView(view);
+// The view is settled: asked for, all of it held, drawn.
+app.idle = () =>
+  !viewTimer && !renderQueued && app.viewSeq > 0 && app.stats.viewSeq === app.viewSeq &&
+  app.stats.satisfied === true;
+readHash();
+worker.postMessage({ type: 'exaggeration', value: settings.exaggeration });

@@ -1,0 +1,79 @@
+// From the core's synthesis (unit vectors, heights in metres, crack-free triangles) to what
+// three.js draws: positions lifted by the exaggerated height, normals of the lifted surface (the
+// light follows the relief) and hypsometric colours.
+
+import { EARTH_RADIUS_M } from './geo.js';
+import { tint } from './hypsometry.js';
+
+export function buildMesh(synth, exaggeration) {
+  const unit = synth.positions;
+  const heights = synth.heights;
+  const n = heights.length;
+  const positions = new Float32Array(3 * n);
+  const colors = new Float32Array(3 * n);
+  const scale = exaggeration / EARTH_RADIUS_M;
+  for (let i = 0; i < n; ++i) {
+    const h = heights[i];
+    // Sea floor drawn at sea level would hide the bathymetry's light; relief goes both ways.
+    const r = 1 + (Number.isFinite(h) ? h : 0) * scale;
+    positions[3 * i] = unit[3 * i] * r;
+    positions[3 * i + 1] = unit[3 * i + 1] * r;
+    positions[3 * i + 2] = unit[3 * i + 2] * r;
+    tint(h, colors, 3 * i);
+  }
+  const indices = Uint32Array.from(synth.indices);
+  return {
+    positions,
+    normals: vertexNormals(positions, indices),
+    colors,
+    indices,
+    vertexCount: n,
+    triangleCount: indices.length / 3,
+    deepestLevel: synth.deepestLevel,
+  };
+}
+
+// Area-weighted vertex normals: the sum of the (unnormalised) face normals around each vertex.
+export function vertexNormals(positions, indices) {
+  const normals = new Float32Array(positions.length);
+  for (let t = 0; t < indices.length; t += 3) {
+    const a = 3 * indices[t];
+    const b = 3 * indices[t + 1];
+    const c = 3 * indices[t + 2];
+    const ux = positions[b] - positions[a];
+    const uy = positions[b + 1] - positions[a + 1];
+    const uz = positions[b + 2] - positions[a + 2];
+    const vx = positions[c] - positions[a];
+    const vy = positions[c + 1] - positions[a + 1];
+    const vz = positions[c + 2] - positions[a + 2];
+    let nx = uy * vz - uz * vy;
+    let ny = uz * vx - ux * vz;
+    let nz = ux * vy - uy * vx;
+    // Outwards whatever the winding (the surface is star-shaped around the centre).
+    if (nx * positions[a] + ny * positions[a + 1] + nz * positions[a + 2] < 0) {
+      nx = -nx;
+      ny = -ny;
+      nz = -nz;
+    }
+    for (const v of [a, b, c]) {
+      normals[v] += nx;
+      normals[v + 1] += ny;
+      normals[v + 2] += nz;
+    }
+  }
+  for (let i = 0; i < normals.length; i += 3) {
+    const l = Math.hypot(normals[i], normals[i + 1], normals[i + 2]);
+    if (l > 0) {
+      normals[i] /= l;
+      normals[i + 1] /= l;
+      normals[i + 2] /= l;
+    } else {
+      // A vertex in no triangle: its radial direction.
+      const r = Math.hypot(positions[i], positions[i + 1], positions[i + 2]) || 1;
+      normals[i] = positions[i] / r;
+      normals[i + 1] = positions[i + 1] / r;
+      normals[i + 2] = positions[i + 2] / r;
+    }
+  }
+  return normals;
+}

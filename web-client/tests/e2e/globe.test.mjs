@@ -1,0 +1,219 @@
+// End to end (issue 5): the real `spherelet serve` on a forest built here from Debian's etopo60,
+// serving the built page (web-client/dist), driven in Debian's headless Chromium through
+// playwright-core with ../shared/PLATFORM.md's flags (WebGL2 on swiftshader).
+//
+//   SPHERELET=build/ci/cli/spherelet node --test web-client/tests/e2e/globe.test.mjs
+//
+// Screenshots go to $SPHERELET_E2E_OUT (default build/e2e/), with figures.json: the time from
+// navigation to the first globe on screen (issue 5's target: <= 1 s on loopback), measured, not
+// asserted.
+
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn, execFileSync } from 'node:child_process';
+import { mkdirSync, mkdtempSync, rmSync, writeFileSync, existsSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const repo = path.resolve(here, '../../..');
+const bin = path.resolve(repo, process.env.SPHERELET ?? 'build/ci/cli/spherelet');
+const dist = path.resolve(repo, 'web-client/dist');
+const out = path.resolve(repo, process.env.SPHERELET_E2E_OUT ?? 'build/e2e');
+const ETOPO60 = 'NETCDF:"/usr/share/ferret-vis/data/etopo60.cdf":ROSE';
+const LEVEL = 8;
+const CHROMIUM_ARGS = [
+  '--no-sandbox',
+  '--disable-gpu',
+  '--disable-quic',
+  '--no-first-run',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+  '--use-angle=swiftshader',
+  '--enable-unsafe-swiftshader',
+];
+const WIDTH = 1024;
+const HEIGHT = 720;
+
+let work;
+let server;
+let base;
+let browser;
+let page;
+const figures = {};
+const consoleLines = [];
+
+before(async () => {
+  assert.ok(existsSync(bin), `no spherelet binary at ${bin} (set SPHERELET)`);
+  assert.ok(existsSync(path.join(dist, 'index.html')), `no built page in ${dist}: npm run build`);
+  mkdirSync(out, { recursive: true });
+  work = mkdtempSync(path.join(tmpdir(), 'spherelet-e2e-'));
+  const forest = path.join(work, 'etopo60.forest');
+  execFileSync(bin, ['build', '--input', ETOPO60, '--output', forest, '--level', String(LEVEL)], {
+    stdio: ['ignore', 'ignore', 'inherit'],
+    timeout: 120_000,
+  });
+  ({ server, base } = await startServer(forest));
+  browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: CHROMIUM_ARGS });
+  page = await browser.newPage({ viewport: { width: WIDTH, height: HEIGHT } });
+  page.on('console', (m) => consoleLines.push(`${m.type()}: ${m.text()}`));
+  page.on('pageerror', (e) => consoleLines.push(`pageerror: ${e.message}`));
+});
+
+after(async () => {
+  writeFileSync(path.join(out, 'figures.json'), `${JSON.stringify(figures, null, 2)}\n`);
+  writeFileSync(path.join(out, 'console.log'), `${consoleLines.join('\n')}\n`);
+  if (browser) await browser.close();
+  if (server) {
+    server.kill('SIGTERM');
+    await new Promise((resolve) => server.once('exit', resolve));
+  }
+  if (work) rmSync(work, { recursive: true, force: true });
+});
+
+// `spherelet serve --port 0` prints "spherelet: serving FILE at http://127.0.0.1:PORT" once
+// listening.
+function startServer(forest) {
+  const child = spawn(bin, ['serve', '--forest', forest, '--port', '0', '--web', dist, '--quiet'], {
+    stdio: ['ignore', 'pipe', 'inherit'],
+  });
+  return new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error('spherelet serve did not start in 60 s')), 60_000);
+    let text = '';
+    child.stdout.on('data', (d) => {
+      text += d;
+      const m = /serving .* at (http:\/\/127\.0\.0\.1:\d+)/.exec(text);
+      if (m) {
+        clearTimeout(timer);
+        resolve({ server: child, base: m[1] });
+      }
+    });
+    child.once('exit', (code) => reject(new Error(`spherelet serve exited with ${code}`)));
+  });
+}
+
+async function settle(label, timeout = 60_000) {
+  try {
+    await page.waitForFunction(() => window.spherelet && window.spherelet.idle(), null, {
+      timeout,
+      polling: 100,
+    });
+  } catch (e) {
+    const state = await page.evaluate(() => JSON.stringify(window.spherelet?.stats)).catch(() => '');
+    throw new Error(`${label}: the globe did not settle in ${timeout} ms (${state}; ${e.message})`);
+  }
+  // One more frame, so that the settled mesh is on the canvas.
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  return page.evaluate(() => ({ ...window.spherelet.stats, view: window.spherelet.view }));
+}
+
+// The canvas's pixels, read in the page (the WebGL buffer is preserved), on a 128 x 90 grid.
+function pixels() {
+  return page.evaluate(() => {
+    const src = document.getElementById('globe');
+    const c = document.createElement('canvas');
+    c.width = 128;
+    c.height = 90;
+    const g = c.getContext('2d');
+    g.drawImage(src, 0, 0, c.width, c.height);
+    return Array.from(g.getImageData(0, 0, c.width, c.height).data);
+  });
+}
+
+// Independent of the page's own colour code: ocean is clearly blue, land clearly green or brown.
+function classify(rgba) {
+  let ocean = 0;
+  let land = 0;
+  for (let i = 0; i < rgba.length; i += 4) {
+    const [r, g, b] = [rgba[i], rgba[i + 1], rgba[i + 2]];
+    if (b > r + 40 && b >= g) ocean += 1;
+    else if ((g > b + 15 || r > b + 15) && r + g + b > 80) land += 1;
+  }
+  const n = rgba.length / 4;
+  return { ocean: ocean / n, land: land / n };
+}
+
+function meanDifference(a, b) {
+  let sum = 0;
+  for (let i = 0; i < a.length; i += 4) {
+    sum += Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]);
+  }
+  return sum / ((a.length / 4) * 3);
+}
+
+let first;
+let firstPixels;
+
+test('the globe renders ocean and land colours after navigation', { timeout: 90_000 }, async () => {
+  await page.goto(`${base}/#lat=20&lon=60&alt=2.2`);
+  await page.waitForFunction(() => window.spherelet && window.spherelet.firstGlobeMs !== null, null, {
+    timeout: 30_000,
+  });
+  figures.firstGlobeMs = await page.evaluate(() => window.spherelet.firstGlobeMs);
+  first = await settle('first view');
+  figures.firstView = first;
+  await page.screenshot({ path: path.join(out, '1-globe.png') });
+  firstPixels = await pixels();
+  const share = classify(firstPixels);
+  figures.firstShare = share;
+  assert.ok(share.ocean > 0.05, `ocean pixels ${share.ocean}`);
+  assert.ok(share.land > 0.02, `land pixels ${share.land}`);
+  assert.deepEqual(await page.evaluate(() => window.spherelet.errors), []);
+  assert.ok(first.deepestLevel >= 1, `deepest level ${first.deepestLevel}`);
+  const panel = await page.locator('#stat-max-error').getAttribute('data-value');
+  assert.equal(Number(panel), first.maxError);
+});
+
+test('zooming onto the Himalaya brings more patches, a lower max_error, a deeper level', {
+  timeout: 120_000,
+}, async () => {
+  assert.ok(first, 'needs the first view');
+  // Over Nepal from far, then the wheel (the real input path) down towards it.
+  await page.evaluate(() => {
+    location.hash = '#lat=28&lon=86&alt=2.2';
+  });
+  await settle('over Nepal');
+  await page.mouse.move(WIDTH / 2, HEIGHT / 2);
+  for (let i = 0; i < 12; ++i) {
+    await page.mouse.wheel(0, -240);
+    await page.waitForTimeout(50);
+  }
+  const zoomed = await settle('zoomed in');
+  figures.zoomedView = zoomed;
+  await page.screenshot({ path: path.join(out, '2-himalaya.png') });
+  assert.ok(zoomed.view.altitude < 0.2, `altitude ${zoomed.view.altitude}`);
+  assert.ok(zoomed.patchesHeld > first.patchesHeld, `${zoomed.patchesHeld} <= ${first.patchesHeld}`);
+  assert.ok(zoomed.maxError < first.maxError, `${zoomed.maxError} >= ${first.maxError}`);
+  assert.ok(zoomed.deepestLevel > first.deepestLevel, `${zoomed.deepestLevel} <= ${first.deepestLevel}`);
+  assert.ok(zoomed.bytesReceived > first.bytesReceived);
+  const diff = meanDifference(firstPixels, await pixels());
+  figures.pictureDifference = diff;
+  assert.ok(diff > 10, `the picture barely changed (${diff})`);
+  assert.deepEqual(await page.evaluate(() => window.spherelet.errors), []);
+});
+
+test('a click reads out latitude, longitude and an elevation that /v1/elevation agrees with', {
+  timeout: 60_000,
+}, async () => {
+  await page.mouse.click(WIDTH / 2 + 37, HEIGHT / 2 - 21);
+  await page.waitForFunction(() => window.spherelet.picks.some((p) => !p.pending), null, {
+    timeout: 10_000,
+  });
+  const pick = await page.evaluate(() => window.spherelet.picks.find((p) => !p.pending));
+  await page.screenshot({ path: path.join(out, '3-click.png') });
+  assert.ok(Math.abs(pick.lat - 28) < 3 && Math.abs(pick.lon - 86) < 3, JSON.stringify(pick));
+  assert.ok(Number.isFinite(pick.elevation), JSON.stringify(pick));
+  const text = await page.locator('#pick').textContent();
+  assert.match(text, new RegExp(`${Math.round(pick.elevation)} m`));
+  const url = `${base}/v1/elevation?lat=${pick.lat}&lon=${pick.lon}&max_error=${pick.maxError}`;
+  const server = await (await fetch(url)).json();
+  figures.pick = { pick, server };
+  // Both are within max_error of the full-resolution representation (DESIGN.md, "The error
+  // bound"): the client's by the region rule, the server's by its bound.
+  const allowed = pick.maxError + server.bound + 1e-6;
+  assert.ok(Math.abs(pick.elevation - server.value) <= allowed,
+    `client ${pick.elevation} m, server ${server.value} m, allowed ${allowed} m`);
+});
