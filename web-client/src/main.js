@@ -3,7 +3,7 @@
 
 import * as THREE from 'three';
 import { GlobeControls } from './controls.js';
-import { toUnitVector, visibleRegion, maxErrorFor } from './geo.js';
+import { EARTH_RADIUS_M, toUnitVector, visibleRegion, maxErrorFor } from './geo.js';
 import { Panel } from './panel.js';
 import { globeMaterial } from './material.js';
 import './style.css';
@@ -48,12 +48,24 @@ const controls = new GlobeControls(canvas, {
 });
 controls.fovY = (camera.fov * Math.PI) / 180;
 
+// The altitude is counted from the drawn (exaggerated) relief under the camera, so that zooming
+// onto the Himalaya stops above the mountains, not inside them. The worker reads the height.
+const ground = { lat: 0, lon: 0, elevation: 0, asked: null };
+const lift = () => (ground.elevation * settings.exaggeration) / EARTH_RADIUS_M;
+
+function askGround() {
+  const { lat, lon } = controls.view;
+  if (ground.asked && ground.asked.lat === lat && ground.asked.lon === lon) return;
+  ground.asked = { lat, lon };
+  worker.postMessage({ type: 'ground', lat, lon });
+}
+
 function placeCamera() {
   const { lat, lon, altitude } = controls.view;
-  const p = toUnitVector(lat, lon).map((c) => c * (1 + altitude));
+  const p = toUnitVector(lat, lon).map((c) => c * (1 + lift() + altitude));
   camera.position.set(p[0], p[1], p[2]);
-  camera.near = Math.max(altitude * 0.2, 1e-6);
-  camera.far = 1 + altitude + 1.2;
+  camera.near = Math.max(altitude * 0.1, 1e-6);
+  camera.far = 1 + lift() + altitude + 1.2;
   camera.lookAt(0, 0, 0);
   camera.updateProjectionMatrix();
   camera.updateMatrixWorld();
@@ -91,8 +103,10 @@ function sendView() {
   };
   const region = visibleRegion(eye, rayDir, project);
   if (!region) return;
+  askGround();
   const { maxError, metresPerPixel } = maxErrorFor({
-    nearest: region.nearest,
+    // The nearest point of the sphere, but no nearer than the relief under the camera.
+    nearest: Math.max(controls.view.altitude, region.nearest - Math.max(lift(), 0)),
     fovY: controls.fovY,
     heightPx: canvas.clientHeight,
     tolerance: settings.tolerance,
@@ -130,6 +144,15 @@ function onMessage(m) {
   } else if (m.type === 'stats') {
     app.stats = m.stats;
     panel.setStats(m.stats);
+  } else if (m.type === 'ground') {
+    if (ground.asked && m.lat === ground.asked.lat && m.lon === ground.asked.lon) {
+      const moved = Math.abs(m.elevation - ground.elevation) > 1;
+      ground.elevation = m.elevation;
+      if (moved) {
+        placeCamera();
+        scheduleView();
+      }
+    }
   } else if (m.type === 'pick') {
     Object.assign(app.picks[m.id], m, { pending: false });
     panel.setPick(m);
@@ -153,6 +176,8 @@ async function showMesh(m) {
   geometry.setIndex(new THREE.BufferAttribute(m.indices, 1));
   geometry.computeBoundingSphere();
   app.meshes += 1;
+  ground.asked = null; // the height under the camera may have sharpened
+  askGround();
   app.stats = m.stats;
   panel.setStats(m.stats);
   requestRender(() => {
@@ -214,7 +239,10 @@ window.addEventListener('hashchange', readHash);
 panel.onSettings((s) => {
   const exaggerationChanged = s.exaggeration !== settings.exaggeration;
   Object.assign(settings, s);
-  if (exaggerationChanged) worker.postMessage({ type: 'exaggeration', value: settings.exaggeration });
+  if (exaggerationChanged) {
+    worker.postMessage({ type: 'exaggeration', value: settings.exaggeration });
+    placeCamera();
+  }
   writeHash();
   scheduleView();
 });

@@ -5,9 +5,10 @@
 // Messages in:  {type: 'init', origin}
 //               {type: 'view', box: [w, s, e, n], maxError}
 //               {type: 'exaggeration', value}
-//               {type: 'pick', id, eye: [x, y, z], dir: [x, y, z]}
+//               {type: 'pick', id, eye: [x, y, z], dir: [x, y, z]}  {type: 'ground', lat, lon}
 // Messages out: {type: 'info', info}  {type: 'mesh', ...buffers, stats}  {type: 'stats', stats}
-//               {type: 'pick', id, lat, lon, elevation}  {type: 'error', message}
+//               {type: 'pick', id, lat, lon, elevation}  {type: 'ground', lat, lon, elevation}
+//               {type: 'error', message}
 
 import { loadCore } from './synthesis/core.js';
 import { PatchStreamDecoder } from './synthesis/patch-stream.js';
@@ -57,6 +58,7 @@ self.onmessage = (event) => {
       state.exaggeration = m.value;
       postMesh(false);
     } else if (m.type === 'pick') pick(m);
+    else if (m.type === 'ground') ground(m);
   } catch (e) {
     fail(e);
   }
@@ -231,6 +233,13 @@ function apply(record, patch) {
     state.core.applyPatch(patch);
     state.dirty = true;
   }
+}
+
+// The height under the camera, which its altitude is counted from.
+function ground({ lat, lon }) {
+  if (!state.core) return;
+  const elevation = state.core.elevation(lat, lon);
+  post({ type: 'ground', lat, lon, elevation: Number.isFinite(elevation) ? elevation : 0 });
 }
 
 // The point of the relief under a ray: intersect the sphere, read the height there, and again

@@ -148,7 +148,8 @@ let first;
 let firstPixels;
 
 test('the globe renders ocean and land colours after navigation', { timeout: 90_000 }, async () => {
-  await page.goto(`${base}/#lat=20&lon=60&alt=2.2`);
+  // Far out and at the coarsest tolerance, so that zooming has levels left to bring.
+  await page.goto(`${base}/#lat=20&lon=60&alt=3.5&tol=8`);
   await page.waitForFunction(() => window.spherelet && window.spherelet.firstGlobeMs !== null, null, {
     timeout: 30_000,
   });
@@ -177,7 +178,7 @@ test('zooming onto the Himalaya brings more patches, a lower max_error, a deeper
   });
   await settle('over Nepal');
   await page.mouse.move(WIDTH / 2, HEIGHT / 2);
-  for (let i = 0; i < 12; ++i) {
+  for (let i = 0; i < 7; ++i) {
     await page.mouse.wheel(0, -240);
     await page.waitForTimeout(50);
   }
