@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Set-up, build and the main job: the ETOPO5 earth served at http://localhost:8080. The first run
+# Set-up, build and the main job: the ETOPO5 earth served at http://localhost:8080, with the
+# browser globe at / (web-client/, built here). The first run
 # builds the default forest (ETOPO5, icosahedron, lifted Butterfly, level 10) into
 # $SPHERELET_DATA (default /var/lib/spherelet), which takes well under a minute.
 set -euo pipefail
@@ -7,6 +8,7 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset release
 cmake --build --preset release --target spherelet
-web=()
-[[ -f web-client/dist/index.html ]] && web=(--web web-client/dist)
+# The browser globe (web-client/): npm packages when the lockfile changed, then vite's build.
+bash scripts/build-web.sh
+web=(--web web-client/dist)
 exec build/release/cli/spherelet serve --address 0.0.0.0 --port 8080 "${web[@]}" "$@"

@@ -13,6 +13,7 @@ packages=(
   nginx-light wrk curl  # tests/docker/: docker/nginx/ in front of two replicas, under wrk load
   emscripten
   clang libclang-rt-14-dev  # the asan-ubsan (with libFuzzer) and tsan presets
+  chromium  # web-client/tests/e2e/: the globe in headless Chromium
 )
 # The web client's Node tests and build need node and npm: Debian's, unless another node (e.g.
 # NodeSource's, which carries its own npm) is installed already.

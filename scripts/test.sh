@@ -27,3 +27,5 @@ if [[ ${SPHERELET_SANITIZERS:-0} == 1 ]]; then
   nice cmake --build --preset tsan
   ctest --preset tsan --parallel "$(nproc)"
 fi
+# The browser globe: unit tests, the vite build, end to end in headless Chromium (build/e2e/).
+bash scripts/test-web.sh build/ci/cli/spherelet

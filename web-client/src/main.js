@@ -23,9 +23,10 @@ globe.frustumCulled = false;
 scene.add(globe);
 // Compile the globe's shaders now, while the worker loads (one triangle stands for the mesh:
 // the program depends on the material and the attributes present, not their size).
-for (const name of ['position', 'normal', 'color']) {
+for (const name of ['position', 'normal']) {
   geometry.setAttribute(name, new THREE.BufferAttribute(new Float32Array(9), 3));
 }
+geometry.setAttribute('height', new THREE.BufferAttribute(new Float32Array(3), 1));
 const compiled = renderer.compileAsync(scene, camera).catch(() => {});
 
 marks.renderer = performance.now();
@@ -172,7 +173,7 @@ async function showMesh(m) {
   await compiled;
   geometry.setAttribute('position', new THREE.BufferAttribute(m.positions, 3));
   geometry.setAttribute('normal', new THREE.BufferAttribute(m.normals, 3));
-  geometry.setAttribute('color', new THREE.BufferAttribute(m.colors, 3));
+  geometry.setAttribute('height', new THREE.BufferAttribute(m.heights, 1));
   geometry.setIndex(new THREE.BufferAttribute(m.indices, 1));
   geometry.computeBoundingSphere();
   app.meshes += 1;

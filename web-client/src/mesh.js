@@ -1,16 +1,15 @@
 // From the core's synthesis (unit vectors, heights in metres, crack-free triangles) to what
 // three.js draws: positions lifted by the exaggerated height, normals of the lifted surface (the
-// light follows the relief) and hypsometric colours.
+// light follows the relief) and the heights themselves, which the shader tints.
 
 import { EARTH_RADIUS_M } from './geo.js';
-import { tint } from './hypsometry.js';
 
 export function buildMesh(synth, exaggeration) {
   const unit = synth.positions;
   const heights = synth.heights;
   const n = heights.length;
   const positions = new Float32Array(3 * n);
-  const colors = new Float32Array(3 * n);
+  const heightsOut = new Float32Array(n);
   const scale = exaggeration / EARTH_RADIUS_M;
   for (let i = 0; i < n; ++i) {
     const h = heights[i];
@@ -19,13 +18,13 @@ export function buildMesh(synth, exaggeration) {
     positions[3 * i] = unit[3 * i] * r;
     positions[3 * i + 1] = unit[3 * i + 1] * r;
     positions[3 * i + 2] = unit[3 * i + 2] * r;
-    tint(h, colors, 3 * i);
+    heightsOut[i] = Number.isFinite(h) ? h : 0;
   }
   const indices = Uint32Array.from(synth.indices);
   return {
     positions,
     normals: vertexNormals(positions, indices),
-    colors,
+    heights: heightsOut,
     indices,
     vertexCount: n,
     triangleCount: indices.length / 3,

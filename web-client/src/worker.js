@@ -33,6 +33,7 @@ const state = {
   synth: null,
   bytesReceived: 0,
   patchesReceived: 0,
+  patchesFreed: 0,
   requests: 0,
   lastMeshAt: 0,
   dirty: false,
@@ -98,6 +99,7 @@ function stats() {
     bytesReceived: state.bytesReceived,
     patchesReceived: state.patchesReceived,
     patchesHeld: state.holdings.patchCount,
+    patchesFreed: state.patchesFreed,
     requests: state.requests,
     inFlight: state.inflight ? 1 : 0,
     maxError: state.want ? state.want.maxError : null,
@@ -124,7 +126,7 @@ function postMesh(resynthesise) {
   post({ type: 'mesh', ...mesh, stats: stats() }, [
     mesh.positions.buffer,
     mesh.normals.buffer,
-    mesh.colors.buffer,
+    mesh.heights.buffer,
     mesh.indices.buffer,
   ]);
 }
@@ -156,6 +158,7 @@ function schedule() {
   const freed = state.holdings.release(growBox(want.box, 0.5, 2));
   if (freed.length) {
     for (const id of freed) removePatch(id);
+    state.patchesFreed += freed.length;
     postMesh(true);
   }
   if (satisfied(want)) {

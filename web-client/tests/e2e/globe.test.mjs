@@ -136,6 +136,23 @@ function classify(rgba) {
   return { ocean: ocean / n, land: land / n };
 }
 
+// Canvas pixels of the background colour (#05070d) at full resolution: where the globe fills the
+// screen, any is a hole or a crack.
+function backgroundPixels() {
+  return page.evaluate(() => {
+    const src = document.getElementById('globe');
+    const c = document.createElement('canvas');
+    c.width = src.width;
+    c.height = src.height;
+    const g = c.getContext('2d');
+    g.drawImage(src, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i] < 16 && d[i + 1] < 16 && d[i + 2] < 28) n += 1;
+    return n;
+  });
+}
+
 function meanDifference(a, b) {
   let sum = 0;
   for (let i = 0; i < a.length; i += 4) {
@@ -178,6 +195,13 @@ test('zooming onto the Himalaya brings more patches, a lower max_error, a deeper
   });
   await settle('over Nepal');
   await page.mouse.move(WIDTH / 2, HEIGHT / 2);
+  const before = await page.evaluate(() => window.spherelet.view.altitude);
+  await page.keyboard.press('+');
+  await page.keyboard.press('ArrowLeft');
+  const keyed = await settle('keys');
+  assert.ok(keyed.view.altitude < before, `'+' did not zoom (${keyed.view.altitude})`);
+  assert.ok(keyed.view.lon !== 86, 'an arrow did not pan');
+  await page.keyboard.press('ArrowRight'); // back over Nepal
   for (let i = 0; i < 7; ++i) {
     await page.mouse.wheel(0, -240);
     await page.waitForTimeout(50);
@@ -205,7 +229,7 @@ test('a click reads out latitude, longitude and an elevation that /v1/elevation 
   });
   const pick = await page.evaluate(() => window.spherelet.picks.find((p) => !p.pending));
   await page.screenshot({ path: path.join(out, '3-click.png') });
-  assert.ok(Math.abs(pick.lat - 28) < 3 && Math.abs(pick.lon - 86) < 3, JSON.stringify(pick));
+  assert.ok(Math.abs(pick.lat - 28) < 1 && Math.abs(pick.lon - 86) < 1, JSON.stringify(pick));
   assert.ok(Number.isFinite(pick.elevation), JSON.stringify(pick));
   const text = await page.locator('#pick').textContent();
   assert.match(text, new RegExp(`${Math.round(pick.elevation)} m`));
@@ -217,4 +241,39 @@ test('a click reads out latitude, longitude and an elevation that /v1/elevation 
   const allowed = pick.maxError + server.bound + 1e-6;
   assert.ok(Math.abs(pick.elevation - server.value) <= allowed,
     `client ${pick.elevation} m, server ${server.value} m, allowed ${allowed} m`);
+});
+
+test('no holes or cracks at the antimeridian, the poles and across levels', { timeout: 180_000 }, async () => {
+  const places = [
+    ['antimeridian', 0, 180],
+    ['north-pole', 89.5, 0],
+    ['south-pole', -89.5, 90],
+    ['himalaya', 28, 86],
+  ];
+  figures.holes = {};
+  for (const [name, lat, lon] of places) {
+    // Close enough that the globe fills the screen, at the finest tolerance (levels mix).
+    await page.evaluate(([la, lo]) => {
+      location.hash = `#lat=${la}&lon=${lo}&alt=0.3&tol=1&exag=10`;
+    }, [lat, lon]);
+    const s = await settle(name);
+    await page.screenshot({ path: path.join(out, `4-${name}.png`) });
+    const holes = await backgroundPixels();
+    figures.holes[name] = { holes, box: s.view.box, deepestLevel: s.deepestLevel, maxError: s.maxError };
+    assert.equal(holes, 0, `${name}: ${holes} background pixels inside the globe`);
+    if (name === 'antimeridian') assert.ok(s.view.box[0] > s.view.box[2], `box ${s.view.box}`);
+    if (name.endsWith('pole')) assert.ok(s.view.box[0] === -180 && s.view.box[2] === 180);
+  }
+  assert.deepEqual(await page.evaluate(() => window.spherelet.errors), []);
+});
+
+test('detail that left the view is freed', { timeout: 60_000 }, async () => {
+  const atHimalaya = await page.evaluate(() => window.spherelet.stats);
+  await page.evaluate(() => {
+    location.hash = '#lat=-13&lon=-72&alt=0.08&tol=2&exag=10'; // the Andes, far from it
+  });
+  const andes = await settle('the Andes');
+  figures.freed = { before: atHimalaya.patchesFreed, after: andes.patchesFreed };
+  assert.ok(andes.patchesFreed > atHimalaya.patchesFreed, JSON.stringify(figures.freed));
+  assert.ok(andes.patchesHeld < andes.patchesReceived, 'every patch ever received is still held');
 });
