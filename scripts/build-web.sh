@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the browser globe into web-client/dist: npm packages (only when the lockfile changed),
-# then vite. With the path of an already built WebAssembly core as $1 it is copied in and vite
-# runs alone; otherwise `npm run build` compiles the core first (web-client/wasm/build-wasm.sh).
+# then `npm run build` (vite, after web-client/wasm/build-wasm.sh, which does nothing when the
+# core's module is newer than its sources). $1, if given, is a core module CMake already built
+# (target spherelet_client_wasm): it is copied in first, so em++ does not run twice.
 set -euo pipefail
 cd "$(dirname "$0")/../web-client"
 stamp=node_modules/.spherelet-lock.sha256
@@ -11,7 +12,5 @@ if ! sha256sum -c --status "$stamp" 2>/dev/null; then
 fi
 if [[ -n "${1:-}" && -f "$1" ]]; then
   cp "$1" src/synthesis/spherelet_client.wasm
-  npx vite build
-else
-  npm run build
 fi
+npm run build

@@ -7,8 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset release
-cmake --build --preset release --target spherelet
+cmake --build --preset release --target spherelet spherelet_client_wasm
 # The browser globe (web-client/): npm packages when the lockfile changed, then vite's build.
-bash scripts/build-web.sh
+bash scripts/build-web.sh build/release/web-client/wasm/spherelet_client.wasm
 web=(--web web-client/dist)
 exec build/release/cli/spherelet serve --address 0.0.0.0 --port 8080 "${web[@]}" "$@"
