@@ -170,7 +170,10 @@ worker.onerror = (e) => {
 };
 
 async function showMesh(m) {
+  marks.firstMesh ??= performance.now();
+  if (m.stats.patchesHeld > 0) marks.firstPatchedMesh ??= performance.now();
   await compiled;
+  marks.compiled ??= performance.now();
   geometry.setAttribute('position', new THREE.BufferAttribute(m.positions, 3));
   geometry.setAttribute('normal', new THREE.BufferAttribute(m.normals, 3));
   geometry.setAttribute('height', new THREE.BufferAttribute(m.heights, 1));

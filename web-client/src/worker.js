@@ -37,6 +37,7 @@ const state = {
   requests: 0,
   lastMeshAt: 0,
   dirty: false,
+  retryMs: 500,
   ids: new Map(), // String(id) -> the id as the decoder gave it
 };
 
@@ -172,10 +173,18 @@ function schedule() {
   const maxError = first ? Math.max(want.maxError, worldMaxError(state.info)) : want.maxError;
   const done = fetchRegion(box, maxError, first);
   post({ type: 'stats', stats: stats() });
-  done.then(schedule, (e) => {
-    fail(e);
-    setTimeout(schedule, 1000);
-  });
+  done.then(
+    () => {
+      state.retryMs = 500;
+      schedule();
+    },
+    (e) => {
+      // Shown in the panel; tried again later, less and less often, never in a tight loop.
+      fail(e);
+      state.retryMs = Math.min(2 * state.retryMs, 30_000);
+      setTimeout(schedule, state.retryMs);
+    },
+  );
 }
 
 // The whole world's first stream is coarse (half the value range: a few hundred patches of the

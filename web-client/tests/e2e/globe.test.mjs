@@ -171,6 +171,10 @@ test('the globe renders ocean and land colours after navigation', { timeout: 90_
     timeout: 30_000,
   });
   figures.firstGlobeMs = await page.evaluate(() => window.spherelet.firstGlobeMs);
+  // Where the time went (ms from the navigation's start): the entry script, three.js evaluated,
+  // the renderer made, /v1/info and the core in the worker; and the machine's load meanwhile.
+  figures.firstGlobeMarks = await page.evaluate(() => window.spherelet.marks);
+  figures.loadAverage = (await import('node:os')).loadavg();
   first = await settle('first view');
   figures.firstView = first;
   await page.screenshot({ path: path.join(out, '1-globe.png') });
