@@ -66,20 +66,28 @@ request = function()
 end
 LUA
 
-run() {  # port -> "requests/s p99(ms)"
+# CPU time (user + system, clock ticks) a process has used: on a loaded machine, CPU per request
+# says more about the server than requests per second, which are the machine's.
+ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
+run() {  # port pid -> "requests/s p99(ms) cpu-us/request"
+  local before after rps p99 n
+  before=$(ticks "$2")
   wrk -t1 -c64 -d8s --latency -s "$WORK/patches.lua" "http://127.0.0.1:$1" > "$WORK/wrk-$1.txt"
-  local rps p99
+  after=$(ticks "$2")
   rps=$(awk '/Requests\/sec/ {print $2}' "$WORK/wrk-$1.txt")
   p99=$(awk '$1 == "99%" {print $2}' "$WORK/wrk-$1.txt")
-  echo "$rps $p99"
+  n=$(awk '/requests in/ {print $1}' "$WORK/wrk-$1.txt")
+  echo "$rps $p99 $(/usr/bin/python3 -c "print(round(($after - $before) * 1e6 / $(getconf CLK_TCK) / $n, 1))")"
 }
-read -r ng_rps ng_p99 < <(run $NG)
-read -r sp_rps sp_p99 < <(run $SP)
+ng_worker=$(ps -o pid= --ppid "$(cat "$WORK/nginx.pid")" | head -1)
+read -r ng_rps ng_p99 ng_cpu < <(run $NG "$ng_worker")
+read -r sp_rps sp_p99 sp_cpu < <(run $SP $serve_pid)
 ratio() { /usr/bin/python3 -c "print(round($1 / $2, 2))"; }
 echo "patch requests (wrk -t1 -c64 -d8s, 1,000 level-7 patches)"
-echo "  nginx:     $ng_rps req/s, p99 $ng_p99"
-echo "  spherelet: $sp_rps req/s, p99 $sp_p99"
-echo "  ratio spherelet/nginx: $(ratio "$sp_rps" "$ng_rps") (target >= 1.0; p99 target <= 5 ms)"
+echo "  nginx:     $ng_rps req/s, p99 $ng_p99, $ng_cpu us of CPU per request"
+echo "  spherelet: $sp_rps req/s, p99 $sp_p99, $sp_cpu us of CPU per request"
+echo "  ratio spherelet/nginx: $(ratio "$sp_rps" "$ng_rps") in requests/s (target >= 1.0; p99 target <= 5 ms)," \
+  "$(ratio "$sp_cpu" "$ng_cpu") in CPU per request"
 
 # Time to first and last byte (ms) of one GET, as curl measures them; median and worst of 15.
 times() {  # url -> "first_median first_max whole_median whole_max bytes"
@@ -92,17 +100,20 @@ f = [r[0] * 1e3 for r in rows]; w = [r[1] * 1e3 for r in rows]
 print("%.1f %.1f %.1f %.1f %d" % (statistics.median(f), max(f), statistics.median(w), max(w), rows[-1][2]))'
 }
 curl -s -o /dev/null "http://127.0.0.1:$SP$REGION"  # warm
+t0=$(ticks $serve_pid)
 read -r sp_f sp_fmax sp_w sp_wmax sp_bytes < <(times "http://127.0.0.1:$SP$REGION")
+sp_region_cpu=$(/usr/bin/python3 -c "print(round(($(ticks $serve_pid) - $t0) * 1e3 / $(getconf CLK_TCK) / 15, 1))")
 read -r ng_f ng_fmax ng_w ng_wmax ng_bytes < <(times "http://127.0.0.1:$NG/region.bin")
 echo "10 x 10 degree region at E = 50 m ($sp_bytes B; 15 runs, median / worst, ms)"
 echo "  nginx (the same bytes as a file): first byte $ng_f / $ng_fmax, whole $ng_w / $ng_wmax"
-echo "  spherelet (streamed):             first byte $sp_f / $sp_fmax, whole $sp_w / $sp_wmax"
+echo "  spherelet (streamed):             first byte $sp_f / $sp_fmax, whole $sp_w / $sp_wmax" \
+  "($sp_region_cpu ms of CPU per stream, 10 ms ticks)"
 echo "  ratio spherelet/nginx (medians): first byte $(ratio "$sp_f" "$ng_f"), whole $(ratio "$sp_w" "$ng_w")"
 echo "  (targets: first byte <= 10 ms, whole <= 50 ms)"
 
 size=$(stat -c %s "$FOREST")
 rss=$(ps -o rss= -p $serve_pid)
-ng_rss=$(ps -o rss= --ppid "$(cat "$WORK/nginx.pid")" | head -1)
+ng_rss=$(ps -o rss= -p "$ng_worker")
 /usr/bin/python3 - "$size" "$rss_start" "$rss" "$ng_rss" "$start" "$started" <<'PY'
 import sys
 size, rss0, rss, ng, t0, t1 = (float(x) for x in sys.argv[1:])
