@@ -137,6 +137,8 @@ function pick(x, y) {
 function onMessage(m) {
   if (m.type === 'info') {
     marks.info = performance.now();
+    // When the worker had the core and /v1/info, on this page's clock.
+    marks.workerReady = m.readyAt - performance.timeOrigin;
     app.info = m.info;
     panel.setInfo(m.info);
     sendView();

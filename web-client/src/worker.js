@@ -77,7 +77,7 @@ async function init({ origin }) {
   state.core = core;
   state.startedAt.ready = performance.now();
   core.reset(info);
-  post({ type: 'info', info });
+  post({ type: 'info', info, readyAt: performance.timeOrigin + performance.now() });
   postMesh(true);
   // The world's coarse stream needs no view: start it now.
   if (!state.want) state.want = { box: WORLD, maxError: worldMaxError(info), seq: null };
