@@ -1,12 +1,14 @@
 #include "serve.h"
 
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -29,7 +31,20 @@ struct ServeCommand {
   bool quiet = false;
 };
 
+// Every connection is a file descriptor. The soft limit is often 1,024 (systemd's default), far
+// below the server's own connection limit (4,096): take the hard limit, so that the 503 at that
+// limit, not a failing accept(), is what turns clients away.
+void raise_open_file_limit() {
+  rlimit r{};
+  if (getrlimit(RLIMIT_NOFILE, &r) != 0 || r.rlim_cur >= r.rlim_max) return;
+  r.rlim_cur = r.rlim_max;
+  if (setrlimit(RLIMIT_NOFILE, &r) != 0) {
+    std::fprintf(stderr, "spherelet: cannot raise the open-file limit: %s\n", std::strerror(errno));
+  }
+}
+
 void run_serve(const ServeCommand& o) {
+  raise_open_file_limit();
   std::string path = o.forest;
   if (path.empty()) {
     path = default_forest_path();

@@ -16,10 +16,13 @@ small_forest() {
 }
 
 # start_server FOREST [ARGS...]: sets SERVER_PID and PORT once the server says it is serving.
+# With SERVE_NOFILE=N the server starts with a soft open-file limit of N (its hard limit kept).
 start_server() {
   local out
   out=$(mktemp "$WORK/serve-XXXXXX")
-  "$BIN" serve --forest "$1" --port 0 --quiet "${@:2}" > "$out" 2> "$out.err" &
+  # shellcheck disable=SC2016
+  bash -c '[[ -z ${SERVE_NOFILE:-} ]] || ulimit -S -n "$SERVE_NOFILE"; exec "$@"' _ \
+    "$BIN" serve --forest "$1" --port 0 --quiet "${@:2}" > "$out" 2> "$out.err" &
   SERVER_PID=$!
   for _ in $(seq 200); do
     grep -q serving "$out" && break
