@@ -1,16 +1,20 @@
 #include "forest_commands.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
-#include <thread>
+#include <string>
+#include <vector>
 
 #include "spherelet/core/forest_builder.h"
 #include "spherelet/core/forest_service.h"
+#include "spherelet/core/parallel.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_sampler.h"
@@ -26,43 +30,43 @@ struct BuildCommand {
   std::string shape = "icosahedron", basis = "lifted-butterfly";
   int level = 10, band = 3;
   double quantum = 1;
+  bool timings = false;
 };
 
 // The representation against the raster at every one of its samples, weighted by the area a
-// sample stands for (cos latitude on a lon/lat grid). Split over the cores: this is the build's
-// longest stage at ETOPO5's 9.3 million samples.
+// sample stands for (cos latitude on a lon/lat grid). The rows split over the cores; each row's
+// sums are kept apart and added in row order, so the figures (which the file's header holds) are
+// the same whatever the number of cores.
 ErrorSummary error_against(const ingest::Raster& r, const GeodesicForest& forest, Basis basis,
                            std::span<const double> lambda) {
-  const unsigned workers = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
   struct Part {
     double max = 0, sq = 0, abs = 0, ref = 0, w = 0;
   };
-  std::vector<Part> parts(workers);
-  std::vector<std::thread> threads;
-  for (unsigned k = 0; k < workers; ++k) {
-    threads.emplace_back([&, k] {
-      Part& p = parts[k];
-      for (int row = static_cast<int>(k); row < r.height; row += static_cast<int>(workers)) {
-        const double lat = r.lat_of_row(row);
-        const double w = std::max(0.0, std::cos(lat * M_PI / 180));
-        uint32_t hint = 0;
-        for (int col = 0; col < r.width; ++col) {
-          const LatLon at{lat, r.lon_of_col(col)};
-          const auto v = is_vertex_basis(basis) ? evaluate_near(forest, lambda, at, hint)
-                                                : evaluate(forest, basis, lambda, at);
-          const double f = r.at(row, col), d = std::abs(*v - f);
-          p.max = std::max(p.max, d);
-          p.sq += w * d * d;
-          p.abs += w * d;
-          p.ref += w * std::abs(f);
-          p.w += w;
+  std::vector<Part> rows(static_cast<size_t>(r.height));
+  parallel_for(
+      rows.size(),
+      [&](size_t begin, size_t end) {
+        for (size_t row = begin; row < end; ++row) {
+          Part& p = rows[row];
+          const double lat = r.lat_of_row(static_cast<int>(row));
+          const double w = std::max(0.0, std::cos(lat * M_PI / 180));
+          uint32_t hint = 0;
+          for (int col = 0; col < r.width; ++col) {
+            const LatLon at{lat, r.lon_of_col(col)};
+            const auto v = is_vertex_basis(basis) ? evaluate_near(forest, lambda, at, hint)
+                                                  : evaluate(forest, basis, lambda, at);
+            const double f = r.at(static_cast<int>(row), col), d = std::abs(*v - f);
+            p.max = std::max(p.max, d);
+            p.sq += w * d * d;
+            p.abs += w * d;
+            p.ref += w * std::abs(f);
+            p.w += w;
+          }
         }
-      }
-    });
-  }
-  for (auto& t : threads) t.join();
+      },
+      1);
   Part all;
-  for (const Part& p : parts) {
+  for (const Part& p : rows) {
     all.max = std::max(all.max, p.max);
     all.sq += p.sq;
     all.abs += p.abs;
@@ -72,20 +76,69 @@ ErrorSummary error_against(const ingest::Raster& r, const GeodesicForest& forest
   return {all.max, std::sqrt(all.sq / all.w), all.ref > 0 ? all.abs / all.ref : 0};
 }
 
+// The progress line on a terminal, and with --timings each stage's wall time on stderr at the end.
+class Stages {
+ public:
+  explicit Stages(bool timings)
+      : terminal_(::isatty(STDERR_FILENO)), timings_(timings), start_(Clock::now()) {}
+  void operator()(const char* what) {
+    const auto now = Clock::now();
+    const double cpu = cpu_seconds();
+    if (!names_.empty()) {
+      seconds_.push_back(std::chrono::duration<double>(now - last_).count());
+      cpu_.push_back(cpu - last_cpu_);
+    }
+    names_.emplace_back(what);
+    last_ = now;
+    last_cpu_ = cpu;
+    if (terminal_) {
+      std::fprintf(stderr, "\r\033[K[%6.1f s] %s...", elapsed(), what);
+    }
+  }
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  void finish() {
+    if (terminal_) std::fprintf(stderr, "\r\033[K");
+    if (!timings_) return;
+    if (!names_.empty()) {
+      seconds_.push_back(std::chrono::duration<double>(Clock::now() - last_).count());
+      cpu_.push_back(cpu_seconds() - last_cpu_);
+    }
+    std::string line = "stages (wall s / cpu s of all threads):";
+    char item[128];
+    for (size_t i = 0; i < names_.size(); ++i) {
+      std::snprintf(item, sizeof item, "%s %s %.2f / %.2f", i ? "," : "", names_[i].c_str(),
+                    seconds_[i], cpu_[i]);
+      line += item;
+    }
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  // User and system time of the whole process: on a loaded machine the wall time says more about
+  // the neighbours than about the stage.
+  static double cpu_seconds() {
+    rusage u{};
+    ::getrusage(RUSAGE_SELF, &u);
+    auto s = [](const timeval& t) {
+      return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+    };
+    return s(u.ru_utime) + s(u.ru_stime);
+  }
+  bool terminal_, timings_;
+  Clock::time_point start_, last_;
+  double last_cpu_ = 0;
+  std::vector<std::string> names_;
+  std::vector<double> seconds_, cpu_;
+};
+
 std::string default_output(const BuildCommand& o) {
   return (o.input == kEtopo5 ? std::string("etopo5") : std::string("forest")) + "-" + o.shape +
          "-" + std::to_string(o.level) + ".forest";
 }
 
 void run_build(BuildCommand o) {
-  const auto start = std::chrono::steady_clock::now();
-  const bool terminal = ::isatty(STDERR_FILENO);
-  auto stage = [&](const char* what) {
-    if (!terminal) return;
-    const double s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::fprintf(stderr, "\r\033[K[%6.1f s] %s...", s, what);
-  };
+  Stages stage(o.timings);
   BuildOptions b;
   const auto shape = parse_shape(o.shape);
   const auto basis = parse_basis(o.basis);
@@ -109,15 +162,14 @@ void run_build(BuildCommand o) {
   }
   b.source = raster->description;
   const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
-  BuiltForest built = build_forest(b, f, stage);
+  BuiltForest built = build_forest(b, f, std::ref(stage));
   stage("measuring against the raster");
   built.header.representation_error =
       error_against(*raster, *built.forest, b.basis, built.representation);
   stage("writing");
   if (!write_forest(o.output, built.header, built.patches, &error)) throw std::runtime_error(error);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (terminal) std::fprintf(stderr, "\r\033[K");
+  const double seconds = stage.elapsed();
+  stage.finish();
   const auto store = ForestStore::open(o.output, &error);
   if (!store) throw std::runtime_error(error);
   const ErrorSummary& e = built.header.representation_error;
@@ -180,6 +232,7 @@ void add_build_command(CLI::App& app) {
                   "raster's units")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_flag("--timings", o->timings, "Print each stage's wall time on stderr at the end");
   cmd->callback([o] { run_build(*o); });
 }
 

@@ -5,5 +5,7 @@ add_library(spherelet_core ${SPHERELET_CORE_SOURCES})
 add_library(spherelet::core ALIAS spherelet_core)
 target_include_directories(spherelet_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(ZLIB REQUIRED)
-target_link_libraries(spherelet_core PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB spherelet_warnings)
+find_package(Threads REQUIRED)
+target_link_libraries(spherelet_core PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB Threads::Threads
+                                                           spherelet_warnings)
 target_compile_features(spherelet_core PUBLIC cxx_std_20)

@@ -7,6 +7,7 @@
 
 #include "spherelet/core/coefficient_codec.h"
 #include "spherelet/core/error_bound.h"
+#include "spherelet/core/parallel.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/vertex_transform.h"
 
@@ -31,25 +32,47 @@ std::vector<int64_t> quantize(FlatVector<double>& c, size_t first, double quantu
   return q;
 }
 
-ForestPatches cut_patches(const PatchLayout& layout, const std::vector<int64_t>& q,
-                          const std::vector<std::vector<float>>& stop) {
+// The patches' packed gammas, the patches independent of each other and split over the cores;
+// their stop bounds come later (fill_stop_bounds), so that the integers can go first.
+ForestPatches cut_patches(const PatchLayout& layout, const std::vector<int64_t>& q) {
   const GeodesicForest& forest = layout.forest();
   ForestPatches out;
   const uint32_t roots = forest.shape().root_count();
-  std::vector<int64_t> values;
-  for (size_t i = 0; i < layout.patch_levels().size(); ++i) {
-    const int a = layout.patch_levels()[i];
+  for (int a : layout.patch_levels()) {
     out.patch_levels.push_back(a);
     auto& entries = out.entries.emplace_back(roots * PatchLayout::faces_per_root(a));
-    for (uint64_t f = 0; f < entries.size(); ++f) {
-      const std::vector<uint32_t> vertices = layout.patch_vertices(TriangleId::from_index(a, f));
-      values.resize(vertices.size());
-      for (size_t k = 0; k < vertices.size(); ++k) values[k] = q[vertices[k]];
-      encode_coefficients(values, entries[f].coefficients);
-      entries[f].coefficient_count = static_cast<uint32_t>(vertices.size());
-      entries[f].stop_bound = stop[i][f];
-    }
+    parallel_for(
+        entries.size(),
+        [&](size_t begin, size_t end) {
+          std::vector<int64_t> values;
+          for (size_t f = begin; f < end; ++f) {
+            const std::vector<uint32_t> vertices =
+                layout.patch_vertices(TriangleId::from_index(a, f));
+            values.resize(vertices.size());
+            for (size_t k = 0; k < vertices.size(); ++k) values[k] = q[vertices[k]];
+            encode_coefficients(values, entries[f].coefficients);
+            entries[f].coefficient_count = static_cast<uint32_t>(vertices.size());
+          }
+        },
+        1);
   }
+  return out;
+}
+
+void fill_stop_bounds(ForestPatches& patches, const std::vector<std::vector<float>>& stop) {
+  for (size_t i = 0; i < patches.entries.size(); ++i) {
+    auto& entries = patches.entries[i];
+    for (size_t f = 0; f < entries.size(); ++f) entries[f].stop_bound = stop[i][f];
+  }
+}
+
+// lambda_{L,k} = f at the finest vertices (quadrature.h's sample_vertices), split over the cores.
+FlatVector<double> sample_concurrently(const GeodesicForest& forest, const SphereFunction& f) {
+  const auto p = forest.positions();
+  FlatVector<double> out(forest.vertex_count(forest.level()));
+  parallel_for(out.size(), [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) out[k] = f(p[k]);
+  });
   return out;
 }
 
@@ -73,21 +96,23 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   b.forest = std::make_unique<GeodesicForest>(o.shape, o.level);
   const GeodesicForest& forest = *b.forest;
   tell(progress, "sampling");
-  FlatVector<double> c = sample_vertices(forest, o.level, f);
+  FlatVector<double> c = sample_concurrently(forest, f);
   tell(progress, "analysing");
   const VertexTransform t(forest, o.basis);
   t.analyse(c, o.level);
-  const std::vector<int64_t> q = quantize(c, forest.vertex_count(0), o.quantum);
+  std::vector<int> patch_levels;
+  {
+    tell(progress, "cutting patches");
+    const PatchLayout layout(forest, o.band);
+    patch_levels = layout.patch_levels();
+    const std::vector<int64_t> q = quantize(c, forest.vertex_count(0), o.quantum);
+    b.patches = cut_patches(layout, q);
+    b.header.nonzero_count = static_cast<uint64_t>(std::count_if(
+        q.begin() + forest.vertex_count(0), q.end(), [](int64_t v) { return v != 0; }));
+  }  // the integers and the layout's tables go before the bounds' channels come
 
   tell(progress, "bounding");
-  const PatchLayout layout(forest, o.band);
-  std::vector<std::vector<float>> stop;
-  for (int a : layout.patch_levels()) {
-    const FlatVector<double> u = truncation_magnitude(t, c, a);
-    stop.push_back(face_maxima(forest, u, a));
-  }
-  tell(progress, "cutting patches");
-  b.patches = cut_patches(layout, q, stop);
+  fill_stop_bounds(b.patches, stop_bounds(t, c, patch_levels));
 
   ForestHeader& h = b.header;
   h.shape = o.shape;
@@ -99,8 +124,6 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   h.source = o.source;
   h.root_lambda.assign(c.begin(), c.begin() + forest.vertex_count(0));
   h.coefficient_count = c.size() - forest.vertex_count(0);
-  h.nonzero_count = static_cast<uint64_t>(
-      std::count_if(q.begin() + forest.vertex_count(0), q.end(), [](int64_t v) { return v != 0; }));
 
   tell(progress, "synthesising");
   t.synthesise(c, 0, o.level);

@@ -1,9 +1,11 @@
 #include "spherelet/core/geodesic_forest.h"
 
+#include <bit>
 #include <cassert>
 #include <stdexcept>
 #include <string>
 
+#include "spherelet/core/parallel.h"
 #include "spherelet/core/subdivision.h"
 
 namespace spherelet {
@@ -68,37 +70,63 @@ FaceEdge GeodesicForest::across(int j, uint32_t face, int edge) const {
 }
 
 // One step of the geodesic construction (paper, Figure 1): every face of level j splits into four,
-// with the new vertices at the edge midpoints projected onto the sphere.
+// with the new vertices at the edge midpoints projected onto the sphere. The lower-numbered face
+// of the two sharing an edge owns it, and the midpoints are numbered in the order of their owners
+// and then of the owner's edges. Two passes over the faces, each split over the cores: count the
+// edges every face owns (a prefix sum turns the counts into each face's first midpoint number),
+// then make the midpoints and the children; a face finds the midpoint of an edge it does not own
+// from the owner's first number and the edge's rank among the owner's edges.
 void GeodesicForest::subdivide(int j) {
   const FlatVector<Triangle>& coarse = faces_[j];
   FlatVector<Triangle>& fine = faces_[j + 1];
-  fine.resize(4 * coarse.size());
+  const size_t n = coarse.size();
+  fine.resize(4 * n);
   const FlatVector<uint32_t>& nb = across_[j];
-  FlatVector<uint32_t>& origin = stencils_[j].origin;  // face << 2 | edge of each new vertex
-  origin.reserve(edge_count(j));
-
-  for (uint32_t f = 0; f < coarse.size(); ++f) {
-    const Triangle& a = coarse[f];
-    uint32_t m[3];
-    for (int e = 0; e < 3; ++e) {
-      const uint32_t n = nb[3 * size_t{f} + e];
-      // The lower-numbered face of the two owns the edge and allocates its midpoint; the other
-      // finds it in the owner's central child, whose corner e' is the midpoint of edge e'.
-      if (n == kNoNeighbour || (n >> 2) > f) {
-        m[e] = static_cast<uint32_t>(positions_.size());
-        positions_.push_back(edge_midpoint(positions_[a[(e + 1) % 3]], positions_[a[(e + 2) % 3]]));
-        origin.push_back(f << 2 | static_cast<uint32_t>(e));
-      } else {
-        m[e] = fine[4 * size_t{n >> 2}][n & 3];
-      }
+  auto owns = [&](size_t f, int e) {
+    const uint32_t x = nb[3 * f + e];
+    return x == kNoNeighbour || (x >> 2) > f;
+  };
+  FlatVector<uint8_t> owned(n);   // bit e: f owns its edge e
+  FlatVector<uint32_t> first(n);  // the number of f's first midpoint
+  parallel_for(n, [&](size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) {
+      owned[f] = static_cast<uint8_t>(owns(f, 0) | owns(f, 1) << 1 | owns(f, 2) << 2);
     }
-    Triangle* child = &fine[4 * size_t{f}];
-    child[0] = {m[0], m[1], m[2]};
-    child[1] = {a[0], m[2], m[1]};
-    child[2] = {m[2], a[1], m[0]};
-    child[3] = {m[1], m[0], a[2]};
+  });
+  uint32_t next = vertex_counts_[j];
+  for (size_t f = 0; f < n; ++f) {
+    first[f] = next;
+    next += static_cast<uint32_t>(std::popcount(owned[f]));
   }
-  vertex_counts_.push_back(static_cast<uint32_t>(positions_.size()));
+  auto midpoint = [&](size_t f, int e) {
+    const unsigned below = owned[f] & ((1u << e) - 1);  // owned edges before e
+    return first[f] + static_cast<uint32_t>(std::popcount(below));
+  };
+  positions_.resize(next);
+  FlatVector<uint32_t>& origin = stencils_[j].origin;  // face << 2 | edge of each new vertex
+  origin.resize(next - vertex_counts_[j]);
+  parallel_for(n, [&](size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) {
+      const Triangle& a = coarse[f];
+      uint32_t m[3];
+      for (int e = 0; e < 3; ++e) {
+        if (owned[f] >> e & 1) {
+          m[e] = midpoint(f, e);
+          positions_[m[e]] = edge_midpoint(positions_[a[(e + 1) % 3]], positions_[a[(e + 2) % 3]]);
+          origin[m[e] - vertex_counts_[j]] = static_cast<uint32_t>(f << 2 | e);
+        } else {
+          const uint32_t x = nb[3 * f + e];
+          m[e] = midpoint(x >> 2, static_cast<int>(x & 3));
+        }
+      }
+      Triangle* child = &fine[4 * f];
+      child[0] = {m[0], m[1], m[2]};
+      child[1] = {a[0], m[2], m[1]};
+      child[2] = {m[2], a[1], m[0]};
+      child[3] = {m[1], m[0], a[2]};
+    }
+  });
+  vertex_counts_.push_back(next);
   record_stencils(j);
 }
 
@@ -107,16 +135,18 @@ void GeodesicForest::link_children(int j) {
   FlatVector<uint32_t>& fine = across_[j + 1];
   const size_t n = faces_[j].size();
   fine.resize(12 * n);
-  for (size_t f = 0; f < n; ++f) {
-    auto parent_across = [&](int e) { return unpack(coarse[3 * f + e]); };
-    for (int c = 0; c < 4; ++c) {
-      for (int e = 0; e < 3; ++e) {
-        const FaceEdge fe = child_across(uint64_t{f}, c, e, parent_across);
-        fine[3 * (4 * f + c) + e] =
-            fe.valid() ? static_cast<uint32_t>(fe.face << 2 | fe.edge) : kNoNeighbour;
+  parallel_for(n, [&](size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) {
+      auto parent_across = [&](int e) { return unpack(coarse[3 * f + e]); };
+      for (int c = 0; c < 4; ++c) {
+        for (int e = 0; e < 3; ++e) {
+          const FaceEdge fe = child_across(uint64_t{f}, c, e, parent_across);
+          fine[3 * (4 * f + c) + e] =
+              fe.valid() ? static_cast<uint32_t>(fe.face << 2 | fe.edge) : kNoNeighbour;
+        }
       }
     }
-  }
+  });
 }
 
 // Figure 5's sites for every vertex new at level j+1, from the level-j faces and neighbours.
@@ -134,27 +164,29 @@ void GeodesicForest::record_stencils(int j) {
     const uint32_t x = nb[3 * size_t{f} + k];
     return x == kNoNeighbour ? VertexStencils::kNone : faces[x >> 2][x & 3];
   };
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t f = s.origin[i] >> 2;
-    const int e = static_cast<int>(s.origin[i] & 3);
-    const Triangle& a = faces[f];
-    s.v1[i] = a[(e + 1) % 3];
-    s.v2[i] = a[(e + 2) % 3];
-    s.f1[i] = a[e];
-    s.e1[i] = far_corner(f, (e + 1) % 3);  // across (v2, f1)
-    s.e2[i] = far_corner(f, (e + 2) % 3);  // across (f1, v1)
-    const uint32_t b = nb[3 * size_t{f} + e];
-    if (b == kNoNeighbour) {
-      s.f2[i] = s.e3[i] = s.e4[i] = VertexStencils::kNone;
-      continue;
+  parallel_for(n, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const uint32_t f = s.origin[i] >> 2;
+      const int e = static_cast<int>(s.origin[i] & 3);
+      const Triangle& a = faces[f];
+      s.v1[i] = a[(e + 1) % 3];
+      s.v2[i] = a[(e + 2) % 3];
+      s.f1[i] = a[e];
+      s.e1[i] = far_corner(f, (e + 1) % 3);  // across (v2, f1)
+      s.e2[i] = far_corner(f, (e + 2) % 3);  // across (f1, v1)
+      const uint32_t b = nb[3 * size_t{f} + e];
+      if (b == kNoNeighbour) {
+        s.f2[i] = s.e3[i] = s.e4[i] = VertexStencils::kNone;
+        continue;
+      }
+      const uint32_t g = b >> 2;
+      const int eg = static_cast<int>(b & 3);
+      s.f2[i] = faces[g][eg];
+      // Face B holds v2 in slot eg+1 and v1 in slot eg+2 (shared edges run opposite ways).
+      s.e3[i] = far_corner(g, (eg + 1) % 3);  // across (v1, f2)
+      s.e4[i] = far_corner(g, (eg + 2) % 3);  // across (f2, v2)
     }
-    const uint32_t g = b >> 2;
-    const int eg = static_cast<int>(b & 3);
-    s.f2[i] = faces[g][eg];
-    // Face B holds v2 in slot eg+1 and v1 in slot eg+2 (shared edges run opposite ways).
-    s.e3[i] = far_corner(g, (eg + 1) % 3);  // across (v1, f2)
-    s.e4[i] = far_corner(g, (eg + 2) % 3);  // across (f2, v2)
-  }
+  });
 }
 
 size_t GeodesicForest::memory_bytes() const {

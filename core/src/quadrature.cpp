@@ -1,26 +1,50 @@
 #include "spherelet/core/quadrature.h"
 
+#include <algorithm>
+#include <span>
+#include <vector>
+
+#include "spherelet/core/parallel.h"
 #include "spherelet/core/sphere.h"
 
 namespace spherelet {
 
-FlatVector<double> face_areas(const GeodesicForest& forest, int j) {
+namespace {
+
+// The areas of faces [first, first + out.size()) of level j, split over the cores.
+void areas_of(const GeodesicForest& forest, int j, size_t first, std::span<double> out) {
   const auto faces = forest.faces(j);
   const auto p = forest.positions();
-  FlatVector<double> area(faces.size());
-  for (size_t f = 0; f < faces.size(); ++f) {
-    area[f] = spherical_triangle_area(p[faces[f][0]], p[faces[f][1]], p[faces[f][2]]);
-  }
+  parallel_for(out.size(), [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const Triangle& t = faces[first + i];
+      out[i] = spherical_triangle_area(p[t[0]], p[t[1]], p[t[2]]);
+    }
+  });
+}
+
+}  // namespace
+
+FlatVector<double> face_areas(const GeodesicForest& forest, int j) {
+  FlatVector<double> area(forest.face_count(j));
+  areas_of(forest, j, 0, area);
   return area;
 }
 
 FlatVector<double> vertex_areas(const GeodesicForest& forest, int j) {
   const auto faces = forest.faces(j);
-  const auto p = forest.positions();
   FlatVector<double> w(forest.vertex_count(j), 0.0);
-  for (const Triangle& t : faces) {
-    const double third = spherical_triangle_area(p[t[0]], p[t[1]], p[t[2]]) / 3;
-    for (uint32_t v : t) w[v] += third;
+  // The areas (the costly part) a block at a time over the cores; the thirds are then added in
+  // face order on one thread, so every vertex's sum is rounded as a sequential loop rounds it.
+  constexpr size_t kBlock = size_t{1} << 17;
+  std::vector<double> area(std::min(kBlock, faces.size()));
+  for (size_t first = 0; first < faces.size(); first += kBlock) {
+    const size_t n = std::min(kBlock, faces.size() - first);
+    areas_of(forest, j, first, std::span<double>(area).first(n));
+    for (size_t i = 0; i < n; ++i) {
+      const double third = area[i] / 3;
+      for (uint32_t v : faces[first + i]) w[v] += third;
+    }
   }
   return w;
 }

@@ -60,6 +60,25 @@ TEST_P(ErrorBoundBases, TruncationMagnitudeCountsOnlyGammasAboveTheCut) {
   EXPECT_EQ(*std::max_element(none.begin(), none.end()), 0.0);
 }
 
+// One pass for several cuts gives what one pass per cut gives, to the bit.
+TEST_P(ErrorBoundBases, StopBoundsOfSeveralCutsEqualOneCutAtATime) {
+  const GeodesicForest forest(ShapeKind::kIcosahedron, 5);
+  const auto t = make_transform(forest, GetParam());
+  const auto& vt = dynamic_cast<const VertexTransform&>(*t);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0, 1);
+  FlatVector<double> c(forest.vertex_count(5));
+  for (auto& x : c) x = g(rng);
+  const std::vector<int> cuts = {0, 1, 3, 5};
+  const auto bounds = stop_bounds(vt, c, cuts);
+  ASSERT_EQ(bounds.size(), cuts.size());
+  for (size_t k = 0; k < cuts.size(); ++k) {
+    const FlatVector<double> u = truncation_magnitude(vt, c, cuts[k]);
+    EXPECT_EQ(bounds[k], face_maxima(forest, u, cuts[k])) << cuts[k];
+  }
+  EXPECT_TRUE(stop_bounds(vt, c, {}).empty());
+}
+
 INSTANTIATE_TEST_SUITE_P(VertexBases, ErrorBoundBases,
                          ::testing::Values(Basis::kLinear, Basis::kLiftedLinear, Basis::kQuadratic,
                                            Basis::kLiftedQuadratic, Basis::kButterfly,

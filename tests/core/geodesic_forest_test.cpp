@@ -163,6 +163,29 @@ TEST(GeodesicForest, NewVerticesStayCloseToTheirStencilInMemory) {
   EXPECT_GT(distance[distance.size() / 2], 0u);
 }
 
+// The lower-numbered face of the two sharing an edge owns its midpoint, and the midpoints are
+// numbered by owner, then by the owner's edge (so a parallel subdivision numbers them as a
+// sequential sweep would).
+TEST_P(ForestOnEveryShape, NewVerticesAreNumberedByOwningFaceThenEdge) {
+  const GeodesicForest forest(GetParam(), 4);
+  for (int j = 0; j < 4; ++j) {
+    const VertexStencils& s = forest.stencils(j);
+    ASSERT_EQ(s.first_vertex, forest.vertex_count(j));
+    ASSERT_EQ(s.size(), forest.vertex_count(j + 1) - forest.vertex_count(j));
+    for (size_t i = 0; i < s.size(); ++i) {
+      const uint32_t f = s.origin[i] >> 2;
+      const int e = static_cast<int>(s.origin[i] & 3);
+      if (i > 0) {
+        ASSERT_LT(s.origin[i - 1], s.origin[i]) << j << " " << i;
+      }
+      const FaceEdge across = forest.across(j, f, e);
+      EXPECT_TRUE(!across.valid() || across.face > f) << j << " " << i;
+      // The central child of the owner has the midpoint of edge e as its corner e.
+      EXPECT_EQ(forest.faces(j + 1)[4 * size_t{f}][e], s.first_vertex + i);
+    }
+  }
+}
+
 TEST(GeodesicForest, RejectsLevelsOutOfRange) {
   EXPECT_THROW(GeodesicForest(ShapeKind::kIcosahedron, -1), std::invalid_argument);
   EXPECT_THROW(GeodesicForest(ShapeKind::kIcosahedron, GeodesicForest::kMaxLevel + 1),

@@ -23,6 +23,14 @@ namespace spherelet {
 FlatVector<double> truncation_magnitude(const VertexTransform& t,
                                         std::span<const double> coefficients, int c);
 
+// The stop bounds of several cuts in one pass: result[k] = face_maxima(forest, U_{cuts[k]},
+// cuts[k]), to the bit, with the magnitude syntheses sharing their stencil reads and the
+// prediction split over the cores. Memory: cuts.size() doubles per finest vertex.
+// REQUIRES: cuts ascending, each in [0, L]; coefficients.size() >= vertex_count(L).
+std::vector<std::vector<float>> stop_bounds(const VertexTransform& t,
+                                            std::span<const double> coefficients,
+                                            std::span<const int> cuts);
+
 // The largest of `finest` (one value per finest vertex) over the vertices of each face of level
 // j, faces in quadtree order. REQUIRES: 0 <= j <= L.
 std::vector<float> face_maxima(const GeodesicForest& forest, std::span<const double> finest, int j);

@@ -39,8 +39,10 @@ struct BuiltForest {
   FlatVector<double> representation;  // finest scaling coefficients of the synthesis
 };
 
-// `progress(stage)` is told each stage as it starts. Throws std::invalid_argument for options out
-// of range (face bases are not served yet: their stop bounds are not implemented).
+// `progress(stage)` is told each stage as it starts. The stages split over the cores
+// (parallel.h), so f is called from several threads at once and must allow it (a pure function
+// does); the result does not depend on the number of cores. Throws std::invalid_argument for
+// options out of range (face bases are not served yet: their stop bounds are not implemented).
 BuiltForest build_forest(const BuildOptions& options, const SphereFunction& f,
                          const std::function<void(const char*)>& progress = {});
 
