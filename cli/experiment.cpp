@@ -26,6 +26,9 @@ struct ExperimentOptions {
   bool full_resolution = false;
   double incidence_azimuth = 30;  // brdf, degrees
   bool no_reemission = false;     // brdf
+  bool deep_refinement = false;   // earth: Figure 11 (middle)
+  int deep_level = 0;             // 0: level + 1
+  int deep_max_exponent = 12;
 };
 
 // Written next to its final name and renamed, so a failure never leaves half a file.
@@ -98,12 +101,44 @@ void write_picture(const ExperimentOptions& o, const experiments::EarthResult::P
               p.point.error.relative_l1, stem.c_str());
 }
 
+// Figure 11 (middle) and section 5.1's memory figures: the oracle's points beside the paper's.
+void write_deep_refinement(const ExperimentOptions& o, const experiments::EarthOptions& e,
+                           const experiments::EarthResult& result) {
+  std::printf("deep refinement to level %d (errors at level %d), the oracle's own memory:\n",
+              e.deep_level, e.deep_level + 1);
+  std::printf("%-18s %9s %12s %11s %10s %8s %22s\n", "basis", "threshold", "coefficients",
+              "relative l1", "oracle MB", "seconds", "paper: coefficients, MB");
+  for (const auto& d : result.deep) {
+    const int i = d.point.exponent;
+    const char* paper = i == 9 ? "4616, 27 (10 data)" : i == 10 ? "10287, 43" : "";
+    std::printf("%-18s %6s-%-2d %12zu %11.4f %10.1f %8.2f %22s\n",
+                std::string(basis_name(d.point.basis)).c_str(), "2^", i, d.point.coefficients,
+                d.point.error.relative_l1, static_cast<double>(d.stats.peak_bytes) / 1e6, d.seconds,
+                paper);
+  }
+  std::printf("the raster the oracle reads: %.1f MB\n",
+              static_cast<double>(result.raster_bytes) / 1e6);
+  const std::filesystem::path dir(o.out);
+  const auto csv = dir / "earth-deep-refinement.csv";
+  write_file(csv, experiments::deep_refinement_csv(result, e.level, e.deep_level));
+  const auto png = dir / "earth-deep-refinement.png";
+  std::string error;
+  const std::string title = "ETOPO5, deep-refinement oracle to level " +
+                            std::to_string(e.deep_level) + " (Figure 11, middle)";
+  if (!experiments::plot_curves(csv, png, {title}, &error)) throw std::runtime_error(error);
+  std::printf("wrote %s and %s\n", csv.c_str(), png.c_str());
+}
+
 void run_earth(const ExperimentOptions& o) {
   experiments::EarthOptions e;
   e.raster = o.raster;
   e.halve_resolution = !o.full_resolution;
   if (!o.shape.empty()) e.shape = *parse_shape(o.shape);
   if (o.level > 0) e.level = o.level;
+  if (o.deep_refinement) {
+    e.deep_level = o.deep_level > 0 ? o.deep_level : e.level + 1;
+    e.deep_max_exponent = o.deep_max_exponent;
+  }
   std::fprintf(stderr, "earth: %s on the %s to level %d, eight bases...\n", e.raster.c_str(),
                std::string(shape_name(e.shape)).c_str(), e.level);
   const auto result = experiments::run_earth(e);
@@ -121,6 +156,7 @@ void run_earth(const ExperimentOptions& o) {
   for (size_t i = 0; i < result.pictures.size(); ++i) {
     write_picture(o, result.pictures[i], e.picture_coefficients[i]);
   }
+  if (o.deep_refinement) write_deep_refinement(o, e, result);
 }
 
 // Figure 13: a function over the hemisphere as raw float32 on its polar grid and as a PNG.
@@ -215,6 +251,16 @@ void add_experiment_command(CLI::App& app) {
       ->check(CLI::Range(-360.0, 360.0));
   cmd->add_flag("--no-reemission", o->no_reemission,
                 "brdf: leave out Schlick's re-emission term (1 - G G') / (4 pi v v')");
+  cmd->add_flag("--deep-refinement", o->deep_refinement,
+                "earth: also run the deep-refinement oracle (section 4.3, Figure 11 middle) with "
+                "lifted Butterfly, one level deeper than --level unless --deep-level says; about "
+                "a minute at level 10");
+  cmd->add_option("--deep-level", o->deep_level, "earth: the oracle's deepest level")
+      ->check(CLI::Range(1, 11));
+  cmd->add_option("--deep-max-exponent", o->deep_max_exponent,
+                  "earth: the oracle's thresholds are 2^-i for i = 0..this")
+      ->check(CLI::Range(0, 17))
+      ->capture_default_str();
   cmd->callback([o] {
     prepare_output(*o);
     if (o->name == "sqrt-abs") run_sqrt_abs(*o);

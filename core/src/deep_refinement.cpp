@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
+#include "spherelet/core/parallel.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/subdivision.h"
@@ -287,21 +289,25 @@ std::vector<DeepRefinementPoint> deep_refinement_curve(const DeepRefinementOptio
     throw std::invalid_argument("the error level must be in " + std::to_string(options.level) +
                                 ".." + std::to_string(GeodesicForest::kMaxLevel));
   }
-  std::vector<DeepRefinementPoint> points;
-  std::vector<DeepRefinement> runs;
-  for (double eps : thresholds) {
-    DeepRefinementOptions o = options;
-    o.threshold = eps;
-    const auto start = std::chrono::steady_clock::now();
-    DeepRefinement run = deep_refinement(o, f);
-    DeepRefinementPoint p;
-    p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    p.threshold = eps;
-    p.coefficients = run.count.kept;
-    p.stats = run.stats;
-    points.push_back(p);
-    if (error_level >= 0) runs.push_back(std::move(run));
+  // The oracles run side by side, one per core (each holds only its output, section 4.3).
+  std::vector<DeepRefinementPoint> points(thresholds.size());
+  std::vector<DeepRefinement> runs(thresholds.size());
+  std::vector<std::function<void()>> tasks;
+  for (size_t i = 0; i < thresholds.size(); ++i) {
+    tasks.emplace_back([&, i] {
+      DeepRefinementOptions o = options;
+      o.threshold = thresholds[i];
+      const auto start = std::chrono::steady_clock::now();
+      DeepRefinement run = deep_refinement(o, f);
+      DeepRefinementPoint& p = points[i];
+      p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      p.threshold = thresholds[i];
+      p.coefficients = run.count.kept;
+      p.stats = run.stats;
+      if (error_level >= 0) runs[i] = std::move(run);
+    });
   }
+  run_concurrently(tasks);
   if (error_level < 0) return points;
   const GeodesicForest dense(options.shape, error_level);
   const bool faces = is_face_basis(options.basis);
@@ -309,11 +315,16 @@ std::vector<DeepRefinementPoint> deep_refinement_curve(const DeepRefinementOptio
       faces ? sample_faces(dense, error_level, f) : sample_vertices(dense, error_level, f);
   const FlatVector<double> weights =
       faces ? face_areas(dense, error_level) : vertex_areas(dense, error_level);
+  tasks.clear();
   for (size_t i = 0; i < runs.size(); ++i) {
-    const FlatVector<double> g =
-        synthesise_on_dense(*runs[i].transform, runs[i].coefficients, dense);
-    points[i].error = error_norms(samples, g, weights);
+    tasks.emplace_back([&, i] {
+      const FlatVector<double> g =
+          synthesise_on_dense(*runs[i].transform, runs[i].coefficients, dense);
+      points[i].error = error_norms(samples, g, weights);
+      runs[i] = DeepRefinement{};  // its memory back as soon as it is measured
+    });
   }
+  run_concurrently(tasks);
   return points;
 }
 

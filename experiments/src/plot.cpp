@@ -20,7 +20,8 @@ csv_path, png_path, title, ycol, ylabel = sys.argv[1:6]
 curves = {}
 with open(csv_path) as f:
     for row in csv.DictReader(f):
-        curves.setdefault(row["basis"], []).append((int(row["coefficients"]), float(row[ycol])))
+        key = row.get("curve") or row["basis"]
+        curves.setdefault(key, []).append((int(row["coefficients"]), float(row[ycol])))
 fig, ax = plt.subplots(figsize=(7, 5), dpi=120)
 for basis, pts in curves.items():
     pts = [p for p in pts if p[1] > 0]

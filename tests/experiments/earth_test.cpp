@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace spherelet::experiments {
 namespace {
@@ -55,6 +57,43 @@ TEST(Earth, PicturesKeepTheAskedNumberOfCoefficientsAndShowOceansAndLand) {
   // Row 36 of 72 is the equator's south side; column 0 is at 179.5 W: the Pacific.
   EXPECT_LT(p.metres[36 * 144 + 0], 0);
   EXPECT_GT(p.point.error.relative_l1, 0);
+}
+
+// Figure 11 (middle): the oracle one level deeper follows the dense curve (the paper: "the curves
+// are identical"), and its own memory follows what it keeps.
+TEST(Earth, DeepRefinementFollowsTheDenseCurveWithMemoryThatFollowsTheOutput) {
+  EarthOptions o;
+  o.raster = kEtopo60;
+  o.level = 6;
+  o.halve_resolution = false;
+  o.bases = {Basis::kLiftedButterfly};
+  o.max_exponent = 8;
+  o.picture_coefficients = {};
+  o.deep_level = 7;
+  o.deep_max_exponent = 8;
+  const EarthResult r = run_earth(o);
+  ASSERT_EQ(r.deep.size(), 9u);
+  for (size_t i = 1; i < r.deep.size(); ++i) {
+    const auto &a = r.deep[i - 1], &b = r.deep[i];
+    EXPECT_LE(a.point.coefficients, b.point.coefficients) << i;
+    EXPECT_LE(a.stats.peak_bytes, b.stats.peak_bytes) << i;
+    EXPECT_EQ(b.stats.visited, a.stats.visited);  // every triangle, whatever the threshold
+  }
+  std::vector<CurvePoint> deep;
+  for (const auto& d : r.deep) deep.push_back(d.point);
+  for (double e : {0.3, 0.2, 0.1}) {
+    const double dense = coefficients_for_error(r.points, e);
+    const double oracle = coefficients_for_error(deep, e);
+    ASSERT_GT(dense, 0) << e;
+    ASSERT_GT(oracle, 0) << e;
+    EXPECT_LT(oracle, 1.25 * dense) << e;
+    EXPECT_GT(oracle, 0.8 * dense) << e;
+  }
+  const std::string csv = deep_refinement_csv(r, 6, 7);
+  EXPECT_EQ(csv.rfind("curve,basis,threshold_exponent,coefficients,relative_l1", 0), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 9 + 9);
+  EXPECT_NE(csv.find("lifted-butterfly oracle to level 7,lifted-butterfly,8,"), std::string::npos);
+  EXPECT_NE(csv.find("lifted-butterfly dense to level 6,lifted-butterfly,8,"), std::string::npos);
 }
 
 TEST(Earth, ARasterThatIsNotThereIsRefusedWithItsName) {

@@ -89,7 +89,8 @@ struct DeepRefinementPoint {
   double seconds = 0;  // wall time of the oracle alone
 };
 
-// One deep refinement per threshold (options.threshold is ignored), then, when error_level >= 0,
+// One deep refinement per threshold (options.threshold is ignored; they run side by side, one per
+// core, so f is called from several threads at once), then, when error_level >= 0,
 // the errors of each expansion against f sampled on a dense forest of error_level (the forest
 // costs 4^error_level and is built only after every oracle has run, so the memory figures are
 // the oracle's). REQUIRES (throws std::invalid_argument): valid options, error_level < 0 or

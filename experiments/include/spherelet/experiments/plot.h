@@ -14,7 +14,8 @@ struct PlotSpec {
   std::string y_label = "relative l1 error";
 };
 
-// Reads `csv_path` (curves_csv format), writes `png_path`. False with the reason in *error when
+// Reads `csv_path` (curves_csv format; one curve per basis, or per value of a `curve` column when
+// there is one), writes `png_path`. False with the reason in *error when
 // the interpreter or matplotlib is missing or the plot fails.
 bool plot_curves(const std::string& csv_path, const std::string& png_path, const PlotSpec& spec,
                  std::string* error);
