@@ -10,6 +10,14 @@
 namespace spherelet {
 namespace {
 
+// WebAssembly without pthreads has no threads to start (and may not catch the exception a failed
+// start throws): everything runs on the caller's thread there.
+#if defined(__EMSCRIPTEN__) && !defined(__EMSCRIPTEN_PTHREADS__)
+constexpr bool kThreads = false;
+#else
+constexpr bool kThreads = true;
+#endif
+
 // Runs worker(k) for k in [0, workers), k = 0 on the caller's thread. A thread that cannot be
 // started leaves its k to the caller, so the work is done either way.
 void run_workers(unsigned workers, const std::function<void(unsigned)>& worker) {

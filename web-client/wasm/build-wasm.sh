@@ -11,7 +11,7 @@ root="$(cd "$here/../.." && pwd)"
 out="${1:-$root/web-client/src/synthesis/spherelet_client.wasm}"
 core_sources=(sparse_forest patch_order coefficient_codec triangle_id base_shape basis
               point_location moment_system quadrature sphere face_transform vertex_transform
-              geodesic_forest)
+              geodesic_forest parallel)
 exports=(sp_alloc sp_free sp_reset sp_apply_patch sp_remove_patch sp_synthesise sp_vertex_count
          sp_positions sp_heights sp_values sp_positions_f64 sp_index_count sp_indices sp_deepest_level
          sp_elevation sp_stat sp_synthesis_pass sp_error)
