@@ -1,12 +1,19 @@
 // The globe's material: hypsometric tints read from a ramp texture at the interpolated height,
-// lit from the relief's normals by a light from the viewer's side plus a sky term. A small
+// lit from the relief's normals by a light from the viewer's side plus a sky term. A small raw
 // shader of our own rather than three's Lambert: it compiles in a fraction of the time under
 // software WebGL (swiftshader), which is what holds up the first picture there.
 
 import * as THREE from 'three';
 import { RAMP_HIGH, RAMP_LOW, RAMP_SIZE, rampTexels } from './hypsometry.js';
 
+// Raw: without three's prelude of chunks, the program is a few lines, which is what swiftshader's
+// compile time scales with.
 const vertexShader = /* glsl */ `
+  precision highp float;
+  uniform mat4 modelViewMatrix;
+  uniform mat4 projectionMatrix;
+  attribute vec3 position;
+  attribute vec3 normal;
   attribute float height;
   varying float vHeight;
   varying vec3 vNormal;
@@ -18,6 +25,7 @@ const vertexShader = /* glsl */ `
 `;
 
 const fragmentShader = /* glsl */ `
+  precision highp float;
   uniform sampler2D ramp;
   uniform vec2 rampRange;
   uniform vec3 lightDirection;
@@ -38,7 +46,7 @@ export function globeMaterial() {
   ramp.minFilter = THREE.LinearFilter;
   ramp.wrapS = THREE.ClampToEdgeWrapping;
   ramp.needsUpdate = true;
-  return new THREE.ShaderMaterial({
+  return new THREE.RawShaderMaterial({
     uniforms: {
       ramp: { value: ramp },
       rampRange: { value: new THREE.Vector2(RAMP_LOW, RAMP_HIGH) },
