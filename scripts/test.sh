@@ -18,7 +18,7 @@ bash scripts/reliability/run-all.sh --ci
 
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (clang) with a 10 s smoke run
 # of every fuzz target, then the server tests under ThreadSanitizer. Not yet part of CI (they have
-# not been seen to pass: docs/reliability.md, "Not done"): SPHERELET_SANITIZERS=1 runs them.
+# not been seen to pass: docs/reliability.md, "Not covered"): SPHERELET_SANITIZERS=1 runs them.
 if [[ ${SPHERELET_SANITIZERS:-0} == 1 ]]; then
   cmake --preset asan-ubsan
   nice cmake --build --preset asan-ubsan
