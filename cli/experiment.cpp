@@ -29,6 +29,7 @@ struct ExperimentOptions {
   bool deep_refinement = false;   // earth: Figure 11 (middle)
   int deep_level = 0;             // 0: level + 1
   int deep_max_exponent = 12;
+  bool l1_rule = false;  // earth
 };
 
 // Written next to its final name and renamed, so a failure never leaves half a file.
@@ -135,6 +136,7 @@ void run_earth(const ExperimentOptions& o) {
   e.halve_resolution = !o.full_resolution;
   if (!o.shape.empty()) e.shape = *parse_shape(o.shape);
   if (o.level > 0) e.level = o.level;
+  if (o.l1_rule) e.rule = ThresholdRule::kL1;
   if (o.deep_refinement) {
     e.deep_level = o.deep_level > 0 ? o.deep_level : e.level + 1;
     e.deep_max_exponent = o.deep_max_exponent;
@@ -251,6 +253,9 @@ void add_experiment_command(CLI::App& app) {
       ->check(CLI::Range(-360.0, 360.0));
   cmd->add_flag("--no-reemission", o->no_reemission,
                 "brdf: leave out Schlick's re-emission term (1 - G G') / (4 pi v v')");
+  cmd->add_flag("--l1-rule", o->l1_rule,
+                "earth: threshold |gamma| by the wavelet's l1 norm, supp(psi), instead of section "
+                "5's sqrt(supp(psi))");
   cmd->add_flag("--deep-refinement", o->deep_refinement,
                 "earth: also run the deep-refinement oracle (section 4.3, Figure 11 middle) with "
                 "lifted Butterfly, one level deeper than --level unless --deep-level says; about "

@@ -29,7 +29,8 @@ void face_supports(size_t faces, std::span<const double> area, double* out) {
 
 }  // namespace
 
-Thresholder::Thresholder(const WaveletTransform& t, int level) : roots_(t.coefficient_count(0)) {
+Thresholder::Thresholder(const WaveletTransform& t, int level, ThresholdRule rule)
+    : roots_(t.coefficient_count(0)) {
   const GeodesicForest& forest = t.forest();
   assert(level >= 0 && level <= forest.level());
   root_support_.resize(t.coefficient_count(level) - roots_);
@@ -41,6 +42,16 @@ Thresholder::Thresholder(const WaveletTransform& t, int level) : roots_(t.coeffi
     } else {
       vertex_supports(forest, j, area, out);
     }
+  }
+  if (rule == ThresholdRule::kL1 && level > 0) {
+    // sqrt(supp) squared over sqrt of the finest wavelets' mean support.
+    const size_t first = t.coefficient_count(level - 1) - roots_;
+    double mean = 0;
+    for (size_t i = first; i < root_support_.size(); ++i)
+      mean += root_support_[i] * root_support_[i];
+    mean /= static_cast<double>(root_support_.size() - first);
+    const double scale = 1 / std::sqrt(mean);
+    for (double& w : root_support_) w = w * w * scale;
   }
 }
 

@@ -23,7 +23,8 @@ struct Prepared {
   int expansion = 0;
 };
 
-Prepared prepare(const GeodesicForest& forest, Basis basis, const SphereFunction& f) {
+Prepared prepare(const GeodesicForest& forest, Basis basis, const SphereFunction& f,
+                 ThresholdRule rule = ThresholdRule::kL2) {
   assert(forest.level() >= 2);
   Prepared p;
   const int fine = forest.level();
@@ -34,7 +35,7 @@ Prepared prepare(const GeodesicForest& forest, Basis basis, const SphereFunction
   p.weights = faces ? face_areas(forest, fine) : vertex_areas(forest, fine);
   const auto [lo, hi] = std::minmax_element(p.samples.begin(), p.samples.end());
   p.range = *hi - *lo;
-  p.thresholder = std::make_unique<Thresholder>(*p.transform, p.expansion);
+  p.thresholder = std::make_unique<Thresholder>(*p.transform, p.expansion, rule);
   p.analysed = p.samples;
   p.transform->analyse(p.analysed, fine);
   std::fill(
@@ -51,8 +52,9 @@ size_t kept_at(const Prepared& p, double eps, FlatVector<double>& c) {
 }  // namespace
 
 std::vector<CurvePoint> compression_curve(const GeodesicForest& forest, Basis basis,
-                                          const SphereFunction& f, int max_exponent) {
-  const Prepared p = prepare(forest, basis, f);
+                                          const SphereFunction& f, int max_exponent,
+                                          ThresholdRule rule) {
+  const Prepared p = prepare(forest, basis, f, rule);
   std::vector<CurvePoint> curve;
   FlatVector<double> c(p.analysed.size());
   for (int i = 0; i <= max_exponent; ++i) {

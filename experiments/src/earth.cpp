@@ -22,7 +22,7 @@ void dense_curves(const EarthOptions& options, const SphereFunction& f, EarthRes
     }
   }
   for (Basis b : bases) {
-    const auto curve = compression_curve(forest, b, f, options.max_exponent);
+    const auto curve = compression_curve(forest, b, f, options.max_exponent, options.rule);
     result.points.insert(result.points.end(), curve.begin(), curve.end());
     result.rows.push_back(
         {b, coefficients_for_error(curve, 0.07), coefficients_for_error(curve, 0.02)});

@@ -48,6 +48,33 @@ TEST(Threshold, AThresholderReusedAcrossTolerancesMatchesOneOffThresholding) {
   }
 }
 
+// The weight a rule gives one wavelet: the largest tolerance that keeps it alone (range 1).
+double weight_of(const Thresholder& th, size_t size, size_t m) {
+  double lo = 0, hi = 100;
+  for (int step = 0; step < 80; ++step) {
+    const double mid = 0.5 * (lo + hi);
+    FlatVector<double> c(size, 0.0);
+    c[m] = 1;
+    th.apply(c, mid, 1.0);
+    (c[m] != 0 ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+TEST(Threshold, L1RuleAgreesAtTheFinestLevelAndWeighsCoarserWaveletsTwicePerLevel) {
+  const GeodesicForest forest(ShapeKind::kIcosahedron, 4);
+  const auto t = make_transform(forest, Basis::kLinear);
+  const Thresholder l2(*t, 4), l1(*t, 4, ThresholdRule::kL1);
+  const size_t n = forest.vertex_count(4);
+  for (int j : {0, 1, 3}) {
+    const size_t m = forest.vertex_count(j) + 1;  // new at level j + 1: a wavelet of level j
+    const double ratio = weight_of(l1, n, m) / weight_of(l2, n, m);
+    const double expected = std::ldexp(1.0, 3 - j);
+    EXPECT_GT(ratio, 0.7 * expected) << j;
+    EXPECT_LT(ratio, 1.4 * expected) << j;
+  }
+}
+
 TEST(Threshold, HugeToleranceLeavesOnlyTheRoots) {
   const GeodesicForest forest(ShapeKind::kOctahedron, 4);
   const auto t = make_transform(forest, Basis::kLinear);

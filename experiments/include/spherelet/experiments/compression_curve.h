@@ -15,6 +15,7 @@
 #include "spherelet/core/error_metrics.h"
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/quadrature.h"
+#include "spherelet/core/threshold.h"
 
 namespace spherelet::experiments {
 
@@ -28,7 +29,8 @@ struct CurvePoint {
 // One point per exponent 0..max_exponent for an expansion to forest.level() - 1.
 // REQUIRES: forest.level() >= 2.
 std::vector<CurvePoint> compression_curve(const GeodesicForest& forest, Basis basis,
-                                          const SphereFunction& f, int max_exponent);
+                                          const SphereFunction& f, int max_exponent,
+                                          ThresholdRule rule = ThresholdRule::kL2);
 
 // The expansion thresholded so that about `target` coefficients remain (the threshold found by
 // bisection), synthesised at forest.level() as compression_curve measures it.

@@ -23,6 +23,7 @@ struct EarthOptions {
   int level = 9;             // of the expansion; errors are measured at level + 1
   std::vector<Basis> bases;  // empty: the paper's eight (all but Lazy)
   int max_exponent = 17;
+  ThresholdRule rule = ThresholdRule::kL2;  // section 5's; kL1 weighs by the l1 norm
   // As the paper, halve ETOPO5's resolution to 10 arc minutes first (ingest::halve_resolution).
   bool halve_resolution = true;
   // Figure 12: Butterfly expansions with about these many coefficients, drawn as maps.
