@@ -18,6 +18,8 @@ constexpr std::array kBases = {Basis::kLazy,
 constexpr std::array<std::string_view, 9> kNames = {
     "lazy",      "linear",           "lifted-linear", "quadratic",      "lifted-quadratic",
     "butterfly", "lifted-butterfly", "bio-haar",      "lifted-bio-haar"};
+constexpr std::array kLiftingIntegrals = {LiftingIntegrals::kFinest, LiftingIntegrals::kLocal};
+constexpr std::array<std::string_view, 2> kLiftingNames = {"finest", "local"};
 
 }  // namespace
 
@@ -51,6 +53,21 @@ std::optional<Basis> parse_basis(std::string_view name) {
 
 std::span<const Basis> all_bases() {
   return kBases;
+}
+
+std::string_view lifting_integrals_name(LiftingIntegrals r) {
+  return kLiftingNames[static_cast<size_t>(r)];
+}
+
+std::optional<LiftingIntegrals> parse_lifting_integrals(std::string_view name) {
+  for (size_t i = 0; i < kLiftingIntegrals.size(); ++i) {
+    if (kLiftingNames[i] == name) return kLiftingIntegrals[i];
+  }
+  return std::nullopt;
+}
+
+std::span<const LiftingIntegrals> all_lifting_integrals() {
+  return kLiftingIntegrals;
 }
 
 }  // namespace spherelet

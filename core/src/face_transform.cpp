@@ -10,7 +10,7 @@
 namespace spherelet {
 
 FaceTransform::FaceTransform(const GeodesicForest& forest, Basis basis)
-    : WaveletTransform(forest, basis) {
+    : WaveletTransform(forest, basis, LiftingIntegrals::kFinest) {
   assert(is_face_basis(basis));
   const int top = forest.level();
   area_.resize(top + 1);

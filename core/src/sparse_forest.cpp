@@ -601,6 +601,7 @@ SparseTransform::SparseTransform(const SparseForest& forest, Basis basis,
                                  SparseQuadrature quadrature)
     : forest_(&forest),
       basis_(basis),
+      lifting_(is_face_basis(basis) ? LiftingIntegrals::kFinest : quadrature.lifting),
       triangles_(forest.triangle_count()),
       vertices_(forest.vertex_count()) {
   if (!satisfies(forest.restriction(), restriction_for(basis))) {
@@ -657,7 +658,9 @@ void SparseTransform::build_vertex(SparseQuadrature q) {
     }
   }
   if (!is_lifted(basis_)) return;
-  if (q.level >= 0) {
+  if (q.lifting == LiftingIntegrals::kLocal) {
+    build_lifting_by_local_rule();
+  } else if (q.level >= 0) {
     build_lifting_at_level(q.level);
   } else {
     build_lifting_locally();
@@ -728,6 +731,34 @@ void SparseTransform::build_lifting_locally() {
       }
     }
     std::swap(fine, coarse);
+  }
+}
+
+// LiftingIntegrals::kLocal (section 3.5's weights with basis.h's local rule): I_{j+1,m} and
+// I_{j,v} by the one-point rule at their own levels, from the rings of ids around m, v1 and v2,
+// present or not. Each I_{j,v} is computed once per level it is read at: time proportional to the
+// forest, whatever its depth.
+void SparseTransform::build_lifting_by_local_rule() {
+  const SparseForest& f = *forest_;
+  StencilGeometry stencils(f.shape(), predictor(basis_));
+  std::vector<double> coarse(f.vertex_count(), 0.0);
+  std::vector<int8_t> stamp(f.vertex_count(), -1);
+  auto integral = [&](uint32_t v, Corner corner, int j) {
+    if (stamp[v] != j) {
+      coarse[v] = stencils.one_point(corner);
+      stamp[v] = static_cast<int8_t>(j);
+    }
+    return coarse[v];
+  };
+  for (int j = 0; j < f.level(); ++j) {
+    VertexLevel& level = vertex_levels_[j];
+    for (size_t i = 0; i < level.vertex.size(); ++i) {
+      const IdEdge o = f.origin(level.vertex[i]);
+      const double im = stencils.one_point({o.id.child(0), o.edge});
+      const uint32_t* site = level.site.data() + sites_ * i;
+      level.lift.push_back(im / (2 * integral(site[0], {o.id, (o.edge + 1) % 3}, j)));
+      level.lift.push_back(im / (2 * integral(site[1], {o.id, (o.edge + 2) % 3}, j)));
+    }
   }
 }
 
@@ -1034,7 +1065,7 @@ FlatVector<double> synthesise_on_dense(const SparseTransform& t, std::span<const
   }
   const int top = dense.level();
   if (!is_face_basis(t.basis())) {
-    const VertexTransform dt(dense, t.basis());
+    const VertexTransform dt(dense, t.basis(), t.lifting_integrals());
     // Dense numbers: the base vertices keep theirs; a midpoint is corner e of its owner's
     // central child (geodesic_forest.cpp's child 0 = {m0, m1, m2}).
     auto dense_index = [&](uint32_t v) -> uint32_t {

@@ -36,12 +36,18 @@ std::array<double, 3> square_difference(const Vec3& p, const Vec3& m) {
 
 }  // namespace
 
-VertexTransform::VertexTransform(const GeodesicForest& forest, Basis basis)
-    : WaveletTransform(forest, basis) {
+VertexTransform::VertexTransform(const GeodesicForest& forest, Basis basis,
+                                 LiftingIntegrals lifting)
+    : WaveletTransform(forest, basis, lifting) {
   assert(is_vertex_basis(basis));
   prediction_.resize(forest.level());
   for (int j = 0; j < forest.level(); ++j) build_prediction(j);
-  if (is_lifted(basis)) build_lifting();
+  if (!is_lifted(basis)) return;
+  if (lifting == LiftingIntegrals::kLocal) {
+    build_lifting_local();
+  } else {
+    build_lifting_finest();
+  }
 }
 
 void VertexTransform::build_prediction(int j) {
@@ -100,7 +106,7 @@ void VertexTransform::build_prediction(int j) {
 
 // Section 3.5: I_{L,k} by the one-point rule at the finest level, then coarsened with the
 // refinement relation phi_{j,k} = phi_{j+1,k} + sum_m s~_{j,k,m} phi_{j+1,m}.
-void VertexTransform::build_lifting() {
+void VertexTransform::build_lifting_finest() {
   const int top = forest().level();
   FlatVector<double> integral = vertex_areas(forest(), top);
   lift_v1_.resize(top);
@@ -120,6 +126,29 @@ void VertexTransform::build_lifting() {
       s1[i] = im / (2 * integral[p.site[0][i]]);
       s2[i] = im / (2 * integral[p.site[1][i]]);
     }
+  }
+}
+
+// The local rule: I_{j,k} and I_{j+1,m} by the one-point rule at their own levels, so a weight
+// depends only on the faces around v1, v2 and m (what a sparse client can compute from ids).
+void VertexTransform::build_lifting_local() {
+  const int top = forest().level();
+  lift_v1_.resize(top);
+  lift_v2_.resize(top);
+  FlatVector<double> coarse = vertex_areas(forest(), 0);
+  for (int j = 0; j < top; ++j) {
+    FlatVector<double> fine = vertex_areas(forest(), j + 1);
+    const PredictionStencil& p = prediction_[j];
+    auto& s1 = lift_v1_[j];
+    auto& s2 = lift_v2_[j];
+    s1.resize(p.count);
+    s2.resize(p.count);
+    for (size_t i = 0; i < p.count; ++i) {
+      const double im = fine[p.first_vertex + i];
+      s1[i] = im / (2 * coarse[p.site[0][i]]);
+      s2[i] = im / (2 * coarse[p.site[1][i]]);
+    }
+    coarse = std::move(fine);
   }
 }
 

@@ -44,9 +44,10 @@ void WaveletTransform::synthesise(std::span<double> c, int coarse, int fine) con
   for (int j = coarse; j < fine; ++j) synthesise_level(c, j, scratch);
 }
 
-std::unique_ptr<WaveletTransform> make_transform(const GeodesicForest& forest, Basis basis) {
+std::unique_ptr<WaveletTransform> make_transform(const GeodesicForest& forest, Basis basis,
+                                                 LiftingIntegrals lifting) {
   if (is_face_basis(basis)) return std::make_unique<FaceTransform>(forest, basis);
-  return std::make_unique<VertexTransform>(forest, basis);
+  return std::make_unique<VertexTransform>(forest, basis, lifting);
 }
 
 }  // namespace spherelet

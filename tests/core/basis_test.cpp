@@ -30,5 +30,16 @@ TEST(Basis, FamiliesAndLifting) {
   EXPECT_EQ(predictor(Basis::kLazy), Predictor::kLazy);
 }
 
+TEST(Basis, LiftingIntegralRulesHaveNamesAndUnknownOnesAreRefused) {
+  EXPECT_EQ(all_lifting_integrals().size(), 2u);
+  for (LiftingIntegrals r : all_lifting_integrals()) {
+    EXPECT_EQ(parse_lifting_integrals(lifting_integrals_name(r)), r);
+  }
+  EXPECT_EQ(parse_lifting_integrals("local"), LiftingIntegrals::kLocal);
+  EXPECT_EQ(parse_lifting_integrals("finest"), LiftingIntegrals::kFinest);
+  EXPECT_FALSE(parse_lifting_integrals("Local"));
+  EXPECT_FALSE(parse_lifting_integrals(""));
+}
+
 }  // namespace
 }  // namespace spherelet

@@ -454,6 +454,90 @@ TEST(SparseTransform, LocalLiftingWeightsStayCloseToTheDenseOnesOnAdaptiveForest
   }
 }
 
+// The local lifting rule (basis.h) on partially refined forests: the weights come from the ids
+// around each vertex, present or not, so the sparse transform is the dense one with kLocal, and
+// that at any depth (here one level deeper than the sparse forest).
+class SparseLocalRuleOn : public ::testing::TestWithParam<BasisShape> {};
+INSTANTIATE_TEST_SUITE_P(Lifted, SparseLocalRuleOn,
+                         ::testing::Combine(::testing::Values(Basis::kLiftedLinear,
+                                                              Basis::kLiftedQuadratic,
+                                                              Basis::kLiftedButterfly),
+                                            ::testing::ValuesIn(all_shapes())),
+                         basis_shape_name);
+
+TEST_P(SparseLocalRuleOn, SynthesisEqualsDenseLocalSynthesisWithAbsentCoefficientsZeroed) {
+  const auto [basis, shape] = GetParam();
+  const int level = shape == ShapeKind::kIcosahedron ? 3 : 4;
+  SparseForest sparse(shape, restriction_for(basis));
+  refine_randomly(sparse, level, 60, 3);
+  ASSERT_EQ(sparse.level(), level);
+  const GeodesicForest dense(shape, level + 1);
+  const SparseTransform st(sparse, basis, SparseQuadrature{.lifting = LiftingIntegrals::kLocal});
+  EXPECT_EQ(st.lifting_integrals(), LiftingIntegrals::kLocal);
+  const auto dt = make_transform(dense, basis, LiftingIntegrals::kLocal);
+
+  const FlatVector<double> coefficients = random_coefficients(sparse, basis, 11);
+  FlatVector<double> c = coefficients;
+  st.synthesise(c);
+  FlatVector<double> d = zero_extended(sparse, basis, coefficients, dense);
+  dt->synthesise(d, 0, level + 1);
+  const auto index = dense_vertex_index(dense);
+  double scale = 0;
+  for (double x : d) scale = std::max(scale, std::abs(x));
+  for (uint32_t v = 0; v < sparse.vertex_count(); ++v) {
+    ASSERT_NEAR(c[v], d[index.at(bits(sparse.position(v)))], 1e-12 * scale) << "vertex " << v;
+  }
+  st.analyse(c);
+  for (size_t i = 0; i < c.size(); ++i) ASSERT_NEAR(c[i], coefficients[i], 1e-12) << i;
+
+  // The failure case: the paper's rule on the same sparse forest is not the dense local one.
+  const SparseTransform finest(sparse, basis);
+  FlatVector<double> e = coefficients;
+  finest.synthesise(e);
+  double differs = 0;
+  for (uint32_t v = 0; v < sparse.vertex_count(); ++v) {
+    differs = std::max(differs, std::abs(e[v] - d[index.at(bits(sparse.position(v)))]));
+  }
+  EXPECT_GT(differs, 1e-6 * scale);
+}
+
+TEST_P(SparseLocalRuleOn, WeightsOfAVertexAreTheSameInEveryForestHoldingIt) {
+  const auto [basis, shape] = GetParam();
+  SparseForest small(shape, restriction_for(basis)), large(shape, restriction_for(basis));
+  refine_randomly(small, 6, 40, 1);
+  refine_randomly(large, 8, 200, 2);
+  const SparseQuadrature local{.lifting = LiftingIntegrals::kLocal};
+  const SparseTransform a(small, basis, local), b(large, basis, local);
+  int common = 0;
+  for (uint32_t v = 0; v < small.vertex_count(); ++v) {
+    const auto w = large.find_vertex(small.position(v));
+    if (!w || small.vertex_level(v) == 0) continue;
+    ++common;
+    ASSERT_EQ(a.lifting_weights(v), b.lifting_weights(*w)) << "vertex " << v;
+    ASSERT_GT(a.lifting_weights(v)[0], 0);
+  }
+  EXPECT_GT(common, 10);
+}
+
+TEST(SparseTransform, LocalRuleWeightsCostTheForestNotItsDepth) {
+  // One path to level 22 under Butterfly's rule: the dense integrals at that level would need
+  // 4^22 faces; the local rule reads a few rings per vertex present.
+  SparseForest forest(ShapeKind::kIcosahedron, Restriction::kTwoNeighbourhood);
+  ASSERT_TRUE(forest.insert(TriangleId::parse("13-0123012301230123012301").value()));
+  ASSERT_EQ(forest.level(), 22);
+  const SparseTransform t(forest, Basis::kLiftedButterfly,
+                          SparseQuadrature{.lifting = LiftingIntegrals::kLocal});
+  const FlatVector<double> original = random_coefficients(forest, Basis::kLiftedButterfly, 4);
+  FlatVector<double> c = original;
+  t.synthesise(c);
+  t.analyse(c);
+  for (size_t i = 0; i < c.size(); ++i) ASSERT_NEAR(c[i], original[i], 1e-10) << i;
+  // On a near-regular mesh a vertex's one-point area is four times its children's: s near 1/8.
+  for (uint32_t v = forest.vertex_count() - 50; v < forest.vertex_count(); ++v) {
+    EXPECT_NEAR(t.lifting_weights(v)[0], 0.125, 0.02);
+  }
+}
+
 TEST(SparseTransform, RejectsWeakRestrictionsShortArraysAndChangedForests) {
   SparseForest loose(ShapeKind::kOctahedron, Restriction::kNone);
   loose.refine(TriangleId::root(1));

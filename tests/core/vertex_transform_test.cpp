@@ -109,6 +109,68 @@ TEST_P(VertexBasisOnShape, UnliftedWaveletsDoNotHaveAVanishingIntegral) {
   }
 }
 
+// The local rule (basis.h): a level's weights come from that level and the next alone, so a
+// forest cut at any depth has the same weights there, to the bit; the paper's rule does not.
+TEST_P(VertexBasisOnShape, LocalLiftingWeightsDoNotDependOnTheForestsDepth) {
+  const GeodesicForest shallow(GetParam(), 3), deep(GetParam(), 5);
+  for (Basis b : {Basis::kLiftedLinear, Basis::kLiftedQuadratic, Basis::kLiftedButterfly}) {
+    const VertexTransform a(shallow, b, LiftingIntegrals::kLocal);
+    const VertexTransform c(deep, b, LiftingIntegrals::kLocal);
+    const VertexTransform a_finest(shallow, b), c_finest(deep, b);
+    EXPECT_EQ(c.lifting_integrals(), LiftingIntegrals::kLocal);
+    EXPECT_EQ(c_finest.lifting_integrals(), LiftingIntegrals::kFinest);
+    int finest_differs = 0;
+    for (int j = 0; j < 3; ++j) {
+      ASSERT_EQ(a.lift_v1(j).size(), c.lift_v1(j).size());
+      for (size_t i = 0; i < a.lift_v1(j).size(); ++i) {
+        ASSERT_EQ(a.lift_v1(j)[i], c.lift_v1(j)[i]) << basis_name(b) << " level " << j;
+        ASSERT_EQ(a.lift_v2(j)[i], c.lift_v2(j)[i]) << basis_name(b) << " level " << j;
+        finest_differs += a_finest.lift_v1(j)[i] != c_finest.lift_v1(j)[i];
+      }
+    }
+    EXPECT_GT(finest_differs, 0) << basis_name(b);
+  }
+}
+
+TEST_P(VertexBasisOnShape, LocalLiftingReconstructsPerfectly) {
+  const int level = 5;
+  const GeodesicForest forest(GetParam(), level);
+  const auto f =
+      sample_vertices(forest, level, [](const Vec3& p) { return std::sin(4 * p.x) + p.y * p.z; });
+  for (Basis b : {Basis::kLiftedLinear, Basis::kLiftedQuadratic, Basis::kLiftedButterfly}) {
+    const VertexTransform t(forest, b, LiftingIntegrals::kLocal);
+    auto c = f;
+    t.analyse(c, level);
+    t.synthesise(c, 0, level);
+    for (size_t k = 0; k < c.size(); ++k) ASSERT_NEAR(c[k], f[k], 1e-12) << basis_name(b);
+  }
+}
+
+// The local integrals are the one-point rule where the paper's are exact for phi_{j,k}: the
+// wavelets' integrals no longer vanish exactly but stay small beside the unlifted ones.
+TEST_P(VertexBasisOnShape, LocalLiftingLeavesSmallWaveletIntegrals) {
+  const int level = 6;
+  const GeodesicForest forest(GetParam(), level);
+  const auto w = vertex_areas(forest, level);
+  for (auto [b, plain] : {std::pair{Basis::kLiftedLinear, Basis::kLinear},
+                          std::pair{Basis::kLiftedQuadratic, Basis::kQuadratic},
+                          std::pair{Basis::kLiftedButterfly, Basis::kButterfly}}) {
+    const VertexTransform lifted(forest, b, LiftingIntegrals::kLocal);
+    const VertexTransform unlifted(forest, plain);
+    double worst_lifted = 0, worst_unlifted = 0;
+    for (uint32_t m = forest.vertex_count(1); m < forest.vertex_count(2); m += 5) {
+      const auto [il, ml] = integrate(cascade_wavelet(lifted, 1, m, level), w);
+      const auto [iu, mu] = integrate(cascade_wavelet(unlifted, 1, m, level), w);
+      worst_lifted = std::max(worst_lifted, std::abs(il) / ml);
+      worst_unlifted = std::max(worst_unlifted, std::abs(iu) / mu);
+    }
+    std::printf("%s %s: |integral| / mass lifted local %.3g, unlifted %.3g\n",
+                std::string(basis_name(b)).c_str(), std::string(shape_name(GetParam())).c_str(),
+                worst_lifted, worst_unlifted);
+    EXPECT_LT(worst_lifted, 0.1 * worst_unlifted) << basis_name(b);
+  }
+}
+
 TEST(VertexTransform, HemisphereBoundaryStencilsUseOnlyExistingVertices) {
   const GeodesicForest forest(ShapeKind::kHemisphere, 4);
   for (Basis b : {Basis::kQuadratic, Basis::kButterfly}) {

@@ -45,4 +45,22 @@ std::string_view basis_name(Basis b);
 std::optional<Basis> parse_basis(std::string_view name);
 std::span<const Basis> all_bases();
 
+// Where the lifted vertex bases take the integrals I_{j,k} of their scaling functions, from which
+// the primal lifting weights s_{j,k,m} = I_{j+1,m} / (2 I_{j,k}) follow (section 3.5). Any rule
+// gives perfect reconstruction; a rule only changes how nearly the wavelets' integrals vanish.
+enum class LiftingIntegrals : uint8_t {
+  // The paper's: the one-point rule at the finest level L, coarsened to level j with the
+  // refinement relation phi_{j,k} = phi_{j+1,k} + sum_m s~_{j,k,m} phi_{j+1,m}. Every weight
+  // depends on the whole forest down to level L.
+  kFinest,
+  // The one-point rule at level j itself for I_{j,k} (and at level j+1 for I_{j+1,m}): a third of
+  // the areas of the level's faces around the vertex. Local: any client computes it from the
+  // triangle ids around a vertex, whatever else it holds.
+  kLocal,
+};
+// "finest", "local".
+std::string_view lifting_integrals_name(LiftingIntegrals r);
+std::optional<LiftingIntegrals> parse_lifting_integrals(std::string_view name);
+std::span<const LiftingIntegrals> all_lifting_integrals();
+
 }  // namespace spherelet

@@ -250,7 +250,11 @@ struct SparseQuadrature {
   // >= forest.level(): as the dense forest of that level computes them, so that the transform
   //     equals WaveletTransform on GeodesicForest(shape, level). Time and memory grow as 4^level
   //     near coarse vertices: for tests and small levels.
+  // For the lifted vertex bases with lifting == kLocal, `level` does not matter: I_{j,k} is the
+  // one-point rule at level j, computed from the ids around the vertex whether or not those faces
+  // are present, so the weights equal the dense transform's with kLocal on any forest.
   int level = -1;
+  LiftingIntegrals lifting = LiftingIntegrals::kFinest;
 };
 
 // Analysis and synthesis on a sparse forest, one slot per vertex (vertex bases) or per triangle
@@ -262,8 +266,10 @@ struct SparseQuadrature {
 //   ignored); after synthesis every triangle's slot holds its lambda. After analysis the roots
 //   hold lambda_0, child m = 1..3 of a subdivided face holds gamma_{j,m} (section 3.6 stores them
 //   "with the children") and every central child holds 0.
-// Given the same filters (SparseQuadrature{L}), synthesis gives the values of the dense synthesis
-// at level L of the same coefficients with every absent one zero, and analysis inverts it.
+// Given the same filters (SparseQuadrature{L}, or for the vertex bases SparseQuadrature{.lifting =
+// kLocal} against the dense transform with kLocal), synthesis gives the values of the dense
+// synthesis at level L of the same coefficients with every absent one zero, and analysis inverts
+// it.
 class SparseTransform {
  public:
   // Throws std::invalid_argument when the forest's restriction is weaker than the basis needs or
@@ -272,6 +278,7 @@ class SparseTransform {
   SparseTransform(const SparseForest& forest, Basis basis, SparseQuadrature quadrature = {});
 
   Basis basis() const { return basis_; }
+  LiftingIntegrals lifting_integrals() const { return lifting_; }
   const SparseForest& forest() const { return *forest_; }
   size_t coefficient_count() const;
 
@@ -310,6 +317,7 @@ class SparseTransform {
   void build_vertex(SparseQuadrature q);
   void build_lifting_at_level(int stop);
   void build_lifting_locally();
+  void build_lifting_by_local_rule();
   void build_face(SparseQuadrature q);
   std::vector<std::array<double, 3>> face_quadrature(
       const std::vector<std::vector<uint32_t>>& by_level, SparseQuadrature q);
@@ -325,6 +333,7 @@ class SparseTransform {
 
   const SparseForest* forest_;
   Basis basis_;
+  LiftingIntegrals lifting_;
   int sites_ = 0;
   uint32_t triangles_ = 0, vertices_ = 0;  // the forest's size when the transform was made
   std::vector<VertexLevel> vertex_levels_;

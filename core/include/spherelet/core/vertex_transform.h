@@ -8,7 +8,8 @@
 //   AnalysisII(j):  lambda_{j,v1} += s_{j,v1,m} gamma_{j,m},  lambda_{j,v2} += s_{j,v2,m} gamma
 //   SynthesisI/II:  the same steps undone in reverse order,
 //
-// with s_{j,k,m} = I_{j+1,m} / (2 I_{j,k}) and I_{j,k} the integral of phi_{j,k} (section 3.5).
+// with s_{j,k,m} = I_{j+1,m} / (2 I_{j,k}) and I_{j,k} the integral of phi_{j,k} (section 3.5),
+// taken by the paper's rule (LiftingIntegrals::kFinest) or the local one (kLocal, basis.h).
 
 #include <array>
 #include <vector>
@@ -39,7 +40,8 @@ struct PredictionStencil {
 class VertexTransform final : public WaveletTransform {
  public:
   // REQUIRES: is_vertex_basis(basis).
-  VertexTransform(const GeodesicForest& forest, Basis basis);
+  VertexTransform(const GeodesicForest& forest, Basis basis,
+                  LiftingIntegrals lifting = LiftingIntegrals::kFinest);
 
   // The stencil predicting the vertices new at level j+1.
   const PredictionStencil& prediction(int j) const { return prediction_[j]; }
@@ -59,7 +61,8 @@ class VertexTransform final : public WaveletTransform {
 
  private:
   void build_prediction(int j);
-  void build_lifting();
+  void build_lifting_finest();
+  void build_lifting_local();
   void predict(std::span<double> c, int j, double sign) const;
   void update(std::span<double> c, int j, double sign) const;
 

@@ -33,6 +33,8 @@ class WaveletTransform {
   WaveletTransform& operator=(const WaveletTransform&) = delete;
 
   Basis basis() const { return basis_; }
+  // The rule for the lifted vertex bases' integrals (section 3.5); kFinest for the others.
+  LiftingIntegrals lifting_integrals() const { return lifting_; }
   const GeodesicForest& forest() const { return *forest_; }
   // The number of scaling coefficients at level j: vertex_count(j) or face_count(j).
   size_t coefficient_count(int j) const;
@@ -45,7 +47,8 @@ class WaveletTransform {
   void synthesise(std::span<double> c, int coarse, int fine) const;
 
  protected:
-  WaveletTransform(const GeodesicForest& forest, Basis basis) : forest_(&forest), basis_(basis) {}
+  WaveletTransform(const GeodesicForest& forest, Basis basis, LiftingIntegrals lifting)
+      : forest_(&forest), basis_(basis), lifting_(lifting) {}
 
   // One level: lambda_{j+1} -> (lambda_j, gamma_j), and back (AnalysisI/II, SynthesisI/II).
   // `scratch` holds scratch_size(j + 1) doubles for this call alone.
@@ -56,9 +59,13 @@ class WaveletTransform {
  private:
   const GeodesicForest* forest_;
   Basis basis_;
+  LiftingIntegrals lifting_;
 };
 
-// The transform of `basis` on `forest`; the forest must outlive it.
-std::unique_ptr<WaveletTransform> make_transform(const GeodesicForest& forest, Basis basis);
+// The transform of `basis` on `forest`; the forest must outlive it. `lifting` matters for the
+// lifted vertex bases only (the face bases' filters rest on exact areas and are the same).
+std::unique_ptr<WaveletTransform> make_transform(
+    const GeodesicForest& forest, Basis basis,
+    LiftingIntegrals lifting = LiftingIntegrals::kFinest);
 
 }  // namespace spherelet
