@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "spherelet/core/parallel.h"
@@ -45,6 +46,70 @@ FlatVector<double> vertex_areas(const GeodesicForest& forest, int j) {
       const double third = area[i] / 3;
       for (uint32_t v : faces[first + i]) w[v] += third;
     }
+  }
+  return w;
+}
+
+double ring_weight(std::span<const double> areas) {
+  if (areas.size() > kMaxRing)
+    throw std::invalid_argument("more faces around a vertex than a ring holds");
+  std::array<double, kMaxRing> sorted;
+  std::copy(areas.begin(), areas.end(), sorted.begin());
+  std::sort(sorted.begin(), sorted.begin() + static_cast<ptrdiff_t>(areas.size()));
+  double sum = 0;
+  for (size_t k = 0; k < areas.size(); ++k) sum += sorted[k] / 3;
+  return sum;
+}
+
+namespace {
+
+// The areas of the level-j faces around corner `slot` of `face`, walking across the edges at the
+// corner one way round and, if a boundary stops the walk, the other way from the start (as
+// sparse_forest.cpp walks a ring of ids).
+size_t ring_areas(const GeodesicForest& forest, int j, uint32_t face, int slot,
+                  std::span<const double> area, std::array<double, kMaxRing>& out) {
+  size_t n = 0;
+  out[n++] = area[face];
+  uint32_t f = face;
+  int s = slot;
+  for (;;) {
+    const FaceEdge e = forest.across(j, f, (s + 1) % 3);
+    if (!e.valid()) break;
+    if (e.face == face) return n;
+    f = static_cast<uint32_t>(e.face);
+    s = (e.edge + 1) % 3;  // shared edges run opposite ways
+    if (n == kMaxRing) throw std::logic_error("a vertex with more faces than a ring holds");
+    out[n++] = area[f];
+  }
+  f = face;
+  s = slot;
+  for (;;) {
+    const FaceEdge e = forest.across(j, f, (s + 2) % 3);
+    if (!e.valid()) break;
+    f = static_cast<uint32_t>(e.face);
+    s = (e.edge + 2) % 3;
+    if (n == kMaxRing) throw std::logic_error("a vertex with more faces than a ring holds");
+    out[n++] = area[f];
+  }
+  return n;
+}
+
+}  // namespace
+
+FlatVector<double> ring_vertex_areas(const GeodesicForest& forest, int j) {
+  const FlatVector<double> area = face_areas(forest, j);
+  const auto faces = forest.faces(j);
+  // One corner (face << 2 | slot) per vertex: any face around it starts its walk.
+  FlatVector<uint32_t> corner(forest.vertex_count(j));
+  for (size_t f = 0; f < faces.size(); ++f) {
+    for (uint32_t s = 0; s < 3; ++s) corner[faces[f][s]] = static_cast<uint32_t>(f << 2) | s;
+  }
+  FlatVector<double> w(corner.size());
+  std::array<double, kMaxRing> ring;
+  for (size_t v = 0; v < w.size(); ++v) {
+    const size_t n =
+        ring_areas(forest, j, corner[v] >> 2, static_cast<int>(corner[v] & 3), area, ring);
+    w[v] = ring_weight(std::span<const double>(ring.data(), n));
   }
   return w;
 }

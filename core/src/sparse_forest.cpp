@@ -420,14 +420,18 @@ class StencilGeometry {
     return faces;
   }
 
-  // The one-point rule of quadrature.h's vertex_areas.
+  // The one-point rule of quadrature.h's vertex_areas, summed as ring_weight sums it (so the
+  // local lifting rule has the dense transform's bits).
   double one_point(Corner v) {
-    double sum = 0;
-    for (TriangleId f : ring(v)) {
-      const Corners c = geometry_.corners(f);
-      sum += spherical_triangle_area(c[0], c[1], c[2]) / 3;
+    const std::vector<TriangleId> faces = ring(v);
+    std::array<double, kMaxRing> area;
+    if (faces.size() > kMaxRing)
+      throw std::logic_error("a vertex with more faces than a ring holds");
+    for (size_t k = 0; k < faces.size(); ++k) {
+      const Corners c = geometry_.corners(faces[k]);
+      area[k] = spherical_triangle_area(c[0], c[1], c[2]);
     }
-    return sum;
+    return ring_weight(std::span<const double>(area.data(), faces.size()));
   }
 
   // Every vertex m of the next level whose stencil holds v, with the sum of v's weights in it.

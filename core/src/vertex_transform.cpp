@@ -130,14 +130,15 @@ void VertexTransform::build_lifting_finest() {
 }
 
 // The local rule: I_{j,k} and I_{j+1,m} by the one-point rule at their own levels, so a weight
-// depends only on the faces around v1, v2 and m (what a sparse client can compute from ids).
+// depends only on the faces around v1, v2 and m (what a sparse client can compute from ids, and
+// to the bit: ring_vertex_areas sums as the sparse transform does).
 void VertexTransform::build_lifting_local() {
   const int top = forest().level();
   lift_v1_.resize(top);
   lift_v2_.resize(top);
-  FlatVector<double> coarse = vertex_areas(forest(), 0);
+  FlatVector<double> coarse = ring_vertex_areas(forest(), 0);
   for (int j = 0; j < top; ++j) {
-    FlatVector<double> fine = vertex_areas(forest(), j + 1);
+    FlatVector<double> fine = ring_vertex_areas(forest(), j + 1);
     const PredictionStencil& p = prediction_[j];
     auto& s1 = lift_v1_[j];
     auto& s2 = lift_v2_[j];

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
+#include <vector>
 
 #include "param_names.h"
 
@@ -28,6 +31,30 @@ TEST_P(QuadratureOnEveryShape, VertexAreasSumToTheShapeArea) {
   const auto w = vertex_areas(forest, 4);
   ASSERT_EQ(w.size(), forest.vertex_count(4));
   EXPECT_NEAR(std::accumulate(w.begin(), w.end(), 0.0), forest.shape().total_area(), 1e-12);
+}
+
+TEST_P(QuadratureOnEveryShape, RingVertexAreasAreTheVertexAreas) {
+  const GeodesicForest forest(GetParam(), 4);
+  for (int j = 0; j <= 4; ++j) {
+    const auto ring = ring_vertex_areas(forest, j), w = vertex_areas(forest, j);
+    ASSERT_EQ(ring.size(), w.size());
+    for (size_t v = 0; v < w.size(); ++v) ASSERT_NEAR(ring[v], w[v], 1e-15 * w[v]) << j << " " << v;
+  }
+}
+
+TEST(Quadrature, RingWeightHasTheSameBitsInAnyOrderAndRefusesHugeRings) {
+  std::array<double, 6> a = {0.1, 1e-3, 0.3, 0.07, 2.5e-2, 0.2};
+  const double first = ring_weight(a);
+  EXPECT_NEAR(first, (0.1 + 1e-3 + 0.3 + 0.07 + 2.5e-2 + 0.2) / 3, 1e-16);
+  std::sort(a.begin(), a.end());
+  int orders = 0;
+  do {
+    ASSERT_EQ(ring_weight(a), first);
+    ++orders;
+  } while (std::next_permutation(a.begin(), a.end()));
+  EXPECT_EQ(orders, 720);
+  const std::vector<double> huge(kMaxRing + 1, 1.0);
+  EXPECT_THROW(ring_weight(huge), std::invalid_argument);
 }
 
 TEST_P(QuadratureOnEveryShape, SquareMomentsSumToOneInEveryFace) {

@@ -475,13 +475,22 @@ TEST_P(SparseLocalRuleOn, SynthesisEqualsDenseLocalSynthesisWithAbsentCoefficien
   const SparseTransform st(sparse, basis, SparseQuadrature{.lifting = LiftingIntegrals::kLocal});
   EXPECT_EQ(st.lifting_integrals(), LiftingIntegrals::kLocal);
   const auto dt = make_transform(dense, basis, LiftingIntegrals::kLocal);
+  const auto index = dense_vertex_index(dense);
+  // The weights themselves are the dense ones to the bit.
+  const auto& vt = dynamic_cast<const VertexTransform&>(*dt);
+  for (uint32_t v = static_cast<uint32_t>(sparse.shape().vertices.size());
+       v < sparse.vertex_count(); ++v) {
+    const int j = sparse.vertex_level(v) - 1;
+    const size_t i = index.at(bits(sparse.position(v))) - dense.stencils(j).first_vertex;
+    ASSERT_EQ(st.lifting_weights(v)[0], vt.lift_v1(j)[i]) << "vertex " << v;
+    ASSERT_EQ(st.lifting_weights(v)[1], vt.lift_v2(j)[i]) << "vertex " << v;
+  }
 
   const FlatVector<double> coefficients = random_coefficients(sparse, basis, 11);
   FlatVector<double> c = coefficients;
   st.synthesise(c);
   FlatVector<double> d = zero_extended(sparse, basis, coefficients, dense);
   dt->synthesise(d, 0, level + 1);
-  const auto index = dense_vertex_index(dense);
   double scale = 0;
   for (double x : d) scale = std::max(scale, std::abs(x));
   for (uint32_t v = 0; v < sparse.vertex_count(); ++v) {

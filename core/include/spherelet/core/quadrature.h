@@ -9,6 +9,7 @@
 
 #include <array>
 #include <functional>
+#include <span>
 
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/huge_page_allocator.h"
@@ -24,6 +25,16 @@ FlatVector<double> face_areas(const GeodesicForest& forest, int j);
 // The one-point weight of every vertex of level j: a third of the areas of the faces around it.
 // The weights sum to the shape's area.
 FlatVector<double> vertex_areas(const GeodesicForest& forest, int j);
+
+// The one-point weight of a vertex from the areas of the faces around it, given in any order: a
+// third of each, summed smallest first, so that every walk around the vertex (the dense forest's,
+// or a sparse client's from triangle ids) gives the same bits. The local lifting rule (basis.h)
+// takes its integrals so. REQUIRES (throws std::invalid_argument): areas.size() <= kMaxRing.
+inline constexpr size_t kMaxRing = 16;
+double ring_weight(std::span<const double> areas);
+// ring_weight at every vertex of level j, walking the faces around each vertex across its edges:
+// vertex_areas' values to rounding, in ring_weight's bits.
+FlatVector<double> ring_vertex_areas(const GeodesicForest& forest, int j);
 
 // The points and (equal) weights of the face rule: the edge midpoints, projected.
 std::array<Vec3, 3> face_rule_points(const Vec3& a, const Vec3& b, const Vec3& c);
