@@ -27,7 +27,7 @@ constexpr const char* kEtopo5 = "NETCDF:\"/usr/share/ferret-vis/data/etopo5.cdf\
 struct BuildCommand {
   std::string input = kEtopo5;
   std::string output;
-  std::string shape = "icosahedron", basis = "lifted-butterfly";
+  std::string shape = "icosahedron", basis = "lifted-butterfly", lifting = "local";
   int level = 10, band = 3;
   double quantum = 1;
   bool timings = false;
@@ -146,6 +146,7 @@ void run_build(BuildCommand o) {
   if (!basis) throw std::invalid_argument("unknown basis " + o.basis);
   b.shape = *shape;
   b.basis = *basis;
+  b.lifting = *parse_lifting_integrals(o.lifting);
   b.level = o.level;
   b.band = o.band;
   b.quantum = o.quantum;
@@ -189,6 +190,7 @@ nlohmann::json info_json(const ForestStore& s) {
           {"digest", s.digest()},
           {"shape", shape_name(h.shape)},
           {"basis", basis_name(h.basis)},
+          {"lifting_integrals", lifting_integrals_name(h.lifting)},
           {"level", h.level},
           {"band", h.band},
           {"patch_levels", s.patch_levels()},
@@ -220,6 +222,12 @@ void add_build_command(CLI::App& app) {
   cmd->add_option("--basis", o->basis, "Wavelet basis")
       ->check(CLI::IsMember({"linear", "lifted-linear", "quadratic", "lifted-quadratic",
                              "butterfly", "lifted-butterfly"}))
+      ->capture_default_str();
+  cmd->add_option("--lifting", o->lifting,
+                  "Lifted bases' integrals I_{j,k} (section 3.5): local (the one-point rule at "
+                  "each level, which sparse clients compute from triangle ids) or finest (the "
+                  "paper's, coarsened from level L)")
+      ->check(CLI::IsMember({"local", "finest"}))
       ->capture_default_str();
   cmd->add_option("--level", o->level, "Finest level")
       ->check(CLI::Range(1, 11))

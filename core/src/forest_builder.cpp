@@ -98,7 +98,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   tell(progress, "sampling");
   FlatVector<double> c = sample_concurrently(forest, f);
   tell(progress, "analysing");
-  const VertexTransform t(forest, o.basis);
+  const VertexTransform t(forest, o.basis, o.lifting);
   t.analyse(c, o.level);
   std::vector<int> patch_levels;
   {
@@ -117,6 +117,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   ForestHeader& h = b.header;
   h.shape = o.shape;
   h.basis = o.basis;
+  h.lifting = o.lifting;
   h.level = o.level;
   h.band = o.band;
   h.quantum = o.quantum;

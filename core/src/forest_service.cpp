@@ -91,7 +91,7 @@ std::unique_ptr<ForestService> ForestService::open(const std::string& path, std:
     e->points = std::make_unique<StoreSynthesis>(*s->store_);
   } else {
     e->forest = std::make_unique<GeodesicForest>(h.shape, h.level);
-    e->transform = make_transform(*e->forest, h.basis);
+    e->transform = make_transform(*e->forest, h.basis, h.lifting);  // the rule the file records
     if (!load_coefficients(*s->store_, *e->forest, e->coefficients, &why)) {
       if (error) *error = path + " is refused: " + why;
       return nullptr;

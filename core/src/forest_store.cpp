@@ -43,6 +43,7 @@ std::vector<uint8_t> encode_header(const ForestHeader& h) {
   w.u8(static_cast<uint8_t>(h.basis));
   w.u8(static_cast<uint8_t>(h.level));
   w.u8(static_cast<uint8_t>(h.band));
+  if (h.version >= 2) w.u8(static_cast<uint8_t>(h.lifting));
   w.f64(h.quantum);
   w.str(h.units);
   w.str(h.source);
@@ -58,9 +59,12 @@ std::vector<uint8_t> encode_header(const ForestHeader& h) {
   return w.take();
 }
 
-bool decode_header(std::span<const uint8_t> bytes, ForestHeader& h, std::string* error) {
+bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeader& h,
+                   std::string* error) {
   ByteReader r(bytes);
   const uint8_t shape = r.u8(), basis = r.u8(), level = r.u8(), band = r.u8();
+  // Version 1 predates the choice: its files were built with the paper's rule.
+  const uint8_t lifting = version >= 2 ? r.u8() : static_cast<uint8_t>(LiftingIntegrals::kFinest);
   h.quantum = r.f64();
   h.units = r.str();
   h.source = r.str();
@@ -83,6 +87,8 @@ bool decode_header(std::span<const uint8_t> bytes, ForestHeader& h, std::string*
     why = "its shape is unknown";
   else if (basis > static_cast<uint8_t>(Basis::kLiftedBioHaar))
     why = "its basis is unknown";
+  else if (lifting > static_cast<uint8_t>(LiftingIntegrals::kLocal))
+    why = "its lifting rule is unknown";
   else if (level < 1 || level > 16 || band < 1 || band > level)
     why = "its levels are invalid";
   else if (!(h.quantum > 0) || !std::isfinite(h.quantum))
@@ -93,6 +99,7 @@ bool decode_header(std::span<const uint8_t> bytes, ForestHeader& h, std::string*
   }
   h.shape = static_cast<ShapeKind>(shape);
   h.basis = static_cast<Basis>(basis);
+  h.lifting = static_cast<LiftingIntegrals>(lifting);
   h.level = level;
   h.band = band;
   const size_t want = is_vertex_basis(h.basis) ? base_shape(h.shape).vertices.size()
@@ -156,6 +163,13 @@ double decode_bound(uint8_t code) {
 
 bool write_forest(const std::string& path, const ForestHeader& header, const ForestPatches& patches,
                   std::string* error) {
+  if (header.version != ForestHeader::kVersion &&
+      !(header.version == 1 && header.lifting == LiftingIntegrals::kFinest)) {
+    return fail(error, "format version " + std::to_string(header.version) +
+                           " cannot record this forest (version 1 holds the finest lifting rule "
+                           "only; this spherelet writes version " +
+                           std::to_string(ForestHeader::kVersion) + ")");
+  }
   const std::vector<uint8_t> head = encode_header(header);
   const std::vector<uint8_t> index = encode_index(patches);
   std::vector<uint8_t> data;
@@ -165,7 +179,7 @@ bool write_forest(const std::string& path, const ForestHeader& header, const For
   }
   ByteWriter pre;
   for (char c : kMagic) pre.u8(static_cast<uint8_t>(c));
-  pre.u32(ForestHeader::kVersion);
+  pre.u32(header.version);
   pre.u32(kSectionCount);
   uint64_t offset = kPreamble + kTableEntry * kSectionCount + 4;
   const std::pair<Section, const std::vector<uint8_t>*> sections[] = {
@@ -280,7 +294,7 @@ bool ForestStore::parse(std::string* error) {
       return fail(error, std::string("its ") + names[i] + " section fails its checksum (corrupt)");
     }
   }
-  if (!decode_header(parts[0], header_, error)) return false;
+  if (!decode_header(parts[0], version, header_, error)) return false;
   header_.version = version;
   // The patch levels follow from the header exactly as PatchLayout makes them.
   const int L = header_.level;

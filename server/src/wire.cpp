@@ -29,6 +29,7 @@ spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>
   info.set_dataset(header.source);
   info.set_shape(std::string(shape_name(header.shape)));
   info.set_basis(std::string(basis_name(header.basis)));
+  info.set_lifting_integrals(std::string(lifting_integrals_name(header.lifting)));
   info.set_level(header.level);
   info.set_band(header.band);
   for (int level : patch_levels) info.add_patch_levels(level);

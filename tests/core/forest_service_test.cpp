@@ -53,7 +53,7 @@ Fixture& fixture(Basis basis) {
   f.service = ForestService::open(f.path, &error);
   EXPECT_TRUE(f.service) << error;
   f.forest = std::make_unique<GeodesicForest>(o.shape, o.level);
-  f.transform = make_transform(*f.forest, basis);
+  f.transform = make_transform(*f.forest, basis, f.service->header().lifting);
   EXPECT_TRUE(load_coefficients(f.service->store(), *f.forest, f.full, &error)) << error;
   f.transform->synthesise(f.full, 0, o.level);
   return f;
@@ -267,6 +267,49 @@ TEST_P(ForestServiceBases, RegionWalkGivesOneLevelPerStep) {
 
 TEST_P(ForestServiceBases, ElevationNeedsNoDenseTablesForTheUnliftedBases) {
   EXPECT_EQ(fixture(GetParam()).service->sparse_elevation(), !is_lifted(GetParam()));
+}
+
+// The service synthesises with the rule its file records: its elevations are the synthesis with
+// that rule, and not with the other one.
+TEST(ForestService, ElevationUsesTheLiftingRuleTheFileRecords) {
+  for (LiftingIntegrals rule : all_lifting_integrals()) {
+    BuildOptions o;
+    o.shape = ShapeKind::kOctahedron;
+    o.basis = Basis::kLiftedButterfly;
+    o.lifting = rule;
+    o.level = 5;
+    o.band = 2;
+    o.quantum = 0.25;
+    const BuiltForest built = build_forest(o, relief);
+    const std::string path =
+        (fs::temp_directory_path() /
+         ("spherelet-service-rule-" + std::string(lifting_integrals_name(rule)) + ".forest"))
+            .string();
+    std::string error;
+    ASSERT_TRUE(write_forest(path, built.header, built.patches, &error)) << error;
+    const auto service = ForestService::open(path, &error);
+    ASSERT_TRUE(service) << error;
+    EXPECT_EQ(service->header().lifting, rule);
+    const GeodesicForest forest(o.shape, o.level);
+    FlatVector<double> same, other;
+    ASSERT_TRUE(load_coefficients(service->store(), forest, same, &error)) << error;
+    other = same;
+    make_transform(forest, o.basis, rule)->synthesise(same, 0, o.level);
+    const LiftingIntegrals wrong =
+        rule == LiftingIntegrals::kLocal ? LiftingIntegrals::kFinest : LiftingIntegrals::kLocal;
+    make_transform(forest, o.basis, wrong)->synthesise(other, 0, o.level);
+    double differs = 0;
+    const auto pos = forest.positions();
+    for (uint32_t v = 0; v < same.size(); v += 101) {
+      const auto e = service->elevation(to_lat_lon(pos[v]), 0);
+      ASSERT_TRUE(e);
+      EXPECT_NEAR(e->value, same[v], 1e-6 * (1 + std::abs(same[v])));
+      EXPECT_EQ(same[v], built.representation[v]);
+      differs = std::max(differs, std::abs(other[v] - same[v]));
+    }
+    EXPECT_GT(differs, 1e-3) << lifting_integrals_name(rule);
+    fs::remove(path);
+  }
 }
 
 TEST(ForestService, OpenFailsWithMissingFile) {

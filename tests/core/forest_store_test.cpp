@@ -64,6 +64,8 @@ TEST_F(ForestStoreFile, OpensWhatWasWritten) {
   const ForestHeader& h = s->header();
   EXPECT_EQ(h.shape, ShapeKind::kOctahedron);
   EXPECT_EQ(h.basis, Basis::kLiftedButterfly);
+  EXPECT_EQ(h.version, ForestHeader::kVersion);
+  EXPECT_EQ(h.lifting, LiftingIntegrals::kLocal);  // build_forest's default
   EXPECT_EQ(h.level, 4);
   EXPECT_EQ(h.band, 2);
   EXPECT_EQ(h.quantum, 0.001);
@@ -143,6 +145,47 @@ TEST_F(ForestStoreFile, OpenFailsWithFutureVersion) {
   b[8] = 9;  // the version field follows the magic
   overwrite(b);
   EXPECT_NE(refusal().find("newer"), std::string::npos);
+}
+
+// Version 1 predates the lifting rule in the header: its files were built with the paper's rule
+// and are read as such, bit for bit the same patches.
+TEST_F(ForestStoreFile, VersionOneFilesAreReadWithThePapersLiftingRule) {
+  ForestHeader old = built_.header;
+  old.version = 1;
+  old.lifting = LiftingIntegrals::kFinest;
+  std::string error;
+  ASSERT_TRUE(write_forest(path_, old, built_.patches, &error)) << error;
+  EXPECT_EQ(bytes()[8], 1);  // the version field follows the magic
+  const auto s = ForestStore::open(path_, &error);
+  ASSERT_TRUE(s) << error;
+  EXPECT_EQ(s->header().version, 1u);
+  EXPECT_EQ(s->header().lifting, LiftingIntegrals::kFinest);
+  EXPECT_EQ(s->header().root_lambda, built_.header.root_lambda);
+  EXPECT_EQ(s->patch(TriangleId::from_index(2, 5))->coefficient_count,
+            built_.patches.entries[1][5].coefficient_count);
+}
+
+TEST_F(ForestStoreFile, WriteFailsForAVersionThatCannotRecordTheRule) {
+  const std::vector<char> before = bytes();
+  ForestHeader h = built_.header;
+  h.version = 1;  // version 1 cannot say "local"
+  std::string error;
+  EXPECT_FALSE(write_forest(path_, h, built_.patches, &error));
+  EXPECT_NE(error.find("version 1"), std::string::npos) << error;
+  h.version = 7;
+  EXPECT_FALSE(write_forest(path_, h, built_.patches, &error));
+  EXPECT_EQ(bytes(), before);
+}
+
+TEST_F(ForestStoreFile, EachLiftingRuleIsReadBack) {
+  for (LiftingIntegrals rule : all_lifting_integrals()) {
+    ForestHeader h = built_.header;
+    h.lifting = rule;
+    ASSERT_TRUE(write_forest(path_, h, built_.patches, nullptr));
+    const auto s = ForestStore::open(path_, nullptr);
+    ASSERT_TRUE(s);
+    EXPECT_EQ(s->header().lifting, rule);
+  }
 }
 
 TEST_F(ForestStoreFile, OpenFailsWithSomethingElse) {

@@ -50,7 +50,9 @@ struct World {
   RunningServer server;
   std::vector<double> root_lambda;
   GeodesicForest forest{ShapeKind::kIcosahedron, kLevel};
-  std::unique_ptr<WaveletTransform> transform = make_transform(forest, Basis::kLiftedButterfly);
+  // The client synthesises with the rule the forest records (/v1/info's lifting_integrals).
+  std::unique_ptr<WaveletTransform> transform =
+      make_transform(forest, Basis::kLiftedButterfly, test_forest()->header().lifting);
   std::unique_ptr<PatchLayout> layout;
   FlatVector<double> full;  // the full-resolution representation at every finest vertex
 

@@ -93,6 +93,7 @@ TEST(ServerTest, InfoDescribesTheForestAsJsonInTheSchemaMapping) {
   EXPECT_EQ(info["forest_version"], test_forest()->store().digest());
   EXPECT_EQ(info["shape"], "icosahedron");
   EXPECT_EQ(info["basis"], "lifted-butterfly");
+  EXPECT_EQ(info["lifting_integrals"], "local");  // what build_forest writes by default
   EXPECT_EQ(info["level"], kLevel);
   EXPECT_EQ(info["units"], "m");
   EXPECT_EQ(info["patch_levels"], json(test_forest()->store().patch_levels()));

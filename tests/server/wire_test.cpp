@@ -88,6 +88,7 @@ TEST(WireTest, InfoMapsTheHeader) {
   EXPECT_EQ(info.forest_version(), "abc123");
   EXPECT_EQ(info.shape(), "icosahedron");
   EXPECT_EQ(info.basis(), "lifted-butterfly");
+  EXPECT_EQ(info.lifting_integrals(), lifting_integrals_name(h.lifting));
   EXPECT_EQ(info.patch_levels_size(), 4);
   EXPECT_EQ(info.min_max_error(), 0);
   const auto j = nlohmann::json::parse(to_json(info));

@@ -25,6 +25,9 @@ namespace spherelet {
 struct BuildOptions {
   ShapeKind shape = ShapeKind::kIcosahedron;
   Basis basis = Basis::kLiftedButterfly;
+  // Forest files use the local rule by default: a client holding only some patches computes the
+  // same lifting weights from triangle ids (basis.h, docs/core.md).
+  LiftingIntegrals lifting = LiftingIntegrals::kLocal;
   int level = 10;
   int band = 3;
   double quantum = 1;  // in the source's units

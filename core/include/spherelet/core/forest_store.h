@@ -29,10 +29,15 @@ struct ErrorSummary {
 };
 
 struct ForestHeader {
-  static constexpr uint32_t kVersion = 1;
+  // 2: the header records the lifting rule. Version 1 files are read as kFinest, the rule every
+  // spherelet used before the choice existed (docs/format.md, "Evolving").
+  static constexpr uint32_t kVersion = 2;
   uint32_t version = kVersion;
   ShapeKind shape = ShapeKind::kIcosahedron;
   Basis basis = Basis::kLiftedButterfly;
+  // How the lifted bases' weights were computed (basis.h): everything that synthesises the file's
+  // coefficients must use the same rule to get the same surface.
+  LiftingIntegrals lifting = LiftingIntegrals::kLocal;
   int level = 0;       // finest level L
   int band = 3;        // levels per patch (patch_layout.h)
   double quantum = 1;  // gamma = q * quantum
@@ -78,6 +83,8 @@ struct ForestPatches {
 
 // Writes the forest file atomically: a temporary file beside `path`, fsync, rename, fsync of the
 // folder. On failure returns false with one sentence in *error and leaves any old file intact.
+// Writes format header.version: kVersion, or 1 (what older readers take) if the lifting rule is
+// kFinest, which version 1 implies.
 bool write_forest(const std::string& path, const ForestHeader& header, const ForestPatches& patches,
                   std::string* error);
 
