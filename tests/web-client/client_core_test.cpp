@@ -37,7 +37,42 @@ Built build(ShapeKind shape, Basis basis) {
   o.band = 2;
   o.quantum = 0.25;
   Built b{build_forest(o, relief), {}};
-  b.info = {shape, basis, kLevel, o.band, o.quantum, b.forest.header.root_lambda};
+  b.info = {shape,
+            basis,
+            kLevel,
+            o.band,
+            o.quantum,
+            b.forest.header.root_lambda,
+            LiftingIntegrals::kFinest};
+  return b;
+}
+
+// The same by hand for a lifting rule of our choice: sample, analyse with the dense transform
+// under that rule, quantize, cut into patches in the canonical order (patch_layout.h).
+Built build_lifted(ShapeKind shape, Basis basis, LiftingIntegrals lifting) {
+  constexpr int kBand = 2;
+  constexpr double kQuantum = 0.25;
+  Built b;
+  b.forest.forest = std::make_unique<GeodesicForest>(shape, kLevel);
+  const GeodesicForest& dense = *b.forest.forest;
+  FlatVector<double> c = sample_vertices(dense, kLevel, relief);
+  VertexTransform(dense, basis, lifting).analyse(c, kLevel);
+  const PatchLayout layout(dense, kBand);
+  for (int a : layout.patch_levels()) {
+    b.forest.patches.patch_levels.push_back(a);
+    auto& entries = b.forest.patches.entries.emplace_back(dense.face_count(a));
+    for (uint64_t f = 0; f < entries.size(); ++f) {
+      std::vector<int64_t> q;
+      for (uint32_t v : layout.patch_vertices(TriangleId::from_index(a, f))) {
+        q.push_back(static_cast<int64_t>(std::llround(c[v] / kQuantum)));
+      }
+      encode_coefficients(q, entries[f].coefficients);
+      entries[f].coefficient_count = static_cast<uint32_t>(q.size());
+    }
+  }
+  b.info = {shape,  basis,    kLevel,
+            kBand,  kQuantum, std::vector<double>(c.begin(), c.begin() + dense.vertex_count(0)),
+            lifting};
   return b;
 }
 
@@ -80,7 +115,7 @@ FlatVector<double> dense_truth(const Built& b, const std::vector<PatchInput>& ap
         apply_patch(layout, p.id, p.coefficients, p.coefficient_count, p.quantum, c, &error))
         << error;
   }
-  VertexTransform(dense, b.info.basis).synthesise(c, 0, kLevel);
+  VertexTransform(dense, b.info.basis, b.info.lifting).synthesise(c, 0, kLevel);
   return c;
 }
 
@@ -92,11 +127,7 @@ uint32_t dense_index(const SparseForest& f, const GeodesicForest& dense, uint32_
   return dense.faces(o.id.level() + 1)[4 * o.id.index()][o.edge];
 }
 
-class ClientCoreBases : public ::testing::TestWithParam<testing_names::BasisOnShape> {};
-
-TEST_P(ClientCoreBases, SynthesisIsTheDenseSynthesisOfWhatIsHeld) {
-  const auto [basis, shape] = GetParam();
-  const Built b = build(shape, basis);
+void expect_dense_synthesis(const Built& b) {
   ClientCore core(b.info);
   const std::vector<PatchInput> region = region_over(b, 1);
   std::string error;
@@ -113,6 +144,13 @@ TEST_P(ClientCoreBases, SynthesisIsTheDenseSynthesisOfWhatIsHeld) {
   EXPECT_EQ(mesh.deepest_level, kLevel);
   EXPECT_GT(core.stats().coefficients, 0u);
   EXPECT_EQ(core.stats().patches, region.size());
+}
+
+class ClientCoreBases : public ::testing::TestWithParam<testing_names::BasisOnShape> {};
+
+TEST_P(ClientCoreBases, SynthesisIsTheDenseSynthesisOfWhatIsHeld) {
+  const auto [basis, shape] = GetParam();
+  expect_dense_synthesis(build(shape, basis));
 }
 
 // Every edge of the mesh is used once in each direction (the triangles agree in orientation
@@ -152,6 +190,23 @@ TEST_P(ClientCoreBases, MeshHasNoCracks) {
 INSTANTIATE_TEST_SUITE_P(
     ServedBases, ClientCoreBases,
     ::testing::Combine(::testing::Values(Basis::kLinear, Basis::kQuadratic, Basis::kButterfly),
+                       ::testing::Values(ShapeKind::kTetrahedron, ShapeKind::kOctahedron,
+                                         ShapeKind::kIcosahedron, ShapeKind::kHemisphere)),
+    testing_names::basis_on_shape_name);
+
+// The lifted bases with the local rule: the weights a sparse client computes from triangle ids
+// are the dense forest's, so what it synthesises is the dense synthesis of what it holds.
+class ClientCoreLifted : public ::testing::TestWithParam<testing_names::BasisOnShape> {};
+
+TEST_P(ClientCoreLifted, LocalRuleSynthesisIsTheDenseSynthesisOfWhatIsHeld) {
+  const auto [basis, shape] = GetParam();
+  expect_dense_synthesis(build_lifted(shape, basis, LiftingIntegrals::kLocal));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    LiftedBases, ClientCoreLifted,
+    ::testing::Combine(::testing::Values(Basis::kLiftedLinear, Basis::kLiftedQuadratic,
+                                         Basis::kLiftedButterfly),
                        ::testing::Values(ShapeKind::kTetrahedron, ShapeKind::kOctahedron,
                                          ShapeKind::kIcosahedron, ShapeKind::kHemisphere)),
     testing_names::basis_on_shape_name);

@@ -41,13 +41,17 @@ void sp_free(uint8_t* p) {
 }
 
 int sp_reset(const char* shape, const char* basis, int level, int band, double quantum,
-             const double* root_lambda, uint32_t root_count) {
+             const double* root_lambda, uint32_t root_count, const char* lifting) {
   core.reset();
   const auto s = spherelet::parse_shape(shape ? shape : "");
   if (!s) return fail(std::string("unknown shape '") + (shape ? shape : "") + "'");
   const auto b = spherelet::parse_basis(basis ? basis : "");
   if (!b) return fail(std::string("unknown basis '") + (basis ? basis : "") + "'");
+  const std::string rule = lifting && *lifting ? lifting : "finest";
+  const auto r = spherelet::parse_lifting_integrals(rule);
+  if (!r) return fail("unknown lifting rule '" + rule + "'");
   ClientInfo info;
+  info.lifting = *r;
   info.shape = *s;
   info.basis = *b;
   info.level = level;

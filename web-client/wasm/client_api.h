@@ -15,9 +15,10 @@ uint8_t* sp_alloc(uint32_t bytes);
 void sp_free(uint8_t* p);
 
 // Drops everything held and starts from /v1/info's fields: shape and basis by their names
-// (NUL-terminated), finest level, band, quantum, and one root lambda per base vertex.
+// (NUL-terminated), finest level, band, quantum, one root lambda per base vertex, and the lifting
+// rule by name ("finest", "local"; empty or null: "finest", what forests without the field use).
 int sp_reset(const char* shape, const char* basis, int level, int band, double quantum,
-             const double* root_lambda, uint32_t root_count);
+             const double* root_lambda, uint32_t root_count, const char* lifting);
 
 // One Patch message's fields; changes nothing on failure.
 int sp_apply_patch(uint32_t id_high, uint32_t id_low, int first_level, int last_level,

@@ -157,7 +157,11 @@ void ClientCore::rebuild() {
 }
 
 const SparseTransform& ClientCore::transform() {
-  if (!transform_) transform_ = std::make_unique<SparseTransform>(*forest_, info_.basis);
+  if (!transform_) {
+    SparseQuadrature q;
+    q.lifting = info_.lifting;
+    transform_ = std::make_unique<SparseTransform>(*forest_, info_.basis, q);
+  }
   return *transform_;
 }
 

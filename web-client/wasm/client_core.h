@@ -33,6 +33,10 @@ struct ClientInfo {
   int band = 0;   // levels per patch band
   double quantum = 1;
   std::vector<double> root_lambda;  // one per base vertex
+  // Where the lifted bases take their integrals (basis.h, section 3.5): the rule the forest was
+  // built with. Only kLocal can be reproduced exactly by a sparse client; with kFinest the client
+  // lifts with SparseTransform's local approximation of the dense weights.
+  LiftingIntegrals lifting = LiftingIntegrals::kFinest;
 };
 
 // Nullopt when `info` is one a client can synthesise, else why not.

@@ -37,9 +37,10 @@ void reset_from(const nlohmann::json& info) {
   const std::string shape = info.at("shape").get<std::string>();
   const std::string basis = info.at("basis").get<std::string>();
   const std::vector<double> root = info.at("root_lambda").get<std::vector<double>>();
+  const std::string lifting = info.value("lifting_integrals", "");
   if (sp_reset(shape.c_str(), basis.c_str(), info.at("level").get<int>(),
                info.at("band").get<int>(), info.at("quantum").get<double>(), root.data(),
-               static_cast<uint32_t>(root.size())) != 0) {
+               static_cast<uint32_t>(root.size()), lifting.c_str()) != 0) {
     throw std::runtime_error(std::string("info: ") + sp_error());
   }
 }

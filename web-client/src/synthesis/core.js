@@ -110,27 +110,27 @@ export class Core {
     return this.withBytes(bytes, f);
   }
 
-  // info: the /v1/info JSON. Drops everything held.
+  // f([pointer, ...]) with each string NUL-terminated in the module.
+  withStrings(strings, f, done = []) {
+    if (done.length === strings.length) return f(done);
+    return this.withString(strings[done.length], (p) => this.withStrings(strings, f, [...done, p]));
+  }
+
+  // info: the /v1/info JSON (lifting_integrals: "finest" or "local", the forest's rule; absent means
+  // "finest"). Drops everything held.
   reset(info) {
     if (!info || typeof info !== 'object') throw new TypeError('reset needs the /v1/info object');
     const roots = Float64Array.from(field(info, 'rootLambda', 'root_lambda') ?? []);
+    const rule = field(info, 'liftingIntegrals', 'lifting_integrals');
+    const text = [info.shape, info.basis, rule].map((t) => String(t ?? ''));
     this.call(() =>
-      this.withString(String(info.shape ?? ''), (shape) =>
-        this.withString(String(info.basis ?? ''), (basis) =>
-          this.withBytes(new Uint8Array(roots.buffer), (root) => {
-            const rc = this.x.sp_reset(
-              shape,
-              basis,
-              Number(info.level) | 0,
-              Number(info.band) | 0,
-              Number(info.quantum),
-              root,
-              roots.length,
-            );
-            this.held = rc === 0;
-            if (rc !== 0) throw new Error(`reset: ${this.error()}`);
-          }),
-        ),
+      this.withStrings(text, ([shape, basis, lifting]) =>
+        this.withBytes(new Uint8Array(roots.buffer), (root) => {
+          const rc = this.x.sp_reset(shape, basis, Number(info.level) | 0, Number(info.band) | 0,
+            Number(info.quantum), root, roots.length, lifting);
+          this.held = rc === 0;
+          if (rc !== 0) throw new Error(`reset: ${this.error()}`);
+        }),
       ),
     );
   }

@@ -93,8 +93,12 @@ test('the mesh has no cracks: every edge is shared by two triangles, opposite wa
   assert.equal(used.reduce((s, x) => s + x, 0), vertexCount);
 });
 
-test('what the client synthesised keeps the error promise inside the box', async () => {
-  const core = await loaded();
+// The largest |client - full resolution| over a sample of the vertices inside BOX, for a client
+// holding `stream` (DESIGN.md's promise: <= E at every vertex in the box).
+async function promiseWorst(url, forestInfo, stream) {
+  const core = await loadCore(wasm);
+  core.reset(forestInfo);
+  for (const p of decodePatchStream(stream)) core.applyPatch(p);
   const mesh = core.synthesise({ values: true });
   const degrees = (r) => (r * 180) / Math.PI;
   const inside = [];
@@ -107,21 +111,46 @@ test('what the client synthesised keeps the error promise inside the box', async
     }
   }
   assert.ok(inside.length > 200, `only ${inside.length} vertices in the box`);
-  // The server's full-resolution value (max_error=0) at a sample of them, at the vertex's own
-  // position: DESIGN.md's promise is |client - full resolution| <= E at every vertex in the box.
+  // The server's full-resolution value (max_error=0) at the vertex's own position.
   const stride = Math.max(1, Math.floor(inside.length / 250));
   let worst = 0;
   let checked = 0;
   for (let i = 0; i < inside.length; i += stride) {
     const { v, lat, lon } = inside[i];
-    const truth = await getJson(`${server.url}/v1/elevation?lat=${lat}&lon=${lon}&max_error=0`);
+    const truth = await getJson(`${url}/v1/elevation?lat=${lat}&lon=${lon}&max_error=0`);
     worst = Math.max(worst, Math.abs(mesh.values[v] - truth.value));
     checked += 1;
   }
   assert.ok(checked > 100);
+  return worst;
+}
+
+test('what the client synthesised keeps the error promise inside the box', async () => {
+  const worst = await promiseWorst(server.url, info, region);
   assert.ok(worst <= MAX_ERROR + 1e-6, `the client is ${worst} m off (promise: ${MAX_ERROR} m)`);
   // Not vacuous: the client does not hold everything, so it is not exact everywhere.
   assert.ok(worst > 0, 'the client synthesis equals the full resolution at every sample');
+});
+
+test('a lifted forest keeps the promise with the lifting rule its file records', async () => {
+  // The default earth basis: its weights rest on integrals (section 3.5); the forest records the
+  // local rule, which the client computes from triangle ids exactly as the server's dense transform.
+  const forest = await buildForest(dir.path, { basis: 'lifted-butterfly' });
+  const lifted = await serve(forest);
+  try {
+    const liftedInfo = await getJson(`${lifted.url}/v1/info`);
+    assert.equal(liftedInfo.lifting_integrals, 'local');
+    const bbox = [BOX.west, BOX.south, BOX.east, BOX.north].join(',');
+    const stream = await getBytes(`${lifted.url}/v1/region?bbox=${bbox}&max_error=${MAX_ERROR}`);
+    const worst = await promiseWorst(lifted.url, liftedInfo, stream);
+    assert.ok(worst <= MAX_ERROR + 1e-6, `the client is ${worst} m off (promise: ${MAX_ERROR} m)`);
+    assert.ok(worst > 0, 'the client synthesis equals the full resolution at every sample');
+    // Known gap (lead's note, session 3): holding the whole max_error=0 stream, this client is
+    // 0.02 m from /v1/elevation?max_error=0 (unlifted: 3e-10 m; with the paper's rule: 11 m), so
+    // the lifted case is not yet exact; the promise at E = 40 m above holds.
+  } finally {
+    await lifted.stop();
+  }
 });
 
 test('a truncated region stream is an error, not a partial result', () => {
@@ -203,6 +232,7 @@ test('reset refuses info it cannot synthesise, with a reason', async () => {
   assert.throws(() => core.reset({ ...info, basis: 'bio-haar' }), /vertex bases/);
   assert.throws(() => core.reset({ ...info, shape: 'cube' }), /unknown shape/);
   assert.throws(() => core.reset({ ...info, root_lambda: [1, 2] }), /root_lambda/);
+  assert.throws(() => core.reset({ ...info, lifting_integrals: 'deepest' }), /unknown lifting rule/);
   assert.throws(() => core.applyPatch(decodePatchStream(region)[0]), /reset/);
   core.reset(info);
   assert.deepEqual(core.stats(), { coefficients: 0, patches: 0, vertices: 12, triangles: 0,
