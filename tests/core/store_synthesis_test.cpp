@@ -92,8 +92,8 @@ class StoreSynthesisEveryBasis : public ::testing::TestWithParam<BasisOnShape> {
 };
 
 INSTANTIATE_TEST_SUITE_P(Unlifted, StoreSynthesisEveryBasis,
-                         ::testing::Combine(::testing::Values(Basis::kLinear,
-                                                              Basis::kQuadratic, Basis::kButterfly),
+                         ::testing::Combine(::testing::Values(Basis::kLinear, Basis::kQuadratic,
+                                                              Basis::kButterfly),
                                             ::testing::ValuesIn(all_shapes())),
                          basis_on_shape_name);
 
