@@ -41,6 +41,7 @@ VertexTransform::VertexTransform(const GeodesicForest& forest, Basis basis,
     : WaveletTransform(forest, basis, lifting) {
   assert(is_vertex_basis(basis));
   prediction_.resize(forest.level());
+  butterfly_rows_.resize(forest.level());
   for (int j = 0; j < forest.level(); ++j) build_prediction(j);
   if (!is_lifted(basis)) return;
   if (lifting == LiftingIntegrals::kLocal) {
@@ -84,6 +85,11 @@ void VertexTransform::build_prediction(int j) {
       p.site[3] = substitute(raw.f2, raw.f1, s[3]);
       p.site[6] = substitute(raw.e3, e3_fallback, s[6]);
       p.site[7] = substitute(raw.e4, e4_fallback, s[7]);
+      auto& rows = butterfly_rows_[j];
+      rows.resize(p.count);
+      for (size_t i = 0; i < p.count; ++i) {
+        for (int k = 0; k < 8; ++k) rows[i][k] = p.site[k][i];
+      }
       break;
     }
     case Predictor::kQuadratic: {
@@ -176,18 +182,26 @@ void VertexTransform::predict(std::span<double> c, int j, double sign) const {
       }
       return;
     }
-    case Predictor::kButterfly:
+    case Predictor::kButterfly: {
+      const std::array<uint32_t, 8>* row = butterfly_rows_[j].data();
       for (size_t i = 0; i < n; ++i) {
-        const double near = lambda[s[0][i]] + lambda[s[1][i]];
-        const double opposite = lambda[s[2][i]] + lambda[s[3][i]];
-        const double far = lambda[s[4][i]] + lambda[s[5][i]] + lambda[s[6][i]] + lambda[s[7][i]];
+        const auto& q = row[i];
+        const double near = lambda[q[0]] + lambda[q[1]];
+        const double opposite = lambda[q[2]] + lambda[q[3]];
+        const double far = lambda[q[4]] + lambda[q[5]] + lambda[q[6]] + lambda[q[7]];
         out[i] += sign * (0.5 * near + 0.125 * opposite - 0.0625 * far);
       }
       return;
+    }
   }
 }
 
-// lambda_{v1} += s_{v1} gamma_m (sign +1, AnalysisII) or -= (sign -1, SynthesisI).
+// lambda_{v1} += s_{v1} gamma_m (sign +1, AnalysisII) or -= (sign -1, SynthesisI). Both terms
+// are formed before either store: the stores into lambda may alias gamma and the weights as far
+// as the compiler knows, and would force them to be loaded again. (A gather per coarse vertex,
+// one row of its six m and weights each, was tried and ran slower here at tetrahedron level 9:
+// its reads of gamma miss the cache where the scatter's read-modify-writes of the coarse
+// lambdas hit it; docs/benchmarks.md.)
 void VertexTransform::update(std::span<double> c, int j, double sign) const {
   if (lift_v1_.empty()) return;
   const PredictionStencil& p = prediction_[j];
@@ -196,8 +210,11 @@ void VertexTransform::update(std::span<double> c, int j, double sign) const {
   const double *s1 = lift_v1_[j].data(), *s2 = lift_v2_[j].data();
   const uint32_t *v1 = p.site[0], *v2 = p.site[1];
   for (size_t i = 0; i < p.count; ++i) {
-    lambda[v1[i]] += sign * s1[i] * gamma[i];
-    lambda[v2[i]] += sign * s2[i] * gamma[i];
+    const double g = gamma[i];
+    const double t1 = sign * s1[i] * g, t2 = sign * s2[i] * g;
+    const uint32_t a = v1[i], b = v2[i];
+    lambda[a] += t1;
+    lambda[b] += t2;
   }
 }
 

@@ -82,6 +82,28 @@ std::pair<double, double> integrate(std::span<const double> v, std::span<const d
   return {s, a};
 }
 
+// The kernels keep their own copy of the stencils (Butterfly's sites packed per vertex), so one
+// analysis level must give exactly the gammas of the stencil that prediction() exposes, which
+// the sparse and point syntheses rebuild from: lambda_m - sum_k s~_k lambda_{site k}.
+TEST_P(VertexBasisOnShape, OneAnalysisLevelGivesTheExposedStencilsGammas) {
+  const int level = 4;
+  const GeodesicForest forest(GetParam(), level);
+  for (Basis b : {Basis::kLinear, Basis::kQuadratic, Basis::kButterfly}) {
+    const VertexTransform t(forest, b);
+    FlatVector<double> c(forest.vertex_count(level));
+    for (size_t k = 0; k < c.size(); ++k) c[k] = std::sin(7.0 * static_cast<double>(k) + 1.0);
+    const FlatVector<double> lambda = c;
+    t.analyse(c, level, level - 1);
+    const PredictionStencil& p = t.prediction(level - 1);
+    for (size_t i = 0; i < p.count; ++i) {
+      double predicted = 0;
+      for (int k = 0; k < p.sites; ++k) predicted += p.weight_of(k, i) * lambda[p.site[k][i]];
+      const size_t m = p.first_vertex + i;
+      ASSERT_NEAR(c[m], lambda[m] - predicted, 1e-14) << basis_name(b) << " vertex " << m;
+    }
+  }
+}
+
 TEST_P(VertexBasisOnShape, LiftedWaveletsHaveAVanishingIntegral) {
   // Cascade psi_{1,m} five levels down and integrate it there (section 3.5).
   const int level = 6;

@@ -12,6 +12,7 @@
 // taken by the paper's rule (LiftingIntegrals::kFinest) or the local one (kLocal, basis.h).
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "spherelet/core/huge_page_allocator.h"
@@ -69,6 +70,9 @@ class VertexTransform final : public WaveletTransform {
   std::vector<PredictionStencil> prediction_;
   // Primal lifting weights s_{j,v1,m}, s_{j,v2,m} per new vertex of level j+1.
   std::vector<FlatVector<double>> lift_v1_, lift_v2_;
+  // Butterfly's kernel layout: the eight sites of each new vertex in one row (32 bytes), one
+  // stream instead of eight; the prediction ran 1.2x faster so (docs/benchmarks.md).
+  std::vector<FlatVector<std::array<uint32_t, 8>>> butterfly_rows_;
 };
 
 }  // namespace spherelet
