@@ -83,8 +83,12 @@ void elevation_store(benchmark::State& state) {
   const auto p = points();
   const int cut = static_cast<int>(state.range(0));
   size_t i = 0;
+  const size_t before = s.gammas().decoded_count();
   for (auto _ : state) benchmark::DoNotOptimize(s.value_at(p[i++ % p.size()], cut));
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+  // Patches decoded per point (misses of the bounded cache): random points share few.
+  state.counters["decoded"] = static_cast<double>(s.gammas().decoded_count() - before) /
+                              static_cast<double>(state.iterations());
 }
 
 struct Dense {
@@ -99,7 +103,7 @@ void elevation_dense(benchmark::State& state) {
     Dense out;
     const ForestHeader& h = service().header();
     out.forest = std::make_unique<GeodesicForest>(h.shape, h.level);
-    out.transform = make_transform(*out.forest, h.basis);
+    out.transform = make_transform(*out.forest, h.basis, h.lifting);
     std::string error;
     if (!load_coefficients(service().store(), *out.forest, out.c, &error)) std::exit(1);
     out.source = std::make_unique<DenseCoefficients>(*out.transform, out.c);
@@ -124,9 +128,10 @@ int main(int argc, char** argv) {
   }
   spherelet::g_path = argv[1];
   const int level = spherelet::service().header().level;
-  // Store first: the dense peer's tables are built only when its benchmarks run. The lifted
-  // bases have no store synthesis yet (store_synthesis.h): regions only.
-  if (spherelet::StoreSynthesis::supports(spherelet::service().header().basis)) {
+  // Store first: the dense peer's tables are built only when its benchmarks run. Lifted bases
+  // with the paper's rule have no store synthesis (store_synthesis.h): regions only.
+  const auto& header = spherelet::service().header();
+  if (spherelet::StoreSynthesis::supports(header.basis, header.lifting)) {
     for (int cut : {4, level}) {
       benchmark::RegisterBenchmark(("elevation/store/cut:" + std::to_string(cut)).c_str(),
                                    spherelet::elevation_store)

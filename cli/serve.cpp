@@ -53,6 +53,17 @@ void run_serve(const ServeCommand& o) {
   std::string error;
   std::shared_ptr<const ForestService> forest = ForestService::open(path, &error);
   if (!forest) throw std::runtime_error(error);
+  if (!forest->sparse_elevation()) {
+    // A lifted forest with the paper's rule (format version 1, or built with --lifting finest):
+    // its lifting weights rest on integrals down to the finest level, so /v1/elevation needs the
+    // dense forest, transform and coefficients in memory (store_synthesis.h).
+    std::fprintf(
+        stderr,
+        "spherelet: %s records the finest lifting rule: /v1/elevation uses dense tables "
+        "(4^level entries: 1.4 GB resident at level 10); `spherelet build --lifting local` "
+        "makes a forest served from the file alone\n",
+        path.c_str());
+  }
   server::ServerOptions options;
   options.address = o.address;
   options.port = o.port;

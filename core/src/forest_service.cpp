@@ -37,8 +37,9 @@ int reach(Basis b) {
 
 }  // namespace
 
-// Elevation either from the store alone (the unlifted bases) or, for the lifted bases, whose
-// weights rest on integrals down to the finest level (section 3.5), from dense tables.
+// Elevation either from the store alone (store_synthesis.h: the unlifted bases, and the lifted
+// ones with the local rule) or, for lifted bases with the paper's rule, whose weights rest on
+// integrals down to the finest level (section 3.5), from dense tables.
 struct ForestService::Engine {
   std::unique_ptr<StoreSynthesis> points;
   std::unique_ptr<GeodesicForest> forest;
@@ -83,7 +84,7 @@ std::unique_ptr<ForestService> ForestService::open(const std::string& path, std:
   }
   auto e = std::make_unique<Engine>();
   std::string why;
-  if (StoreSynthesis::supports(h.basis)) {
+  if (StoreSynthesis::supports(h.basis, h.lifting)) {
     if (!check_patches(*s->store_, &why)) {
       if (error) *error = path + " is refused: " + why;
       return nullptr;

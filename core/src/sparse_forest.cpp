@@ -378,6 +378,42 @@ size_t IdGeometryCache::memory_bytes() const {
   return slot_.capacity() * sizeof(Entry);
 }
 
+CornerRing corner_ring(IdGeometryCache& geometry, Corner v) {
+  CornerRing r;
+  r.corner[r.count++] = v;
+  const auto push = [&](Corner c) {
+    if (r.count == static_cast<int>(kMaxRing)) {
+      throw std::logic_error("a vertex with more faces than a ring holds");
+    }
+    r.corner[r.count++] = c;
+  };
+  Corner at = v;
+  for (;;) {
+    const auto n = geometry.across(at.face, (at.slot + 1) % 3);
+    if (!n) break;
+    if (n->id == v.face) return r;
+    at = {n->id, (n->edge + 1) % 3};  // shared edges run opposite ways
+    push(at);
+  }
+  at = v;
+  for (;;) {
+    const auto n = geometry.across(at.face, (at.slot + 2) % 3);
+    if (!n) return r;
+    at = {n->id, (n->edge + 2) % 3};
+    push(at);
+  }
+}
+
+double local_integral(IdGeometryCache& geometry, Corner v) {
+  const CornerRing r = corner_ring(geometry, v);
+  std::array<double, kMaxRing> area;
+  for (int k = 0; k < r.count; ++k) {
+    const Corners c = geometry.corners(r.corner[k].face);
+    area[static_cast<size_t>(k)] = spherical_triangle_area(c[0], c[1], c[2]);
+  }
+  return ring_weight(std::span<const double>(area.data(), static_cast<size_t>(r.count)));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Integrals of the vertex scaling functions (section 3.5), I_{j,v}, by the refinement relation
 //   phi_{j,v} = phi_{j+1,v} + sum_m s~_{j,v,m} phi_{j+1,m}
@@ -395,44 +431,17 @@ class StencilGeometry {
 
   Vec3 position(Corner v) { return geometry_.corners(v.face)[v.slot]; }
 
-  // The faces around corner v, walking across the edges at v (both ways on the hemisphere).
+  // The faces around corner v (corner_ring).
   std::vector<TriangleId> ring(Corner v) {
-    std::vector<TriangleId> faces = {v.face};
-    TriangleId f = v.face;
-    int slot = v.slot;
-    for (int guard = 0; guard < 16; ++guard) {
-      const auto n = geometry_.across(f, (slot + 1) % 3);
-      if (!n) break;
-      if (n->id == v.face) return faces;
-      f = n->id;
-      slot = (n->edge + 1) % 3;  // shared edges run opposite ways
-      faces.push_back(f);
-    }
-    f = v.face;
-    slot = v.slot;
-    for (int guard = 0; guard < 16; ++guard) {
-      const auto n = geometry_.across(f, (slot + 2) % 3);
-      if (!n) break;
-      f = n->id;
-      slot = (n->edge + 2) % 3;
-      faces.push_back(f);
-    }
+    const CornerRing r = corner_ring(geometry_, v);
+    std::vector<TriangleId> faces(static_cast<size_t>(r.count));
+    for (int k = 0; k < r.count; ++k) faces[static_cast<size_t>(k)] = r.corner[k].face;
     return faces;
   }
 
   // The one-point rule of quadrature.h's vertex_areas, summed as ring_weight sums it (so the
   // local lifting rule has the dense transform's bits).
-  double one_point(Corner v) {
-    const std::vector<TriangleId> faces = ring(v);
-    std::array<double, kMaxRing> area;
-    if (faces.size() > kMaxRing)
-      throw std::logic_error("a vertex with more faces than a ring holds");
-    for (size_t k = 0; k < faces.size(); ++k) {
-      const Corners c = geometry_.corners(faces[k]);
-      area[k] = spherical_triangle_area(c[0], c[1], c[2]);
-    }
-    return ring_weight(std::span<const double>(area.data(), faces.size()));
-  }
+  double one_point(Corner v) { return local_integral(geometry_, v); }
 
   // Every vertex m of the next level whose stencil holds v, with the sum of v's weights in it.
   // Such an m lies on an edge of a face around v or of a neighbour of one (Figure 5's sites are

@@ -1,5 +1,6 @@
 #include "spherelet/core/store_synthesis.h"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cassert>
@@ -23,6 +24,41 @@ IdGeometryCache& geometry(const BaseShape& shape) {
   thread_local std::array<std::unique_ptr<IdGeometryCache>, 4> cache;
   auto& c = cache[static_cast<size_t>(shape.kind)];
   if (!c) c = std::make_unique<IdGeometryCache>(shape, 11);
+  return *c;
+}
+
+// I_{j,v} by the local lifting rule (local_integral), memoised per thread and shape by the
+// vertex's position and level in a direct-mapped cache: the lifting of one level-j vertex reads
+// I_{j+1} at the midpoints of its edges, which its neighbours' liftings read again, and nearby
+// queries share most of them. 2^12 slots (160 KB) hold the integrals of a level-10 query.
+class IntegralCache {
+ public:
+  double at(IdGeometryCache& g, Corner v, const Vec3& p) {
+    const int level = v.face.level();
+    uint64_t h = std::bit_cast<uint64_t>(p.x) * 0x9e3779b97f4a7c15ULL;
+    h = (h ^ std::bit_cast<uint64_t>(p.y)) * 0x9e3779b97f4a7c15ULL;
+    h = (h ^ std::bit_cast<uint64_t>(p.z) ^ static_cast<uint64_t>(level)) * 0x9e3779b97f4a7c15ULL;
+    Entry& e = slot_[h >> (64 - kBits)];
+    if (e.level != level || e.p.x != p.x || e.p.y != p.y || e.p.z != p.z) {
+      e = {p, level, local_integral(g, v)};
+    }
+    return e.value;
+  }
+
+ private:
+  static constexpr int kBits = 12;
+  struct Entry {
+    Vec3 p;
+    int level = -1;
+    double value = 0;
+  };
+  std::vector<Entry> slot_ = std::vector<Entry>(size_t{1} << kBits);
+};
+
+IntegralCache& integrals(const BaseShape& shape) {
+  thread_local std::array<std::unique_ptr<IntegralCache>, 4> cache;
+  auto& c = cache[static_cast<size_t>(shape.kind)];
+  if (!c) c = std::make_unique<IntegralCache>();
   return *c;
 }
 
@@ -165,8 +201,10 @@ class IdSynthesis {
       : store_(store),
         shape_(base_shape(store.header().shape)),
         kind_(predictor(store.header().basis)),
+        lifted_(is_lifted(store.header().basis)),
         gammas_(gammas),
         g_(geometry(shape_)),
+        integrals_(integrals(shape_)),
         cut_(cut) {}
 
   double run(TriangleId finest, const Vec3& q);
@@ -176,12 +214,15 @@ class IdSynthesis {
   void add_dependencies(Node& n);
   void merge(uint32_t base);
   void synthesise_level(int j);
+  double lifted(const Node& n, double lambda) const;
 
   const ForestStore& store_;
   const BaseShape& shape_;
   Predictor kind_;
+  bool lifted_;
   const StoreGammas& gammas_;
   IdGeometryCache& g_;
+  IntegralCache& integrals_;
   int cut_;
   std::vector<Node> nodes_;
   std::vector<Range> sets_;
@@ -290,9 +331,15 @@ void IdSynthesis::merge(uint32_t base) {
   }
 }
 
-// lambda_j -> lambda_{j+1} (SynthesisII; the unlifted bases keep the old vertices' values), with
-// the arithmetic of VertexTransform::predict, so that both agree to the last bit.
+// lambda_j -> lambda_{j+1} on S_j (SynthesisI, in place; the unlifted bases keep the old
+// vertices' values), then S_{j+1} from it (SynthesisII), with the arithmetic of
+// VertexTransform::update and predict, so that both agree to the last bit.
 void IdSynthesis::synthesise_level(int j) {
+  // At levels >= cut the gammas are zero, and so are their lifting terms.
+  if (lifted_ && j < cut_) {
+    const Range old = sets_[j];
+    for (size_t i = old.begin; i < old.end; ++i) lambda_[i] = lifted(nodes_[i], lambda_[i]);
+  }
   const Range next = sets_[j + 1];
   for (size_t i = next.begin; i < next.end; ++i) {
     const Node& n = nodes_[i];
@@ -309,6 +356,42 @@ void IdSynthesis::synthesise_level(int j) {
   }
 }
 
+// SynthesisI at a vertex u of level j (section 3.5), from lambda = lambda_{j,u}:
+//   lambda_{j+1,u} = lambda_{j,u} - sum_m s_{j,u,m} gamma_{j,m},
+//   s_{j,u,m} = I_{j+1,m} / (2 I_{j,u}),
+// over the vertices m new at level j+1 on u's edges, with the local rule's integrals (every one a
+// ring of ids, present in the store or not). The terms are taken in the order of the dense forest's
+// midpoint numbers (their owners' indices, then the owners' edges: GeodesicForest::subdivide), the
+// order VertexTransform::update meets them in.
+double IdSynthesis::lifted(const Node& n, double lambda) const {
+  const CornerRing ring = corner_ring(g_, n.at);
+  std::array<Owner, 2 * kMaxRing> edge;
+  int count = 0;
+  for (int k = 0; k < ring.count; ++k) {
+    const Corner& c = ring.corner[k];
+    for (int e : {(c.slot + 1) % 3, (c.slot + 2) % 3}) {  // the two edges of c.face at u
+      const Owner o = owner_of(g_, c.face, e);
+      bool seen = false;
+      for (int i = 0; i < count && !seen; ++i) {
+        seen = edge[static_cast<size_t>(i)].face == o.face &&
+               edge[static_cast<size_t>(i)].edge == o.edge;
+      }
+      if (!seen) edge[static_cast<size_t>(count++)] = o;
+    }
+  }
+  std::sort(edge.begin(), edge.begin() + count, [](const Owner& a, const Owner& b) {
+    return a.face.index() != b.face.index() ? a.face.index() < b.face.index() : a.edge < b.edge;
+  });
+  const double twice_iu = 2 * integrals_.at(g_, n.at, n.position);
+  for (int k = 0; k < count; ++k) {
+    const Corner m{edge[k].face.child(0), edge[k].edge};  // the central child's corner e
+    const double s =
+        integrals_.at(g_, m, g_.corners(m.face)[static_cast<size_t>(m.slot)]) / twice_iu;
+    lambda -= s * gammas_.gamma(edge[k].face, edge[k].edge);
+  }
+  return lambda;
+}
+
 // p scaled to unit length; nullopt when it has no direction (as point_location.cpp).
 std::optional<Vec3> direction(const Vec3& p) {
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return std::nullopt;
@@ -319,15 +402,18 @@ std::optional<Vec3> direction(const Vec3& p) {
 
 }  // namespace
 
-bool StoreSynthesis::supports(Basis basis) {
-  return is_vertex_basis(basis) && !is_lifted(basis);
+bool StoreSynthesis::supports(Basis basis, LiftingIntegrals lifting) {
+  return is_vertex_basis(basis) && (!is_lifted(basis) || lifting == LiftingIntegrals::kLocal);
 }
 
 StoreSynthesis::StoreSynthesis(const ForestStore& store, size_t cache_slots)
     : store_(&store), gammas_(store, cache_slots) {
-  if (!supports(store.header().basis)) {
-    throw std::invalid_argument("store synthesis serves the unlifted vertex bases, not " +
-                                std::string(basis_name(store.header().basis)));
+  const ForestHeader& h = store.header();
+  if (!supports(h.basis, h.lifting)) {
+    throw std::invalid_argument(
+        "store synthesis serves the vertex bases, lifted ones with the local rule, not " +
+        std::string(basis_name(h.basis)) + " with the " +
+        std::string(lifting_integrals_name(h.lifting)) + " rule");
   }
 }
 

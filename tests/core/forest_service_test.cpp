@@ -265,8 +265,11 @@ TEST_P(ForestServiceBases, RegionWalkGivesOneLevelPerStep) {
   }
 }
 
-TEST_P(ForestServiceBases, ElevationNeedsNoDenseTablesForTheUnliftedBases) {
-  EXPECT_EQ(fixture(GetParam()).service->sparse_elevation(), !is_lifted(GetParam()));
+// The fixtures are built with the local lifting rule (BuildOptions' default), so every vertex
+// basis, lifted or not, is synthesised from the store alone.
+TEST_P(ForestServiceBases, ElevationNeedsNoDenseTablesWithTheLocalRule) {
+  ASSERT_EQ(fixture(GetParam()).service->header().lifting, LiftingIntegrals::kLocal);
+  EXPECT_TRUE(fixture(GetParam()).service->sparse_elevation());
 }
 
 // The service synthesises with the rule its file records: its elevations are the synthesis with
@@ -290,6 +293,8 @@ TEST(ForestService, ElevationUsesTheLiftingRuleTheFileRecords) {
     const auto service = ForestService::open(path, &error);
     ASSERT_TRUE(service) << error;
     EXPECT_EQ(service->header().lifting, rule);
+    // The paper's rule rests on integrals down to level L: dense tables (store_synthesis.h).
+    EXPECT_EQ(service->sparse_elevation(), rule == LiftingIntegrals::kLocal);
     const GeodesicForest forest(o.shape, o.level);
     FlatVector<double> same, other;
     ASSERT_TRUE(load_coefficients(service->store(), forest, same, &error)) << error;

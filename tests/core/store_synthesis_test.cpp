@@ -29,17 +29,20 @@ double relief(const Vec3& p) {
          800 * std::cos(9 * p.x * p.z);
 }
 
-std::string forest_file(Basis basis, ShapeKind shape, int level, int band) {
+std::string forest_file(Basis basis, ShapeKind shape, int level, int band,
+                        LiftingIntegrals lifting = LiftingIntegrals::kLocal) {
   BuildOptions o;
   o.shape = shape;
   o.basis = basis;
+  o.lifting = lifting;
   o.level = level;
   o.band = band;
   o.quantum = 0.5;
   const BuiltForest built = build_forest(o, relief);
   const std::string path =
       (fs::temp_directory_path() / ("spherelet-store-synthesis-" + std::string(basis_name(basis)) +
-                                    "-" + std::string(shape_name(shape)) + ".forest"))
+                                    "-" + std::string(shape_name(shape)) + "-" +
+                                    std::string(lifting_integrals_name(lifting)) + ".forest"))
           .string();
   std::string error;
   EXPECT_TRUE(write_forest(path, built.header, built.patches, &error)) << error;
@@ -57,7 +60,7 @@ struct Dense {
 Dense dense_of(const ForestStore& store) {
   Dense d;
   d.forest = std::make_unique<GeodesicForest>(store.header().shape, store.header().level);
-  d.transform = make_transform(*d.forest, store.header().basis);
+  d.transform = make_transform(*d.forest, store.header().basis, store.header().lifting);
   std::string error;
   EXPECT_TRUE(load_coefficients(store, *d.forest, d.c, &error)) << error;
   d.source = std::make_unique<DenseCoefficients>(*d.transform, d.c);
@@ -96,6 +99,13 @@ INSTANTIATE_TEST_SUITE_P(Unlifted, StoreSynthesisEveryBasis,
                                                               Basis::kButterfly),
                                             ::testing::ValuesIn(all_shapes())),
                          basis_on_shape_name);
+// The lifted ones with the local rule (the one spherelet build writes): SynthesisI from ids.
+INSTANTIATE_TEST_SUITE_P(Lifted, StoreSynthesisEveryBasis,
+                         ::testing::Combine(::testing::Values(Basis::kLiftedLinear,
+                                                              Basis::kLiftedQuadratic,
+                                                              Basis::kLiftedButterfly),
+                                            ::testing::ValuesIn(all_shapes())),
+                         basis_on_shape_name);
 
 TEST_P(StoreSynthesisEveryBasis, ValueEqualsDenseSynthesisAtVerticesAndRandomPoints) {
   const int level = shape() == ShapeKind::kIcosahedron ? 5 : 6;
@@ -124,18 +134,40 @@ TEST_P(StoreSynthesisEveryBasis, ValueEqualsDenseSynthesisAtVerticesAndRandomPoi
 }
 
 TEST(StoreSynthesis, ATinyCacheGivesTheSameValuesAndStaysBounded) {
-  std::string error;
-  const auto store =
-      ForestStore::open(forest_file(Basis::kButterfly, ShapeKind::kOctahedron, 6, 2), &error);
-  ASSERT_TRUE(store) << error;
-  const StoreSynthesis big(*store), tiny(*store, 2);
-  const Dense d = dense_of(*store);
-  for (const LatLon& p : probe_points(*d.forest, 6)) {
-    EXPECT_EQ(big.value_at(p, 6), tiny.value_at(p, 6)) << p.lat << " " << p.lon;
+  for (Basis basis : {Basis::kButterfly, Basis::kLiftedButterfly}) {
+    std::string error;
+    const auto store = ForestStore::open(forest_file(basis, ShapeKind::kOctahedron, 6, 2), &error);
+    ASSERT_TRUE(store) << error;
+    const StoreSynthesis big(*store), tiny(*store, 2);
+    const Dense d = dense_of(*store);
+    for (const LatLon& p : probe_points(*d.forest, 6)) {
+      EXPECT_EQ(big.value_at(p, 6), tiny.value_at(p, 6)) << p.lat << " " << p.lon;
+    }
+    // Two slots hold at most two decoded patches, whatever was asked.
+    EXPECT_LT(tiny.gammas().memory_bytes(), big.gammas().memory_bytes());
+    EXPECT_GT(tiny.gammas().decoded_count(), big.gammas().decoded_count());
   }
-  // Two slots hold at most two decoded patches, whatever was asked.
-  EXPECT_LT(tiny.gammas().memory_bytes(), big.gammas().memory_bytes());
-  EXPECT_GT(tiny.gammas().decoded_count(), big.gammas().decoded_count());
+}
+
+// Synthesis is local (section 3.2), lifting included: one point reads the patches on its path
+// and their neighbours', a few dozen per patch level at most, not the file. The octahedron of level
+// 6 in bands of 2 has 8 + 128 + 2,048 patches.
+TEST(StoreSynthesis, APointDecodesAFewPatchesPerPatchLevel) {
+  for (Basis basis : {Basis::kButterfly, Basis::kLiftedButterfly}) {
+    std::string error;
+    const auto store = ForestStore::open(forest_file(basis, ShapeKind::kOctahedron, 6, 2), &error);
+    ASSERT_TRUE(store) << error;
+    for (const LatLon& p : {LatLon{12.5, 180}, LatLon{90, 0}, LatLon{-33.3, 71.7}}) {
+      const StoreSynthesis s(*store);
+      ASSERT_TRUE(s.value_at(p, 6));
+      EXPECT_GE(s.gammas().decoded_count(), store->patch_levels().size());
+      // The update step reads the gammas on the edges around every vertex on the path, a ring
+      // wider than the prediction's (section 3.5): more patches, as many per level.
+      const size_t per_level = is_lifted(basis) ? 40 : 12;
+      EXPECT_LE(s.gammas().decoded_count(), per_level * store->patch_levels().size())
+          << basis_name(basis) << " " << p.lat << " " << p.lon;
+    }
+  }
 }
 
 TEST(StoreSynthesis, ConcurrentQueriesAgreeWithSequentialOnes) {
@@ -186,13 +218,18 @@ TEST(StoreSynthesis, CutLevelOutsideTheForestThrows) {
   EXPECT_THROW(s.value_at(Vec3{0, 0, 0}, 5), std::invalid_argument);
 }
 
-TEST(StoreSynthesis, ConstructionFailsForLiftedBases) {
-  EXPECT_FALSE(StoreSynthesis::supports(Basis::kLiftedButterfly));
-  EXPECT_FALSE(StoreSynthesis::supports(Basis::kBioHaar));
-  EXPECT_TRUE(StoreSynthesis::supports(Basis::kButterfly));
+// The paper's rule takes every I_{j,k} from the whole forest down to level L (section 3.5): no
+// synthesis from a few patches.
+TEST(StoreSynthesis, ConstructionFailsForLiftedBasesWithTheFinestRule) {
+  constexpr auto kFinest = LiftingIntegrals::kFinest;
+  constexpr auto kLocal = LiftingIntegrals::kLocal;
+  EXPECT_FALSE(StoreSynthesis::supports(Basis::kLiftedButterfly, kFinest));
+  EXPECT_TRUE(StoreSynthesis::supports(Basis::kLiftedButterfly, kLocal));
+  EXPECT_FALSE(StoreSynthesis::supports(Basis::kBioHaar, kLocal));
+  EXPECT_TRUE(StoreSynthesis::supports(Basis::kButterfly, kFinest));
   std::string error;
-  const auto store =
-      ForestStore::open(forest_file(Basis::kLiftedLinear, ShapeKind::kTetrahedron, 3, 2), &error);
+  const auto store = ForestStore::open(
+      forest_file(Basis::kLiftedLinear, ShapeKind::kTetrahedron, 3, 2, kFinest), &error);
   ASSERT_TRUE(store) << error;
   EXPECT_THROW(StoreSynthesis s(*store), std::invalid_argument);
 }

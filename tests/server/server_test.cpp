@@ -3,13 +3,20 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <thread>
 
 #include "server_fixture.h"
 #include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/forest_builder.h"
+#include "spherelet/core/geodesic_forest.h"
+#include "spherelet/core/point_synthesis.h"
+#include "spherelet/core/wavelet_transform.h"
 #include "spherelet/server/gzip.h"
 #include "spherelet/server/wire.h"
 #include "spherelet/v1/info.pb.h"
@@ -318,6 +325,49 @@ TEST(ServerTest, ElevationIsThePointEvaluationOfTheService) {
   EXPECT_GT(e->value, 1000);  // the Himalaya, even at one degree
   const json sea = json::parse(client().get("/v1/elevation?lat=0&lon=-140").body);
   EXPECT_LT(sea["value"].get<double>(), -1000);  // the Pacific
+}
+
+// The test forest is lifted Butterfly with the local rule (spherelet build's default), served
+// from the store alone (store_synthesis.h): every /v1/elevation agrees with the dense synthesis of
+// the file's coefficients with the rule it records, cut where the service's bound says, at random
+// points, the poles and the antimeridian.
+TEST(ServerTest, ElevationOfALiftedForestIsTheDenseSynthesisOfItsFile) {
+  const ForestService& service = *test_forest();
+  const ForestHeader& h = service.header();
+  ASSERT_EQ(h.basis, Basis::kLiftedButterfly);
+  ASSERT_EQ(h.lifting, LiftingIntegrals::kLocal);
+  ASSERT_TRUE(service.sparse_elevation());
+  const GeodesicForest forest(h.shape, h.level);
+  const auto transform = make_transform(forest, h.basis, h.lifting);
+  FlatVector<double> c;
+  std::string error;
+  ASSERT_TRUE(load_coefficients(service.store(), forest, c, &error)) << error;
+  const DenseCoefficients source(*transform, c);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> lat(-90, 90), lon(-180, 180);
+  std::vector<LatLon> points = {{90, 0},    {-90, 0},     {12.5, 180},     {12.5, -180},
+                                {-40, 180}, {0, 179.999}, {27.988, 86.925}};
+  for (int i = 0; i < 40; ++i) points.push_back({lat(rng), lon(rng)});
+  Client http = client();
+  for (double e : {0.0, 10.0, 100.0, 1000.0}) {
+    for (const LatLon& p : points) {
+      char target[128];
+      std::snprintf(target, sizeof target, "/v1/elevation?lat=%.17g&lon=%.17g&max_error=%g", p.lat,
+                    p.lon, e);
+      const Reply r = http.get(target);
+      ASSERT_EQ(r.status, 200) << target << " " << r.body;
+      const json j = json::parse(r.body);
+      const int level = j["level"].get<int>();
+      const auto dense = synthesise_at(*transform, source, p, level);
+      ASSERT_TRUE(dense) << target;
+      EXPECT_NEAR(j["value"].get<double>(), *dense, 1e-9 * (1 + std::abs(*dense))) << target;
+      EXPECT_LE(j["bound"].get<double>(), e) << target;
+      // The bound holds against the full representation.
+      const auto full = synthesise_at(*transform, source, p, h.level);
+      EXPECT_LE(std::abs(j["value"].get<double>() - *full), j["bound"].get<double>() + 1e-6)
+          << target;
+    }
+  }
 }
 
 TEST(ServerTest, MetricsCountRequestsByEndpointAndStatusAndCacheHits) {

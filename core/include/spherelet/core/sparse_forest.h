@@ -30,6 +30,7 @@
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/huge_page_allocator.h"
 #include "spherelet/core/point_location.h"
+#include "spherelet/core/quadrature.h"
 #include "spherelet/core/threshold.h"
 #include "spherelet/core/triangle_id.h"
 #include "spherelet/core/vec3.h"
@@ -143,6 +144,21 @@ class IdGeometryCache {
   int shift_;
   std::vector<Entry> slot_;
 };
+
+// The faces of corner v's level around v, each as the corner v is of it, v's own first: walking
+// across the edges at v one way round and, where the hemisphere's boundary stops the walk, the
+// other way from v.face (quadrature.cpp walks the dense forest's rings so). REQUIRES:
+// belongs_to(shape, v.face), v.valid(); throws std::logic_error for more than kMaxRing faces.
+struct CornerRing {
+  std::array<Corner, kMaxRing> corner;
+  int count = 0;
+};
+CornerRing corner_ring(IdGeometryCache& geometry, Corner v);
+
+// I_{j,v} by the local lifting rule (basis.h's LiftingIntegrals::kLocal, section 3.5): the
+// one-point rule at v's own level j, ring_weight of the areas of the level-j faces around v, with
+// the bits of the dense forest's ring_vertex_areas. REQUIRES: as corner_ring.
+double local_integral(IdGeometryCache& geometry, Corner v);
 
 class SparseForest {
  public:

@@ -16,9 +16,14 @@
 // The gammas come from the store's patches, decoded on demand (the few on the point's path) into a
 // small bounded cache shared by all threads.
 //
-// Bases: the unlifted vertex bases (Lazy, Linear, Quadratic, Butterfly). The lifted ones need their
-// primal lifting weights s_{j,k,m} (section 3.5), which the paper's rule takes from integrals down
-// to the finest level; supports() says false for them.
+// Bases: the unlifted vertex bases (Lazy, Linear, Quadratic, Butterfly), and the lifted ones
+// (lifted Linear, Quadratic, Butterfly) when the store records the local lifting rule (basis.h's
+// LiftingIntegrals::kLocal): their primal lifting weights s_{j,k,m} = I_{j+1,m} / (2 I_{j,k})
+// (section 3.5) are then one-point rules at levels j and j+1, rings of ids around the vertex
+// (sparse_forest.h's local_integral). SynthesisI takes them from the old vertices of every level
+// on the point's path before SynthesisII predicts the new ones, from the same gammas. The paper's
+// rule (kFinest) takes its integrals from the whole forest down to level L; supports() says false
+// for it, and the service keeps a dense synthesis for such a (version 1) file.
 
 #include <cstddef>
 #include <cstdint>
@@ -70,10 +75,11 @@ class StoreGammas {
 
 class StoreSynthesis {
  public:
-  // True for the bases this class synthesises (the unlifted vertex bases).
-  static bool supports(Basis basis);
+  // True for what this class synthesises: the vertex bases, lifted ones with the local rule.
+  static bool supports(Basis basis, LiftingIntegrals lifting);
 
-  // REQUIRES: supports(store.header().basis); the store outlives this.
+  // The store outlives this. Throws std::invalid_argument unless supports() its header's basis
+  // and lifting rule.
   explicit StoreSynthesis(const ForestStore& store, size_t cache_slots = 1024);
 
   // synthesise_at(transform, dense coefficients of the store, p, cut_level): the value at p with
