@@ -5,7 +5,9 @@
 # the server's start-up time and resident memory against the forest file's size.
 # Usage: bash bench/run-serve-vs-nginx.sh [FOREST]
 # (default: the ETOPO5 icosahedron level-10 forest, built into $WORK if missing). BIN=... picks
-# the spherelet binary (default build/release/cli/spherelet).
+# the spherelet binary (default build/release/cli/spherelet). PIN=1 runs each server on core 0
+# (spherelet with one I/O thread, nginx with its one worker) and wrk on core 1, so that the load
+# generator and the server do not take turns on the same cores (the p99 question of issue 4).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 for p in wrk nginx-light curl; do
@@ -19,9 +21,12 @@ mkdir -p "$WORK/www/v1/patch"
 FOREST=${1:-$WORK/etopo5-icosahedron-10.forest}
 [[ -f $FOREST ]] || "$BIN" build --output "$FOREST"
 SP=${SP:-18181} NG=${NG:-18182}  # ports on loopback
+PIN=${PIN:-0}
+server_cpu=() wrk_cpu=() threads=()
+if [[ $PIN == 1 ]]; then server_cpu=(taskset -c 0) wrk_cpu=(taskset -c 1) threads=(--threads 1); fi
 
 start=$(date +%s.%N)
-"$BIN" serve --forest "$FOREST" --port $SP --quiet > "$WORK/serve.out" 2>&1 &
+"${server_cpu[@]}" "$BIN" serve --forest "$FOREST" --port $SP --quiet "${threads[@]}" > "$WORK/serve.out" 2>&1 &
 serve_pid=$!
 trap 'kill $serve_pid ${nginx_pid:-} 2>/dev/null || true' EXIT
 for _ in $(seq 600); do grep -q serving "$WORK/serve.out" && break; sleep 0.1; done
@@ -53,7 +58,7 @@ http {
   server { listen 127.0.0.1:$NG; root $WORK/www; etag on; }
 }
 CONF
-nginx -c "$WORK/nginx.conf" &
+"${server_cpu[@]}" nginx -c "$WORK/nginx.conf" &
 nginx_pid=$!
 sleep 1
 cat > "$WORK/patches.lua" <<LUA
@@ -69,25 +74,66 @@ LUA
 # CPU time (user + system, clock ticks) a process has used: on a loaded machine, CPU per request
 # says more about the server than requests per second, which are the machine's.
 ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
-run() {  # port pid -> "requests/s p99(ms) cpu-us/request"
-  local before after rps p99 n
+run() {  # port pid script -> "requests/s p99(ms) cpu-us/request mean(ms)"
+  local before after rps p99 n mean
   before=$(ticks "$2")
-  wrk -t1 -c64 -d8s --latency -s "$WORK/patches.lua" "http://127.0.0.1:$1" > "$WORK/wrk-$1.txt"
+  "${wrk_cpu[@]}" wrk -t1 -c64 -d8s --latency -s "$3" "http://127.0.0.1:$1" > "$WORK/wrk-$1.txt"
   after=$(ticks "$2")
   rps=$(awk '/Requests\/sec/ {print $2}' "$WORK/wrk-$1.txt")
   p99=$(awk '$1 == "99%" {print $2}' "$WORK/wrk-$1.txt")
+  mean=$(awk '$1 == "Latency" {print $2; exit}' "$WORK/wrk-$1.txt")
   n=$(awk '/requests in/ {print $1}' "$WORK/wrk-$1.txt")
-  echo "$rps $p99 $(/usr/bin/python3 -c "print(round(($after - $before) * 1e6 / $(getconf CLK_TCK) / $n, 1))")"
+  echo "$rps $p99 $(/usr/bin/python3 -c "print(round(($after - $before) * 1e6 / $(getconf CLK_TCK) / $n, 1))") $mean"
+}
+# spherelet's own latency (request read to response written, /metrics' histogram): the share of
+# one endpoint's requests within each bucket bound, from two scrapes around a run.
+histogram() { curl -sf "http://127.0.0.1:$SP/metrics" | grep "^spherelet_http_request_duration_seconds_bucket{endpoint=\"$1\""; }
+own_latency() {  # before-file after-file -> "p50<=X ms, p99<=Y ms"
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import re, sys
+def read(path):
+    out = {}
+    for line in open(path):
+        m = re.search(r'le="([^"]+)"} (\d+)', line)
+        if m: out[m.group(1)] = int(m.group(2))
+    return out
+a, b = read(sys.argv[1]), read(sys.argv[2])
+d = [(float("inf") if le == "+Inf" else float(le), b[le] - a.get(le, 0)) for le in b]
+d.sort()
+total = d[-1][1]
+def q(f):
+    for le, n in d:
+        if n >= f * total: return "%g" % (le * 1e3)
+print("p50 <= %s ms, p99 <= %s ms, p99.9 <= %s ms" % (q(0.5), q(0.99), q(0.999)))
+PY
 }
 ng_worker=$(ps -o pid= --ppid "$(cat "$WORK/nginx.pid")" | head -1)
-read -r ng_rps ng_p99 ng_cpu < <(run $NG "$ng_worker")
-read -r sp_rps sp_p99 sp_cpu < <(run $SP $serve_pid)
+read -r ng_rps ng_p99 ng_cpu ng_mean < <(run $NG "$ng_worker" "$WORK/patches.lua")
+histogram patch > "$WORK/hist-before.txt"
+read -r sp_rps sp_p99 sp_cpu sp_mean < <(run $SP $serve_pid "$WORK/patches.lua")
+histogram patch > "$WORK/hist-after.txt"
 ratio() { /usr/bin/python3 -c "print(round($1 / $2, 2))"; }
-echo "patch requests (wrk -t1 -c64 -d8s, 1,000 level-7 patches)"
-echo "  nginx:     $ng_rps req/s, p99 $ng_p99, $ng_cpu us of CPU per request"
-echo "  spherelet: $sp_rps req/s, p99 $sp_p99, $sp_cpu us of CPU per request"
+little() { /usr/bin/python3 -c "print(round(64e3 / $1, 2))"; }  # 64 connections / throughput
+echo "patch requests (wrk -t1 -c64 -d8s, 1,000 level-7 patches$([[ $PIN == 1 ]] && echo "; servers on core 0, wrk on core 1"))"
+echo "  nginx:     $ng_rps req/s, p99 $ng_p99, mean $ng_mean (64 / throughput = $(little "$ng_rps") ms), $ng_cpu us of CPU per request"
+echo "  spherelet: $sp_rps req/s, p99 $sp_p99, mean $sp_mean (64 / throughput = $(little "$sp_rps") ms), $sp_cpu us of CPU per request"
+echo "  spherelet's own latency (/metrics histogram): $(own_latency "$WORK/hist-before.txt" "$WORK/hist-after.txt")"
 echo "  ratio spherelet/nginx: $(ratio "$sp_rps" "$ng_rps") in requests/s (target >= 1.0; p99 target <= 5 ms)," \
   "$(ratio "$sp_cpu" "$ng_cpu") in CPU per request"
+
+# Point evaluation at random points (spherelet alone: nginx has no counterpart), at every gamma.
+cat > "$WORK/elevation.lua" <<'LUA'
+math.randomseed(2)
+request = function()
+  local lat = math.deg(math.asin(2 * math.random() - 1))
+  return wrk.format("GET", string.format("/v1/elevation?lat=%.6f&lon=%.6f", lat, 360 * math.random() - 180))
+end
+LUA
+histogram elevation > "$WORK/hist-before.txt"
+read -r el_rps el_p99 el_cpu el_mean < <(run $SP $serve_pid "$WORK/elevation.lua")
+histogram elevation > "$WORK/hist-after.txt"
+echo "elevation at random points (wrk -t1 -c64 -d8s, max_error=0)"
+echo "  spherelet: $el_rps req/s, p99 $el_p99, $el_cpu us of CPU per request; own latency $(own_latency "$WORK/hist-before.txt" "$WORK/hist-after.txt")"
 
 # Time to first and last byte (ms) of one GET, as curl measures them; median and worst of 15.
 times() {  # url -> "first_median first_max whole_median whole_max bytes"
