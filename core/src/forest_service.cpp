@@ -16,26 +16,38 @@
 #include "spherelet/core/wavelet_transform.h"
 
 namespace spherelet {
-namespace {
 
-// How far (in steps across edges, at the patch's own level) the wavelets of one patch reach into
-// neighbouring triangles. A wavelet new at level l has its support within about 1 (Linear) or
-// 2 (Quadratic, Butterfly: stencils two edges wide, plus the update step) edges of level l-1
-// around its edge; a ring of triangles that many edges wide, counted across edges, covers it
-// with room to spare. Region tests check the promise that rests on this.
-int reach(Basis b) {
+// The reach of a patch's wavelets in triangles of its own level a, counted across edges. A vertex
+// m new at a+1 sits on an edge (v1, v2) of its owner T (patch_layout.h), and the wavelets new
+// deeper in the band lie inside T's reach. Unlifted, psi_m is phi_{a+1,m}: the hat on T and the
+// face across m's edge (Linear: 1 step), or a prediction stencil's span (Quadratic 3, Butterfly
+// 4). Lifting (section 3.5) makes psi_m = phi_{a+1,m} - s_{v1} phi_{a,v1} - s_{v2} phi_{a,v2},
+// and phi_{a,v} reaches a whole level-a neighbourhood around v, so the walk must go round v1 and
+// v2: 3 steps for the hat of lifted Linear, 5 for lifted Quadratic (6 on the hemisphere, whose
+// walk cannot cross the missing faces and whose boundary rule reads the far corner e1), 7 for
+// lifted Butterfly, whose phi_{a,v} spans three rings round v. The counts are measured on every
+// shape (forest_service_test, ClosureReach), not estimated: with 5 rings for lifted Butterfly the
+// promise failed by 2-8 cm at max_error = 0.
+int closure_rings(Basis b, ShapeKind shape) {
   switch (b) {
     case Basis::kLazy:
-      return 1;
     case Basis::kLinear:
+      return 1;
     case Basis::kLiftedLinear:
+    case Basis::kQuadratic:
       return 3;
-    default:
-      return 5;
+    case Basis::kButterfly:
+      return 4;
+    case Basis::kLiftedQuadratic:
+      return shape == ShapeKind::kHemisphere ? 6 : 5;
+    case Basis::kLiftedButterfly:
+      return 7;
+    case Basis::kBioHaar:
+    case Basis::kLiftedBioHaar:
+      break;
   }
+  return 7;  // the face bases are not served (ForestService::open refuses them)
 }
-
-}  // namespace
 
 // Elevation either from the store alone (store_synthesis.h: the unlifted bases, and the lifted
 // ones with the local rule) or, for lifted bases with the paper's rule, whose weights rest on
@@ -112,8 +124,8 @@ bool ForestService::sparse_elevation() const {
 // One bound's choice, level by level. The depth-first rule: a patch triangle that meets the box
 // and whose stop bound exceeds the error needs its patch and its children's verdicts (at the end
 // of its band); one whose stop bound meets the error needs nothing finer. Then the closure: the
-// triangles of the same level within reach() steps across edges of a chosen one, whose wavelets
-// reach into it (a multi-source breadth-first walk: the union of every seed's own ring).
+// triangles of the same level within closure_rings() steps across edges of a chosen one, whose
+// wavelets reach into it (a multi-source breadth-first walk: the union of every seed's own ring).
 struct RegionWalk::Selection {
   Selection(const ForestService& s, const LatLonBox& b, double e)
       : store(s.store()),
@@ -121,7 +133,7 @@ struct RegionWalk::Selection {
         geometry(shape, 13),
         box(b),
         max_error(e),
-        depth(reach(s.header().basis)) {
+        depth(closure_rings(s.header().basis, s.header().shape)) {
     for (uint32_t r = 0; r < shape.root_count(); ++r) frontier.push_back(TriangleId::root(r));
   }
 

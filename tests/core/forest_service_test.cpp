@@ -5,11 +5,15 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <numbers>
 #include <set>
+#include <utility>
 
 #include "param_names.h"
 #include "spherelet/core/forest_builder.h"
 #include "spherelet/core/patch_layout.h"
+#include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/wavelet_transform.h"
@@ -34,19 +38,19 @@ struct Fixture {
   FlatVector<double> full;  // the representation at every finest vertex
 };
 
-Fixture& fixture(Basis basis) {
-  static std::map<Basis, Fixture> all;
-  Fixture& f = all[basis];
+Fixture& fixture(Basis basis, ShapeKind shape = ShapeKind::kIcosahedron) {
+  static std::map<std::pair<Basis, ShapeKind>, Fixture> all;
+  Fixture& f = all[{basis, shape}];
   if (f.service) return f;
   BuildOptions o;
-  o.shape = ShapeKind::kIcosahedron;
+  o.shape = shape;
   o.basis = basis;
   o.level = 6;
   o.band = 2;
   o.quantum = 0.25;
   const BuiltForest built = build_forest(o, relief);
-  f.path = (fs::temp_directory_path() /
-            ("spherelet-service-" + std::string(basis_name(basis)) + ".forest"))
+  f.path = (fs::temp_directory_path() / ("spherelet-service-" + std::string(basis_name(basis)) +
+                                         "-" + std::string(shape_name(shape)) + ".forest"))
                .string();
   std::string error;
   EXPECT_TRUE(write_forest(f.path, built.header, built.patches, &error)) << error;
@@ -173,22 +177,135 @@ TEST_P(ForestServiceBases, ElevationMeetsItsBound) {
   }
 }
 
+// Between vertices too: `bound` bounds the distance from the full-resolution surface (interpolated
+// in its finest triangle) at any point, and at E = 0 the value is that surface's.
+TEST_P(ForestServiceBases, ElevationMeetsItsBoundBetweenVertices) {
+  const Fixture& f = fixture(GetParam());
+  double scale = 0;
+  for (double v : f.full) scale = std::max(scale, std::abs(v));
+  for (double e : {0.0, 1e-9, 10.0, 300.0, 3000.0}) {
+    for (int i = 0; i < 400; ++i) {
+      // A spiral of points over the whole sphere, off the vertices.
+      const LatLon p{std::asin(1 - (2 * i + 1) / 400.0) * 180 / std::numbers::pi,
+                     std::fmod(137.50776 * i, 360.0) - 180};
+      const auto got = f.service->elevation(p, e);
+      ASSERT_TRUE(got);
+      const auto full = evaluate(*f.forest, GetParam(), f.full, p);
+      ASSERT_TRUE(full);
+      EXPECT_LE(got->bound, e);
+      EXPECT_LE(std::abs(got->value - *full), got->bound + 1e-9 * scale)
+          << p.lat << "," << p.lon << " E " << e;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Bases, ForestServiceBases,
                          ::testing::Values(Basis::kLinear, Basis::kLiftedLinear, Basis::kQuadratic,
                                            Basis::kLiftedQuadratic, Basis::kButterfly,
                                            Basis::kLiftedButterfly),
                          testing_names::basis_param_name);
 
+// At E = 0 the region holds every gamma whose wavelet reaches into the box (a stop bound of 0
+// means every dropped gamma is 0), so what a client synthesises is the full-resolution
+// representation there, to rounding; a tiny E may drop nothing that is not 0 either. Catches a
+// closure too small for a basis' reach, which a bound of a metre hides.
+class ForestServiceExact : public ::testing::TestWithParam<testing_names::BasisOnShape> {};
+
+TEST_P(ForestServiceExact, RegionAtZeroErrorIsTheFullResolutionInTheBox) {
+  const auto [basis, shape] = GetParam();
+  const Fixture& f = fixture(basis, shape);
+  double scale = 0;
+  for (double v : f.full) scale = std::max(scale, std::abs(v));
+  for (const LatLonBox& box : kBoxes) {
+    for (double e : {0.0, 1e-9}) {
+      const auto patches = f.service->region(box, e);
+      const double worst = max_difference_in_box(f, client_synthesis(f, patches), box);
+      EXPECT_LE(worst, 1e-9 * scale) << "box " << box.west << "," << box.south << "," << box.east
+                                     << "," << box.north << " E " << e;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Bases, ForestServiceExact,
+    ::testing::Combine(::testing::Values(Basis::kLinear, Basis::kLiftedLinear, Basis::kQuadratic,
+                                         Basis::kLiftedQuadratic, Basis::kButterfly,
+                                         Basis::kLiftedButterfly),
+                       ::testing::Values(ShapeKind::kIcosahedron, ShapeKind::kHemisphere)),
+    testing_names::basis_on_shape_name);
+
+// The reach the closure must cover, measured: the most steps across edges of level a from a
+// patch triangle T to a triangle of level a holding a finest vertex where one of T's wavelets
+// is not zero. Each owner's wavelets get gammas in [1, 2) and nothing else: the synthesis is
+// exactly 0 outside their supports and (for these values) not 0 inside.
+int measured_reach(Basis basis, ShapeKind shape, int finest, int band, int a) {
+  const GeodesicForest forest(shape, finest);
+  const auto transform = make_transform(forest, basis, LiftingIntegrals::kLocal);
+  const PatchLayout layout(forest, band);
+  EXPECT_TRUE(layout.is_patch_level(a));
+  const auto faces = forest.faces(finest);
+  const int shift = 2 * (finest - a);
+  int worst = 0;
+  for (uint32_t owner = 0; owner < forest.face_count(a); ++owner) {
+    FlatVector<double> c(forest.vertex_count(finest), 0.0);
+    double g = 1;
+    for (uint32_t v : layout.patch_vertices(TriangleId::from_index(a, owner))) {
+      c[v] = g;
+      g = 1 + std::fmod(g * 1.618034, 1.0);
+    }
+    transform->synthesise(c, 0, finest);
+    std::set<uint32_t> touched;
+    for (size_t f = 0; f < faces.size(); ++f) {
+      for (uint32_t v : faces[f]) {
+        if (c[v] != 0) touched.insert(static_cast<uint32_t>(f >> shift));
+      }
+    }
+    // Breadth first across edges of level a from the owner.
+    std::map<uint64_t, int> steps = {{owner, 0}};
+    std::vector<uint64_t> ring = {owner}, next;
+    for (int d = 1; !ring.empty(); ++d) {
+      next.clear();
+      for (uint64_t t : ring) {
+        for (int e = 0; e < 3; ++e) {
+          const FaceEdge nb = forest.across(a, static_cast<uint32_t>(t), e);
+          if (nb.face == FaceEdge::kNoFace || steps.contains(nb.face)) continue;
+          steps[nb.face] = d;
+          next.push_back(nb.face);
+        }
+      }
+      ring.swap(next);
+    }
+    for (uint32_t t : touched) worst = std::max(worst, steps.at(t));
+  }
+  return worst;
+}
+
+// The closure walks exactly as far as the wavelets reach, on every shape: far enough for the
+// promise, and not a ring further. Supports measured two and four levels below the band (the same
+// counts four levels further down, and at patch levels 1 to 4 with bands of 2 and 3).
+class ClosureReach : public ::testing::TestWithParam<testing_names::BasisOnShape> {};
+
+TEST_P(ClosureReach, IsTheWaveletsReach) {
+  const auto [basis, shape] = GetParam();
+  EXPECT_EQ(measured_reach(basis, shape, 6, 2, 2), closure_rings(basis, shape));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Bases, ClosureReach,
+    ::testing::Combine(::testing::Values(Basis::kLazy, Basis::kLinear, Basis::kLiftedLinear,
+                                         Basis::kQuadratic, Basis::kLiftedQuadratic,
+                                         Basis::kButterfly, Basis::kLiftedButterfly),
+                       ::testing::Values(ShapeKind::kTetrahedron, ShapeKind::kOctahedron,
+                                         ShapeKind::kIcosahedron, ShapeKind::kHemisphere)),
+    testing_names::basis_on_shape_name);
+
 // The region rule as first written: depth first from the roots, then each chosen triangle's own
-// ring of reach(basis) steps across edges, walked from the root for every triangle.
-std::vector<TriangleId> reference_region(const ForestService& s, const LatLonBox& box, double e) {
+// ring of closure_rings() steps across edges, walked from the root for every triangle.
+std::vector<TriangleId> reference_region(const ForestService& s, const LatLonBox& box, double e,
+                                         int depth) {
   const ForestStore& st = s.store();
   const BaseShape& shape = base_shape(s.header().shape);
   const int L = s.header().level;
-  const Basis b = s.header().basis;
-  const int depth = b == Basis::kLazy                                    ? 1
-                    : (b == Basis::kLinear || b == Basis::kLiftedLinear) ? 3
-                                                                         : 5;
   std::vector<TriangleId> chosen, stack;
   std::set<TriangleId> seen;
   for (uint32_t r = shape.root_count(); r-- > 0;) stack.push_back(TriangleId::root(r));
@@ -232,8 +349,26 @@ TEST_P(ForestServiceBases, RegionEqualsThePerSeedRule) {
   const Fixture& f = fixture(GetParam());
   for (const LatLonBox& box : kBoxes) {
     for (double e : {0.0, 10.0, 300.0}) {
-      EXPECT_EQ(f.service->region(box, e), reference_region(*f.service, box, e))
+      EXPECT_EQ(
+          f.service->region(box, e),
+          reference_region(*f.service, box, e, closure_rings(GetParam(), ShapeKind::kIcosahedron)))
           << box.west << "," << box.south << " E " << e;
+    }
+  }
+}
+
+// Before session 4 the closure walked 3 rings for Linear and 5 for Quadratic and Butterfly; their
+// wavelets reach 1, 3 and 4 (ClosureReach), so the measured counts send fewer patches for the same
+// promise (RegionMeetsTheErrorBoundAtEveryVertexInTheBox, ForestServiceExact).
+TEST(ForestService, MeasuredClosureSendsFewerPatchesThanTheFixedRings) {
+  const std::pair<Basis, int> old[] = {
+      {Basis::kLinear, 3}, {Basis::kQuadratic, 5}, {Basis::kButterfly, 5}};
+  for (const auto& [basis, rings] : old) {
+    const Fixture& f = fixture(basis);
+    for (double e : {0.0, 10.0, 100.0}) {
+      const size_t now = f.service->region(kBoxes[2], e).size();
+      const size_t before = reference_region(*f.service, kBoxes[2], e, rings).size();
+      EXPECT_LT(now, before) << basis_name(basis) << " E " << e;
     }
   }
 }

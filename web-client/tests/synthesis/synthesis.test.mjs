@@ -145,9 +145,12 @@ test('a lifted forest keeps the promise with the lifting rule its file records',
     const worst = await promiseWorst(lifted.url, liftedInfo, stream);
     assert.ok(worst <= MAX_ERROR + 1e-6, `the client is ${worst} m off (promise: ${MAX_ERROR} m)`);
     assert.ok(worst > 0, 'the client synthesis equals the full resolution at every sample');
-    // Known gap (lead's note, session 3): holding the whole max_error=0 stream, this client is
-    // 0.02 m from /v1/elevation?max_error=0 (unlifted: 3e-10 m; with the paper's rule: 11 m), so
-    // the lifted case is not yet exact; the promise at E = 40 m above holds.
+    // Holding the whole max_error=0 stream, the client is the full resolution inside the box. (It
+    // was 0.02 m off while the region's closure walked 5 rings: lifted Butterfly's wavelets reach
+    // 7, forest_service.cpp's closure_rings.)
+    const exact = await getBytes(`${lifted.url}/v1/region?bbox=${bbox}&max_error=0`);
+    const gap = await promiseWorst(lifted.url, liftedInfo, exact);
+    assert.ok(gap <= 1e-6, `holding the max_error=0 stream, the client is ${gap} m off`);
   } finally {
     await lifted.stop();
   }
@@ -214,9 +217,14 @@ test('removing a patch drops its detail; applying it again restores the synthesi
   const core = await loaded();
   const full = core.synthesise({ values: true });
   const patches = decodePatchStream(region);
-  const coarse = patches.find((p) => p.firstLevel === 2);
+  // The level-1 patch with the most finer patches inside it (one at the closure's edge may hold
+  // none, and the restriction of its neighbours keeps its triangle subdivided).
+  const within = (c) => patches.filter((p) => triangleName(p.id).startsWith(c.name));
+  const coarse = patches.filter((p) => p.firstLevel === 2)
+    .reduce((best, p) => (!best || within(p).length > within(best).length ? p : best), undefined);
   assert.ok(coarse, 'a patch of level 1');
-  const inside = patches.filter((p) => triangleName(p.id).startsWith(coarse.name));
+  const inside = within(coarse);
+  assert.ok(inside.length > 1, 'the patch holds finer ones');
   assert.equal(core.removePatch(coarse.name), inside.length);
   const fewer = core.synthesise();
   assert.ok(fewer.vertexCount < full.vertexCount);
