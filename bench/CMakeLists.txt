@@ -16,3 +16,7 @@ target_link_libraries(spherelet_serve_engine_bench PRIVATE spherelet::core bench
 add_executable(spherelet_fidelity_bench fidelity.cpp)
 target_link_libraries(spherelet_fidelity_bench PRIVATE spherelet::core spherelet::ingest
                                                        spherelet_warnings)
+
+# Where the region rule's bytes go: stop bounds against actual errors, closure rings (issues 4, 8).
+add_executable(spherelet_region_excess region_excess.cpp)
+target_link_libraries(spherelet_region_excess PRIVATE spherelet::core spherelet_warnings)
