@@ -2,6 +2,11 @@
 add_executable(spherelet_transform_bench transform_bench.cpp)
 target_link_libraries(spherelet_transform_bench PRIVATE spherelet::core benchmark::benchmark
                                                         spherelet_warnings)
+# The bandwidth reference is a loop of a few instructions: where the linker happens to put it, it
+# either fits one 64-byte line or straddles two and runs at half the speed (0.09 against 0.17 ms at
+# tetrahedron level 9 on this machine, from the same source). Aligned, it is the same in every build.
+target_compile_options(spherelet_transform_bench PRIVATE
+                       $<$<CXX_COMPILER_ID:GNU,Clang>:-falign-loops=64>)
 
 add_executable(spherelet_point_synthesis_bench point_synthesis_bench.cpp)
 target_link_libraries(spherelet_point_synthesis_bench PRIVATE spherelet::core benchmark::benchmark
