@@ -149,6 +149,23 @@ TEST(ServerRegionTest, StreamedPatchesMeetTheBoundAtEveryVertexInTheBox) {
   }
 }
 
+// Through HTTP at E = 0 (and a tiny E): the lifted forest's stream synthesises to the full
+// resolution inside the box, to rounding. With the closure at 5 rings it was centimetres off.
+TEST(ServerRegionTest, TheZeroErrorStreamIsTheFullResolutionInTheBox) {
+  World& w = world();
+  Client c(w.server.port());
+  double scale = 0;
+  for (double v : w.full) scale = std::max(scale, std::abs(v));
+  for (const Box& b : kBoxes) {
+    for (double e : {0.0, 1e-9}) {
+      SCOPED_TRACE(std::string(b.name) + " E=" + std::to_string(e));
+      size_t inside = 0;
+      EXPECT_LE(max_error_in_box(w, fetch(c, query(b.box, e)), b.box, &inside), 1e-9 * scale);
+      EXPECT_GT(inside, 3u);
+    }
+  }
+}
+
 TEST(ServerRegionTest, TheCheckCatchesAStreamThatLacksItsFinestPatches) {
   // The check above could fail: without the finest band the globe is off by far more than 1 m.
   World& w = world();
