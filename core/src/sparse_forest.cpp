@@ -4,6 +4,7 @@
 #include <bit>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -614,6 +615,7 @@ SparseTransform::SparseTransform(const SparseForest& forest, Basis basis,
                                  SparseQuadrature quadrature)
     : forest_(&forest),
       basis_(basis),
+      quadrature_(quadrature),
       lifting_(is_face_basis(basis) ? LiftingIntegrals::kFinest : quadrature.lifting),
       triangles_(forest.triangle_count()),
       vertices_(forest.vertex_count()) {
@@ -629,30 +631,109 @@ SparseTransform::SparseTransform(const SparseForest& forest, Basis basis,
   if (is_face_basis(basis)) {
     build_face(quadrature);
   } else {
-    build_vertex(quadrature);
+    build_vertex();
   }
+}
+
+void SparseTransform::extend() {
+  const SparseForest& f = *forest_;
+  if (f.triangle_count() == triangles_ && f.vertex_count() == vertices_) return;
+  if (is_face_basis(basis_)) {
+    *this = SparseTransform(f, basis_, quadrature_);
+    return;
+  }
+  if (quadrature_.level >= 0 && quadrature_.level < f.level()) {
+    throw std::invalid_argument("quadrature level " + std::to_string(quadrature_.level) +
+                                " below the refined forest's " + std::to_string(f.level()));
+  }
+  const uint32_t first = vertices_;
+  triangles_ = f.triangle_count();
+  vertices_ = f.vertex_count();
+  add_vertices(first);
+}
+
+namespace {
+
+template <typename T>
+bool same_bits_of(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+}  // namespace
+
+bool SparseTransform::identical(const SparseTransform& o) const {
+  if (forest_ != o.forest_ || basis_ != o.basis_ || lifting_ != o.lifting_ || sites_ != o.sites_ ||
+      triangles_ != o.triangles_ || vertices_ != o.vertices_ ||
+      vertex_levels_.size() != o.vertex_levels_.size() ||
+      face_levels_.size() != o.face_levels_.size() || !same_bits_of(area_, o.area_) ||
+      !same_bits_of(lift_index_, o.lift_index_)) {
+    return false;
+  }
+  for (size_t j = 0; j < vertex_levels_.size(); ++j) {
+    const VertexLevel &a = vertex_levels_[j], &b = o.vertex_levels_[j];
+    if (!same_bits_of(a.vertex, b.vertex) || !same_bits_of(a.site, b.site) ||
+        !same_bits_of(a.weight, b.weight) || !same_bits_of(a.lift, b.lift)) {
+      return false;
+    }
+  }
+  for (size_t j = 0; j < face_levels_.size(); ++j) {
+    const FaceLevel &a = face_levels_[j], &b = o.face_levels_[j];
+    if (!same_bits_of(a.face, b.face) || !same_bits_of(a.aunt, b.aunt) ||
+        !same_bits_of(a.lift, b.lift)) {
+      return false;
+    }
+  }
+  return true;
 }
 
 size_t SparseTransform::coefficient_count() const {
   return is_face_basis(basis_) ? triangles_ : vertices_;
 }
 
-void SparseTransform::build_vertex(SparseQuadrature q) {
+void SparseTransform::build_vertex() {
+  sites_ = predictor_sites(predictor(basis_));
+  add_vertices(static_cast<uint32_t>(forest_->shape().vertices.size()));
+}
+
+// The filters of vertices first.. (every vertex made after those the transform holds), appended
+// to their levels' lists, which keep the forest's numbering; extend() says why nothing held
+// changes but the paper's lifting weights.
+void SparseTransform::add_vertices(uint32_t first) {
   const SparseForest& f = *forest_;
-  const BaseShape& shape = f.shape();
-  const Predictor kind = predictor(basis_);
-  sites_ = predictor_sites(kind);
-  vertex_levels_.resize(f.level());
-  lift_index_.assign(f.vertex_count(), kEmpty);
-  for (uint32_t v = static_cast<uint32_t>(shape.vertices.size()); v < f.vertex_count(); ++v) {
+  if (vertex_levels_.size() < static_cast<size_t>(f.level())) vertex_levels_.resize(f.level());
+  lift_index_.resize(f.vertex_count(), kEmpty);
+  std::vector<size_t> from(vertex_levels_.size());
+  for (size_t j = 0; j < from.size(); ++j) from[j] = vertex_levels_[j].vertex.size();
+  for (uint32_t v = first; v < f.vertex_count(); ++v) {
     auto& level = vertex_levels_[f.vertex_level(v) - 1];
     lift_index_[v] = static_cast<uint32_t>(level.vertex.size());
     level.vertex.push_back(v);
   }
-  IdGeometryCache geometry(shape);
-  for (VertexLevel& level : vertex_levels_) {
-    for (uint32_t m : level.vertex) {
-      const IdEdge o = f.origin(m);
+  add_stencils(from);
+  if (!is_lifted(basis_)) return;
+  if (lifting_ == LiftingIntegrals::kLocal) {
+    build_lifting_by_local_rule(from);
+    return;
+  }
+  // The paper's rule: integrals at each vertex's finest present level, which new faces change.
+  for (VertexLevel& level : vertex_levels_) level.lift.clear();
+  if (quadrature_.level >= 0) {
+    build_lifting_at_level(quadrature_.level);
+  } else {
+    build_lifting_locally();
+  }
+}
+
+// Figure 5's stencil and the basis' prediction for the vertices from[j].. of each level j.
+void SparseTransform::add_stencils(const std::vector<size_t>& from) {
+  const SparseForest& f = *forest_;
+  const Predictor kind = predictor(basis_);
+  IdGeometryCache geometry(f.shape());
+  for (size_t j = 0; j < vertex_levels_.size(); ++j) {
+    VertexLevel& level = vertex_levels_[j];
+    for (size_t i = from[j]; i < level.vertex.size(); ++i) {
+      const IdEdge o = f.origin(level.vertex[i]);
       const EdgeStencil s = edge_stencil_with(
           o.id, o.edge, [&](TriangleId t, int k) { return geometry.across(t, k); });
       std::array<Vec3, 8> pos{};
@@ -669,14 +750,6 @@ void SparseTransform::build_vertex(SparseQuadrature q) {
         level.weight.insert(level.weight.end(), p.weight.begin(), p.weight.begin() + 4);
       }
     }
-  }
-  if (!is_lifted(basis_)) return;
-  if (q.lifting == LiftingIntegrals::kLocal) {
-    build_lifting_by_local_rule();
-  } else if (q.level >= 0) {
-    build_lifting_at_level(q.level);
-  } else {
-    build_lifting_locally();
   }
 }
 
@@ -750,8 +823,9 @@ void SparseTransform::build_lifting_locally() {
 // LiftingIntegrals::kLocal (section 3.5's weights with basis.h's local rule): I_{j+1,m} and
 // I_{j,v} by the one-point rule at their own levels, from the rings of ids around m, v1 and v2,
 // present or not. Each I_{j,v} is computed once per level it is read at: time proportional to the
-// forest, whatever its depth.
-void SparseTransform::build_lifting_by_local_rule() {
+// forest, whatever its depth. For the vertices from[j].. of each level j: the others' weights are
+// held already and do not change.
+void SparseTransform::build_lifting_by_local_rule(const std::vector<size_t>& from) {
   const SparseForest& f = *forest_;
   StencilGeometry stencils(f.shape(), predictor(basis_));
   std::vector<double> coarse(f.vertex_count(), 0.0);
@@ -765,7 +839,7 @@ void SparseTransform::build_lifting_by_local_rule() {
   };
   for (int j = 0; j < f.level(); ++j) {
     VertexLevel& level = vertex_levels_[j];
-    for (size_t i = 0; i < level.vertex.size(); ++i) {
+    for (size_t i = from[j]; i < level.vertex.size(); ++i) {
       const IdEdge o = f.origin(level.vertex[i]);
       const double im = stencils.one_point({o.id.child(0), o.edge});
       const uint32_t* site = level.site.data() + sites_ * i;

@@ -620,5 +620,99 @@ TEST_P(SparseOnShape, OnADenseForestTheExpansionAgreesWithSparseSynthesis) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// extend(): a transform kept across batches of refinement, as a client keeps it between patches
+
+// Each batch refines some leaves of `forest`, from `seed`: random leaves to `level`, and one path
+// to the bottom (the deepest first, so that a batch also adds coarse vertices next to fine ones).
+void refine_batch(SparseForest& forest, int level, unsigned seed) {
+  refine_randomly(forest, level, 12, seed);
+  std::mt19937 rng(seed);
+  const uint32_t root =
+      std::uniform_int_distribution<uint32_t>(0, forest.shape().root_count() - 1)(rng);
+  TriangleId id = TriangleId::root(root);
+  for (int j = 0; j < level; ++j) id = id.child(static_cast<int>(rng() % 4));
+  ASSERT_TRUE(forest.insert(id));
+}
+
+struct ExtendCase {
+  Basis basis;
+  LiftingIntegrals lifting;
+};
+class SparseExtendOn : public ::testing::TestWithParam<std::tuple<ExtendCase, ShapeKind>> {};
+std::vector<ExtendCase> extend_cases() {
+  std::vector<ExtendCase> out;
+  for (Basis b : all_bases()) {
+    out.push_back({b, LiftingIntegrals::kFinest});
+    if (is_lifted(b) && is_vertex_basis(b)) out.push_back({b, LiftingIntegrals::kLocal});
+  }
+  return out;
+}
+INSTANTIATE_TEST_SUITE_P(All, SparseExtendOn,
+                         ::testing::Combine(::testing::ValuesIn(extend_cases()),
+                                            ::testing::ValuesIn(all_shapes())),
+                         [](const auto& param_info) {
+                           const ExtendCase c = std::get<0>(param_info.param);
+                           std::string name(basis_name(c.basis));
+                           for (char& ch : name) ch = ch == '-' ? '_' : ch;
+                           if (c.lifting == LiftingIntegrals::kLocal) name += "_local";
+                           return name + "_" +
+                                  std::string(shape_name(std::get<1>(param_info.param)));
+                         });
+
+TEST_P(SparseExtendOn, AfterBatchesInAnyOrderItIsAFreshBuildToTheBit) {
+  const auto [c, shape] = GetParam();
+  const SparseQuadrature q{.lifting = c.lifting};
+  const int level = shape == ShapeKind::kIcosahedron ? 5 : 6;
+  const std::vector<std::vector<unsigned>> orders = {{1, 2, 3, 4}, {4, 3, 2, 1}, {3, 1, 4, 2}};
+  for (const auto& order : orders) {
+    SparseForest forest(shape, restriction_for(c.basis));
+    SparseTransform t(forest, c.basis, q);
+    for (unsigned seed : order) {
+      refine_batch(forest, level, seed);
+      if (seed == order[1]) refine_batch(forest, level, seed);  // a batch that may add nothing
+      t.extend();
+      const SparseTransform fresh(forest, c.basis, q);
+      ASSERT_TRUE(t.identical(fresh)) << "after batch " << seed;
+      ASSERT_EQ(t.coefficient_count(), fresh.coefficient_count());
+      // And so the same synthesis, to the bit.
+      const FlatVector<double> original = random_coefficients(forest, c.basis, seed);
+      FlatVector<double> a = original, b = original;
+      t.synthesise(a);
+      fresh.synthesise(b);
+      ASSERT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double)));
+    }
+    ASSERT_EQ(forest.level(), level);
+  }
+}
+
+TEST(SparseTransform, ExtendKeepsTheLocalRulesWeightsAndRedoesThePapers) {
+  // Why the paper's rule is made again and the local rule's is not: refining next to a vertex
+  // changes its finest-level integral, never its local one.
+  SparseForest forest(ShapeKind::kIcosahedron, restriction_for(Basis::kLiftedButterfly));
+  refine_completely(forest, 2);
+  SparseTransform local(forest, Basis::kLiftedButterfly, {.lifting = LiftingIntegrals::kLocal});
+  SparseTransform finest(forest, Basis::kLiftedButterfly);
+  const uint32_t v = forest.vertex_count() - 1;
+  const auto local_before = local.lifting_weights(v), finest_before = finest.lifting_weights(v);
+  refine_completely(forest, 4);
+  std::vector<double> c(forest.vertex_count());
+  EXPECT_THROW(local.synthesise(c), std::invalid_argument);
+  local.extend();
+  finest.extend();
+  EXPECT_EQ(local.lifting_weights(v), local_before);
+  EXPECT_NE(finest.lifting_weights(v), finest_before);
+  EXPECT_TRUE(finest.identical(SparseTransform(forest, Basis::kLiftedButterfly)));
+  EXPECT_FALSE(finest.identical(local));
+  EXPECT_NO_THROW(local.synthesise(c));
+  // A fixed quadrature level the forest has outgrown is refused, as by the constructor.
+  SparseForest small(ShapeKind::kOctahedron, Restriction::kNone);
+  SparseTransform at_one(small, Basis::kLiftedLinear, SparseQuadrature{1});
+  small.refine(TriangleId::root(0));
+  EXPECT_NO_THROW(at_one.extend());
+  small.refine(TriangleId::root(0).child(0));
+  EXPECT_THROW(at_one.extend(), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace spherelet

@@ -4,14 +4,15 @@
 //
 //   SPHERELET=... SPHERELET_CLIENT=... SPHERELET_CLIENT_WASM=... \
 //     node web-client/bench/synthesis-bench.mjs --forest FILE [--bbox W,S,E,N] [--max-error E]
-//     [--repeats N]
+//     [--repeats N] [--refresh BATCHES]
 // bench/run-wasm-vs-native.sh builds what is needed and runs this on the ETOPO5 earth forest.
 // Prints one JSON object: the region (patches, coefficients held, vertices synthesised), the
 // median seconds of one synthesis (the transform alone: SparseTransform::synthesise on every
 // vertex of the sparse forest) in WASM and native, coefficients/s for both and their ratio, and
 // the first apply-everything-and-synthesise (mesh included) for both; the same from the fastest
 // run, and from the processes' CPU time over all runs (the figures to read on a loaded machine:
-// the wall clock's median counts the time the process waited for a core).
+// the wall clock's median counts the time the process waited for a core); and the CPU time of
+// the globe's refreshes: the stream applied in BATCHES parts (default 20), a mesh after each.
 
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -27,6 +28,7 @@ const { values } = parseArgs({
     bbox: { type: 'string', default: '70,20,100,40' },
     'max-error': { type: 'string', default: '0' },
     repeats: { type: 'string', default: '51' },
+    refresh: { type: 'string', default: '20' },
   },
 });
 if (!values.forest) throw new Error('--forest FILE is required');
@@ -62,7 +64,23 @@ try {
   }
   const cpu = process.cpuUsage(cpuStart);
   const wasmCpu = (cpu.user + cpu.system) / 1e6 / repeats;
-  const native = await nativeClient(dir.path, info, region, ['--bench', String(repeats + 1)]);
+  // The globe's refresh: the stream applied again in `batches` parts, a mesh after each (the
+  // worker posts one at most every 150 ms while a stream runs).
+  const batches = Number(values.refresh);
+  core.reset(info);
+  const refreshCpu0 = process.cpuUsage();
+  let dearest = 0;
+  for (let b = 1, next = 0; b <= batches; ++b) {
+    const c0 = process.cpuUsage();
+    const end = Math.floor((patches.length * b) / batches);
+    for (; next < end; ++next) core.applyPatch(patches[next]);
+    core.synthesise();
+    const c = process.cpuUsage(c0);
+    dearest = Math.max(dearest, (c.user + c.system) / 1e6);
+  }
+  const refreshCpu = process.cpuUsage(refreshCpu0);
+  const native = await nativeClient(dir.path, info, region,
+    ['--bench', String(repeats + 1), '--refresh', String(batches)]);
   const wasmRate = synthesised / median(seconds);
   const nativeRate = native.summary.bench.coefficients_per_second;
   // The fastest run too: on a shared machine the median includes time the process was not
@@ -103,6 +121,11 @@ try {
     wasm_first_apply_and_synthesise_cpu_seconds: (firstCpu.user + firstCpu.system) / 1e6,
     native_first_apply_and_synthesise_cpu_seconds: native.summary.apply_and_synthesise_cpu_seconds,
     wasm_bytes_held: core.stats().bytesHeld,
+    refresh_batches: batches,
+    wasm_refresh_cpu_seconds: (refreshCpu.user + refreshCpu.system) / 1e6,
+    native_refresh_cpu_seconds: native.summary.refresh.cpu_seconds,
+    wasm_dearest_refresh_cpu_seconds: dearest,
+    native_dearest_refresh_cpu_seconds: native.summary.refresh.dearest_refresh_cpu_seconds,
   };
   const text = JSON.stringify(out, null, 2);
   console.log(text);

@@ -99,12 +99,8 @@ void ClientCore::store_gammas(TriangleId id, int last_level, std::span<const int
 bool ClientCore::apply_patch(const PatchInput& p, std::string* error) {
   std::vector<int64_t> q;
   if (!validate(p, q, error)) return false;
-  const uint32_t vertices = forest_->vertex_count(), triangles = forest_->triangle_count();
   refine_band(p.id, p.last_level);
   store_gammas(p.id, p.last_level, q, p.quantum);
-  if (forest_->vertex_count() != vertices || forest_->triangle_count() != triangles) {
-    transform_.reset();
-  }
   HeldPatch& held = patches_[p.id.raw()];
   held_coefficients_ -= held.count;
   held_bytes_ -= held.coefficients.size();
@@ -156,11 +152,15 @@ void ClientCore::rebuild() {
   synthesised_ = false;
 }
 
+// Kept across patches and extended with what they added (only the new vertices' filters, for
+// the local lifting rule and the unlifted bases), instead of made again for every mesh.
 const SparseTransform& ClientCore::transform() {
   if (!transform_) {
     SparseQuadrature q;
     q.lifting = info_.lifting;
     transform_ = std::make_unique<SparseTransform>(*forest_, info_.basis, q);
+  } else {
+    transform_->extend();
   }
   return *transform_;
 }

@@ -42,10 +42,12 @@ export function serve(forest) {
       { stdio: ['ignore', 'pipe', 'pipe'] });
     let out = '';
     let err = '';
+    // A level-10 lifted forest takes a while to load on a loaded machine (the benchmarks).
+    const limit = Number(process.env.SPHERELET_SERVE_TIMEOUT_MS ?? 60000);
     const timer = setTimeout(() => {
       child.kill('SIGKILL');
-      reject(new Error(`spherelet serve did not start in 60 s: ${err}`));
-    }, 60000);
+      reject(new Error(`spherelet serve did not start in ${limit / 1000} s: ${err}`));
+    }, limit);
     child.stdout.on('data', (d) => {
       out += d;
       const m = /serving .* at (http:\/\/127\.0\.0\.1:\d+)/.exec(out);

@@ -290,8 +290,22 @@ class SparseTransform {
  public:
   // Throws std::invalid_argument when the forest's restriction is weaker than the basis needs or
   // the quadrature level is below the forest's. The forest must outlive the transform; refining
-  // it afterwards makes analyse/synthesise throw (make a new transform).
+  // it afterwards makes analyse/synthesise throw until extend() is called.
   SparseTransform(const SparseForest& forest, Basis basis, SparseQuadrature quadrature = {});
+
+  // Brings the transform up to date after its forest was refined, with the filters a transform
+  // made afresh on the forest would have, to the bit (identical()). A forest only grows and a
+  // new vertex is numbered after every old one, so each level's lists are extended in place:
+  // - vertex bases: only the new vertices' stencils are made (an old vertex's sites were present
+  //   when it was made, section 4.1, and do not move);
+  // - lifted vertex bases with the local rule: only the new vertices' weights, since I_{j,k}
+  //   comes from ids alone (section 3.5's one-point rule at level j), so no old weight changes;
+  //   with the paper's rule (integrals at the finest present level) every weight is made again;
+  // - face bases: everything is made again (areas of refined leaves change).
+  // Throws as the constructor does (a quadrature level now below the forest's).
+  void extend();
+  // Whether both hold the same filters to the bit (for tests of extend()).
+  bool identical(const SparseTransform& other) const;
 
   Basis basis() const { return basis_; }
   LiftingIntegrals lifting_integrals() const { return lifting_; }
@@ -330,10 +344,12 @@ class SparseTransform {
   };
 
   void check(std::span<const double> c) const;
-  void build_vertex(SparseQuadrature q);
+  void build_vertex();
+  void add_vertices(uint32_t first);
+  void add_stencils(const std::vector<size_t>& from);
   void build_lifting_at_level(int stop);
   void build_lifting_locally();
-  void build_lifting_by_local_rule();
+  void build_lifting_by_local_rule(const std::vector<size_t>& from);
   void build_face(SparseQuadrature q);
   std::vector<std::array<double, 3>> face_quadrature(
       const std::vector<std::vector<uint32_t>>& by_level, SparseQuadrature q);
@@ -349,6 +365,7 @@ class SparseTransform {
 
   const SparseForest* forest_;
   Basis basis_;
+  SparseQuadrature quadrature_;
   LiftingIntegrals lifting_;
   int sites_ = 0;
   uint32_t triangles_ = 0, vertices_ = 0;  // the forest's size when the transform was made
