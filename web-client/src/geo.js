@@ -198,3 +198,28 @@ export function maxErrorFor({ nearest, fovY, heightPx, tolerance, exaggeration, 
   const laddered = 2 ** (Math.floor(Math.log2(Math.max(raw, 1e-6)) * 2) / 2);
   return { metresPerPixel, maxError: Math.max(laddered, floor) };
 }
+
+// The deepest level on screen (the panel's "deepest level"): the greatest level among the mesh's
+// vertices that lie inside the view (clip space of `viewProjection`, a column-major 4x4 as
+// three.js keeps it) and on the near side of the globe, where the surface faces the eye. A leaf
+// of level L has a corner new at level L (its parent's edge midpoints), so this is the level of
+// the finest triangles in sight, not of the whole mesh the worker holds.
+export function deepestVisibleLevel(positions, levels, eye, viewProjection) {
+  const m = viewProjection;
+  let deepest = 0;
+  for (let i = 0; i < levels.length; ++i) {
+    const level = levels[i];
+    if (level <= deepest) continue;
+    const x = positions[3 * i];
+    const y = positions[3 * i + 1];
+    const z = positions[3 * i + 2];
+    // Behind the horizon: the eye sees the outside of the surface at p only if (eye - p).p > 0.
+    if ((eye[0] - x) * x + (eye[1] - y) * y + (eye[2] - z) * z <= 0) continue;
+    const w = m[3] * x + m[7] * y + m[11] * z + m[15];
+    if (!(w > 0)) continue;
+    const cx = m[0] * x + m[4] * y + m[8] * z + m[12];
+    const cy = m[1] * x + m[5] * y + m[9] * z + m[13];
+    if (Math.abs(cx) <= w && Math.abs(cy) <= w) deepest = level;
+  }
+  return deepest;
+}

@@ -3,7 +3,13 @@
 
 import * as THREE from 'three';
 import { GlobeControls } from './controls.js';
-import { EARTH_RADIUS_M, toUnitVector, visibleRegion, maxErrorFor } from './geo.js';
+import {
+  EARTH_RADIUS_M,
+  deepestVisibleLevel,
+  toUnitVector,
+  visibleRegion,
+  maxErrorFor,
+} from './geo.js';
 import { Panel } from './panel.js';
 import { globeMaterial } from './material.js';
 import './style.css';
@@ -37,6 +43,7 @@ const worker = window.sphereletWorker;
 const settings = { tolerance: 2, exaggeration: 10 };
 const app = { firstGlobeMs: null, meshes: 0, stats: {}, info: null, errors: [], picks: [], viewSeq: 0 };
 app.marks = marks;
+let drawn = null; // the mesh on screen: positions and per-vertex levels
 window.spherelet = app; // read by the end-to-end test and handy in the console
 
 const controls = new GlobeControls(canvas, {
@@ -116,6 +123,7 @@ function sendView() {
   });
   app.view = { box: region.box, maxError, metresPerPixel, ...controls.view };
   panel.setView(app.view);
+  showDeepestLevel();
   app.viewSeq += 1;
   worker.postMessage({ type: 'view', box: region.box, maxError, seq: app.viewSeq });
 }
@@ -171,6 +179,24 @@ worker.onerror = (e) => {
   panel.setError(e.message || 'the worker failed to start');
 };
 
+// The deepest level in sight (not the whole mesh's, which holds detail the worker has not freed
+// yet and parts behind the globe).
+function showDeepestLevel() {
+  if (!drawn) return;
+  camera.updateMatrixWorld();
+  const viewProjection = new THREE.Matrix4().multiplyMatrices(
+    camera.projectionMatrix,
+    camera.matrixWorldInverse,
+  );
+  app.visibleDeepestLevel = deepestVisibleLevel(
+    drawn.positions,
+    drawn.levels,
+    camera.position.toArray(),
+    viewProjection.elements,
+  );
+  panel.setDeepestLevel(app.visibleDeepestLevel);
+}
+
 async function showMesh(m) {
   marks.firstMesh ??= performance.now();
   if (m.stats.patchesHeld > 0) marks.firstPatchedMesh ??= performance.now();
@@ -181,11 +207,13 @@ async function showMesh(m) {
   geometry.setAttribute('height', new THREE.BufferAttribute(m.heights, 1));
   geometry.setIndex(new THREE.BufferAttribute(m.indices, 1));
   geometry.computeBoundingSphere();
+  drawn = { positions: m.positions, levels: m.levels };
   app.meshes += 1;
   ground.asked = null; // the height under the camera may have sharpened
   askGround();
   app.stats = m.stats;
   panel.setStats(m.stats);
+  showDeepestLevel();
   requestRender(() => {
     // From the navigation's start to the first globe drawn from patches (not the 20 root
     // triangles alone, which come before any).

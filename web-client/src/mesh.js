@@ -26,6 +26,8 @@ export function buildMesh(synth, exaggeration) {
     normals: vertexNormals(positions, indices),
     heights: heightsOut,
     indices,
+    // A copy: the worker transfers it, and keeps the synthesis for the next exaggeration.
+    levels: synth.levels ? synth.levels.slice() : new Uint8Array(n),
     vertexCount: n,
     triangleCount: indices.length / 3,
     deepestLevel: synth.deepestLevel,

@@ -49,13 +49,17 @@ export class Panel {
   }
 
   setStats(s) {
-    this.set('deepest-level', s.deepestLevel ?? 0);
     this.set('coefficients', s.coefficients ?? 0, (s.coefficients ?? 0).toLocaleString('en'));
     this.set('patches', s.patchesHeld ?? 0, (s.patchesHeld ?? 0).toLocaleString('en'));
     this.set('bytes', s.bytesReceived ?? 0, formatBytes(s.bytesReceived ?? 0));
     this.set('in-flight', s.inFlight ?? 0);
     this.set('requests', s.requests ?? 0);
     this.set('vertices', s.vertices ?? 0, (s.vertices ?? 0).toLocaleString('en'));
+  }
+
+  // The deepest level in sight (main.js reads it from the mesh on screen).
+  setDeepestLevel(level) {
+    this.set('deepest-level', level);
   }
 
   setFirstGlobe(ms) {

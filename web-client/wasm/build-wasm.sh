@@ -14,6 +14,7 @@ core_sources=(sparse_forest patch_order coefficient_codec triangle_id base_shape
               geodesic_forest parallel)
 exports=(sp_alloc sp_free sp_reset sp_apply_patch sp_remove_patch sp_synthesise sp_vertex_count
          sp_positions sp_heights sp_values sp_positions_f64 sp_index_count sp_indices sp_deepest_level
+         sp_levels
          sp_elevation sp_stat sp_synthesis_pass sp_error)
 sources=("$here/client_api.cpp" "$here/client_core.cpp")
 for s in "${core_sources[@]}"; do sources+=("$root/core/src/$s.cpp"); done

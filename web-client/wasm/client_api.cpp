@@ -116,6 +116,10 @@ uint32_t sp_index_count(void) {
 const uint32_t* sp_indices(void) {
   return core ? core->synthesise().indices.data() : nullptr;
 }
+const uint8_t* sp_levels(void) {
+  return core ? core->synthesise().levels.data() : nullptr;
+}
+
 int sp_deepest_level(void) {
   return core ? core->synthesise().deepest_level : -1;
 }

@@ -37,6 +37,9 @@ const double* sp_positions_f64(void);  // the unit vectors unrounded, 3 per vert
 uint32_t sp_index_count(void);
 const uint32_t* sp_indices(void);
 int sp_deepest_level(void);
+// Per vertex, the level it is new at (0 for the base shape's vertices): what a view's deepest
+// visible level is read from.
+const uint8_t* sp_levels(void);
 
 // The held surface at (lat, lon) in degrees, or NaN.
 double sp_elevation(double lat, double lon);

@@ -186,6 +186,7 @@ void ClientCore::build_mesh() {
   const uint32_t n = f.vertex_count();
   mesh_.positions.resize(size_t{3} * n);
   mesh_.heights.resize(n);
+  mesh_.levels.resize(n);
   mesh_.values.assign(lambda_.begin(), lambda_.begin() + n);
   for (uint32_t v = 0; v < n; ++v) {
     const Vec3& p = f.position(v);
@@ -193,6 +194,7 @@ void ClientCore::build_mesh() {
     mesh_.positions[3 * v + 1] = static_cast<float>(p.y);
     mesh_.positions[3 * v + 2] = static_cast<float>(p.z);
     mesh_.heights[v] = static_cast<float>(lambda_[v]);
+    mesh_.levels[v] = static_cast<uint8_t>(f.vertex_level(v));
   }
   mesh_.indices.clear();
   for (uint32_t t = 0; t < f.triangle_count(); ++t) {
@@ -284,8 +286,8 @@ Stats ClientCore::stats() const {
       patches_.size() * (sizeof(HeldPatch) + 4 * sizeof(void*)) +
       (gamma_.capacity() + lambda_.capacity() + mesh_.values.capacity()) * sizeof(double) +
       (mesh_.positions.capacity() + mesh_.heights.capacity()) * sizeof(float) +
-      mesh_.indices.capacity() * sizeof(uint32_t) + (transform_ ? transform_->memory_bytes() : 0) +
-      geometry_->memory_bytes();
+      mesh_.levels.capacity() + mesh_.indices.capacity() * sizeof(uint32_t) +
+      (transform_ ? transform_->memory_bytes() : 0) + geometry_->memory_bytes();
   return s;
 }
 

@@ -58,6 +58,7 @@ struct Mesh {
   std::vector<float> heights;     // the forest's units, per vertex
   std::vector<double> values;     // the same heights unrounded (for tests against native runs)
   std::vector<uint32_t> indices;  // three per triangle, counter-clockwise from outside
+  std::vector<uint8_t> levels;    // per vertex, the level it is new at (0: the base shape's)
   int deepest_level = 0;
 };
 

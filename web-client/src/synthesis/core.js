@@ -169,7 +169,8 @@ export class Core {
     });
   }
 
-  // -> { positions, heights, indices, deepestLevel, vertexCount, triangleCount } as copies (safe
+  // -> { positions, heights, indices, levels (per vertex, the level it is new at), deepestLevel,
+  // vertexCount, triangleCount } as copies (safe
   // to transfer to another thread); with { values: true } also the heights and the unit vectors
   // unrounded (values, positions64: Float64Array).
   synthesise(options = {}) {
@@ -182,6 +183,7 @@ export class Core {
         positions: new Float32Array(buffer, this.x.sp_positions(), 3 * n).slice(),
         heights: new Float32Array(buffer, this.x.sp_heights(), n).slice(),
         indices: new Uint32Array(buffer, this.x.sp_indices(), k).slice(),
+        levels: new Uint8Array(buffer, this.x.sp_levels(), n).slice(),
         deepestLevel: this.x.sp_deepest_level(),
         vertexCount: n,
         triangleCount: k / 3,

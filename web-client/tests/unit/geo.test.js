@@ -4,6 +4,7 @@ import {
   boxContains,
   boxIntersects,
   coveringLonArc,
+  deepestVisibleLevel,
   growBox,
   maxErrorFor,
   raySphere,
@@ -137,4 +138,27 @@ test('max_error is metres per pixel times the tolerance over the exaggeration, l
   const closer = maxErrorFor({ ...base, nearest: 0.001 });
   assert.ok(closer.maxError < a.maxError / 5);
   assert.equal(maxErrorFor({ ...base, floor: 1e6 }).maxError, 1e6);
+});
+
+test('the deepest visible level ignores vertices behind the globe and off screen', () => {
+  const n = Math.hypot(0.9, 0.3, 0.3);
+  const positions = Float32Array.from([
+    1, 0, 0, // in front, centre of the screen: level 2
+    -1, 0, 0, // behind the globe: level 9
+    0.6, 0.8, 0, // facing the eye but off screen (clip x = 1.6): level 7
+    0.9 / n, 0.3 / n, 0.3 / n, // in front, on screen: level 5
+  ]);
+  const levels = Uint8Array.from([2, 9, 7, 5]);
+  // An orthographic view along -x from (3, 0, 0): clip x = 2y, clip y = 2z, w = 1 (column-major).
+  const m = new Array(16).fill(0);
+  m[4] = 2;
+  m[9] = 2;
+  m[15] = 1;
+  assert.equal(deepestVisibleLevel(positions, levels, [3, 0, 0], m), 5);
+  // The same from the other side (x mirrored): the level-9 vertex is in sight, the rest behind.
+  m[4] = -2;
+  assert.equal(deepestVisibleLevel(positions, levels, [-3, 0, 0], m), 9);
+  // Behind the camera (w <= 0) nothing counts.
+  m[15] = -1;
+  assert.equal(deepestVisibleLevel(positions, levels, [3, 0, 0], m), 0);
 });
