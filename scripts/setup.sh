@@ -14,6 +14,7 @@ packages=(
   emscripten
   clang libclang-rt-14-dev  # the asan-ubsan (with libFuzzer) and tsan presets
   chromium  # web-client/tests/e2e/: the globe in headless Chromium
+  firefox-esr xvfb xauth  # web-client/tests/firefox/: the globe in Firefox, in a virtual X server
 )
 # The web client's Node tests and build need node and npm: Debian's, unless another node (e.g.
 # NodeSource's, which carries its own npm) is installed already.

@@ -8,7 +8,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=$(realpath "${1:-build/ci/cli/spherelet}")
-wasm=${2:-build/ci/web-client/wasm/spherelet_client.wasm}
+# Absolute: build-web.sh runs in web-client/, where a relative path would miss the module and em++
+# would compile it again.
+wasm=$(realpath -m "${2:-build/ci/web-client/wasm/spherelet_client.wasm}")
 bash scripts/build-web.sh "$wasm"
 cd web-client
 node --test tests/unit/

@@ -8,5 +8,5 @@ window.sphereletEarly = [];
 worker.onmessage = (event) => window.sphereletEarly.push(event.data);
 worker.onerror = (event) =>
   window.sphereletEarly.push({ type: 'error', message: event.message || 'the worker failed' });
-worker.postMessage({ type: 'init', origin: location.origin });
+worker.postMessage({ type: 'init', origin: location.origin, pageOrigin: performance.timeOrigin });
 import('./main.js');

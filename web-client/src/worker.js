@@ -66,9 +66,20 @@ self.onmessage = (event) => {
   }
 };
 
-async function init({ origin }) {
+// When the steps towards the first globe happened, on the page's clock (ms from navigation), for
+// the e2e test's figures: the worker's start, the core and /v1/info ready, the first region
+// request, its first bytes, and the first mesh from patches posted (with its synthesis and mesh
+// times).
+const marks = {};
+const mark = (name) => {
+  marks[name] ??= performance.timeOrigin + performance.now() - state.pageOrigin;
+};
+
+async function init({ origin, pageOrigin }) {
   state.origin = origin;
-  state.startedAt = { worker: performance.timeOrigin };
+  state.pageOrigin = pageOrigin ?? performance.timeOrigin;
+  mark('workerStart');
+  state.startedAt = { worker: performance.timeOrigin, marks };
   const [info, core] = await Promise.all([
     fetch(`${origin}/v1/info`).then(jsonOrThrow),
     loadCore(wasmUrl),
@@ -76,6 +87,7 @@ async function init({ origin }) {
   state.info = info;
   state.core = core;
   state.startedAt.ready = performance.now();
+  mark('workerReady');
   core.reset(info);
   post({ type: 'info', info, readyAt: performance.timeOrigin + performance.now() });
   postMesh(true);
@@ -122,6 +134,11 @@ function postMesh(resynthesise) {
   const t1 = performance.now();
   const mesh = buildMesh(state.synth, state.exaggeration);
   state.timing = { synthesiseMs: t1 - t0, meshMs: performance.now() - t1 };
+  if (state.holdings.patchCount > 0 && !marks.firstPatchedMeshPosted) {
+    mark('firstPatchedMeshPosted');
+    marks.firstPatchedSynthesiseMs = state.timing.synthesiseMs;
+    marks.firstPatchedMeshMs = state.timing.meshMs;
+  }
   state.lastMeshAt = performance.now();
   state.dirty = false;
   post({ type: 'mesh', ...mesh, stats: stats() }, [
@@ -129,6 +146,7 @@ function postMesh(resynthesise) {
     mesh.normals.buffer,
     mesh.heights.buffer,
     mesh.indices.buffer,
+    mesh.levels.buffer,
   ]);
 }
 
@@ -211,8 +229,10 @@ async function fetchRegion(box, maxError, pinned) {
   const record = state.holdings.begin(box, maxError, { pinned });
   state.inflight = { box, maxError, controller, record };
   state.requests += 1;
+  mark('firstRegionRequest');
   try {
     const response = await fetch(url, { signal: controller.signal });
+    mark('firstRegionResponse');
     if (!response.ok) await jsonOrThrow(response);
     await consume(response.body.getReader(), record);
     state.holdings.complete(record);
@@ -230,6 +250,7 @@ async function consume(reader, record) {
   for (;;) {
     const { done, value } = await reader.read();
     if (done) break;
+    mark('firstRegionBytes');
     state.bytesReceived += value.length;
     for (const patch of decoder.push(value)) apply(record, patch);
     // Synthesis takes time too: leave at least twice its last duration between meshes.
@@ -237,6 +258,7 @@ async function consume(reader, record) {
     if (state.dirty && performance.now() - state.lastMeshAt > wait) postMesh(true);
   }
   decoder.end(); // throws if the stream stopped inside a patch
+  mark('firstRegionEnd');
 }
 
 function apply(record, patch) {

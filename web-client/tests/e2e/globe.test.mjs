@@ -107,7 +107,12 @@ async function settle(label, timeout = 60_000) {
   }
   // One more frame, so that the settled mesh is on the canvas.
   await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
-  return page.evaluate(() => ({ ...window.spherelet.stats, view: window.spherelet.view }));
+  return page.evaluate(() => ({
+    ...window.spherelet.stats,
+    view: window.spherelet.view,
+    visibleDeepestLevel: window.spherelet.visibleDeepestLevel,
+    panelDeepestLevel: Number(document.getElementById('stat-deepest-level').dataset.value),
+  }));
 }
 
 // The canvas's pixels, read in the page (the WebGL buffer is preserved), on a 128 x 90 grid.
@@ -174,6 +179,9 @@ test('the globe renders ocean and land colours after navigation', { timeout: 90_
   // Where the time went (ms from the navigation's start): the entry script, three.js evaluated,
   // the renderer made, /v1/info and the core in the worker; and the machine's load meanwhile.
   figures.firstGlobeMarks = await page.evaluate(() => window.spherelet.marks);
+  // The worker's side, on the same clock: its start, core and info ready, the world stream's
+  // request, first bytes and end, the first mesh from patches posted.
+  figures.workerMarks = await page.evaluate(() => window.spherelet.stats?.startedAt?.marks ?? null);
   figures.loadAverage = (await import('node:os')).loadavg();
   first = await settle('first view');
   figures.firstView = first;
@@ -185,6 +193,10 @@ test('the globe renders ocean and land colours after navigation', { timeout: 90_
   assert.ok(share.land > 0.02, `land pixels ${share.land}`);
   assert.deepEqual(await page.evaluate(() => window.spherelet.errors), []);
   assert.ok(first.deepestLevel >= 1, `deepest level ${first.deepestLevel}`);
+  // The panel shows the deepest level in sight, which the whole mesh's bounds.
+  assert.equal(first.panelDeepestLevel, first.visibleDeepestLevel);
+  assert.ok(first.visibleDeepestLevel >= 1 && first.visibleDeepestLevel <= first.deepestLevel,
+    `visible ${first.visibleDeepestLevel}, mesh ${first.deepestLevel}`);
   const panel = await page.locator('#stat-max-error').getAttribute('data-value');
   assert.equal(Number(panel), first.maxError);
 });
@@ -217,6 +229,9 @@ test('zooming onto the Himalaya brings more patches, a lower max_error, a deeper
   assert.ok(zoomed.patchesHeld > first.patchesHeld, `${zoomed.patchesHeld} <= ${first.patchesHeld}`);
   assert.ok(zoomed.maxError < first.maxError, `${zoomed.maxError} >= ${first.maxError}`);
   assert.ok(zoomed.deepestLevel > first.deepestLevel, `${zoomed.deepestLevel} <= ${first.deepestLevel}`);
+  assert.ok(zoomed.visibleDeepestLevel > first.visibleDeepestLevel,
+    `visible ${zoomed.visibleDeepestLevel} <= ${first.visibleDeepestLevel}`);
+  assert.equal(zoomed.panelDeepestLevel, zoomed.visibleDeepestLevel);
   assert.ok(zoomed.bytesReceived > first.bytesReceived);
   const diff = meanDifference(firstPixels, await pixels());
   figures.pictureDifference = diff;
@@ -280,4 +295,71 @@ test('detail that left the view is freed', { timeout: 60_000 }, async () => {
   figures.freed = { before: atHimalaya.patchesFreed, after: andes.patchesFreed };
   assert.ok(andes.patchesFreed > atHimalaya.patchesFreed, JSON.stringify(figures.freed));
   assert.ok(andes.patchesHeld < andes.patchesReceived, 'every patch ever received is still held');
+});
+
+// Two fingers through CDP's touch input (Chromium turns the touches into pointer events, as a
+// phone's would): spreading them zooms in by the ratio of their distances, as the wheel zooms,
+// and the finer view brings finer patches; pinching back zooms out again.
+test('a pinch zooms like the wheel (touch events through CDP)', { timeout: 90_000 }, async () => {
+  await page.evaluate(() => {
+    location.hash = '#lat=28&lon=86&alt=2.2&tol=2&exag=10';
+  });
+  const start = await settle('before the pinch');
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Emulation.setTouchEmulationEnabled', { enabled: true, maxTouchPoints: 5 });
+  const [cx, cy] = [WIDTH / 2, HEIGHT / 2];
+  const pinch = async (from, to) => {
+    const points = (d) => [{ x: cx - d, y: cy, id: 0 }, { x: cx + d, y: cy + 0.5 * d, id: 1 }];
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: points(from) });
+    for (let k = 1; k <= 8; ++k) {
+      const d = from + ((to - from) * k) / 8;
+      await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: points(d) });
+      await page.waitForTimeout(20);
+    }
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+  };
+  const picks = await page.evaluate(() => window.spherelet.picks.length);
+  await pinch(40, 160);
+  const spread = await settle('after spreading two fingers');
+  const ratio = spread.view.altitude / start.view.altitude;
+  figures.pinch = { start: start.view, spread: spread.view, ratio };
+  // The altitude scales with the inverse of the fingers' distance: 40 -> 160 px is 4x closer.
+  assert.ok(Math.abs(ratio - 0.25) < 0.01, `altitude ratio ${ratio}, expected 0.25`);
+  assert.ok(spread.maxError < start.maxError, `${spread.maxError} >= ${start.maxError}`);
+  assert.ok(spread.patchesHeld > start.patchesHeld, `${spread.patchesHeld} <= ${start.patchesHeld}`);
+  assert.equal(await page.evaluate(() => window.spherelet.picks.length), picks, 'a pinch is not a click');
+  await pinch(160, 40);
+  const back = await settle('after pinching back');
+  figures.pinch.back = back.view;
+  assert.ok(Math.abs(back.view.altitude / start.view.altitude - 1) < 0.01,
+    `altitude ${back.view.altitude}, started at ${start.view.altitude}`);
+  await cdp.send('Emulation.setTouchEmulationEnabled', { enabled: false });
+  await cdp.detach();
+  assert.deepEqual(await page.evaluate(() => window.spherelet.errors), []);
+});
+
+// Issue 5: "works in current Chromium and Firefox". Debian's firefox-esr (scripts/setup.sh installs
+// it with xvfb) in a virtual X server, driven over WebDriver BiDi by tests/firefox/check.mjs:
+// the view settles with no error and the canvas shows ocean and land.
+test('the globe renders in Firefox (firefox-esr under Xvfb)', { timeout: 200_000 }, async () => {
+  const check = path.join(repo, 'web-client/tests/firefox/check.mjs');
+  const shot = path.join(out, '6-firefox.png');
+  const args = ['-a', '-s', '-screen 0 1280x800x24', process.execPath, '--experimental-websocket',
+    check, `${base}/#lat=20&lon=60&alt=2.2`, shot];
+  const { code, stdout, stderr } = await new Promise((resolve, reject) => {
+    const child = spawn('xvfb-run', args, { stdio: ['ignore', 'pipe', 'pipe'] });
+    let o = '';
+    let e = '';
+    child.stdout.on('data', (d) => { o += d; });
+    child.stderr.on('data', (d) => { e += d; });
+    child.once('error', (err) => reject(new Error(`xvfb-run: ${err.message} (scripts/setup.sh installs firefox-esr and xvfb)`)));
+    child.once('exit', (c) => resolve({ code: c, stdout: o, stderr: e }));
+  });
+  const last = stdout.trim().split('\n').pop() ?? '';
+  try {
+    figures.firefox = JSON.parse(last);
+  } catch {
+    figures.firefox = { output: stdout.slice(-2000), stderr: stderr.slice(-2000) };
+  }
+  assert.equal(code, 0, `firefox check failed: ${stdout.slice(-2000)} ${stderr.slice(-2000)}`);
 });

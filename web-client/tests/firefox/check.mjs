@@ -2,8 +2,9 @@
 // needs its own patched build, which cannot be fetched here, so this drives Debian's firefox-esr
 // directly over WebDriver BiDi (Firefox's own remote protocol): it opens the page, waits until
 // the view is settled, fails on any error the page recorded, and saves a screenshot. Firefox
-// has no WebGL headless here, so it runs in Xvfb (software GL). Not part of CI (it needs
-// firefox-esr and xvfb, about 300 MB); run by hand against a running server:
+// has no WebGL headless here, so it runs in Xvfb (software GL). It passes when the view
+// settles with no error and the canvas shows ocean and land colours. The e2e test
+// (tests/e2e/globe.test.mjs) runs it against its server; by hand, against a running one:
 //
 //   apt-get install -y firefox-esr xvfb xauth
 //   xvfb-run -a -s "-screen 0 1280x800x24" \
@@ -73,5 +74,29 @@ for (;;) {
 }
 const shot = await send('browsingContext.captureScreenshot', { context });
 writeFileSync(out, Buffer.from(shot.result.data, 'base64'));
-const ok = state.idle && state.errors.length === 0 && state.stats.triangles > 0;
-stop(ok ? 0 : 1, JSON.stringify({ ok, screenshot: out, ...state, stats: undefined, triangles: state.stats?.triangles }));
+// The globe rendered: the canvas's pixels (the WebGL buffer is preserved) hold ocean and land
+// colours, by the e2e test's rule (clearly blue; clearly green or brown), not a blank canvas.
+const share = `(() => {
+  const src = document.getElementById('globe');
+  const c = document.createElement('canvas');
+  c.width = 128;
+  c.height = 90;
+  const g = c.getContext('2d');
+  g.drawImage(src, 0, 0, c.width, c.height);
+  const d = g.getImageData(0, 0, c.width, c.height).data;
+  let ocean = 0, land = 0;
+  for (let i = 0; i < d.length; i += 4) {
+    const [r, gr, b] = [d[i], d[i + 1], d[i + 2]];
+    if (b > r + 40 && b >= gr) ocean += 1;
+    else if ((gr > b + 15 || r > b + 15) && r + gr + b > 80) land += 1;
+  }
+  return JSON.stringify({ ocean: ocean / (d.length / 4), land: land / (d.length / 4) });
+})()`;
+const pixels = state.webgl2
+  ? JSON.parse((await send('script.evaluate', { expression: share, target: { context }, awaitPromise: false }))
+    .result.result.value)
+  : { ocean: 0, land: 0 };
+const ok = state.idle && state.errors.length === 0 && state.stats.triangles > 0 &&
+  pixels.ocean > 0.05 && pixels.land > 0.02;
+stop(ok ? 0 : 1, JSON.stringify({ ok, screenshot: out, pixels, ...state, stats: undefined,
+  triangles: state.stats?.triangles }));
