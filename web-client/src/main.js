@@ -16,7 +16,19 @@ import './style.css';
 
 const marks = { ...window.sphereletMarks, mainStart: performance.now() };
 const canvas = document.getElementById('globe');
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+// Multisampling is nearly free on a GPU but not in software WebGL (swiftshader, llvmpipe), where
+// it cost about a quarter of the time to the first globe (docs/benchmarks.md): off there.
+function softwareWebGL() {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  if (!gl) return false;
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+}
+const antialias = !softwareWebGL();
+marks.antialias = antialias;
+const renderer = new THREE.WebGLRenderer({ canvas, antialias, preserveDrawingBuffer: true });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0x05070d);
