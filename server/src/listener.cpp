@@ -25,6 +25,9 @@ Listener::Listener(net::io_context& ioc, const tcp::endpoint& endpoint,
   check("bind");
   acceptor_.listen(net::socket_base::max_listen_connections, ec);
   check("listen on");
+  // on_accept takes every connection already waiting with accept() calls that must not block.
+  acceptor_.non_blocking(true, ec);
+  check("make non-blocking the socket of");
   local_ = acceptor_.local_endpoint(ec);
   check("read the address of");
 }
@@ -50,20 +53,36 @@ void Listener::do_accept() {
 
 void Listener::on_accept(beast::error_code ec, tcp::socket socket) {
   if (!acceptor_.is_open()) return;
-  if (ec) {
-    // Out of file descriptors and the like: wait a little rather than spin.
-    if (state_->log) state_->log->warn("accept: {}", ec.message());
-    retry_.expires_after(std::chrono::milliseconds(50));
-    retry_.async_wait([self = shared_from_this()](beast::error_code e) {
-      if (!e && self->acceptor_.is_open()) self->do_accept();
-    });
-    return;
+  if (ec) return retry_later(ec);
+  start_session(std::move(socket));
+  // Take every connection already waiting before accepting asynchronously again. One accept per
+  // completion lets waiting connections queue behind a handler of every open connection each
+  // time: under 1,000 busy keep-alive connections the backlog took about 19 s to drain, and the
+  // requests sent on those connections waited as long (scripts/reliability/load.sh timed out).
+  for (size_t taken = 0; taken < kMaxBatch; ++taken) {
+    tcp::socket next = acceptor_.accept(net::make_strand(ioc_), ec);
+    if (ec == net::error::would_block || ec == net::error::try_again) break;
+    if (ec) return retry_later(ec);
+    start_session(std::move(next));
   }
+  do_accept();
+}
+
+void Listener::start_session(tcp::socket socket) {
+  beast::error_code ec;
   socket.set_option(tcp::no_delay(true), ec);
   const bool reject =
       static_cast<size_t>(state_->metrics.open_connections()) >= state_->options.max_connections;
   std::make_shared<HttpSession>(std::move(socket), state_, reject)->run();
-  do_accept();
+}
+
+// Out of file descriptors and the like: wait a little rather than spin.
+void Listener::retry_later(beast::error_code ec) {
+  if (state_->log) state_->log->warn("accept: {}", ec.message());
+  retry_.expires_after(std::chrono::milliseconds(50));
+  retry_.async_wait([self = shared_from_this()](beast::error_code e) {
+    if (!e && self->acceptor_.is_open()) self->do_accept();
+  });
 }
 
 }  // namespace spherelet::server

@@ -23,6 +23,11 @@ class Listener : public std::enable_shared_from_this<Listener> {
  private:
   void do_accept();
   void on_accept(beast::error_code ec, tcp::socket socket);
+  void start_session(tcp::socket socket);
+  void retry_later(beast::error_code ec);
+
+  // At most this many connections taken at once (the kernel's usual backlog, SOMAXCONN).
+  static constexpr size_t kMaxBatch = 4096;
 
   net::io_context& ioc_;
   tcp::acceptor acceptor_;

@@ -435,6 +435,45 @@ TEST(ServerTest, ConcurrentClientsAllGetTheirAnswers) {
   EXPECT_EQ(ok.load(), 8 * 25);
 }
 
+// Connections waiting to be accepted are all taken at once, not one per pass through the I/O
+// threads' queue (which under load holds a handler of every open connection, so a burst of new
+// connections waited seconds: scripts/reliability/load.sh). With one I/O thread and the server
+// not yet running, 300 connections wait in the backlog behind one asking for /metrics; by the
+// time that request is handled, every one of them must have been accepted.
+TEST(ServerTest, ConnectionsWaitingInTheBacklogAreAllAcceptedAtOnce) {
+  ServerOptions o = test_options();
+  o.io_threads = 1;
+  Server server(test_forest(), o);
+  constexpr int kWaiting = 300;
+  net::io_context ioc;
+  const tcp::endpoint at(net::ip::make_address("127.0.0.1"), server.port());
+  const auto send = [&](tcp::socket& s, const std::string& target) {
+    s.connect(at);
+    net::write(s, net::buffer("GET " + target + " HTTP/1.1\r\nHost: x\r\n\r\n"));
+  };
+  tcp::socket first(ioc);
+  send(first, "/metrics");
+  std::vector<tcp::socket> waiting;
+  for (int i = 0; i < kWaiting; ++i) send(waiting.emplace_back(ioc), "/healthz");
+  server.start();
+  // Every answer read at once, with a deadline, so that a broken server fails instead of hanging.
+  std::vector<beast::flat_buffer> buffers(kWaiting + 1);
+  std::vector<http::response<http::string_body>> answers(kWaiting + 1);
+  int ok = 0;
+  for (int i = 0; i <= kWaiting; ++i) {
+    http::async_read(i == 0 ? first : waiting[i - 1], buffers[i], answers[i],
+                     [&ok, &answers, i](beast::error_code ec, size_t) {
+                       if (!ec && answers[i].result_int() == 200) ++ok;
+                     });
+  }
+  ioc.run_for(std::chrono::seconds(30));
+  EXPECT_EQ(ok, kWaiting + 1);
+  const std::string gauge = "\nspherelet_http_connections " + std::to_string(kWaiting + 1) + "\n";
+  EXPECT_NE(answers[0].body().find(gauge), std::string::npos) << answers[0].body();
+  server.stop();
+  server.wait();
+}
+
 TEST(ServerTest, ClientThatDisconnectsMidStreamDoesNotHurtOthers) {
   RunningServer s;
   {
