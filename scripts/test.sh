@@ -13,7 +13,8 @@ cmake --build --preset ci
 ctest --preset ci --parallel "$(nproc)"
 
 # Load and faults on loopback against the real server (docs/reliability.md): malformed requests,
-# corrupt forests, kill -9 during build, SIGTERM drain (about 1.5 minutes).
+# corrupt forests, kill -9 during build, SIGTERM drain, 1,000 keep-alive connections (about 2.5
+# minutes).
 bash scripts/reliability/run-all.sh --ci
 
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (clang) with a 10 s smoke run

@@ -1,16 +1,15 @@
 #!/usr/bin/env bash
-# Every reliability script in turn (about 2.5 minutes): malformed requests, corrupt forests,
+# Every reliability script in turn (about 3 minutes): malformed requests, corrupt forests,
 # kill -9 during build, SIGTERM under load, 1,000 keep-alive connections for 30 s, and slow-loris.
-# `--ci` leaves out slow-loris, whose pass depends on a latency figure (p99 <= 50 ms), and the
-# 1,000-connection load, which on a busy machine once saw most connections stall past wrk's 20 s
-# timeout (docs/reliability.md): both are measurements to run here, not CI tests;
-# scripts/test.sh runs `run-all.sh --ci`.
+# `--ci` (what scripts/test.sh runs) leaves out only slow-loris, whose pass is a latency figure
+# (p99 <= 50 ms) that a busy machine misses (docs/reliability.md). The 1,000-connection load is in
+# CI since the server accepts every waiting connection at once: 10 of 10 runs passed at load 14-20.
 # BIN=path/to/spherelet (default build/ci/cli/spherelet).
 set -euo pipefail
 cd "$(dirname "$0")"
 export WORK=${WORK:-$(mktemp -d /tmp/spherelet-reliability-XXXXXX)}
-scripts=(malformed.sh corrupt-forest.sh kill9-build.sh drain.sh)
-[[ ${1:-} == --ci ]] || scripts+=(load.sh slowloris.sh)
+scripts=(malformed.sh corrupt-forest.sh kill9-build.sh drain.sh load.sh)
+[[ ${1:-} == --ci ]] || scripts+=(slowloris.sh)
 for s in "${scripts[@]}"; do
   echo "== $s"
   bash "$s"
