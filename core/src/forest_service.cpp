@@ -72,7 +72,7 @@ bool check_patches(const ForestStore& store, std::string* why) {
   for (int a : store.patch_levels()) {
     if (a == store.header().level) continue;
     for (uint64_t f = 0; f < roots * (uint64_t{1} << (2 * a)); ++f) {
-      const auto p = store.patch(TriangleId::from_index(a, f));
+      const auto p = store.patch_coefficients(TriangleId::from_index(a, f));
       std::string e;
       if (!p || !decode_coefficients(p->coefficients, p->coefficient_count, q, &e)) {
         *why = "patch " + TriangleId::from_index(a, f).to_string() + ": " + e;

@@ -341,7 +341,7 @@ bool ForestStore::is_patch_level(int level) const {
   return level >= 0 && level <= header_.level && band_end_[level] >= 0 && level < header_.level;
 }
 
-std::optional<PatchView> ForestStore::patch(TriangleId id) const {
+std::optional<PatchView> ForestStore::patch_coefficients(TriangleId id) const {
   if (!id.valid() || id.level() > header_.level || !is_patch_level(id.level())) return std::nullopt;
   if (id.root_index() >= base_shape(header_.shape).root_count()) return std::nullopt;
   const int a = id.level();
@@ -354,14 +354,21 @@ std::optional<PatchView> ForestStore::patch(TriangleId id) const {
   const uint32_t len = e.u32();
   p.coefficient_count = e.u32();
   p.coefficients = {data_ + data_offset_ + off, len};
+  return p;
+}
+
+std::optional<PatchView> ForestStore::patch(TriangleId id) const {
+  std::optional<PatchView> p = patch_coefficients(id);
+  if (!p) return p;
   // What holds once it is applied: the largest stop bound of the faces it refines to.
-  const int b = p.last_level;
+  const int a = id.level();
+  const int b = p->last_level;
   const uint64_t per = uint64_t{1} << (2 * (b - a));
-  p.child_bounds.resize(per);
+  p->child_bounds.resize(per);
   for (uint64_t c = 0; c < per; ++c) {
     const double bound = stop_bound(TriangleId::from_index(b, id.index() * per + c));
-    p.child_bounds[c] = encode_bound(bound);
-    p.bound = std::max(p.bound, bound);
+    p->child_bounds[c] = encode_bound(bound);
+    p->bound = std::max(p->bound, bound);
   }
   return p;
 }

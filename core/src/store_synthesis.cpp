@@ -104,7 +104,7 @@ std::shared_ptr<const StoreGammas::Decoded> StoreGammas::decode(TriangleId t) co
     const std::lock_guard lock(mutex_);
     if (slot_[h] && slot_[h]->id == t) return slot_[h];
   }
-  const auto p = store_->patch(t);
+  const auto p = store_->patch_coefficients(t);
   if (!p) throw std::runtime_error("the store has no patch " + t.to_string());
   std::vector<int64_t> q;
   std::string why;

@@ -97,6 +97,31 @@ TEST_F(ForestStoreFile, PatchIsNulloptForTrianglesItDoesNotHold) {
   EXPECT_FALSE(s->patch(TriangleId::from_index(10, 0)));  // deeper than the forest
 }
 
+// patch_coefficients is patch() without the bounds: the same bytes, count and levels.
+TEST_F(ForestStoreFile, PatchCoefficientsArePatchWithoutItsBounds) {
+  const auto s = ForestStore::open(path_, nullptr);
+  ASSERT_TRUE(s);
+  for (int a : s->patch_levels()) {
+    for (uint64_t f = 0; f < (uint64_t{8} << (2 * a)); ++f) {
+      const TriangleId id = TriangleId::from_index(a, f);
+      const auto full = s->patch(id);
+      const auto bare = s->patch_coefficients(id);
+      ASSERT_TRUE(full && bare);
+      EXPECT_EQ(bare->id, id);
+      EXPECT_EQ(bare->first_level, full->first_level);
+      EXPECT_EQ(bare->last_level, full->last_level);
+      EXPECT_EQ(bare->coefficient_count, full->coefficient_count);
+      EXPECT_EQ(bare->coefficients.data(), full->coefficients.data());
+      EXPECT_EQ(bare->coefficients.size(), full->coefficients.size());
+      EXPECT_TRUE(bare->child_bounds.empty());
+      EXPECT_FALSE(full->child_bounds.empty());
+    }
+  }
+  EXPECT_FALSE(s->patch_coefficients(TriangleId()));
+  EXPECT_FALSE(s->patch_coefficients(TriangleId::from_index(1, 0)));  // not a patch level
+  EXPECT_FALSE(s->patch_coefficients(TriangleId::root(9)));           // 8 roots
+}
+
 TEST_F(ForestStoreFile, SameContentGivesIdenticalBytes) {
   const std::vector<char> first = bytes();
   const BuiltForest again = small_forest();

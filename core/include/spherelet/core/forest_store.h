@@ -107,6 +107,9 @@ class ForestStore {
   bool is_patch_level(int level) const;
   // The patch of `id`; nullopt if id is not a face of this forest's shape at a patch level.
   std::optional<PatchView> patch(TriangleId id) const;
+  // The same without the bounds (bound 0, child_bounds empty): what synthesis needs, without
+  // reading and encoding 4^band stop bounds per patch.
+  std::optional<PatchView> patch_coefficients(TriangleId id) const;
   // The error bound in `id` (a face at a patch level, or at level L: 0) when a client holds every
   // coefficient of the bands above it near it and nothing finer: the "stop" bound of the region
   // rule. REQUIRES: id a face of the shape at a patch level or L.
