@@ -98,7 +98,9 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   tell(progress, "sampling");
   FlatVector<double> c = sample_concurrently(forest, f);
   tell(progress, "analysing");
-  const VertexTransform t(forest, o.basis, o.lifting);
+  // One analysis and one synthesis: the forest's own stencil arrays, not the packed copy, keep the
+  // build's peak memory under 2 GB at icosahedron level 10.
+  const VertexTransform t(forest, o.basis, o.lifting, StencilLayout::kShared);
   t.analyse(c, o.level);
   std::vector<int> patch_levels;
   {

@@ -37,12 +37,12 @@ std::array<double, 3> square_difference(const Vec3& p, const Vec3& m) {
 }  // namespace
 
 VertexTransform::VertexTransform(const GeodesicForest& forest, Basis basis,
-                                 LiftingIntegrals lifting)
+                                 LiftingIntegrals lifting, StencilLayout layout)
     : WaveletTransform(forest, basis, lifting) {
   assert(is_vertex_basis(basis));
   prediction_.resize(forest.level());
   butterfly_rows_.resize(forest.level());
-  for (int j = 0; j < forest.level(); ++j) build_prediction(j);
+  for (int j = 0; j < forest.level(); ++j) build_prediction(j, layout);
   if (!is_lifted(basis)) return;
   if (lifting == LiftingIntegrals::kLocal) {
     build_lifting_local();
@@ -51,7 +51,7 @@ VertexTransform::VertexTransform(const GeodesicForest& forest, Basis basis,
   }
 }
 
-void VertexTransform::build_prediction(int j) {
+void VertexTransform::build_prediction(int j, StencilLayout layout) {
   const VertexStencils& raw = forest().stencils(j);
   PredictionStencil& p = prediction_[j];
   p.kind = predictor(basis());
@@ -85,6 +85,7 @@ void VertexTransform::build_prediction(int j) {
       p.site[3] = substitute(raw.f2, raw.f1, s[3]);
       p.site[6] = substitute(raw.e3, e3_fallback, s[6]);
       p.site[7] = substitute(raw.e4, e4_fallback, s[7]);
+      if (layout == StencilLayout::kShared) break;
       auto& rows = butterfly_rows_[j];
       rows.resize(p.count);
       for (size_t i = 0; i < p.count; ++i) {
@@ -183,6 +184,16 @@ void VertexTransform::predict(std::span<double> c, int j, double sign) const {
       return;
     }
     case Predictor::kButterfly: {
+      if (butterfly_rows_[j].empty()) {
+        // StencilLayout::kShared: the same sums in the same order as the rows below.
+        for (size_t i = 0; i < n; ++i) {
+          const double near = lambda[s[0][i]] + lambda[s[1][i]];
+          const double opposite = lambda[s[2][i]] + lambda[s[3][i]];
+          const double far = lambda[s[4][i]] + lambda[s[5][i]] + lambda[s[6][i]] + lambda[s[7][i]];
+          out[i] += sign * (0.5 * near + 0.125 * opposite - 0.0625 * far);
+        }
+        return;
+      }
       const std::array<uint32_t, 8>* row = butterfly_rows_[j].data();
       for (size_t i = 0; i < n; ++i) {
         const auto& q = row[i];

@@ -104,6 +104,24 @@ TEST_P(VertexBasisOnShape, OneAnalysisLevelGivesTheExposedStencilsGammas) {
   }
 }
 
+TEST_P(VertexBasisOnShape, SharedAndPackedStencilLayoutsGiveTheSameCoefficientsToTheBit) {
+  const int level = 5;
+  const GeodesicForest forest(GetParam(), level);
+  for (Basis b : {Basis::kButterfly, Basis::kLiftedButterfly, Basis::kQuadratic}) {
+    const VertexTransform packed(forest, b, LiftingIntegrals::kLocal, StencilLayout::kPacked);
+    const VertexTransform shared(forest, b, LiftingIntegrals::kLocal, StencilLayout::kShared);
+    FlatVector<double> c(forest.vertex_count(level));
+    for (size_t k = 0; k < c.size(); ++k) c[k] = std::sin(3.0 * static_cast<double>(k) + 0.5);
+    FlatVector<double> d = c;
+    packed.analyse(c, level);
+    shared.analyse(d, level);
+    for (size_t k = 0; k < c.size(); ++k) ASSERT_EQ(c[k], d[k]) << basis_name(b) << " vertex " << k;
+    packed.synthesise(c, 0, level);
+    shared.synthesise(d, 0, level);
+    for (size_t k = 0; k < c.size(); ++k) ASSERT_EQ(c[k], d[k]) << basis_name(b) << " vertex " << k;
+  }
+}
+
 TEST_P(VertexBasisOnShape, LiftedWaveletsHaveAVanishingIntegral) {
   // Cascade psi_{1,m} five levels down and integrate it there (section 3.5).
   const int level = 6;

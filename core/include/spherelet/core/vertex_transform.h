@@ -38,11 +38,19 @@ struct PredictionStencil {
   }
 };
 
+// How Butterfly's prediction reads its eight sites. kPacked copies them into one 32-byte row per
+// new vertex, one stream instead of eight (1.1-1.2x faster, docs/benchmarks.md), for transforms
+// run many times; it costs 32 bytes per vertex (335 MB at icosahedron level 10). kShared reads
+// the forest's own arrays, for a transform run once, as spherelet build's, where the memory
+// counts for more (it keeps the build under 2 GB). Both give the same gammas to the bit.
+enum class StencilLayout { kPacked, kShared };
+
 class VertexTransform final : public WaveletTransform {
  public:
   // REQUIRES: is_vertex_basis(basis).
   VertexTransform(const GeodesicForest& forest, Basis basis,
-                  LiftingIntegrals lifting = LiftingIntegrals::kFinest);
+                  LiftingIntegrals lifting = LiftingIntegrals::kFinest,
+                  StencilLayout layout = StencilLayout::kPacked);
 
   // The stencil predicting the vertices new at level j+1.
   const PredictionStencil& prediction(int j) const { return prediction_[j]; }
@@ -61,7 +69,7 @@ class VertexTransform final : public WaveletTransform {
   size_t scratch_size(int) const override { return 0; }
 
  private:
-  void build_prediction(int j);
+  void build_prediction(int j, StencilLayout layout);
   void build_lifting_finest();
   void build_lifting_local();
   void predict(std::span<double> c, int j, double sign) const;
@@ -70,8 +78,8 @@ class VertexTransform final : public WaveletTransform {
   std::vector<PredictionStencil> prediction_;
   // Primal lifting weights s_{j,v1,m}, s_{j,v2,m} per new vertex of level j+1.
   std::vector<FlatVector<double>> lift_v1_, lift_v2_;
-  // Butterfly's kernel layout: the eight sites of each new vertex in one row (32 bytes), one
-  // stream instead of eight; the prediction ran 1.2x faster so (docs/benchmarks.md).
+  // Butterfly's kernel layout (StencilLayout::kPacked): the eight sites of each new vertex in one
+  // row (32 bytes), one stream instead of eight; empty with kShared.
   std::vector<FlatVector<std::array<uint32_t, 8>>> butterfly_rows_;
 };
 
