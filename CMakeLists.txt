@@ -31,7 +31,7 @@ if(SPHERELET_WERROR)
 endif()
 if(SPHERELET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+                      -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(SPHERELET_TSAN)

@@ -17,16 +17,20 @@ ctest --preset ci --parallel "$(nproc)"
 # minutes).
 bash scripts/reliability/run-all.sh --ci
 
-# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (clang) with a 10 s smoke run
-# of every fuzz target, then the server tests under ThreadSanitizer. Not yet part of CI (they have
-# not been seen to pass: docs/reliability.md, "Not covered"): SPHERELET_SANITIZERS=1 runs them.
-if [[ ${SPHERELET_SANITIZERS:-0} == 1 ]]; then
-  cmake --preset asan-ubsan
-  nice cmake --build --preset asan-ubsan
-  ctest --preset asan-ubsan --parallel "$(nproc)"
-  cmake --preset tsan
-  nice cmake --build --preset tsan
-  ctest --preset tsan --parallel "$(nproc)"
-fi
 # The browser globe: unit tests, the vite build, end to end in headless Chromium (build/e2e/).
 bash scripts/test-web.sh build/ci/cli/spherelet
+
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (clang; a finding fails the
+# run) with a 10 s smoke run of every fuzz target, then the server tests under ThreadSanitizer
+# (docs/reliability.md, "Sanitizers"). Not yet part of CI: they have still not been seen to pass
+# (the builds did not finish under this session's load either). SPHERELET_SANITIZERS=1 runs them.
+if [[ ${SPHERELET_SANITIZERS:-0} == 1 ]]; then
+  for preset in asan-ubsan tsan; do
+    start=$SECONDS
+    cmake --preset "$preset"
+    nice cmake --build --preset "$preset"
+    built=$SECONDS
+    ctest --preset "$preset" --parallel "$(nproc)"
+    echo "test.sh: $preset: build $((built - start)) s, tests $((SECONDS - built)) s"
+  done
+fi

@@ -14,8 +14,12 @@ target_link_libraries(spherelet-client PRIVATE spherelet::client spherelet::prot
                                                nlohmann_json::nlohmann_json spherelet_warnings)
 
 # The .wasm, when em++ is installed (scripts/setup.sh installs it): rebuilt when a source changes.
-find_program(SPHERELET_EMXX em++)
-if(SPHERELET_EMXX)
+# The sanitizer presets turn it off: em++ output is not sanitized, and the ci build makes the same.
+option(SPHERELET_WASM "Build the WebAssembly client core (and its Node test) when em++ is found" ON)
+if(SPHERELET_WASM)
+  find_program(SPHERELET_EMXX em++)
+endif()
+if(SPHERELET_WASM AND SPHERELET_EMXX)
   set(SPHERELET_CLIENT_WASM ${CMAKE_CURRENT_BINARY_DIR}/spherelet_client.wasm
       CACHE INTERNAL "the web client's WebAssembly core")
   file(GLOB SPHERELET_CORE_SOURCES_FOR_WASM CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/src/*.cpp
@@ -29,5 +33,6 @@ if(SPHERELET_EMXX)
     VERBATIM)
   add_custom_target(spherelet_client_wasm ALL DEPENDS ${SPHERELET_CLIENT_WASM})
 else()
-  message(STATUS "em++ not found: the WebAssembly client core and its Node tests are skipped")
+  unset(SPHERELET_CLIENT_WASM CACHE)
+  message(STATUS "no em++ (or SPHERELET_WASM=OFF): no WebAssembly client core, no Node test")
 endif()
