@@ -1,8 +1,9 @@
 // Where the region rule's bytes go (issues 4 and 8): for a forest file, how loose each patch
-// level's stop bound is against the actual truncation error, and for the whole globe at 3 km and
-// 300 m and a 10 x 10 degree box over the Himalaya at 50 m, the patches and coefficient bytes the
-// rule sends with its closure of closure_rings() steps against other ring counts (0: no closure),
-// and the actual largest error of what it sends, against E. Exits 1 if that error exceeds E.
+// level's stop bound is against the actual truncation error, and for the whole globe at 20 km,
+// 10 km, 3 km and 300 m and a 10 x 10 degree box over the Himalaya at 50 m, the patches and
+// coefficient bytes the rule sends with its closure of closure_rings() steps against other ring
+// counts (0: no closure), and the actual largest error of what it sends, against E. Exits 1 if that
+// error exceeds E.
 //
 //   spherelet_region_excess FOREST
 //
@@ -158,6 +159,10 @@ int run(const char* path) {
   d.transform->synthesise(d.full, 0, h.level);
   stop_against_truncation(*s, d);
   bool kept = true;
+  // The zoom's first views (bench/report_streaming.py: 19.5 km for the globe), where the coarse
+  // levels' stop bounds decide.
+  kept &= report_query(*s, d, {-180, -90, 180, 90}, 20000);
+  kept &= report_query(*s, d, {-180, -90, 180, 90}, 10000);
   kept &= report_query(*s, d, {-180, -90, 180, 90}, 3000);
   kept &= report_query(*s, d, {-180, -90, 180, 90}, 300);
   kept &= report_query(*s, d, {80, 25, 90, 35}, 50);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 
 #include "spherelet/core/parallel.h"
 
@@ -135,6 +136,130 @@ std::vector<std::vector<float>> stop_bounds(const VertexTransform& t,
   std::vector<std::vector<float>> out;
   for (size_t k = 0; k < cuts.size(); ++k) {
     out.push_back(channel_face_maxima(forest, ch.u.data(), ch.count, k, cuts[k]));
+  }
+  return out;
+}
+
+std::vector<uint32_t> separated_colours(const GeodesicForest& forest, int j, int separation) {
+  assert(j >= 0 && j <= forest.level() && separation >= 0);
+  const size_t n = forest.face_count(j);
+  constexpr uint32_t kNone = UINT32_MAX;
+  std::vector<uint32_t> colour(n, kNone), seen(n, kNone), used;
+  std::vector<uint32_t> ring, next;
+  for (uint32_t f = 0; f < n; ++f) {
+    // The colours of the faces already coloured within `separation` steps of f.
+    std::vector<uint32_t> taken;
+    seen[f] = f;
+    ring.assign(1, f);
+    for (int d = 0; d < separation && !ring.empty(); ++d) {
+      next.clear();
+      for (uint32_t g : ring) {
+        for (int e = 0; e < 3; ++e) {
+          const FaceEdge nb = forest.across(j, g, e);
+          if (!nb.valid() || seen[nb.face] == f) continue;
+          seen[nb.face] = f;
+          next.push_back(static_cast<uint32_t>(nb.face));
+          if (colour[nb.face] != kNone) taken.push_back(colour[nb.face]);
+        }
+      }
+      ring.swap(next);
+    }
+    std::sort(taken.begin(), taken.end());
+    uint32_t c = 0;
+    for (uint32_t t : taken) {
+      if (t == c)
+        ++c;
+      else if (t > c)
+        break;
+    }
+    colour[f] = c;
+  }
+  return colour;
+}
+
+namespace {
+
+// Adds sum over the patches P of level a of |S_P(u)| to x (one value per vertex u of level c >=
+// the band's end): the signed synthesis of one colour's patches at a time, whose supports are
+// disjoint (separated_colours), so that each u takes at most one patch's value per colour. The
+// colours run on the cores in batches, and each batch is added in colour order, so the sums do
+// not depend on the core count.
+void add_patch_magnitudes(const VertexTransform& t, const PatchLayout& layout,
+                          std::span<const double> coefficients, int a, int c, int reach,
+                          FlatVector<double>& x) {
+  const GeodesicForest& forest = t.forest();
+  const std::vector<uint32_t> colour = separated_colours(forest, a, 2 * reach + 3);
+  std::vector<std::vector<uint32_t>> groups;
+  for (uint32_t f = 0; f < colour.size(); ++f) {
+    if (colour[f] >= groups.size()) groups.resize(colour[f] + 1);
+    groups[colour[f]].push_back(f);
+  }
+  const size_t n = forest.vertex_count(c);
+  const size_t batch = std::max<unsigned>(1, worker_count());
+  std::vector<FlatVector<double>> buffers(std::min(batch, groups.size()));
+  for (size_t first = 0; first < groups.size(); first += batch) {
+    const size_t count = std::min(batch, groups.size() - first);
+    parallel_for(
+        count,
+        [&](size_t begin, size_t end) {
+          for (size_t i = begin; i < end; ++i) {
+            FlatVector<double>& s = buffers[i];
+            s.assign(n, 0.0);
+            for (uint32_t f : groups[first + i]) {
+              for (uint32_t v : layout.patch_vertices(TriangleId::from_index(a, f))) {
+                s[v] = coefficients[v];
+              }
+            }
+            t.synthesise(s, a, c);
+          }
+        },
+        1);
+    for (size_t i = 0; i < count; ++i) {
+      const FlatVector<double>& s = buffers[i];
+      for (size_t u = 0; u < n; ++u) x[u] += std::abs(s[u]);
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<FlatVector<double>> coarse_patch_magnitudes(const VertexTransform& t,
+                                                        const PatchLayout& layout,
+                                                        std::span<const double> coefficients,
+                                                        int reach) {
+  const GeodesicForest& forest = t.forest();
+  assert(&layout.forest() == &forest);
+  const std::vector<int>& levels = layout.patch_levels();
+  const int an = levels.back();
+  // Summed from the finest coarse level down: X_k = X_{k+1} + the patches of level a_k.
+  std::vector<FlatVector<double>> out(levels.size() - 1);
+  FlatVector<double> sum(forest.vertex_count(an), 0.0);
+  for (size_t k = out.size(); k-- > 0;) {
+    add_patch_magnitudes(t, layout, coefficients, levels[k], an, reach, sum);
+    out[k] = sum;
+  }
+  return out;
+}
+
+std::vector<std::vector<float>> patch_stop_bounds(const VertexTransform& t,
+                                                  std::span<const int> patch_levels,
+                                                  std::span<const double> coefficients,
+                                                  std::span<const FlatVector<double>> coarse) {
+  const GeodesicForest& forest = t.forest();
+  assert(!patch_levels.empty() && coarse.size() == patch_levels.size() - 1);
+  const int an = patch_levels.back();
+  const size_t nc = forest.vertex_count(an);
+  // Every channel starts at a_n: |gamma| above it, X_k at and below it.
+  const std::vector<int> cuts(patch_levels.size(), an);
+  Channels ch = start_channels(forest, coefficients, cuts);
+  for (size_t k = 0; k < coarse.size(); ++k) {
+    assert(coarse[k].size() == nc);
+    for (size_t u = 0; u < nc; ++u) ch.at(u)[k] = coarse[k][u];
+  }
+  synthesise_magnitudes(t, ch, cuts);
+  std::vector<std::vector<float>> out;
+  for (size_t k = 0; k < patch_levels.size(); ++k) {
+    out.push_back(channel_face_maxima(forest, ch.u.data(), ch.count, k, patch_levels[k]));
   }
   return out;
 }

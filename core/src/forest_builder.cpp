@@ -7,6 +7,7 @@
 
 #include "spherelet/core/coefficient_codec.h"
 #include "spherelet/core/error_bound.h"
+#include "spherelet/core/forest_service.h"
 #include "spherelet/core/parallel.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/vertex_transform.h"
@@ -103,18 +104,23 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   const VertexTransform t(forest, o.basis, o.lifting, StencilLayout::kShared);
   t.analyse(c, o.level);
   std::vector<int> patch_levels;
+  std::vector<FlatVector<double>> coarse;
   {
     tell(progress, "cutting patches");
     const PatchLayout layout(forest, o.band);
     patch_levels = layout.patch_levels();
-    const std::vector<int64_t> q = quantize(c, forest.vertex_count(0), o.quantum);
-    b.patches = cut_patches(layout, q);
-    b.header.nonzero_count = static_cast<uint64_t>(std::count_if(
-        q.begin() + forest.vertex_count(0), q.end(), [](int64_t v) { return v != 0; }));
+    {
+      const std::vector<int64_t> q = quantize(c, forest.vertex_count(0), o.quantum);
+      b.patches = cut_patches(layout, q);
+      b.header.nonzero_count = static_cast<uint64_t>(std::count_if(
+          q.begin() + forest.vertex_count(0), q.end(), [](int64_t v) { return v != 0; }));
+    }
+    tell(progress, "bounding");
+    // The coarse patches' signed syntheses (error_bound.h), while the layout is at hand.
+    coarse = coarse_patch_magnitudes(t, layout, c, closure_rings(o.basis, o.shape));
   }  // the integers and the layout's tables go before the bounds' channels come
-
-  tell(progress, "bounding");
-  fill_stop_bounds(b.patches, stop_bounds(t, c, patch_levels));
+  fill_stop_bounds(b.patches, patch_stop_bounds(t, patch_levels, c, coarse));
+  coarse.clear();
 
   ForestHeader& h = b.header;
   h.shape = o.shape;
