@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "param_names.h"
+#include "spherelet/core/error_bound.h"
 #include "spherelet/core/forest_builder.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/point_evaluation.h"
@@ -96,6 +97,63 @@ const LatLonBox kBoxes[] = {
     {10, 44, 12, 46},      // small
     {-180, -90, 180, 90},  // the whole globe
 };
+
+// A file built before 2026-12-17 holds the magnitude stop bound U_a at every patch level (the same
+// format, version 2): it is served by the same rule and meets the bound the same way; its coarse
+// levels' bounds are the looser ones (error_bound.h, patch_stop_bounds), so it sends more there.
+TEST(ForestService, AFileWithTheEarlierMagnitudeBoundsMeetsTheBoundAndSendsMore) {
+  const Fixture& now = fixture(Basis::kLiftedButterfly);
+  BuildOptions o;
+  o.basis = Basis::kLiftedButterfly;
+  o.level = 6;
+  o.band = 2;
+  o.quantum = 0.25;
+  BuiltForest built = build_forest(o, relief);
+  FlatVector<double> c;
+  std::string error;
+  ASSERT_TRUE(load_coefficients(now.service->store(), *now.forest, c, &error)) << error;
+  const auto& vt = dynamic_cast<const VertexTransform&>(*now.transform);
+  const std::vector<int>& levels = built.patches.patch_levels;
+  const auto magnitude = stop_bounds(vt, c, levels);
+  for (size_t k = 0; k < levels.size(); ++k) {
+    for (size_t f = 0; f < magnitude[k].size(); ++f) {
+      built.patches.entries[k][f].stop_bound = magnitude[k][f];
+    }
+  }
+  Fixture old;
+  old.path = (fs::temp_directory_path() / "spherelet-service-magnitude-bounds.forest").string();
+  ASSERT_TRUE(write_forest(old.path, built.header, built.patches, &error)) << error;
+  old.service = ForestService::open(old.path, &error);
+  ASSERT_TRUE(old.service) << error;
+  EXPECT_EQ(old.service->header().version, 2u);
+  old.forest = std::make_unique<GeodesicForest>(o.shape, o.level);
+  old.transform = make_transform(*old.forest, o.basis, old.service->header().lifting);
+  old.full = now.full;
+  size_t more = 0;
+  for (const LatLonBox& box : kBoxes) {
+    for (double e : {10.0, 100.0, 1000.0, 3000.0, 10000.0}) {
+      const auto patches = old.service->region(box, e);
+      EXPECT_LE(max_difference_in_box(old, client_synthesis(old, patches), box), e);
+      const auto ours = now.service->region(box, e);
+      EXPECT_LE(max_difference_in_box(now, client_synthesis(now, ours), box), e);
+      const size_t fewer = ours.size();
+      EXPECT_LE(fewer, patches.size()) << "E " << e;
+      more += patches.size() - std::min(fewer, patches.size());
+    }
+  }
+  EXPECT_GT(more, 0u);
+  // The finest patch level's bounds are the same; the coarser ones never tighter.
+  for (size_t k = 0; k < levels.size(); ++k) {
+    for (uint64_t f = 0; f < magnitude[k].size(); ++f) {
+      const TriangleId t = TriangleId::from_index(levels[k], f);
+      if (k + 1 == levels.size()) {
+        EXPECT_EQ(old.service->store().stop_bound(t), now.service->store().stop_bound(t));
+      } else {
+        EXPECT_GE(old.service->store().stop_bound(t), now.service->store().stop_bound(t));
+      }
+    }
+  }
+}
 
 class ForestServiceBases : public ::testing::TestWithParam<Basis> {};
 
