@@ -25,3 +25,11 @@ target_link_libraries(spherelet_fidelity_bench PRIVATE spherelet::core spherelet
 # Where the region rule's bytes go: stop bounds against actual errors, closure rings (issues 4, 8).
 add_executable(spherelet_region_excess region_excess.cpp)
 target_link_libraries(spherelet_region_excess PRIVATE spherelet::core spherelet_warnings)
+
+# Probes of kernel layouts for issue 2 (docs/benchmarks.md, "Kernel layout"): the structured
+# per-root grid against the table kernels, and layouts of the lifting's scatter.
+foreach(probe structured_probe update_probe)
+  add_executable(spherelet_${probe} ${probe}.cpp)
+  target_link_libraries(spherelet_${probe} PRIVATE spherelet::core spherelet_warnings)
+  target_compile_options(spherelet_${probe} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-falign-loops=64>)
+endforeach()
