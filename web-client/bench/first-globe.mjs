@@ -58,7 +58,11 @@ try {
       const page = await context.newPage();
       await page.goto(`${servers[i].base}/#lat=20&lon=60&alt=3.5&tol=8`);
       await page.waitForFunction(() => window.spherelet?.firstGlobeMs != null, null,
-        { timeout: 60_000 });
+        { timeout: 60_000 }).catch(async (e) => {
+        const state = await page.evaluate(() => JSON.stringify({ marks: window.spherelet?.marks,
+          errors: window.spherelet?.errors, stats: window.spherelet?.stats })).catch(() => '');
+        throw new Error(`${dists[i]}: no first globe (${state}): ${e.message}`);
+      });
       results[i].push(await page.evaluate(() => ({
         ms: window.spherelet.firstGlobeMs,
         marks: window.spherelet.marks,

@@ -1,12 +1,62 @@
-// The page's entry: starts the worker at once (it loads the WebAssembly core, /v1/info and the
-// first, coarse world stream), then loads the globe (three.js) beside it. Messages that arrive
-// before the globe is ready wait in sphereletEarly.
-window.sphereletMarks = { boot: performance.now() };
+// The page's entry, kept small so that it runs at once. It starts the worker, fetches /v1/info
+// and compiles the core's WebAssembly module while it streams in (both handed to the worker, which
+// would otherwise start them only once its own script had loaded and run, 200-300 ms later on a
+// loaded machine), loads the globe (main.js, three.js) beside all that, and draws the worker's
+// first meshes itself (first-frame.js) until main.js takes over. Messages that arrive before
+// main.js is ready wait in sphereletEarly.
+import { DEFAULT_VIEW, clampView, readHashText } from './controls.js';
+import { FirstFrame, isSoftware } from './first-frame.js';
+
+const marks = { boot: performance.now() };
+window.sphereletMarks = marks;
 const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
 window.sphereletWorker = worker;
 window.sphereletEarly = [];
-worker.onmessage = (event) => window.sphereletEarly.push(event.data);
 worker.onerror = (event) =>
   window.sphereletEarly.push({ type: 'error', message: event.message || 'the worker failed' });
-worker.postMessage({ type: 'init', origin: location.origin, pageOrigin: performance.timeOrigin });
-import('./main.js');
+
+// Either may fail (an old browser, a server error): the worker then fetches them itself and
+// reports what went wrong.
+const hash = readHashText(location.hash);
+const wasmUrl = new URL('./synthesis/spherelet_client.wasm', import.meta.url);
+const info = fetch(`${location.origin}/v1/info`)
+  .then((r) => (r.ok ? r.json() : undefined))
+  .catch(() => undefined)
+  .finally(() => (marks.infoFetched = performance.now()));
+const module = (
+  WebAssembly.compileStreaming
+    ? WebAssembly.compileStreaming(fetch(wasmUrl))
+    : Promise.resolve(undefined)
+)
+  .catch(() => undefined)
+  .finally(() => (marks.moduleCompiled = performance.now()));
+Promise.all([info, module]).then(([i, m]) =>
+  worker.postMessage({
+    type: 'init',
+    origin: location.origin,
+    pageOrigin: performance.timeOrigin,
+    info: i,
+    module: m,
+    exaggeration: hash.exaggeration,
+  }),
+);
+import('./main.js'); // its fetch starts now; it runs only after this script
+
+// The first frame: a canvas over three's (which main.js makes), not taking the pointer.
+const canvas = document.createElement('canvas');
+canvas.id = 'first-frame';
+canvas.style.cssText = 'position:fixed;inset:0;width:100%;height:100%;pointer-events:none';
+document.getElementById('globe').after(canvas);
+const first = FirstFrame.create(canvas);
+window.sphereletFirstFrame = first;
+if (first) first.onGlobe = (t) => (marks.firstFrameGlobe = t);
+// main.js asks for multisampling only with a GPU.
+window.sphereletSoftwareGL = first ? isSoftware(first.gl) : false;
+first?.warmUp();
+marks.firstFrameReady = performance.now();
+
+if (first) first.view = clampView(hash, DEFAULT_VIEW);
+worker.onmessage = (event) => {
+  window.sphereletEarly.push(event.data);
+  if (event.data.type === 'mesh') first?.show(event.data);
+};

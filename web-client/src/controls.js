@@ -7,10 +7,37 @@ const MIN_ALTITUDE = 2e-4; // about 1.3 km
 const MAX_ALTITUDE = 8;
 const MAX_LAT = 89.5; // the camera keeps north up, which the pole itself would not define
 
+export const DEFAULT_VIEW = { lat: 20, lon: 0, altitude: 2.2 };
+
+// The view with each of lat, lon, altitude that `view` gives (a number) put in range, the others
+// from `base`.
+export function clampView(view, base = DEFAULT_VIEW) {
+  return {
+    lat: Math.max(-MAX_LAT, Math.min(MAX_LAT, view.lat ?? base.lat)),
+    lon: wrap(view.lon ?? base.lon),
+    altitude: Math.max(MIN_ALTITUDE, Math.min(MAX_ALTITUDE, view.altitude ?? base.altitude)),
+  };
+}
+
+// What the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..) says, each in range; undefined where
+// it says nothing (or not a number). boot.js reads it for the first frame, main.js for the rest.
+export function readHashText(hash) {
+  const q = new URLSearchParams(String(hash).replace(/^#/, ''));
+  const num = (k) => (q.has(k) && Number.isFinite(Number(q.get(k))) ? Number(q.get(k)) : undefined);
+  const clamp = (v, lo, hi) => (v === undefined ? undefined : Math.min(hi, Math.max(lo, v)));
+  return {
+    lat: num('lat'),
+    lon: num('lon'),
+    altitude: num('alt'),
+    tolerance: clamp(num('tol'), 1, 8),
+    exaggeration: clamp(num('exag'), 1, 100),
+  };
+}
+
 export class GlobeControls {
   constructor(element, { onChange, onClick }) {
     this.element = element;
-    this.view = { lat: 20, lon: 0, altitude: 2.2 };
+    this.view = { ...DEFAULT_VIEW };
     this.onChange = onChange;
     this.onClick = onClick;
     this.pointers = new Map();
@@ -19,11 +46,7 @@ export class GlobeControls {
   }
 
   setView(view) {
-    this.view = {
-      lat: Math.max(-MAX_LAT, Math.min(MAX_LAT, view.lat ?? this.view.lat)),
-      lon: wrap(view.lon ?? this.view.lon),
-      altitude: Math.max(MIN_ALTITUDE, Math.min(MAX_ALTITUDE, view.altitude ?? this.view.altitude)),
-    };
+    this.view = clampView(view, this.view);
     this.onChange(this.view);
   }
 

@@ -2,7 +2,7 @@
 // The view is kept in the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..) so it can be shared.
 
 import * as THREE from 'three';
-import { GlobeControls } from './controls.js';
+import { GlobeControls, readHashText } from './controls.js';
 import {
   EARTH_RADIUS_M,
   deepestVisibleLevel,
@@ -14,19 +14,13 @@ import { Panel } from './panel.js';
 import { globeMaterial } from './material.js';
 import './style.css';
 
-const marks = { ...window.sphereletMarks, mainStart: performance.now() };
+// The same object as boot.js's, so that its later marks show too.
+const marks = Object.assign(window.sphereletMarks, { mainStart: performance.now() });
 const canvas = document.getElementById('globe');
-// Multisampling is nearly free on a GPU but not in software WebGL (swiftshader, llvmpipe), where
-// it cost about a quarter of the time to the first globe (docs/benchmarks.md): off there.
-function softwareWebGL() {
-  const gl = document.createElement('canvas').getContext('webgl2');
-  if (!gl) return false;
-  const info = gl.getExtension('WEBGL_debug_renderer_info');
-  const name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
-  gl.getExtension('WEBGL_lose_context')?.loseContext();
-  return /swiftshader|llvmpipe|softpipe|software/i.test(name);
-}
-const antialias = !softwareWebGL();
+let firstFrame = window.sphereletFirstFrame; // boot.js's, until three has drawn a globe
+// Multisampling only with a GPU: in software WebGL it cost about a quarter of the time to the
+// first globe (docs/benchmarks.md). boot.js's first-frame context told which.
+const antialias = !window.sphereletSoftwareGL;
 marks.antialias = antialias;
 const renderer = new THREE.WebGLRenderer({ canvas, antialias, preserveDrawingBuffer: true });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
@@ -39,14 +33,6 @@ const geometry = new THREE.BufferGeometry();
 const globe = new THREE.Mesh(geometry, material);
 globe.frustumCulled = false;
 scene.add(globe);
-// Compile the globe's shaders now, while the worker loads (one triangle stands for the mesh:
-// the program depends on the material and the attributes present, not their size).
-for (const name of ['position', 'normal']) {
-  geometry.setAttribute(name, new THREE.BufferAttribute(new Float32Array(9), 3));
-}
-geometry.setAttribute('height', new THREE.BufferAttribute(new Float32Array(3), 1));
-const compiled = renderer.compileAsync(scene, camera).catch(() => {});
-
 marks.renderer = performance.now();
 const panel = new Panel(document.getElementById('panel'));
 // Started by boot.js before three.js was even parsed, so the core and the first stream load
@@ -60,6 +46,7 @@ window.spherelet = app; // read by the end-to-end test and handy in the console
 
 const controls = new GlobeControls(canvas, {
   onChange: () => {
+    if (app.meshes > 0) dropFirstFrame(); // it shows the view it started with
     placeCamera();
     scheduleView();
     writeHash();
@@ -184,12 +171,6 @@ function onMessage(m) {
     panel.setError(m.message);
   }
 }
-for (const m of window.sphereletEarly.splice(0)) onMessage(m);
-worker.onmessage = (event) => onMessage(event.data);
-worker.onerror = (e) => {
-  app.errors.push(e.message);
-  panel.setError(e.message || 'the worker failed to start');
-};
 
 // The deepest level in sight (not the whole mesh's, which holds detail the worker has not freed
 // yet and parts behind the globe).
@@ -209,16 +190,15 @@ function showDeepestLevel() {
   panel.setDeepestLevel(app.visibleDeepestLevel);
 }
 
-async function showMesh(m) {
+function showMesh(m) {
   marks.firstMesh ??= performance.now();
   if (m.stats.patchesHeld > 0) marks.firstPatchedMesh ??= performance.now();
-  await compiled;
-  marks.compiled ??= performance.now();
   geometry.setAttribute('position', new THREE.BufferAttribute(m.positions, 3));
   geometry.setAttribute('normal', new THREE.BufferAttribute(m.normals, 3));
   geometry.setAttribute('height', new THREE.BufferAttribute(m.heights, 1));
   geometry.setIndex(new THREE.BufferAttribute(m.indices, 1));
   geometry.computeBoundingSphere();
+  firstFrame?.show(m);
   drawn = { positions: m.positions, levels: m.levels };
   app.meshes += 1;
   ground.asked = null; // the height under the camera may have sharpened
@@ -229,11 +209,37 @@ async function showMesh(m) {
   requestRender(() => {
     // From the navigation's start to the first globe drawn from patches (not the 20 root
     // triangles alone, which come before any).
-    if (app.firstGlobeMs === null && m.stats.patchesHeld > 0) {
-      app.firstGlobeMs = performance.now();
-      panel.setFirstGlobe(app.firstGlobeMs);
-    }
+    if (m.stats.patchesHeld === 0) return;
+    marks.threeFirstGlobe ??= performance.now();
+    firstGlobe(marks.threeFirstGlobe, 'three');
+    dropFirstFrame();
   });
+}
+
+// From navigation to the first globe drawn from patches (not the 20 root triangles alone, which
+// come before any), by boot.js's first frame or by three.
+function firstGlobe(t, by) {
+  if (app.firstGlobeMs !== null) return;
+  app.firstGlobeMs = t;
+  marks.firstGlobeBy = by;
+  panel.setFirstGlobe(t);
+}
+
+// boot.js's first frame (first-frame.js) draws the worker's meshes until it has drawn a globe from
+// patches; three does not draw until the frame after that, so that its program's compile at its
+// first draw (100-600 ms in software WebGL) cannot hold up the frame that shows that globe. Its
+// canvas goes once three has drawn a globe, or when the view moves (it shows the first view).
+function holdThree(frameTime) {
+  if (!firstFrame || app.errors.length > 0) return false;
+  return firstFrame.globeFrame === undefined || frameTime <= firstFrame.globeFrame;
+}
+
+function dropFirstFrame() {
+  if (!firstFrame) return;
+  firstFrame.dispose();
+  firstFrame = null;
+  window.sphereletFirstFrame = null;
+  marks.firstFrameDropped = performance.now();
 }
 
 let renderQueued = false;
@@ -242,8 +248,12 @@ function requestRender(then) {
   if (then) afterRender.push(then);
   if (renderQueued) return;
   renderQueued = true;
-  requestAnimationFrame(() => {
+  requestAnimationFrame((time) => {
     renderQueued = false;
+    if (holdThree(time)) {
+      requestRender(); // try again next frame
+      return;
+    }
     renderer.render(scene, camera);
     for (const f of afterRender.splice(0)) f();
   });
@@ -262,12 +272,11 @@ new ResizeObserver(resize).observe(canvas);
 
 // Settings and the view from the hash; the panel's sliders write them back.
 function readHash() {
-  const q = new URLSearchParams(location.hash.slice(1));
-  const num = (k) => (q.has(k) && Number.isFinite(Number(q.get(k))) ? Number(q.get(k)) : undefined);
-  if (num('tol') !== undefined) settings.tolerance = Math.min(8, Math.max(1, num('tol')));
-  if (num('exag') !== undefined) settings.exaggeration = Math.min(100, Math.max(1, num('exag')));
+  const { tolerance, exaggeration, ...view } = readHashText(location.hash);
+  if (tolerance !== undefined) settings.tolerance = tolerance;
+  if (exaggeration !== undefined) settings.exaggeration = exaggeration;
   panel.setSettings(settings);
-  controls.setView({ lat: num('lat'), lon: num('lon'), altitude: num('alt') });
+  controls.setView(view);
 }
 
 let writing = false;
@@ -296,7 +305,21 @@ panel.onSettings((s) => {
 app.setView = (view) => controls.setView(view);
 // The view is settled: asked for, all of it held, drawn.
 app.idle = () =>
-  !viewTimer && !renderQueued && app.viewSeq > 0 && app.stats.viewSeq === app.viewSeq &&
-  app.stats.satisfied === true;
+  !viewTimer && !renderQueued && !firstFrame && app.viewSeq > 0 &&
+  app.stats.viewSeq === app.viewSeq && app.stats.satisfied === true;
 readHash();
 worker.postMessage({ type: 'exaggeration', value: settings.exaggeration });
+// Last, once everything above is defined (a message may draw at once).
+if (marks.firstFrameGlobe !== undefined) firstGlobe(marks.firstFrameGlobe, 'first-frame');
+else if (firstFrame) {
+  firstFrame.onGlobe = (t) => {
+    marks.firstFrameGlobe = t;
+    firstGlobe(t, 'first-frame');
+  };
+}
+for (const m of window.sphereletEarly.splice(0)) onMessage(m);
+worker.onmessage = (event) => onMessage(event.data);
+worker.onerror = (e) => {
+  app.errors.push(e.message);
+  panel.setError(e.message || 'the worker failed to start');
+};

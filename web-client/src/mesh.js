@@ -20,7 +20,10 @@ export function buildMesh(synth, exaggeration) {
     positions[3 * i + 2] = unit[3 * i + 2] * r;
     heightsOut[i] = Number.isFinite(h) ? h : 0;
   }
-  const indices = Uint32Array.from(synth.indices);
+  // A copy (the worker transfers it and keeps the synthesis); slice() is one memcpy where
+  // Uint32Array.from walks an iterator, which cost tens of ms on the first mesh, still unoptimised.
+  const indices =
+    synth.indices instanceof Uint32Array ? synth.indices.slice() : Uint32Array.from(synth.indices);
   return {
     positions,
     normals: vertexNormals(positions, indices),
@@ -56,11 +59,17 @@ export function vertexNormals(positions, indices) {
       ny = -ny;
       nz = -nz;
     }
-    for (const v of [a, b, c]) {
-      normals[v] += nx;
-      normals[v + 1] += ny;
-      normals[v + 2] += nz;
-    }
+    // Unrolled: the first mesh runs before the JIT has optimised this loop, where an array per
+    // triangle cost more than the arithmetic.
+    normals[a] += nx;
+    normals[a + 1] += ny;
+    normals[a + 2] += nz;
+    normals[b] += nx;
+    normals[b + 1] += ny;
+    normals[b + 2] += nz;
+    normals[c] += nx;
+    normals[c + 1] += ny;
+    normals[c + 2] += nz;
   }
   for (let i = 0; i < normals.length; i += 3) {
     const l = Math.hypot(normals[i], normals[i + 1], normals[i + 2]);

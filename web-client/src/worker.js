@@ -57,6 +57,8 @@ self.onmessage = (event) => {
       state.want = { box: m.box, maxError: m.maxError, seq: m.seq };
       schedule();
     } else if (m.type === 'exaggeration') {
+      // main.js says it once at start: a mesh again only when it changes.
+      if (m.value === state.exaggeration) return;
       state.exaggeration = m.value;
       postMesh(false);
     } else if (m.type === 'pick') pick(m);
@@ -75,14 +77,17 @@ const mark = (name) => {
   marks[name] ??= performance.timeOrigin + performance.now() - state.pageOrigin;
 };
 
-async function init({ origin, pageOrigin }) {
+// boot.js hands over /v1/info and the compiled core when it could fetch them (it starts before
+// this script has even loaded); what it could not, this fetches itself.
+async function init({ origin, pageOrigin, info: given, module, exaggeration }) {
   state.origin = origin;
+  if (exaggeration !== undefined) state.exaggeration = exaggeration; // the page's, from its URL
   state.pageOrigin = pageOrigin ?? performance.timeOrigin;
   mark('workerStart');
-  state.startedAt = { worker: performance.timeOrigin, marks };
+  state.startedAt = { worker: performance.timeOrigin, marks, given: Boolean(given && module) };
   const [info, core] = await Promise.all([
-    fetch(`${origin}/v1/info`).then(jsonOrThrow),
-    loadCore(wasmUrl),
+    given ?? fetch(`${origin}/v1/info`).then(jsonOrThrow),
+    loadCore(module ?? wasmUrl),
   ]);
   state.info = info;
   state.core = core;
@@ -233,6 +238,10 @@ async function fetchRegion(box, maxError, pinned) {
   try {
     const response = await fetch(url, { signal: controller.signal });
     mark('firstRegionResponse');
+    // The first mesh of a stream comes MESH_INTERVAL_MS after its response, not after the last
+    // mesh of the one before: a small stream (the world's first) is then synthesised once, whole,
+    // rather than once for its first chunk and again at its end.
+    state.lastMeshAt = Math.max(state.lastMeshAt, performance.now());
     if (!response.ok) await jsonOrThrow(response);
     await consume(response.body.getReader(), record);
     state.holdings.complete(record);

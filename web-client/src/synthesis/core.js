@@ -46,10 +46,14 @@ async function wasmBytes(source) {
   return response.arrayBuffer();
 }
 
-// wasmSource: the .wasm as an ArrayBuffer or typed array, or its URL.
+// wasmSource: the .wasm as an ArrayBuffer or typed array, its URL, or a compiled
+// WebAssembly.Module (boot.js compiles it while it streams in and hands it to the worker).
 export async function loadCore(wasmSource) {
   const state = { memory: null };
-  const { instance } = await WebAssembly.instantiate(await wasmBytes(wasmSource), imports(state));
+  const instance =
+    wasmSource instanceof WebAssembly.Module
+      ? await WebAssembly.instantiate(wasmSource, imports(state))
+      : (await WebAssembly.instantiate(await wasmBytes(wasmSource), imports(state))).instance;
   state.memory = instance.exports.memory;
   instance.exports._initialize();
   return new Core(instance.exports);

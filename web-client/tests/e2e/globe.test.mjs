@@ -201,6 +201,54 @@ test('the globe renders ocean and land colours after navigation', { timeout: 90_
   assert.equal(Number(panel), first.maxError);
 });
 
+// A screenshot (PNG bytes) on the same 128 x 90 grid as pixels(), decoded in the page.
+function screenshotPixels(png) {
+  return page.evaluate(async (src) => {
+    const img = new Image();
+    await new Promise((resolve, reject) => {
+      img.onload = resolve;
+      img.onerror = reject;
+      img.src = src;
+    });
+    const c = document.createElement('canvas');
+    c.width = 128;
+    c.height = 90;
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0, c.width, c.height);
+    return Array.from(g.getImageData(0, 0, c.width, c.height).data);
+  }, `data:image/png;base64,${png.toString('base64')}`);
+}
+
+// The first frame (src/first-frame.js) with main.js withheld, so that three.js never loads: it
+// alone must put the globe on screen, and the same picture as three's (same shaders, tints and
+// camera), or the first globe the page reports would not be the globe.
+test('boot.js draws the first globe by itself, as three draws it', { timeout: 60_000 }, async () => {
+  assert.ok(firstPixels, 'needs the first view');
+  const context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT } });
+  try {
+    const alone = await context.newPage();
+    await alone.route(/\/assets\/main-[^/]*\.js$/, (route) => route.abort());
+    await alone.goto(`${base}/#lat=20&lon=60&alt=3.5&tol=8`);
+    await alone.waitForFunction(() => window.sphereletMarks?.firstFrameGlobe !== undefined, null,
+      { timeout: 30_000 });
+    await alone.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    assert.equal(await alone.evaluate(() => window.spherelet), undefined, 'three.js loaded');
+    const png = await alone.screenshot({ path: path.join(out, '1-first-frame.png') });
+    const shot = await screenshotPixels(png);
+    const share = classify(shot);
+    figures.firstFrameShare = share;
+    assert.ok(share.ocean > 0.05, `ocean pixels ${share.ocean}`);
+    assert.ok(share.land > 0.02, `land pixels ${share.land}`);
+    // Right of the panel (which is empty without main.js), against three's settled canvas.
+    const right = (rgba) => rgba.filter((_, i) => (i >> 2) % 128 >= 40);
+    const diff = meanDifference(right(shot), right(firstPixels));
+    figures.firstFrameDifference = diff;
+    assert.ok(diff < 4, `the first frame differs from three's globe by ${diff} on average`);
+  } finally {
+    await context.close();
+  }
+});
+
 test('zooming onto the Himalaya brings more patches, a lower max_error, a deeper level', {
   timeout: 120_000,
 }, async () => {

@@ -45,6 +45,19 @@ async function loaded() {
   return core;
 }
 
+// boot.js compiles the module while it streams in and hands the worker a WebAssembly.Module.
+test('a core made from a compiled module synthesises what one made from the bytes does', async () => {
+  const fromBytes = await loaded();
+  const fromModule = await loadCore(new WebAssembly.Module(wasm));
+  fromModule.reset(info);
+  for (const p of decodePatchStream(region)) fromModule.applyPatch(p);
+  const a = fromBytes.synthesise({ values: true });
+  const b = fromModule.synthesise({ values: true });
+  assert.ok(b.vertexCount > 1000, `only ${b.vertexCount} vertices`);
+  assert.deepEqual(b.values, a.values);
+  assert.deepEqual(b.indices, a.indices);
+});
+
 test('the WASM synthesis equals the native core at every vertex', async () => {
   const core = await loaded();
   const mesh = core.synthesise({ values: true });
