@@ -3,7 +3,8 @@
 # first, then ROUNDS builds into the same path (another basis, so another digest) are killed with
 # SIGKILL after a random delay within a build's duration. After each, the path must hold either
 # the old forest or the new one, whole (`spherelet info` reads and checks every checksum), and
-# temporary files left beside it are counted. Usage: bash scripts/reliability/kill9-build.sh [ROUNDS]
+# temporary files left beside it are counted; one whole build after the kills must leave none
+# (write_forest removes the temporaries of dead writers). Usage: bash scripts/reliability/kill9-build.sh [ROUNDS]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 source scripts/reliability/lib.sh
@@ -47,6 +48,18 @@ for round in $(seq "$ROUNDS"); do
   [[ $d == "$new" ]] && seen_new=$((seen_new + 1))
   [[ $d == "$old" || $d == "$new" ]] || { echo "kill9: FAIL: unexpected digest $d"; exit 1; }
 done
-left=$(find "$dir" -maxdepth 1 -type f ! -name earth.forest ! -name info.err | wc -l)
+temporaries() { find "$dir" -maxdepth 1 -type f -name '.earth.forest.??????' | wc -l; }
+left=$(temporaries)
+# Each build removes the temporaries of the builds killed before it (unlocked: their writer is
+# dead), so one whole build after the kills leaves none.
+build lifted-linear
+[[ $(digest) == "$new" ]] || { echo "kill9: FAIL: the build after the kills is not the linear forest"; exit 1; }
+after=$(temporaries)
+if ((after != 0)); then
+  echo "kill9: FAIL: $after temporary files of killed builds still beside the forest after a whole build:"
+  ls -la "$dir"
+  exit 1
+fi
 echo "kill9: PASS: $ROUNDS builds killed at random moments; the forest was whole every time" \
-  "($seen_old times the butterfly one, $seen_new the linear one); $left temporary files left beside it"
+  "($seen_old times the butterfly one, $seen_new the linear one); $left temporary files beside it" \
+  "after the last kill, 0 after the next whole build"

@@ -1,10 +1,15 @@
 #include "spherelet/core/forest_store.h"
 
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 
 #include "spherelet/core/forest_builder.h"
 
@@ -233,6 +238,48 @@ TEST_F(ForestStoreFile, FailedWriteLeavesTheOldFile) {
   size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir_)) files += e.is_regular_file();
   EXPECT_EQ(files, 1u);
+}
+
+// A build killed by SIGKILL before its rename leaves `.f.forest.XXXXXX` (kill9-build.sh); the next
+// write into the same path removes it, and only it: not a live writer's temporary (locked), not an
+// empty one (a writer between mkstemp and flock), not another forest's or another pattern's.
+TEST_F(ForestStoreFile, WriteRemovesTheTemporariesOfWritersThatDied) {
+  const auto make = [&](const std::string& name, const std::string& content) {
+    std::ofstream(dir_ / name, std::ios::binary) << content;
+  };
+  make(".f.forest.Ab3xY9", "dead writer");
+  make(".f.forest.empty0", "");
+  make(".g.forest.Ab3xY9", "another forest's");
+  make(".f.forest.Ab3xY9z", "seven letters");
+  make("f.forest.Ab3xY9", "no leading dot");
+  make(".f.forest.live00", "live writer");
+  const int live = ::open((dir_ / ".f.forest.live00").c_str(), O_RDONLY);
+  ASSERT_GE(live, 0);
+  ASSERT_EQ(::flock(live, LOCK_EX), 0);
+  // A writer that really died: it locked its temporary and was killed; the kernel drops its lock.
+  // The child only makes system calls (no allocation after fork in a threaded process).
+  const std::string killed = (dir_ / ".f.forest.Killed").string();
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const int fd = ::open(killed.c_str(), O_WRONLY | O_CREAT, 0600);
+    if (fd < 0 || ::flock(fd, LOCK_EX) != 0 || ::write(fd, "x", 1) != 1) ::_exit(1);
+    ::raise(SIGKILL);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  ASSERT_TRUE(fs::exists(killed));
+
+  std::string error;
+  ASSERT_TRUE(write_forest(path_, built_.header, built_.patches, &error)) << error;
+  ::close(live);
+  std::set<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir_)) left.insert(e.path().filename().string());
+  EXPECT_EQ(left,
+            (std::set<std::string>{"f.forest", ".f.forest.empty0", ".g.forest.Ab3xY9",
+                                   ".f.forest.Ab3xY9z", "f.forest.Ab3xY9", ".f.forest.live00"}));
+  EXPECT_NE(ForestStore::open(path_, &error), nullptr) << error;
 }
 
 // ETags rest on the digest: forests that differ only in a coefficient must not share one.

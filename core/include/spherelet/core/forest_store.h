@@ -81,10 +81,10 @@ struct ForestPatches {
   std::vector<std::vector<Entry>> entries;  // per patch level
 };
 
-// Writes the forest file atomically: a temporary file beside `path`, fsync, rename, fsync of the
-// folder. On failure returns false with one sentence in *error and leaves any old file intact.
-// Writes format header.version: kVersion, or 1 (what older readers take) if the lifting rule is
-// kFinest, which version 1 implies.
+// Writes the forest atomically: a temporary `.NAME.XXXXXX` beside `path` (flock-ed while named;
+// first removes those of killed writers), fsync, rename, fsync of the folder. On failure: false,
+// one sentence in *error, any old file intact. Writes format header.version: kVersion, or 1
+// (what older readers take) if the lifting rule is kFinest, which version 1 implies.
 bool write_forest(const std::string& path, const ForestHeader& header, const ForestPatches& patches,
                   std::string* error);
 
