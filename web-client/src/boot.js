@@ -1,8 +1,8 @@
 // The page's entry, kept small so that it runs at once. It starts the worker, fetches /v1/info
 // and compiles the core's WebAssembly module while it streams in (both handed to the worker, which
 // would otherwise start them only once its own script had loaded and run, 200-300 ms later on a
-// loaded machine), loads the globe (main.js, three.js) beside all that, and draws the worker's
-// first meshes itself (first-frame.js) until main.js takes over. Messages that arrive before
+// loaded machine), draws the worker's first meshes itself (first-frame.js) and, once the first
+// globe is on screen, loads the globe proper (main.js, three.js), which takes over. Messages that arrive before
 // main.js is ready wait in sphereletEarly.
 import { DEFAULT_VIEW, clampView, readHashText } from './controls.js';
 import { FirstFrame, isSoftware } from './first-frame.js';
@@ -40,7 +40,6 @@ Promise.all([info, module]).then(([i, m]) =>
     exaggeration: hash.exaggeration,
   }),
 );
-import('./main.js'); // its fetch starts now; it runs only after this script
 
 // The first frame: a canvas over three's (which main.js makes), not taking the pointer.
 const canvas = document.createElement('canvas');
@@ -49,7 +48,6 @@ canvas.style.cssText = 'position:fixed;inset:0;width:100%;height:100%;pointer-ev
 document.getElementById('globe').after(canvas);
 const first = FirstFrame.create(canvas);
 window.sphereletFirstFrame = first;
-if (first) first.onGlobe = (t) => (marks.firstFrameGlobe = t);
 // main.js asks for multisampling only with a GPU.
 window.sphereletSoftwareGL = first ? isSoftware(first.gl) : false;
 first?.warmUp();
@@ -59,4 +57,27 @@ if (first) first.view = clampView(hash, DEFAULT_VIEW);
 worker.onmessage = (event) => {
   window.sphereletEarly.push(event.data);
   if (event.data.type === 'mesh') first?.show(event.data);
+  else if (event.data.type === 'error') loadMain(); // main.js's panel shows it
 };
+
+// main.js (three.js, 525 KB) is fetched, compiled and run only once the first globe is on screen:
+// on this 2-core machine its parse and evaluation took the CPU that the worker and the first
+// frame need (web-client/README.md, "Measured"). Without a first frame, or if no globe comes
+// within LOAD_MAIN_AFTER_MS (a slow or failing server), it loads at once or then.
+const LOAD_MAIN_AFTER_MS = 3000;
+let mainLoading = false;
+function loadMain() {
+  if (mainLoading) return;
+  mainLoading = true;
+  marks.mainRequested = performance.now();
+  import('./main.js');
+}
+if (first) {
+  first.onGlobe = (t) => {
+    marks.firstFrameGlobe = t;
+    loadMain();
+  };
+  setTimeout(loadMain, LOAD_MAIN_AFTER_MS);
+} else {
+  loadMain();
+}

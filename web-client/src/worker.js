@@ -95,10 +95,11 @@ async function init({ origin, pageOrigin, info: given, module, exaggeration }) {
   mark('workerReady');
   core.reset(info);
   post({ type: 'info', info, readyAt: performance.timeOrigin + performance.now() });
-  postMesh(true);
-  // The world's coarse stream needs no view: start it now.
+  // The world's coarse stream needs no view: ask for it first, so that the server works on it
+  // while this synthesises the root triangles' mesh.
   if (!state.want) state.want = { box: WORLD, maxError: worldMaxError(info), seq: null };
   schedule();
+  postMesh(true);
 }
 
 async function jsonOrThrow(response) {
