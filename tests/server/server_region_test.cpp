@@ -34,7 +34,9 @@ const Box kBoxes[] = {
     {"small", {5.5, 44.2, 8.5, 46.9}},  // the western Alps, a few one-degree samples wide
     {"globe", {-180, -90, 180, 90}},
 };
-const double kBounds[] = {1000, 100, 10, 1};
+// 20 km and 5 km: where the coarse patch levels' stop bounds (the signed ones, error_bound.h)
+// decide.
+const double kBounds[] = {20000, 5000, 1000, 100, 10, 1};
 
 std::string query(const LatLonBox& b, double e, std::optional<double> have = std::nullopt) {
   char text[200];

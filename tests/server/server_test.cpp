@@ -349,7 +349,7 @@ TEST(ServerTest, ElevationOfALiftedForestIsTheDenseSynthesisOfItsFile) {
                                 {-40, 180}, {0, 179.999}, {27.988, 86.925}};
   for (int i = 0; i < 40; ++i) points.push_back({lat(rng), lon(rng)});
   Client http = client();
-  for (double e : {0.0, 10.0, 100.0, 1000.0}) {
+  for (double e : {0.0, 10.0, 100.0, 1000.0, 10000.0, 20000.0}) {
     for (const LatLon& p : points) {
       char target[128];
       std::snprintf(target, sizeof target, "/v1/elevation?lat=%.17g&lon=%.17g&max_error=%g", p.lat,
