@@ -48,6 +48,27 @@ int main(int argc, char** argv) {
       wpairs[j].push_back(t.lift_v2(j)[i]);
     }
   }
+  // Prediction and update fused in one pass, the update software-pipelined `lag` new vertices
+  // behind the prediction, would give the same bits if every prediction that reads v1 or v2 of m
+  // ran before m's update. The lag that needs, per new vertex of the finest level:
+  {
+    const auto& p = t.prediction(L - 1);
+    std::vector<long> last(p.first_vertex, -1);  // the last new vertex whose stencil reads k
+    for (size_t i = 0; i < p.count; ++i) {
+      for (int k = 0; k < 8; ++k) {
+        last[p.site[k][i]] = std::max(last[p.site[k][i]], static_cast<long>(i));
+      }
+    }
+    std::vector<long> need(p.count);
+    for (size_t i = 0; i < p.count; ++i) {
+      need[i] = std::max(last[p.site[0][i]], last[p.site[1][i]]) - static_cast<long>(i);
+    }
+    std::sort(need.begin(), need.end());
+    const auto over = std::count_if(need.begin(), need.end(), [](long v) { return v > 1024; });
+    std::printf("fused pass, lag needed at level %d: median %ld, largest %ld, %.1f %% over 1024\n",
+                L, need[need.size() / 2], need.back(),
+                100.0 * static_cast<double>(over) / static_cast<double>(need.size()));
+  }
   auto plain = [&](double* cc) {
     for (int j = L - 1; j >= 0; --j) {
       const auto& p = t.prediction(j);
