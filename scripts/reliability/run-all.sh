@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
 # Every reliability script in turn (about 3 minutes): malformed requests, corrupt forests,
 # kill -9 during build, SIGTERM under load, 1,000 keep-alive connections for 30 s, and slow-loris.
-# `--ci` (what scripts/test.sh runs) leaves out only slow-loris, whose pass is a latency figure
-# (p99 <= 50 ms) that a busy machine misses (docs/reliability.md). The 1,000-connection load is in
-# CI since the server accepts every waiting connection at once: 10 of 10 runs passed at load 14-20.
+# `--ci` (what scripts/test.sh runs) runs slow-loris with --ci too: its p99 bar (<= 50 ms) is a
+# latency, which a busy machine misses, so CI prints it as a figure and asserts the rest (every
+# connection held, every answer right, still serving; docs/reliability.md).
 # BIN=path/to/spherelet (default build/ci/cli/spherelet).
 set -euo pipefail
 cd "$(dirname "$0")"
 export WORK=${WORK:-$(mktemp -d /tmp/spherelet-reliability-XXXXXX)}
-scripts=(malformed.sh corrupt-forest.sh kill9-build.sh drain.sh load.sh)
-[[ ${1:-} == --ci ]] || scripts+=(slowloris.sh)
-for s in "${scripts[@]}"; do
+ci=()
+[[ ${1:-} == --ci ]] && ci=(--ci)
+for s in malformed.sh corrupt-forest.sh kill9-build.sh drain.sh load.sh slowloris.sh; do
   echo "== $s"
-  bash "$s"
+  if [[ $s == slowloris.sh ]]; then bash "$s" "${ci[@]}"; else bash "$s"; fi
 done
 rm -rf "$WORK"
