@@ -13,6 +13,7 @@ packages=(
   nginx-light wrk curl  # tests/docker/: docker/nginx/ in front of two replicas, under wrk load
   emscripten
   clang libclang-rt-14-dev  # the asan-ubsan (with libFuzzer) and tsan presets
+  time  # /usr/bin/time: scripts/test-sanitizers.sh prints the CPU time of each build and run
   chromium  # web-client/tests/e2e/: the globe in headless Chromium
   firefox-esr xvfb xauth  # web-client/tests/firefox/: the globe in Firefox, in a virtual X server
 )

@@ -13,42 +13,17 @@ cmake --build --preset ci
 ctest --preset ci --parallel "$(nproc)"
 
 # Load and faults on loopback against the real server (docs/reliability.md): malformed requests,
-# corrupt forests, kill -9 during build, SIGTERM drain, 1,000 keep-alive connections (about 2.5
-# minutes).
+# corrupt forests, kill -9 during build, SIGTERM drain, 1,000 keep-alive connections, 500
+# slow-loris connections (its p99 printed, not asserted; about 3 minutes).
 bash scripts/reliability/run-all.sh --ci
 
 # The browser globe: unit tests, the vite build, end to end in headless Chromium (build/e2e/).
 bash scripts/test-web.sh build/ci/cli/spherelet
 
-# The core and server tests under AddressSanitizer + UndefinedBehaviorSanitizer (clang; every
-# UBSan check fatal, LeakSanitizer on): both were seen to pass with no report (docs/reliability.md,
-# "Sanitizers"), so CI runs them on every submission. The two binaries run side by side, each
-# test in-process (a fresh process per test would start ASan's runtime ~1,000 times).
-start=$SECONDS
-cmake --preset asan-ubsan >/dev/null
-nice cmake --build --preset asan-ubsan --target spherelet_core_tests spherelet_server_tests
-export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-(cd build/asan-ubsan/tests && ./spherelet_core_tests --gtest_brief=1 >../core_tests.log 2>&1) &
-core=$!
-server_rc=0
-(cd build/asan-ubsan/tests/server && ./spherelet_server_tests --gtest_brief=1) || server_rc=$?
-core_rc=0
-wait "$core" || core_rc=$?
-tail -n 40 build/asan-ubsan/core_tests.log
-unset ASAN_OPTIONS UBSAN_OPTIONS
-echo "test.sh: asan-ubsan core and server tests: $((SECONDS - start)) s (core $core_rc, server $server_rc)"
-((core_rc == 0 && server_rc == 0))
-
-# The rest of the suite under ASan + UBSan with a 10 s smoke run of every fuzz target, then the
-# server tests under ThreadSanitizer. Not yet part of CI: they have not been seen to pass (the
-# builds did not finish under the load of the sessions so far). SPHERELET_SANITIZERS=1 runs them.
-if [[ ${SPHERELET_SANITIZERS:-0} == 1 ]]; then
-  for preset in asan-ubsan tsan; do
-    start=$SECONDS
-    cmake --preset "$preset"
-    nice cmake --build --preset "$preset"
-    built=$SECONDS
-    ctest --preset "$preset" --parallel "$(nproc)"
-    echo "test.sh: $preset: build $((built - start)) s, tests $((SECONDS - built)) s"
-  done
+# The whole C++ suite under AddressSanitizer + UndefinedBehaviorSanitizer (clang; every UBSan
+# check fatal, LeakSanitizer on) with a smoke run of each fuzz target, then the server tests under
+# ThreadSanitizer (docs/reliability.md, "Sanitizers"). SPHERELET_SANITIZERS=0 skips them, for a
+# quicker local run only: CI never sets it.
+if [[ ${SPHERELET_SANITIZERS:-1} != 0 ]]; then
+  bash scripts/test-sanitizers.sh
 fi
