@@ -130,7 +130,7 @@ struct RegionWalk::Selection {
   Selection(const ForestService& s, const LatLonBox& b, double e)
       : store(s.store()),
         shape(base_shape(s.header().shape)),
-        geometry(shape, 13),
+        geometry(shape),
         box(b),
         max_error(e),
         depth(closure_rings(s.header().basis, s.header().shape)) {
@@ -143,7 +143,7 @@ struct RegionWalk::Selection {
 
   const ForestStore& store;
   const BaseShape& shape;
-  IdGeometryCache geometry;
+  PooledGeometryCache geometry;  // lent for the walk: see sparse_forest.h
   LatLonBox box;
   double max_error;
   int depth;
@@ -165,7 +165,7 @@ bool RegionWalk::Selection::level(std::vector<TriangleId>& chosen) {
   const int L = store.header().level;
   std::vector<TriangleId> next;
   for (TriangleId t : frontier) {
-    const auto c = geometry.corners(t);
+    const auto c = geometry->corners(t);
     if (!box.may_intersect(c[0], c[1], c[2])) continue;
     if (store.stop_bound(t) <= max_error) continue;
     chosen.push_back(t);
@@ -183,7 +183,7 @@ bool RegionWalk::Selection::level(std::vector<TriangleId>& chosen) {
     grown.clear();
     for (TriangleId t : ring) {
       for (int e = 0; e < 3; ++e) {
-        const auto nb = geometry.across(t, e);
+        const auto nb = geometry->across(t, e);
         if (nb && seen.insert(nb->id.raw()).second) grown.push_back(nb->id);
       }
     }

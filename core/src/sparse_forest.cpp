@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -377,6 +378,54 @@ std::optional<IdEdge> IdGeometryCache::across(TriangleId id, int edge) {
 
 size_t IdGeometryCache::memory_bytes() const {
   return slot_.capacity() * sizeof(Entry);
+}
+
+namespace {
+
+struct GeometryPool {
+  std::mutex mutex;
+  std::vector<std::pair<const BaseShape*, std::unique_ptr<IdGeometryCache>>> kept;
+};
+
+// Never destroyed, so that a handle outliving static destruction (a detached thread's walk at
+// exit) still has a pool to return to.
+GeometryPool& geometry_pool() {
+  static auto* pool = new GeometryPool;
+  return *pool;
+}
+
+size_t kept_locked(const GeometryPool& pool, const BaseShape* shape) {
+  return static_cast<size_t>(std::count_if(pool.kept.begin(), pool.kept.end(),
+                                           [&](const auto& k) { return k.first == shape; }));
+}
+
+}  // namespace
+
+PooledGeometryCache::PooledGeometryCache(const BaseShape& shape) : shape_(&shape) {
+  GeometryPool& pool = geometry_pool();
+  {
+    const std::lock_guard lock(pool.mutex);
+    for (auto it = pool.kept.rbegin(); it != pool.kept.rend(); ++it) {
+      if (it->first == shape_) {
+        cache_ = std::move(it->second);
+        pool.kept.erase(std::next(it).base());
+        return;
+      }
+    }
+  }
+  cache_ = std::make_unique<IdGeometryCache>(shape);  // outside the lock: it zeroes 850 KB
+}
+
+PooledGeometryCache::~PooledGeometryCache() {
+  GeometryPool& pool = geometry_pool();
+  const std::lock_guard lock(pool.mutex);
+  if (kept_locked(pool, shape_) < kKept) pool.kept.emplace_back(shape_, std::move(cache_));
+}
+
+size_t PooledGeometryCache::kept(const BaseShape& shape) {
+  GeometryPool& pool = geometry_pool();
+  const std::lock_guard lock(pool.mutex);
+  return kept_locked(pool, &shape);
 }
 
 CornerRing corner_ring(IdGeometryCache& geometry, Corner v) {

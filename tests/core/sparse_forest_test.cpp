@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <unordered_map>
 
@@ -211,6 +213,102 @@ TEST_P(SparseOnShape, TheRulesRefineNeighboursButNoRestrictionRefinesOnlyAncesto
   ASSERT_TRUE(two.insert(deep));
   EXPECT_GT(two.subdivided_count(), 7u);
   expect_restricted(two);
+}
+
+// ---------------------------------------------------------------------------------------------
+// PooledGeometryCache
+
+// Random ids of `shape` at levels 0 to 12.
+std::vector<TriangleId> random_ids(const BaseShape& shape, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<TriangleId> ids;
+  for (int i = 0; i < n; ++i) {
+    TriangleId t = TriangleId::root(static_cast<uint32_t>(rng() % shape.root_count()));
+    const int level = static_cast<int>(rng() % 13);
+    for (int j = 0; j < level; ++j) t = t.child(static_cast<int>(rng() % 4));
+    ids.push_back(t);
+  }
+  return ids;
+}
+
+void expect_fresh_geometry(IdGeometryCache& lent, const BaseShape& shape,
+                           const std::vector<TriangleId>& ids) {
+  IdGeometryCache fresh(shape);
+  for (TriangleId t : ids) {
+    const auto a = lent.corners(t);
+    const auto b = fresh.corners(t);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(bits(a[k]), bits(b[k])) << t.to_string();
+      const auto x = lent.across(t, k);
+      const auto y = fresh.across(t, k);
+      ASSERT_EQ(x.has_value(), y.has_value()) << t.to_string();
+      if (x) {
+        ASSERT_EQ(x->id, y->id) << t.to_string();
+        ASSERT_EQ(x->edge, y->edge) << t.to_string();
+      }
+    }
+  }
+}
+
+TEST(PooledGeometryCache, AReturnedCacheIsLentAgain) {
+  const BaseShape& shape = base_shape(ShapeKind::kIcosahedron);
+  const IdGeometryCache* first = nullptr;
+  {
+    const PooledGeometryCache a(shape);
+    first = &*a;
+  }
+  const PooledGeometryCache b(shape);
+  EXPECT_EQ(&*b, first);
+}
+
+TEST(PooledGeometryCache, CachesLentAtOnceAreDistinctAndShapesDoNotShare) {
+  const BaseShape& ico = base_shape(ShapeKind::kIcosahedron);
+  const BaseShape& tet = base_shape(ShapeKind::kTetrahedron);
+  {
+    const PooledGeometryCache a(ico);  // an icosahedron cache now waits in the pool
+  }
+  const PooledGeometryCache t(tet);
+  const PooledGeometryCache a(ico);
+  const PooledGeometryCache b(ico);
+  EXPECT_NE(&*a, &*b);
+  EXPECT_NE(&*t, &*a);
+  EXPECT_NE(&*t, &*b);
+}
+
+TEST(PooledGeometryCache, KeepsAtMostItsLimitPerShape) {
+  const BaseShape& shape = base_shape(ShapeKind::kOctahedron);
+  {
+    std::vector<std::unique_ptr<PooledGeometryCache>> held;
+    for (size_t i = 0; i < PooledGeometryCache::kKept + 5; ++i) {
+      held.push_back(std::make_unique<PooledGeometryCache>(shape));
+    }
+    EXPECT_EQ(PooledGeometryCache::kept(shape), 0u);
+  }
+  EXPECT_EQ(PooledGeometryCache::kept(shape), PooledGeometryCache::kKept);
+}
+
+TEST_P(SparseOnShape, ALentCacheFilledByEarlierWalksGivesAFreshCachesGeometry) {
+  const BaseShape& shape = base_shape(GetParam());
+  {
+    const PooledGeometryCache earlier(shape);
+    for (TriangleId t : random_ids(shape, 3000, 1)) earlier->corners(t);
+  }
+  const PooledGeometryCache lent(shape);
+  expect_fresh_geometry(*lent, shape, random_ids(shape, 3000, 2));
+}
+
+TEST(PooledGeometryCache, ThreadsBorrowingAtOnceEachGetCorrectGeometry) {
+  const BaseShape& shape = base_shape(ShapeKind::kHemisphere);
+  std::vector<std::thread> threads;
+  for (unsigned w = 0; w < 4; ++w) {
+    threads.emplace_back([&shape, w] {
+      for (unsigned round = 0; round < 20; ++round) {
+        const PooledGeometryCache lent(shape);
+        expect_fresh_geometry(*lent, shape, random_ids(shape, 50, 100 * w + round));
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
 }
 
 TEST(SparseForest, MemoryFollowsTheTrianglesPresentNotTheLevel) {

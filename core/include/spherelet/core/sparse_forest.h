@@ -21,6 +21,7 @@
 #include <array>
 #include <cassert>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -143,6 +144,32 @@ class IdGeometryCache {
   const BaseShape* shape_;
   int shift_;
   std::vector<Entry> slot_;
+};
+
+// An IdGeometryCache of `shape` (IdGeometryCache's default size) lent from a process-wide pool
+// for as long as the handle lives, then given back. A cache's entries depend only on (shape, id),
+// so one filled by an earlier walk is valid for the next: per-request walks (the region rule) reuse
+// warm slots instead of allocating and zeroing 850 KB each time, which cost more than the walk for
+// small regions. Each cache is lent to one handle at a time, so a walk may move between threads.
+// The pool keeps at most kKept caches per shape (the rest are freed). Thread-safe.
+class PooledGeometryCache {
+ public:
+  static constexpr size_t kKept = 16;
+
+  explicit PooledGeometryCache(const BaseShape& shape);
+  ~PooledGeometryCache();
+  PooledGeometryCache(const PooledGeometryCache&) = delete;
+  PooledGeometryCache& operator=(const PooledGeometryCache&) = delete;
+
+  IdGeometryCache& operator*() const { return *cache_; }
+  IdGeometryCache* operator->() const { return cache_.get(); }
+
+  // The caches of `shape` waiting in the pool (for tests).
+  static size_t kept(const BaseShape& shape);
+
+ private:
+  const BaseShape* shape_;
+  std::unique_ptr<IdGeometryCache> cache_;
 };
 
 // The faces of corner v's level around v, each as the corner v is of it, v's own first: walking
