@@ -540,16 +540,24 @@ def losses(env):
         out.append(
             f"- **Streaming**: the zoom cost {ts:,} bytes against {tc:,} ({r:.2f} of Cesium's). "
             f"The globe view alone took {first['spherelet_bytes']:,} bytes against "
-            f"{first['cesium_bytes']:,}, far more than the bound asks for: the surface it then "
+            f"{first['cesium_bytes']:,}; the surface it then "
             f"synthesises is within {first['spherelet_max_error_vs_grid']:.0f} m of the grid at "
             f"the view's samples where {first['max_error']:.0f} m were allowed (Cesium's two "
-            f"level-0 tiles: {first['cesium_max_error_vs_grid']:.0f} m). The region rule stops refining a triangle only when its stop "
-            "bound (error_bound.h) is below E, and that bound is the magnitude synthesis, "
-            "sum |gamma| |psi| by the triangle inequality over every finer level: a worst case "
-            "that holds for any subset a client might lack. What would change it: bounds from the signed synthesis of exactly "
-            "what the region rule leaves out (it always leaves out whole subtrees, coarse to "
-            "fine), computed at build time; and patches of fewer levels near the root, so a "
-            "coarse view does not pull three levels at once.")
+            f"level-0 tiles: {first['cesium_max_error_vs_grid']:.0f} m). The region rule stops "
+            "refining a triangle when its stop bound (error_bound.h) is below E, and that bound "
+            "must hold for any set of whole patches a client lacks. At the coarse patch levels it "
+            "is the sum of each patch's own signed synthesis (`patch_stop_bounds`, 4-6x the "
+            "actual truncation error on this forest); at the finest patch level (7 of 10) it is "
+            "still the magnitude synthesis, sum |gamma| |psi| by the triangle inequality (about "
+            "4x), and every chosen triangle also pulls in the triangles of its level within the "
+            "wavelets' reach (`closure_rings`: 7 for lifted Butterfly), each with its whole band "
+            "of 3 levels. Most of the zoom's bytes are those finest-level patches. What would "
+            "change it: signed per-patch bounds at the finest patch level as well (one synthesis "
+            "of the whole forest per colour, about 230 of them: beyond the build's time budget "
+            "as the bounds are computed now); a closure that stops once what the rings it leaves "
+            "out can contribute is below a share of E (per-patch contributions by ring distance "
+            "in the file, a format version 3); and bands of fewer levels, so that a view does "
+            "not pull three levels at once.")
     fine = [x for x in st if x["spherelet_max_error_vs_grid"] > x["max_error"]]
     if fine:
         any_loss = True
