@@ -452,10 +452,10 @@ def main(out, report, plots):
     md.append(f"- Machine: {env['cpu']}, {env['cores']} cores, {env['memory_gib']} GiB; "
               f"{env['os']}; {env['compiler']}.")
     md.append(f"- Load average (1, 5, 15 min) before the run {env['load_before']}, after "
-              f"{env['load_after']}" + (": **measured on a loaded, shared machine** (other "
-                                       "engineers were building and testing); absolute times "
-                                       "drift, quote the ratios, which compare runs made "
-                                       "side by side." if loaded else "."))
+              f"{env['load_after']}" + (": **the machine was not idle** (a load above 1 "
+                                       "before or after; the run's own serving test loads both "
+                                       "cores); absolute times drift, quote the ratios, which "
+                                       "compare runs made side by side." if loaded else "."))
     md.append(f"- spherelet commit {env['commit']}, {env['date']}.")
     md.append("- Peers (Debian packages): " + ", ".join(
         f"{k[4:]} {v}" for k, v in env.items() if k.startswith("pkg_")) + ".")

@@ -74,15 +74,16 @@ LUA
 # CPU time (user + system, clock ticks) a process has used: on a loaded machine, CPU per request
 # says more about the server than requests per second, which are the machine's.
 ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
-run() {  # port pid script -> "requests/s p99(ms) cpu-us/request mean(ms)"
-  local before after rps p99 n mean
+run() {  # port pid script -> "requests/s p99(ms) cpu-us/request mean(ms)"; wrk's output is kept
+  local before after rps p99 n mean out  # in $WORK/wrk-PORT-SCRIPT.txt (one file per run)
+  out="$WORK/wrk-$1-$(basename "$3" .lua).txt"
   before=$(ticks "$2")
-  "${wrk_cpu[@]}" wrk -t1 -c64 -d8s --latency -s "$3" "http://127.0.0.1:$1" > "$WORK/wrk-$1.txt"
+  "${wrk_cpu[@]}" wrk -t1 -c64 -d8s --latency -s "$3" "http://127.0.0.1:$1" > "$out"
   after=$(ticks "$2")
-  rps=$(awk '/Requests\/sec/ {print $2}' "$WORK/wrk-$1.txt")
-  p99=$(awk '$1 == "99%" {print $2}' "$WORK/wrk-$1.txt")
-  mean=$(awk '$1 == "Latency" {print $2; exit}' "$WORK/wrk-$1.txt")
-  n=$(awk '/requests in/ {print $1}' "$WORK/wrk-$1.txt")
+  rps=$(awk '/Requests\/sec/ {print $2}' "$out")
+  p99=$(awk '$1 == "99%" {print $2}' "$out")
+  mean=$(awk '$1 == "Latency" {print $2; exit}' "$out")
+  n=$(awk '/requests in/ {print $1}' "$out")
   echo "$rps $p99 $(/usr/bin/python3 -c "print(round(($after - $before) * 1e6 / $(getconf CLK_TCK) / $n, 1))") $mean"
 }
 # spherelet's own latency (request read to response written, /metrics' histogram): the share of
