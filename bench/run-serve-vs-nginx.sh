@@ -108,7 +108,7 @@ def q(f):
 print("p50 <= %s ms, p99 <= %s ms, p99.9 <= %s ms" % (q(0.5), q(0.99), q(0.999)))
 PY
 }
-ng_worker=$(ps -o pid= --ppid "$(cat "$WORK/nginx.pid")" | head -1)
+ng_worker=$(ps -o pid= --ppid "$(cat "$WORK/nginx.pid")" | head -1 | tr -d " ")  # ps pads short pids
 read -r ng_rps ng_p99 ng_cpu ng_mean < <(run $NG "$ng_worker" "$WORK/patches.lua")
 histogram patch > "$WORK/hist-before.txt"
 read -r sp_rps sp_p99 sp_cpu sp_mean < <(run $SP $serve_pid "$WORK/patches.lua")
