@@ -19,16 +19,11 @@
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/subdivision.h"
 #include "spherelet/core/wavelet_transform.h"
+#include "thread_cpu.h"
 
 using namespace spherelet;
 
 namespace {
-
-double cpu_ms() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
-}
 
 // A triangular grid of n = 2^j: rows 0..n, row r holds columns 0..r, stored with a halo of kPad
 // columns each side and kPad rows above and below (the halos would hold the neighbouring roots'
@@ -237,9 +232,9 @@ std::vector<uint32_t> root_map(const GeodesicForest& forest, uint32_t root, Grid
 
 template <typename F>
 double timed(F&& f) {
-  const double t0 = cpu_ms();
+  const double t0 = thread_cpu_ms();
   f();
-  return cpu_ms() - t0;
+  return thread_cpu_ms() - t0;
 }
 
 }  // namespace

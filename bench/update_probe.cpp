@@ -13,15 +13,11 @@
 #include <vector>
 
 #include "spherelet/core/vertex_transform.h"
+#include "thread_cpu.h"
 
 using namespace spherelet;
 
 namespace {
-double cpu_ms() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
-}
 struct Row {
   double s1, s2;
   uint32_t a, b;
@@ -154,9 +150,9 @@ int main(int argc, char** argv) {
     int k = 0;
     auto run = [&](auto&& fn) {
       std::copy(input.begin(), input.end(), c.begin());
-      const double t0 = cpu_ms();
+      const double t0 = thread_cpu_ms();
       fn(c.data());
-      best[k] = std::min(best[k], cpu_ms() - t0);
+      best[k] = std::min(best[k], thread_cpu_ms() - t0);
       if (k != 3 && std::memcmp(c.data(), ref.data(), N * sizeof(double)) != 0) {
         std::printf("variant %d differs\n", k);
       }
