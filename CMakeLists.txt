@@ -57,6 +57,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(store)
+add_subdirectory(service)
 add_subdirectory(ingest)
 add_subdirectory(experiments)
 add_subdirectory(proto)

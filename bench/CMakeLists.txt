@@ -14,7 +14,7 @@ target_link_libraries(spherelet_point_synthesis_bench PRIVATE spherelet::core be
 
 # The serving engine on a forest file: region selection, elevation from the store against dense.
 add_executable(spherelet_serve_engine_bench serve_engine_bench.cpp)
-target_link_libraries(spherelet_serve_engine_bench PRIVATE spherelet::core benchmark::benchmark
+target_link_libraries(spherelet_serve_engine_bench PRIVATE spherelet::service benchmark::benchmark
                                                            spherelet_warnings)
 
 # Issue 8's fidelity against the raster at its own samples, per basis and threshold (bench/run-all).
@@ -24,7 +24,7 @@ target_link_libraries(spherelet_fidelity_bench PRIVATE spherelet::core spherelet
 
 # Where the region rule's bytes go: stop bounds against actual errors, closure rings (issues 4, 8).
 add_executable(spherelet_region_excess region_excess.cpp)
-target_link_libraries(spherelet_region_excess PRIVATE spherelet::core spherelet_warnings)
+target_link_libraries(spherelet_region_excess PRIVATE spherelet::service spherelet_warnings)
 
 # Probes of kernel layouts for issue 2 (docs/benchmarks.md, "Kernel layout"): the structured
 # per-root grid against the table kernels, and layouts of the lifting's scatter.

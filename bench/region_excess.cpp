@@ -17,12 +17,12 @@
 #include <string>
 #include <vector>
 
-#include "spherelet/core/forest_builder.h"
-#include "spherelet/core/forest_service.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/wavelet_transform.h"
+#include "spherelet/service/forest_service.h"
+#include "spherelet/store/forest_builder.h"
 
 namespace spherelet {
 namespace {

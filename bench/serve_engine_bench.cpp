@@ -18,11 +18,11 @@
 #include <string>
 #include <vector>
 
-#include "spherelet/core/forest_builder.h"
-#include "spherelet/core/forest_service.h"
 #include "spherelet/core/point_synthesis.h"
-#include "spherelet/core/store_synthesis.h"
 #include "spherelet/core/wavelet_transform.h"
+#include "spherelet/service/forest_service.h"
+#include "spherelet/store/forest_builder.h"
+#include "spherelet/store/store_synthesis.h"
 
 namespace spherelet {
 namespace {

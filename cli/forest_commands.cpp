@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "spherelet/core/forest_builder.h"
-#include "spherelet/core/forest_service.h"
 #include "spherelet/core/parallel.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_sampler.h"
+#include "spherelet/service/forest_service.h"
+#include "spherelet/store/forest_builder.h"
 
 namespace spherelet::cli {
 namespace {

@@ -14,8 +14,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "spherelet/core/forest_service.h"
 #include "spherelet/server/server.h"
+#include "spherelet/service/forest_service.h"
 
 extern char** environ;
 

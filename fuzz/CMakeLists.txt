@@ -20,7 +20,7 @@ endfunction()
 find_package(ZLIB REQUIRED)
 spherelet_fuzz_target(triangle_name spherelet::core)
 spherelet_fuzz_target(coefficient_codec spherelet::core)
-spherelet_fuzz_target(forest_file spherelet::core ZLIB::ZLIB)
+spherelet_fuzz_target(forest_file spherelet::store ZLIB::ZLIB)
 spherelet_fuzz_target(query spherelet::server)
 
 # The router and Beast's request parser, without sockets: the session's own parsing limits, then

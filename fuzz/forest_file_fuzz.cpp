@@ -20,7 +20,7 @@
 
 #include "spherelet/core/base_shape.h"
 #include "spherelet/core/coefficient_codec.h"
-#include "spherelet/core/forest_store.h"
+#include "spherelet/store/forest_store.h"
 
 namespace {
 

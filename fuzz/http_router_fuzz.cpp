@@ -19,10 +19,10 @@
 #include "beast.h"
 #include "router.h"
 #include "shared_state.h"
-#include "spherelet/core/forest_builder.h"
-#include "spherelet/core/forest_service.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/server/gzip.h"
+#include "spherelet/service/forest_service.h"
+#include "spherelet/store/forest_builder.h"
 
 namespace s = spherelet::server;
 namespace fs = std::filesystem;

@@ -48,8 +48,9 @@ nice /usr/bin/time -f "test-sanitizers: asan-ubsan build CPU %U s user %S s syst
   cmake --build --preset asan-ubsan
 built=$SECONDS
 b=build/asan-ubsan/tests
-run_binaries build/asan-ubsan/logs $b/spherelet_core_tests $b/server/spherelet_server_tests \
-  $b/spherelet_ingest_tests $b/spherelet_experiment_tests $b/spherelet_client_tests
+run_binaries build/asan-ubsan/logs $b/spherelet_core_tests $b/spherelet_store_tests \
+  $b/spherelet_service_tests $b/server/spherelet_server_tests $b/spherelet_ingest_tests \
+  $b/spherelet_experiment_tests $b/spherelet_client_tests
 /usr/bin/time -f "test-sanitizers: fuzz smoke runs and the nginx test: CPU %U s user %S s system" \
   ctest --preset asan-ubsan --parallel 2 -R '^(fuzz|docker)\.'
 echo "test-sanitizers: asan-ubsan: build $((built - start)) s, tests $((SECONDS - built)) s"

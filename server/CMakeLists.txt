@@ -1,5 +1,5 @@
 # spherelet::server: the Boost.Beast HTTP server (../shared/DESIGN.md, "HTTP API"; docs/http.md);
-# depends on spherelet::core, spherelet::proto and nlohmann/json, with zlib for gzip and spdlog
+# depends on spherelet::service, spherelet::proto and nlohmann/json, with zlib for gzip and spdlog
 # for the request log.
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
@@ -13,7 +13,7 @@ add_library(spherelet::server ALIAS spherelet_server)
 target_include_directories(spherelet_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(spherelet_server
-                      PUBLIC spherelet::core spherelet::proto
+                      PUBLIC spherelet::service spherelet::proto
                       PRIVATE Boost::headers nlohmann_json::nlohmann_json ZLIB::ZLIB
                               spdlog::spdlog Threads::Threads spherelet_warnings)
 # Asio without its deprecated interfaces. (No BOOST_BEAST_USE_STD_STRING_VIEW: Beast tests only

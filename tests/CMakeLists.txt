@@ -1,4 +1,6 @@
 include(GoogleTest)
+# Helpers shared by the suites (param_names.h), included by their bare names.
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
 # One test file per header: tests/core/foo_test.cpp tests core/include/spherelet/core/foo.h.
 file(GLOB SPHERELET_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cpp)
@@ -6,6 +8,20 @@ add_executable(spherelet_core_tests ${SPHERELET_CORE_TESTS})
 target_link_libraries(spherelet_core_tests PRIVATE spherelet::core GTest::gtest GTest::gtest_main
                                                    GTest::gmock spherelet_warnings)
 gtest_discover_tests(spherelet_core_tests DISCOVERY_TIMEOUT 60)
+
+# tests/store/foo_test.cpp tests store/include/spherelet/store/foo.h.
+file(GLOB SPHERELET_STORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/store/*_test.cpp)
+add_executable(spherelet_store_tests ${SPHERELET_STORE_TESTS})
+target_link_libraries(spherelet_store_tests PRIVATE spherelet::store GTest::gtest GTest::gtest_main
+                                                    spherelet_warnings)
+gtest_discover_tests(spherelet_store_tests DISCOVERY_TIMEOUT 60)
+
+# tests/service/foo_test.cpp tests service/include/spherelet/service/foo.h.
+file(GLOB SPHERELET_SERVICE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*_test.cpp)
+add_executable(spherelet_service_tests ${SPHERELET_SERVICE_TESTS})
+target_link_libraries(spherelet_service_tests PRIVATE spherelet::service GTest::gtest
+                                                      GTest::gtest_main spherelet_warnings)
+gtest_discover_tests(spherelet_service_tests DISCOVERY_TIMEOUT 60)
 
 # tests/ingest/foo_test.cpp tests ingest/include/spherelet/ingest/foo.h, on rasters it writes with
 # GDAL and on Debian's ETOPO files.
@@ -34,7 +50,7 @@ add_subdirectory(docker)
 # test (web-client/tests/synthesis/) that checks the WebAssembly build of the same core against the native
 # tool on a real server's region stream.
 add_executable(spherelet_client_tests web-client/client_core_test.cpp)
-target_link_libraries(spherelet_client_tests PRIVATE spherelet::client GTest::gtest
+target_link_libraries(spherelet_client_tests PRIVATE spherelet::client spherelet::store GTest::gtest
                                                      GTest::gtest_main spherelet_warnings)
 gtest_discover_tests(spherelet_client_tests DISCOVERY_TIMEOUT 60)
 if(SPHERELET_CLIENT_WASM)
@@ -48,3 +64,12 @@ if(SPHERELET_CLIENT_WASM)
                "SPHERELET=$<TARGET_FILE:spherelet>;SPHERELET_CLIENT=$<TARGET_FILE:spherelet-client>;SPHERELET_CLIENT_WASM=${SPHERELET_CLIENT_WASM}"
                TIMEOUT 300)
 endif()
+
+# tests/layers/: the layer check (scripts/check-layers.py, docs/design.md "Layers") on the tree
+# itself, and its own tests on small trees with planted violations.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layers.IncludesFollowTheArrows
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layers.py
+                 ${PROJECT_SOURCE_DIR})
+add_test(NAME layers.CheckLayersFindsEachKindOfViolation
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers_test.py)

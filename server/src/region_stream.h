@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "router.h"
-#include "spherelet/core/forest_service.h"
 #include "spherelet/core/region.h"
 #include "spherelet/server/gzip.h"
+#include "spherelet/service/forest_service.h"
 
 namespace spherelet::server {
 

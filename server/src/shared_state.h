@@ -15,11 +15,11 @@
 #include <unordered_map>
 
 #include "beast.h"
-#include "spherelet/core/forest_service.h"
 #include "spherelet/server/metrics.h"
 #include "spherelet/server/patch_cache.h"
 #include "spherelet/server/server.h"
 #include "spherelet/server/static_files.h"
+#include "spherelet/service/forest_service.h"
 
 namespace spherelet::server {
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "param_names.h"
-#include "spherelet/core/forest_service.h"
+#include "spherelet/core/patch_layout.h"
 
 namespace spherelet {
 namespace {

@@ -2,10 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
+#include <set>
 #include <vector>
 
 #include "param_names.h"
 #include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/wavelet_transform.h"
 
 namespace spherelet {
 namespace {
@@ -98,6 +102,71 @@ TEST(ApplyPatch, FailsWithWrongCountAndLeavesTheArray) {
   EXPECT_FALSE(error.empty());
   for (double x : c) EXPECT_EQ(x, 99.0);
 }
+
+// The reach the closure must cover, measured: the most steps across edges of level a from a
+// patch triangle T to a triangle of level a holding a finest vertex where one of T's wavelets
+// is not zero. Each owner's wavelets get gammas in [1, 2) and nothing else: the synthesis is
+// exactly 0 outside their supports and (for these values) not 0 inside.
+int measured_reach(Basis basis, ShapeKind shape, int finest, int band, int a) {
+  const GeodesicForest forest(shape, finest);
+  const auto transform = make_transform(forest, basis, LiftingIntegrals::kLocal);
+  const PatchLayout layout(forest, band);
+  EXPECT_TRUE(layout.is_patch_level(a));
+  const auto faces = forest.faces(finest);
+  const int shift = 2 * (finest - a);
+  int worst = 0;
+  for (uint32_t owner = 0; owner < forest.face_count(a); ++owner) {
+    FlatVector<double> c(forest.vertex_count(finest), 0.0);
+    double g = 1;
+    for (uint32_t v : layout.patch_vertices(TriangleId::from_index(a, owner))) {
+      c[v] = g;
+      g = 1 + std::fmod(g * 1.618034, 1.0);
+    }
+    transform->synthesise(c, 0, finest);
+    std::set<uint32_t> touched;
+    for (size_t f = 0; f < faces.size(); ++f) {
+      for (uint32_t v : faces[f]) {
+        if (c[v] != 0) touched.insert(static_cast<uint32_t>(f >> shift));
+      }
+    }
+    // Breadth first across edges of level a from the owner.
+    std::map<uint64_t, int> steps = {{owner, 0}};
+    std::vector<uint64_t> ring = {owner}, next;
+    for (int d = 1; !ring.empty(); ++d) {
+      next.clear();
+      for (uint64_t t : ring) {
+        for (int e = 0; e < 3; ++e) {
+          const FaceEdge nb = forest.across(a, static_cast<uint32_t>(t), e);
+          if (nb.face == FaceEdge::kNoFace || steps.contains(nb.face)) continue;
+          steps[nb.face] = d;
+          next.push_back(nb.face);
+        }
+      }
+      ring.swap(next);
+    }
+    for (uint32_t t : touched) worst = std::max(worst, steps.at(t));
+  }
+  return worst;
+}
+
+// The closure walks exactly as far as the wavelets reach, on every shape: far enough for the
+// promise, and not a ring further. Measured in one configuration: the patches of level 2 with
+// band 2 on a forest of level 6 (the band (2, 4] and two levels below it).
+class ClosureReach : public ::testing::TestWithParam<testing_names::BasisOnShape> {};
+
+TEST_P(ClosureReach, IsTheWaveletsReach) {
+  const auto [basis, shape] = GetParam();
+  EXPECT_EQ(measured_reach(basis, shape, 6, 2, 2), closure_rings(basis, shape));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Bases, ClosureReach,
+    ::testing::Combine(::testing::Values(Basis::kLazy, Basis::kLinear, Basis::kLiftedLinear,
+                                         Basis::kQuadratic, Basis::kLiftedQuadratic,
+                                         Basis::kButterfly, Basis::kLiftedButterfly),
+                       ::testing::Values(ShapeKind::kTetrahedron, ShapeKind::kOctahedron,
+                                         ShapeKind::kIcosahedron, ShapeKind::kHemisphere)),
+    testing_names::basis_on_shape_name);
 
 }  // namespace
 }  // namespace spherelet

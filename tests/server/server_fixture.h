@@ -23,11 +23,11 @@
 #include <string>
 #include <vector>
 
-#include "spherelet/core/forest_builder.h"
-#include "spherelet/core/forest_service.h"
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_sampler.h"
 #include "spherelet/server/server.h"
+#include "spherelet/service/forest_service.h"
+#include "spherelet/store/forest_builder.h"
 
 namespace spherelet::server::testing {
 

@@ -13,12 +13,12 @@
 
 #include "server_fixture.h"
 #include "spherelet/core/coefficient_codec.h"
-#include "spherelet/core/forest_builder.h"
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/point_synthesis.h"
 #include "spherelet/core/wavelet_transform.h"
 #include "spherelet/server/gzip.h"
 #include "spherelet/server/wire.h"
+#include "spherelet/store/forest_builder.h"
 #include "spherelet/v1/info.pb.h"
 #include "spherelet/v1/patch.pb.h"
 

@@ -7,11 +7,11 @@
 #include <utility>
 #include <vector>
 
-#include "../core/param_names.h"
+#include "param_names.h"
 #include "spherelet/core/coefficient_codec.h"
-#include "spherelet/core/forest_builder.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/vertex_transform.h"
+#include "spherelet/store/forest_builder.h"
 
 namespace spherelet::client {
 namespace {

@@ -22,13 +22,16 @@ endif()
 if(SPHERELET_WASM AND SPHERELET_EMXX)
   set(SPHERELET_CLIENT_WASM ${CMAKE_CURRENT_BINARY_DIR}/spherelet_client.wasm
       CACHE INTERNAL "the web client's WebAssembly core")
-  file(GLOB SPHERELET_CORE_SOURCES_FOR_WASM CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/src/*.cpp
+  # The codec target's own sources (build-wasm.sh compiles the same core/src/*.cpp) and headers.
+  get_target_property(SPHERELET_CORE_SOURCES_FOR_WASM spherelet_core SOURCES)
+  file(GLOB SPHERELET_CORE_HEADERS_FOR_WASM CONFIGURE_DEPENDS
        ${PROJECT_SOURCE_DIR}/core/include/spherelet/core/*.h)
   add_custom_command(
     OUTPUT ${SPHERELET_CLIENT_WASM}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build-wasm.sh ${SPHERELET_CLIENT_WASM}
     DEPENDS build-wasm.sh client_api.cpp client_api.h client_core.cpp client_core.h
             bit_cast_compat.h ${SPHERELET_CORE_SOURCES_FOR_WASM}
+            ${SPHERELET_CORE_HEADERS_FOR_WASM}
     COMMENT "em++: the web client's core as WebAssembly"
     VERBATIM)
   add_custom_target(spherelet_client_wasm ALL DEPENDS ${SPHERELET_CLIENT_WASM})

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "spherelet/core/basis.h"
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/triangle_id.h"
 
@@ -66,5 +67,10 @@ class PatchLayout {
 // REQUIRES: c.size() >= the finest level's vertex count.
 bool apply_patch(const PatchLayout& layout, TriangleId t, std::span<const uint8_t> bytes, size_t n,
                  double quantum, std::span<double> c, std::string* error);
+
+// How many steps across edges of a patch level the region rule's closure walks from a chosen
+// triangle T: the most steps from T to a triangle of T's level on which one of the wavelets of
+// T's patch is not zero (patch_layout_test measures the supports and checks these counts).
+int closure_rings(Basis basis, ShapeKind shape);
 
 }  // namespace spherelet

@@ -12,7 +12,7 @@
 #include <memory>
 #include <string>
 
-#include "spherelet/core/forest_service.h"
+#include "spherelet/service/forest_service.h"
 
 namespace spherelet::server {
 

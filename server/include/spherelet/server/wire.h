@@ -8,8 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "spherelet/core/forest_service.h"
-#include "spherelet/core/forest_store.h"
+#include "spherelet/service/forest_service.h"
 #include "spherelet/v1/error.pb.h"
 #include "spherelet/v1/info.pb.h"
 #include "spherelet/v1/patch.pb.h"

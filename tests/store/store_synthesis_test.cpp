@@ -1,4 +1,4 @@
-#include "spherelet/core/store_synthesis.h"
+#include "spherelet/store/store_synthesis.h"
 
 #include <gtest/gtest.h>
 
@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "param_names.h"
-#include "spherelet/core/forest_builder.h"
 #include "spherelet/core/point_synthesis.h"
 #include "spherelet/core/wavelet_transform.h"
+#include "spherelet/store/forest_builder.h"
 
 namespace spherelet {
 namespace {

@@ -20,6 +20,8 @@
 
 #include "spherelet/core/base_shape.h"
 #include "spherelet/core/basis.h"
+#include "spherelet/core/geodesic_forest.h"
+#include "spherelet/core/huge_page_allocator.h"
 #include "spherelet/core/triangle_id.h"
 
 namespace spherelet {
@@ -129,5 +131,12 @@ class ForestStore {
   size_t data_offset_ = 0;
   void* mapping_ = nullptr;
 };
+
+// The dense coefficient array (prefix layout) a store holds: the root lambdas and every patch's
+// dequantized gammas. False with a reason if a patch does not decode. The service and the tests
+// both start from it, so that they mean the same surface. REQUIRES: the store's shape and level
+// are the forest's.
+bool load_coefficients(const ForestStore& store, const GeodesicForest& forest,
+                       FlatVector<double>& c, std::string* error);
 
 }  // namespace spherelet

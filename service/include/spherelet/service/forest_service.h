@@ -12,10 +12,10 @@
 
 #include "spherelet/core/base_shape.h"
 #include "spherelet/core/basis.h"
-#include "spherelet/core/forest_store.h"
 #include "spherelet/core/region.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/triangle_id.h"
+#include "spherelet/store/forest_store.h"
 
 namespace spherelet {
 
@@ -59,11 +59,6 @@ class ForestService {
   std::unique_ptr<ForestStore> store_;
   std::unique_ptr<Engine> engine_;
 };
-
-// How many steps across edges of a patch level the region rule's closure walks from a chosen
-// triangle T: the most steps from T to a triangle of T's level on which one of the wavelets of
-// T's patch is not zero (forest_service_test measures the supports and checks these counts).
-int closure_rings(Basis basis, ShapeKind shape);
 
 // region() one patch level at a time, coarse to fine: its result cut where the level changes, so
 // that a stream can send the coarse patches before the fine ones are chosen. The choice at a

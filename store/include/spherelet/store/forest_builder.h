@@ -15,10 +15,10 @@
 #include <memory>
 #include <string>
 
-#include "spherelet/core/forest_store.h"
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/huge_page_allocator.h"
 #include "spherelet/core/quadrature.h"
+#include "spherelet/store/forest_store.h"
 
 namespace spherelet {
 
@@ -48,12 +48,5 @@ struct BuiltForest {
 // options out of range (face bases are not served yet: their stop bounds are not implemented).
 BuiltForest build_forest(const BuildOptions& options, const SphereFunction& f,
                          const std::function<void(const char*)>& progress = {});
-
-// The dense coefficient array (prefix layout) a store holds: the root lambdas and every patch's
-// dequantized gammas. False with a reason if a patch does not decode. The service and the tests
-// both start from it, so that they mean the same surface. REQUIRES: the store's shape and level
-// are the forest's.
-bool load_coefficients(const ForestStore& store, const GeodesicForest& forest,
-                       FlatVector<double>& c, std::string* error);
 
 }  // namespace spherelet

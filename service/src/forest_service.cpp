@@ -1,4 +1,4 @@
-#include "spherelet/core/forest_service.h"
+#include "spherelet/service/forest_service.h"
 
 #include <algorithm>
 #include <cassert>
@@ -6,48 +6,17 @@
 #include <unordered_set>
 
 #include "spherelet/core/coefficient_codec.h"
-#include "spherelet/core/forest_builder.h"
 #include "spherelet/core/geodesic_forest.h"
+#include "spherelet/core/patch_layout.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/point_synthesis.h"
 #include "spherelet/core/sparse_forest.h"
-#include "spherelet/core/store_synthesis.h"
 #include "spherelet/core/wavelet_transform.h"
+#include "spherelet/store/forest_builder.h"
+#include "spherelet/store/store_synthesis.h"
 
 namespace spherelet {
-
-// The reach of a patch's wavelets in triangles of its own level a, counted across edges. A vertex
-// m new at a+1 sits on an edge (v1, v2) of its owner T (patch_layout.h), and the wavelets new
-// deeper in the band lie inside T's reach. Unlifted, psi_m is phi_{a+1,m}: the hat on T and the
-// face across m's edge (Linear: 1 step), or a prediction stencil's span (Quadratic 3, Butterfly
-// 4). Lifting (section 3.5) makes psi_m = phi_{a+1,m} - s_{v1} phi_{a,v1} - s_{v2} phi_{a,v2},
-// and phi_{a,v} reaches a whole level-a neighbourhood around v, so the walk must go round v1 and
-// v2: 3 steps for the hat of lifted Linear, 5 for lifted Quadratic (6 on the hemisphere, whose
-// walk cannot cross the missing faces and whose boundary rule reads the far corner e1), 7 for
-// lifted Butterfly, whose phi_{a,v} spans three rings round v. The counts are measured on every
-// shape (forest_service_test, ClosureReach), not estimated: with 5 rings for lifted Butterfly the
-// promise failed by 2-8 cm at max_error = 0.
-int closure_rings(Basis b, ShapeKind shape) {
-  switch (b) {
-    case Basis::kLazy:
-    case Basis::kLinear:
-      return 1;
-    case Basis::kLiftedLinear:
-    case Basis::kQuadratic:
-      return 3;
-    case Basis::kButterfly:
-      return 4;
-    case Basis::kLiftedQuadratic:
-      return shape == ShapeKind::kHemisphere ? 6 : 5;
-    case Basis::kLiftedButterfly:
-      return 7;
-    case Basis::kBioHaar:
-    case Basis::kLiftedBioHaar:
-      break;
-  }
-  return 7;  // the face bases are not served (ForestService::open refuses them)
-}
 
 // Elevation either from the store alone (store_synthesis.h: the unlifted bases, and the lifted
 // ones with the local rule) or, for lifted bases with the paper's rule, whose weights rest on

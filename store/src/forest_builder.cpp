@@ -1,4 +1,4 @@
-#include "spherelet/core/forest_builder.h"
+#include "spherelet/store/forest_builder.h"
 
 #include <algorithm>
 #include <cassert>
@@ -7,7 +7,6 @@
 
 #include "spherelet/core/coefficient_codec.h"
 #include "spherelet/core/error_bound.h"
-#include "spherelet/core/forest_service.h"
 #include "spherelet/core/parallel.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/vertex_transform.h"
@@ -140,31 +139,6 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   h.max_value = *std::max_element(c.begin(), c.end());
   b.representation = std::move(c);
   return b;
-}
-
-bool load_coefficients(const ForestStore& store, const GeodesicForest& forest,
-                       FlatVector<double>& c, std::string* error) {
-  const ForestHeader& h = store.header();
-  assert(h.shape == forest.shape_kind() && h.level == forest.level());
-  const PatchLayout layout(forest, h.band);
-  c.assign(forest.vertex_count(h.level), 0.0);
-  std::copy(h.root_lambda.begin(), h.root_lambda.end(), c.begin());
-  const uint32_t roots = forest.shape().root_count();
-  for (int a : layout.patch_levels()) {
-    for (uint64_t f = 0; f < roots * PatchLayout::faces_per_root(a); ++f) {
-      const auto p = store.patch(TriangleId::from_index(a, f));
-      if (!p) {
-        if (error) *error = "the store lacks a patch of level " + std::to_string(a);
-        return false;
-      }
-      std::string why;
-      if (!apply_patch(layout, p->id, p->coefficients, p->coefficient_count, h.quantum, c, &why)) {
-        if (error) *error = "patch " + p->id.to_string() + ": " + why;
-        return false;
-      }
-    }
-  }
-  return true;
 }
 
 }  // namespace spherelet

@@ -33,10 +33,10 @@
 #include <vector>
 
 #include "spherelet/core/basis.h"
-#include "spherelet/core/forest_store.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/triangle_id.h"
 #include "spherelet/core/vec3.h"
+#include "spherelet/store/forest_store.h"
 
 namespace spherelet {
 

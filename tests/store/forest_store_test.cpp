@@ -1,4 +1,4 @@
-#include "spherelet/core/forest_store.h"
+#include "spherelet/store/forest_store.h"
 
 #include <gtest/gtest.h>
 #include <sys/file.h>
@@ -11,7 +11,7 @@
 #include <iterator>
 #include <set>
 
-#include "spherelet/core/forest_builder.h"
+#include "spherelet/store/forest_builder.h"
 
 namespace spherelet {
 namespace {

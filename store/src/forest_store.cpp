@@ -1,4 +1,4 @@
-#include "spherelet/core/forest_store.h"
+#include "spherelet/store/forest_store.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -17,6 +17,7 @@
 #include <limits>
 
 #include "byte_io.h"
+#include "spherelet/core/patch_layout.h"
 
 namespace spherelet {
 namespace {
@@ -419,6 +420,31 @@ double ForestStore::stop_bound(TriangleId id) const {
   assert(is_patch_level(a));
   ByteReader e({data_ + index_offset_[a] + id.index() * kIndexEntry + 16, 4});
   return e.f32();
+}
+
+bool load_coefficients(const ForestStore& store, const GeodesicForest& forest,
+                       FlatVector<double>& c, std::string* error) {
+  const ForestHeader& h = store.header();
+  assert(h.shape == forest.shape_kind() && h.level == forest.level());
+  const PatchLayout layout(forest, h.band);
+  c.assign(forest.vertex_count(h.level), 0.0);
+  std::copy(h.root_lambda.begin(), h.root_lambda.end(), c.begin());
+  const uint32_t roots = forest.shape().root_count();
+  for (int a : layout.patch_levels()) {
+    for (uint64_t f = 0; f < roots * PatchLayout::faces_per_root(a); ++f) {
+      const auto p = store.patch(TriangleId::from_index(a, f));
+      if (!p) {
+        if (error) *error = "the store lacks a patch of level " + std::to_string(a);
+        return false;
+      }
+      std::string why;
+      if (!apply_patch(layout, p->id, p->coefficients, p->coefficient_count, h.quantum, c, &why)) {
+        if (error) *error = "patch " + p->id.to_string() + ": " + why;
+        return false;
+      }
+    }
+  }
+  return true;
 }
 
 }  // namespace spherelet

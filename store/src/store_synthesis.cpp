@@ -1,4 +1,4 @@
-#include "spherelet/core/store_synthesis.h"
+#include "spherelet/store/store_synthesis.h"
 
 #include <algorithm>
 #include <array>
