@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "spherelet/core/deep_refinement.h"
-#include "spherelet/core/sparse_forest.h"
+#include "spherelet/core/sparse_on_dense.h"
 #include "spherelet/core/threshold.h"
 #include "spherelet/core/wavelet_transform.h"
 #include "spherelet/ingest/raster.h"

@@ -8,8 +8,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "spherelet/core/id_geometry.h"
+#include "spherelet/core/id_stencil.h"
 #include "spherelet/core/parallel.h"
 #include "spherelet/core/point_location.h"
+#include "spherelet/core/sparse_on_dense.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/subdivision.h"
 

@@ -2,18 +2,13 @@
 
 #include <cassert>
 
-#include "spherelet/core/moment_system.h"
+#include "spherelet/core/prediction.h"
 #include "spherelet/core/quadrature.h"
 
 namespace spherelet {
 namespace {
 
 constexpr uint32_t kNone = VertexStencils::kNone;
-
-// Butterfly weights (section 3.4, after Dyn et al.): 1/2 at the edge's ends, 1/8 at the two
-// opposite corners, -1/16 at the four far corners.
-constexpr std::array<double, 8> kButterflyWeights = {0.5,     0.5,     0.125,   0.125,
-                                                     -0.0625, -0.0625, -0.0625, -0.0625};
 
 // A site with the hemisphere's missing ones replaced: `fallback[i]` where `raw[i]` is kNone.
 // Returns the raw array itself when nothing is missing (every closed shape).
@@ -27,11 +22,6 @@ const uint32_t* substitute(const FlatVector<uint32_t>& raw, const FlatVector<uin
     if (own[i] == kNone) own[i] = fallback[i];
   }
   return own.data();
-}
-
-std::array<double, 3> square_difference(const Vec3& p, const Vec3& m) {
-  // x_p^2 - x_m^2 = (x_p - x_m)(x_p + x_m), without the cancellation of squaring first.
-  return {(p.x - m.x) * (p.x + m.x), (p.y - m.y) * (p.y + m.y), (p.z - m.z) * (p.z + m.z)};
 }
 
 }  // namespace
@@ -100,10 +90,9 @@ void VertexTransform::build_prediction(int j, StencilLayout layout) {
       const auto pos = forest().positions();
       for (auto& w : p.weight) w.resize(p.count);
       for (size_t i = 0; i < p.count; ++i) {
-        const Vec3& m = pos[p.first_vertex + i];
-        std::array<MomentColumn, 4> d;
-        for (int k = 0; k < 4; ++k) d[k] = square_difference(pos[p.site[k][i]], m);
-        const auto s = min_norm_moment_weights(d, 1.0, {0, 0, 0});
+        const auto s = quadratic_weights(
+            pos[p.first_vertex + i],
+            {pos[p.site[0][i]], pos[p.site[1][i]], pos[p.site[2][i]], pos[p.site[3][i]]});
         for (int k = 0; k < 4; ++k) p.weight[k][i] = s[k];
       }
       break;
@@ -172,14 +161,16 @@ void VertexTransform::predict(std::span<double> c, int j, double sign) const {
     case Predictor::kLazy:
       return;
     case Predictor::kLinear:
-      for (size_t i = 0; i < n; ++i) out[i] += sign * 0.5 * (lambda[s[0][i]] + lambda[s[1][i]]);
+      for (size_t i = 0; i < n; ++i) {
+        out[i] += sign * linear_prediction(lambda[s[0][i]], lambda[s[1][i]]);
+      }
       return;
     case Predictor::kQuadratic: {
       const double *w0 = p.weight[0].data(), *w1 = p.weight[1].data(), *w2 = p.weight[2].data(),
                    *w3 = p.weight[3].data();
       for (size_t i = 0; i < n; ++i) {
-        out[i] += sign * (w0[i] * lambda[s[0][i]] + w1[i] * lambda[s[1][i]] +
-                          w2[i] * lambda[s[2][i]] + w3[i] * lambda[s[3][i]]);
+        out[i] += sign * quadratic_prediction({w0[i], w1[i], w2[i], w3[i]}, lambda[s[0][i]],
+                                              lambda[s[1][i]], lambda[s[2][i]], lambda[s[3][i]]);
       }
       return;
     }
@@ -187,20 +178,18 @@ void VertexTransform::predict(std::span<double> c, int j, double sign) const {
       if (butterfly_rows_[j].empty()) {
         // StencilLayout::kShared: the same sums in the same order as the rows below.
         for (size_t i = 0; i < n; ++i) {
-          const double near = lambda[s[0][i]] + lambda[s[1][i]];
-          const double opposite = lambda[s[2][i]] + lambda[s[3][i]];
-          const double far = lambda[s[4][i]] + lambda[s[5][i]] + lambda[s[6][i]] + lambda[s[7][i]];
-          out[i] += sign * (0.5 * near + 0.125 * opposite - 0.0625 * far);
+          out[i] += sign * butterfly_prediction(lambda[s[0][i]], lambda[s[1][i]], lambda[s[2][i]],
+                                                lambda[s[3][i]], lambda[s[4][i]], lambda[s[5][i]],
+                                                lambda[s[6][i]], lambda[s[7][i]]);
         }
         return;
       }
       const std::array<uint32_t, 8>* row = butterfly_rows_[j].data();
       for (size_t i = 0; i < n; ++i) {
         const auto& q = row[i];
-        const double near = lambda[q[0]] + lambda[q[1]];
-        const double opposite = lambda[q[2]] + lambda[q[3]];
-        const double far = lambda[q[4]] + lambda[q[5]] + lambda[q[6]] + lambda[q[7]];
-        out[i] += sign * (0.5 * near + 0.125 * opposite - 0.0625 * far);
+        out[i] +=
+            sign * butterfly_prediction(lambda[q[0]], lambda[q[1]], lambda[q[2]], lambda[q[3]],
+                                        lambda[q[4]], lambda[q[5]], lambda[q[6]], lambda[q[7]]);
       }
       return;
     }

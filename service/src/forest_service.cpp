@@ -7,11 +7,11 @@
 
 #include "spherelet/core/coefficient_codec.h"
 #include "spherelet/core/geodesic_forest.h"
+#include "spherelet/core/id_geometry.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/point_synthesis.h"
-#include "spherelet/core/sparse_forest.h"
 #include "spherelet/core/wavelet_transform.h"
 #include "spherelet/store/forest_builder.h"
 #include "spherelet/store/store_synthesis.h"
@@ -112,7 +112,7 @@ struct RegionWalk::Selection {
 
   const ForestStore& store;
   const BaseShape& shape;
-  PooledGeometryCache geometry;  // lent for the walk: see sparse_forest.h
+  PooledGeometryCache geometry;  // lent for the walk: see id_geometry.h
   LatLonBox box;
   double max_error;
   int depth;

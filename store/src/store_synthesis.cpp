@@ -9,10 +9,11 @@
 #include <string>
 
 #include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/id_geometry.h"
+#include "spherelet/core/id_stencil.h"
 #include "spherelet/core/patch_order.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
-#include "spherelet/core/sparse_forest.h"
 
 namespace spherelet {
 namespace {

@@ -19,7 +19,8 @@
 
 #include "spherelet/core/base_shape.h"
 #include "spherelet/core/basis.h"
-#include "spherelet/core/sparse_forest.h"
+#include "spherelet/core/id_geometry.h"
+#include "spherelet/core/sparse_transform.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/triangle_id.h"
 

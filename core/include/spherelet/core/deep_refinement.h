@@ -41,7 +41,7 @@
 #include "spherelet/core/error_metrics.h"
 #include "spherelet/core/huge_page_allocator.h"
 #include "spherelet/core/quadrature.h"
-#include "spherelet/core/sparse_forest.h"
+#include "spherelet/core/sparse_transform.h"
 #include "spherelet/core/threshold.h"
 
 namespace spherelet {

@@ -13,8 +13,8 @@
 
 #include <vector>
 
+#include "spherelet/core/id_geometry.h"
 #include "spherelet/core/point_location.h"
-#include "spherelet/core/sparse_forest.h"
 #include "spherelet/core/triangle_id.h"
 
 namespace spherelet {
