@@ -35,15 +35,6 @@ int child_holding(const Corners& m, const Vec3& p) {
   return best;
 }
 
-// p scaled to unit length, or nullopt when it has no direction. Dividing by the largest
-// component first keeps tiny and huge inputs from under- or overflowing in the norm.
-std::optional<Vec3> direction(const Vec3& p) {
-  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return std::nullopt;
-  const double m = std::fmax(std::fabs(p.x), std::fmax(std::fabs(p.y), std::fabs(p.z)));
-  if (m == 0) return std::nullopt;
-  return normalized({p.x / m, p.y / m, p.z / m});
-}
-
 // The first root that holds p; several may when p is on a root edge or corner.
 std::optional<uint32_t> root_holding(const BaseShape& shape, const Vec3& p) {
   for (uint32_t r = 0; r < shape.root_count(); ++r) {
@@ -84,7 +75,7 @@ std::optional<IdEdge> edge_neighbour(const BaseShape& shape, TriangleId id, int 
 
 std::optional<TriangleId> locate(const BaseShape& shape, const Vec3& p, int level) {
   assert(level >= 0 && level <= TriangleId::kMaxLevel);
-  const std::optional<Vec3> u = direction(p);
+  const std::optional<Vec3> u = unit_direction(p);
   if (!u) return std::nullopt;
   const std::optional<uint32_t> root = root_holding(shape, *u);
   if (!root) return std::nullopt;
@@ -101,6 +92,15 @@ std::optional<TriangleId> locate(const BaseShape& shape, const Vec3& p, int leve
 
 std::optional<TriangleId> locate(const BaseShape& shape, LatLon p, int level) {
   return locate(shape, to_unit_vector(p), level);
+}
+
+std::optional<Vec3> unit_direction(const Vec3& p) {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return std::nullopt;
+  // Dividing by the largest component first keeps tiny and huge inputs from under- or
+  // overflowing in the norm.
+  const double m = std::fmax(std::fabs(p.x), std::fmax(std::fabs(p.y), std::fabs(p.z)));
+  if (m == 0) return std::nullopt;
+  return normalized({p.x / m, p.y / m, p.z / m});
 }
 
 }  // namespace spherelet

@@ -2,336 +2,313 @@
 
 #include <algorithm>
 #include <cassert>
-#include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "spherelet/core/face_transform.h"
+#include "spherelet/core/hashing.h"
+#include "spherelet/core/id_geometry.h"
+#include "spherelet/core/id_stencil.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/vertex_transform.h"
 
 namespace spherelet {
 
-DenseCoefficients::DenseCoefficients(const WaveletTransform& transform, std::span<const double> c)
-    : forest_(&transform.forest()), c_(c) {
-  const size_t needed = transform.coefficient_count(forest_->level());
-  if (c.size() < needed) {
-    throw std::invalid_argument("coefficient array of " + std::to_string(c.size()) +
-                                " entries, the forest's level " + std::to_string(forest_->level()) +
-                                " needs " + std::to_string(needed));
-  }
+std::array<double, 3> CoefficientSource::face_gammas(TriangleId) const {
+  return {0, 0, 0};
 }
 
-std::array<double, 3> DenseCoefficients::face_gammas(int j, uint32_t f) const {
-  const size_t at = size_t{forest_->face_count(j)} + 3 * size_t{f};
-  return {c_[at], c_[at + 1], c_[at + 2]};
+std::optional<std::array<double, 2>> CoefficientSource::lifting_weights(TriangleId, int) const {
+  return std::nullopt;
 }
 
 namespace {
 
-constexpr uint32_t kNone = VertexStencils::kNone;
+// One geometry cache per thread and shape: corners and neighbours of the ids near the point's
+// path, each derived from its parent's in O(1). 2^11 slots (about 280 KB) hold a level-10 query's
+// few hundred triangles and their ancestors.
+IdGeometryCache& geometry(const BaseShape& shape) {
+  thread_local std::array<std::unique_ptr<IdGeometryCache>, 4> cache;
+  auto& c = cache[static_cast<size_t>(shape.kind)];
+  if (!c) c = std::make_unique<IdGeometryCache>(shape, 11);
+  return *c;
+}
+
+// I_{j,v} by the local lifting rule (local_integral), memoised per thread and shape by the
+// vertex's position and level in a direct-mapped cache: the lifting of one level-j vertex reads
+// I_{j+1} at the midpoints of its edges, which its neighbours' liftings read again, and nearby
+// queries share most of them. 2^12 slots (160 KB) hold the integrals of a level-10 query.
+class IntegralCache {
+ public:
+  double at(IdGeometryCache& g, Corner v, const Vec3& p) {
+    const int level = v.face.level();
+    Entry& e = slot_[fibonacci_slot(position_hash(p) ^ static_cast<uint64_t>(level), kBits)];
+    if (e.level != level || !same_bits(e.p, p)) e = {p, level, local_integral(g, v)};
+    return e.value;
+  }
+
+ private:
+  static constexpr int kBits = 12;
+  struct Entry {
+    Vec3 p;
+    int level = -1;
+    double value = 0;
+  };
+  std::vector<Entry> slot_ = std::vector<Entry>(size_t{1} << kBits);
+};
+
+IntegralCache& integrals(const BaseShape& shape) {
+  thread_local std::array<std::unique_ptr<IntegralCache>, 4> cache;
+  auto& c = cache[static_cast<size_t>(shape.kind)];
+  if (!c) c = std::make_unique<IntegralCache>();
+  return *c;
+}
 
 // The sets of one query, level by level: entries [begin, end) of a flat array.
 struct Range {
   size_t begin = 0, end = 0;
 };
 
-// A vertex of level j together with a level-j face that holds it, at corner `slot`: the face
-// is where the walk around the vertex starts (its lifting terms) and where its parent-level
-// face comes from (an old vertex sits in child slot + 1 at the same slot, base_shape.h).
-// `deps` is where its dependencies on level j-1 start in VertexSynthesis::deps_.
-struct Corner {
-  uint32_t vertex = kNone;
-  uint32_t face = 0;
-  uint32_t slot = 0;
-  uint32_t deps = 0;
+// A vertex of level j as a corner of a level-j triangle id, with what its lambda_j is made of:
+// an old vertex copies its lambda_{j-1} (deps[0]); a new one adds its gamma (owned by `owner`)
+// to the prediction from its sites (deps[0..prediction.count)).
+struct Node {
+  Corner at;
+  Vec3 position;
+  bool old = false;
+  uint32_t deps = 0;  // into VertexWalk::deps_
+  IdEdge owner;
+  SitePrediction prediction;
 };
 
-// The memoised local synthesis of a vertex basis for one query (section 3.2, SynthesisI/II).
-// sets_[j] holds S_j, the vertices of level j whose lambda_j the answer needs (at level L the
-// finest triangle's three corners, in its order); lambda_[i] is the value of corners_[i] at its
-// level. Each vertex of S_{j+1} lists the entries of S_j it is computed from
-// in deps_: itself when it is old, its prediction sites when it is new.
-class VertexSynthesis {
+// The memoised local synthesis of one query (section 3.2, SynthesisI/II). sets_[j] holds S_j, the
+// vertices of level j whose lambda_j the answer needs (at the top level the triangle's three
+// corners, in its slot order); lambda_[i] is the value of nodes_[i] at its level. Each vertex of
+// S_{j+1} lists the entries of S_j it is computed from in deps_: itself when it is old, its
+// prediction sites when it is new.
+class VertexWalk {
  public:
-  VertexSynthesis(const VertexTransform& t, const CoefficientSource& c, int cut,
-                  PointSynthesisCount* count)
-      : t_(t), forest_(t.forest()), c_(c), cut_(cut), count_(count) {}
+  VertexWalk(const BaseShape& shape, Basis basis, LiftingIntegrals lifting,
+             const CoefficientSource& c, int cut, PointSynthesisCount* count)
+      : shape_(shape),
+        kind_(predictor(basis)),
+        lifted_(is_lifted(basis)),
+        lifting_(lifting),
+        c_(c),
+        g_(geometry(shape)),
+        integrals_(integrals(shape)),
+        cut_(cut),
+        count_(count) {}
 
-  double run(uint32_t face, const Vec3& q);
+  // lambda_{top.level()} at the corners of `top`.
+  std::array<double, 3> run(TriangleId top);
+  const std::array<Vec3, 3>& corners() const { return corners_; }
 
  private:
   void collect(int j);
-  void push_sites(int j, uint32_t i);
-  void merge_candidates(uint32_t base);
-  Corner far_corner(int j, uint32_t face, int edge) const;
+  void add_dependencies(Node& n);
+  void merge(uint32_t base);
   void synthesise_level(int j);
-  double lifted(int j, size_t index);
-  int edge_midpoints(int j, const Corner& u, std::array<uint64_t, 8>& m) const;
-  double predicted(int j, uint32_t m, const uint32_t* sites) const;
-  double gamma(uint32_t m) const;
+  double lifted(const Node& n, double lambda);
+  double gamma(const IdEdge& owner);
 
-  const VertexTransform& t_;
-  const GeodesicForest& forest_;
+  const BaseShape& shape_;
+  Predictor kind_;
+  bool lifted_;
+  LiftingIntegrals lifting_;
   const CoefficientSource& c_;
+  IdGeometryCache& g_;
+  IntegralCache& integrals_;
   int cut_;
   PointSynthesisCount* count_;
-  std::vector<Corner> corners_;
-  std::vector<double> lambda_;
+  std::array<Vec3, 3> corners_;
+  std::vector<Node> nodes_;
   std::vector<Range> sets_;
+  std::vector<Node> candidates_;  // one level's dependencies, in deps_ order
   std::vector<uint32_t> deps_;
-  std::vector<Corner> candidates_;  // one level's dependencies, in deps_ order
-  std::vector<uint64_t> table_;     // merge_candidates' hash table
+  std::vector<double> lambda_;
+  std::vector<uint64_t> table_;
 };
 
-double VertexSynthesis::run(uint32_t face, const Vec3& q) {
-  const int top = forest_.level();
+std::array<double, 3> VertexWalk::run(TriangleId top_face) {
+  const int top = top_face.level();
   sets_.resize(top + 1);
-  corners_.reserve(32 * size_t(top + 1));
+  nodes_.reserve(32 * size_t(top + 1));
   deps_.reserve(128 * size_t(top + 1));
-  const Triangle& t = forest_.faces(top)[face];
-  for (uint32_t s = 0; s < 3; ++s) corners_.push_back({t[s], face, s, 0});
+  corners_ = g_.corners(top_face);
+  for (int s = 0; s < 3; ++s) {
+    Node n;
+    n.at = {top_face, s};
+    n.position = corners_[s];
+    nodes_.push_back(n);
+  }
   sets_[top] = {0, 3};
   for (int j = top - 1; j >= 0; --j) collect(j);
 
-  lambda_.assign(corners_.size(), 0.0);
+  lambda_.assign(nodes_.size(), 0.0);
   for (size_t i = sets_[0].begin; i < sets_[0].end; ++i) {
-    lambda_[i] = c_.base_lambda(corners_[i].vertex);
+    const Corner& c = nodes_[i].at;
+    lambda_[i] = c_.base_lambda(shape_.faces[c.face.root_index()][static_cast<size_t>(c.slot)]);
   }
   if (count_ != nullptr) {
-    count_->lambdas += corners_.size();
+    count_->lambdas += nodes_.size();
     count_->coefficients += sets_[0].end - sets_[0].begin;
   }
   for (int j = 0; j < top; ++j) synthesise_level(j);
-
-  const auto pos = forest_.positions();
-  return interpolate_gnomonic(q, pos[t[0]], pos[t[1]], pos[t[2]], lambda_[0], lambda_[1],
-                              lambda_[2]);
+  return {lambda_[0], lambda_[1], lambda_[2]};
 }
 
 // S_{j+1} -> S_j: an old vertex needs its own lambda_j, a new one the sites of its stencil.
-void VertexSynthesis::collect(int j) {
-  const uint32_t old = forest_.vertex_count(j);
+void VertexWalk::collect(int j) {
   const Range next = sets_[j + 1];
   const auto base = static_cast<uint32_t>(deps_.size());
   candidates_.clear();
   for (size_t i = next.begin; i < next.end; ++i) {
-    Corner& e = corners_[i];
-    e.deps = base + static_cast<uint32_t>(candidates_.size());
-    if (e.vertex < old) {
-      assert((e.face & 3) == e.slot + 1);
-      candidates_.push_back({e.vertex, e.face >> 2, e.slot, 0});
-    } else {
-      push_sites(j, e.vertex - old);
-    }
+    nodes_[i].deps = base + static_cast<uint32_t>(candidates_.size());
+    add_dependencies(nodes_[i]);
   }
   deps_.resize(base + candidates_.size());
-  const size_t begin = corners_.size();
-  merge_candidates(base);
-  sets_[j] = {begin, corners_.size()};
+  const size_t begin = nodes_.size();
+  merge(base);
+  sets_[j] = {begin, nodes_.size()};
 }
 
-// Appends each distinct candidate vertex to corners_ once and points every candidate's deps_
-// entry at it, through an open-addressing table (the sets hold a few dozen vertices, so this is
-// cheaper than sorting).
-void VertexSynthesis::merge_candidates(uint32_t base) {
+// A corner (F, s) of level j+1: old when F is the corner child that keeps its parent's vertex in
+// slot s (base_shape.h: child c >= 1 keeps vertex c - 1 in its slot); otherwise the midpoint of
+// the parent's edge 3 - s - (c - 1) (subdivision.h's child_of), or of edge s in the central child.
+void VertexWalk::add_dependencies(Node& n) {
+  const TriangleId f = n.at.face;
+  const TriangleId parent = f.parent();
+  const int c = f.child_position(f.level());
+  const int s = n.at.slot;
+  if (c != 0 && s == c - 1) {
+    n.old = true;
+    Node d;
+    d.at = {parent, s};
+    d.position = n.position;
+    candidates_.push_back(d);
+    return;
+  }
+  const auto across = [&](TriangleId t, int e) { return g_.across(t, e); };
+  n.owner = edge_owner_with(parent, c == 0 ? s : 3 - s - (c - 1), across);
+  const EdgeStencil st = edge_stencil_with(n.owner.id, n.owner.edge, across);
+  std::array<Vec3, 8> site{};
+  for (int k = 0; k < 8; ++k) {
+    if (st.site[k].valid()) site[k] = g_.corners(st.site[k].face)[st.site[k].slot];
+  }
+  n.prediction = site_prediction(kind_, st, site);
+  for (int k = 0; k < n.prediction.count; ++k) {
+    Node d;
+    d.at = st.site[n.prediction.raw[k]];
+    d.position = site[n.prediction.raw[k]];
+    candidates_.push_back(d);
+  }
+}
+
+// Appends each distinct candidate vertex (by its position's bits, which are the dense forest's)
+// to nodes_ once and points every candidate's deps_ entry at it, through an open-addressing table
+// (the sets hold a few dozen vertices, so this is cheaper than sorting).
+void VertexWalk::merge(uint32_t base) {
   constexpr uint64_t kEmpty = UINT64_MAX;
   int bits = 6;
   while ((size_t{1} << bits) < 2 * candidates_.size()) ++bits;
-  const uint32_t mask = (uint32_t{1} << bits) - 1;
-  table_.assign(size_t{1} << bits, kEmpty);  // vertex << 32 | its entry in corners_
+  const uint64_t mask = (uint64_t{1} << bits) - 1;
+  table_.assign(size_t{1} << bits, kEmpty);  // entry in nodes_
   for (size_t k = 0; k < candidates_.size(); ++k) {
-    const uint32_t v = candidates_[k].vertex;
-    assert(v != kNone);
-    uint32_t h = (v * 2654435769u) >> (32 - bits);  // Fibonacci hashing
-    while (table_[h] != kEmpty && static_cast<uint32_t>(table_[h] >> 32) != v) h = (h + 1) & mask;
+    const Vec3& p = candidates_[k].position;
+    uint64_t h = position_hash(p) & mask;
+    while (table_[h] != kEmpty && !same_bits(nodes_[table_[h]].position, p)) h = (h + 1) & mask;
     if (table_[h] == kEmpty) {
-      table_[h] = uint64_t{v} << 32 | corners_.size();
-      corners_.push_back(candidates_[k]);
+      table_[h] = nodes_.size();
+      nodes_.push_back(candidates_[k]);
     }
     deps_[base + k] = static_cast<uint32_t>(table_[h]);
   }
 }
 
-// The corner of the face across edge `edge` of `face`, opposite that edge (Figure 5's e sites).
-Corner VertexSynthesis::far_corner(int j, uint32_t face, int edge) const {
-  const FaceEdge fe = forest_.across(j, face, edge);
-  if (!fe.valid()) return {};
-  const auto g = static_cast<uint32_t>(fe.face);
-  return {forest_.faces(j)[g][fe.edge], g, fe.edge};
-}
-
-// The prediction sites of the i-th vertex new at level j+1, each with a level-j face that holds
-// it, found from the vertex's origin face as GeodesicForest::record_stencils found them. The
-// hemisphere's boundary rules (section 4.2) replace missing sites by other sites of the same
-// stencil, so every site the prediction uses is one of the eight raw ones.
-void VertexSynthesis::push_sites(int j, uint32_t i) {
-  const PredictionStencil& p = t_.prediction(j);
-  if (p.sites == 0) return;
-  const VertexStencils& st = forest_.stencils(j);
-  const uint32_t origin = st.origin[i];
-  const uint32_t f = origin >> 2;
-  const int e = static_cast<int>(origin & 3);
-  const Triangle& a = forest_.faces(j)[f];
-  const auto slot = [](int k) { return static_cast<uint32_t>(k % 3); };
-  std::array<Corner, 8> raw;
-  raw[0] = {a[(e + 1) % 3], f, slot(e + 1)};
-  raw[1] = {a[(e + 2) % 3], f, slot(e + 2)};
-  if (p.sites > 2) {
-    raw[2] = {a[e], f, slot(e)};
-    raw[4] = far_corner(j, f, (e + 1) % 3);
-    raw[5] = far_corner(j, f, (e + 2) % 3);
-    const FaceEdge b = forest_.across(j, f, e);
-    if (b.valid()) {
-      const auto g = static_cast<uint32_t>(b.face);
-      raw[3] = {forest_.faces(j)[g][b.edge], g, b.edge};
-      raw[6] = far_corner(j, g, (b.edge + 1) % 3);
-      raw[7] = far_corner(j, g, (b.edge + 2) % 3);
-    }
-  }
-  const std::array<const uint32_t*, 8> unchanged = {st.v1.data(), st.v2.data(), st.f1.data(),
-                                                    st.f2.data(), st.e1.data(), st.e2.data(),
-                                                    st.e3.data(), st.e4.data()};
-  for (int k = 0; k < p.sites; ++k) {
-    assert(unchanged[k][i] == raw[k].vertex);
-    // Only the hemisphere's prediction keeps its own, substituted sites; elsewhere the raw site
-    // is the one used, and reading it again would only cost a cache miss.
-    if (p.site[k] == unchanged[k]) {
-      candidates_.push_back(raw[k]);
-      continue;
-    }
-    const uint32_t v = p.site[k][i];
-    const auto* found =
-        std::find_if(raw.begin(), raw.end(), [v](const Corner& r) { return r.vertex == v; });
-    assert(found != raw.end() && "a substituted site is one of the stencil's own sites");
-    candidates_.push_back(*found);
-  }
-}
-
-// lambda_j -> lambda_{j+1} on S_j (SynthesisI, in place), then S_{j+1} from it (SynthesisII).
-void VertexSynthesis::synthesise_level(int j) {
-  const Range old = sets_[j];
+// lambda_j -> lambda_{j+1} on S_j (SynthesisI, in place; the unlifted bases keep the old
+// vertices' values), then S_{j+1} from it (SynthesisII), with the arithmetic of
+// VertexTransform::update and predict (prediction.h), so that both agree to rounding.
+void VertexWalk::synthesise_level(int j) {
   // At levels >= cut the gammas are zero, and so are their lifting terms.
-  if (!t_.lift_v1(j).empty() && j < cut_) {
-    for (size_t i = old.begin; i < old.end; ++i) lambda_[i] = lifted(j, i);
+  if (lifted_ && j < cut_) {
+    const Range old = sets_[j];
+    for (size_t i = old.begin; i < old.end; ++i) lambda_[i] = lifted(nodes_[i], lambda_[i]);
   }
-  const uint32_t first_new = forest_.vertex_count(j);
   const Range next = sets_[j + 1];
   for (size_t i = next.begin; i < next.end; ++i) {
-    const Corner& e = corners_[i];
-    const uint32_t* d = deps_.data() + e.deps;
-    lambda_[i] = e.vertex < first_new ? lambda_[d[0]] : predicted(j, e.vertex, d);
+    const Node& n = nodes_[i];
+    const uint32_t* d = deps_.data() + n.deps;
+    if (n.old) {
+      lambda_[i] = lambda_[d[0]];
+      continue;
+    }
+    std::array<double, 8> v{};
+    for (int k = 0; k < n.prediction.count; ++k) v[k] = lambda_[d[k]];
+    const double g = j + 1 <= cut_ ? gamma(n.owner) : 0.0;
+    lambda_[i] = g + predicted_value(n.prediction, v);
   }
 }
 
-// lambda_{j+1,u} = lambda_{j,u} - sum_m s_{j,u,m} gamma_{j,m} over the vertices m new at level
-// j+1 on u's edges (section 3.5, SynthesisI).
-double VertexSynthesis::lifted(int j, size_t index) {
-  std::array<uint64_t, 8> m{};
-  const int n = edge_midpoints(j, corners_[index], m);
-  // In increasing m, the order in which VertexTransform::update meets them, so that both agree
-  // to the last bit (insertion sort: at most six entries).
-  for (int a = 1; a < n; ++a) {
-    for (int b = a; b > 0 && m[b] < m[b - 1]; --b) std::swap(m[b], m[b - 1]);
+// SynthesisI at a vertex u of level j (section 3.5), from lambda = lambda_{j,u}:
+//   lambda_{j+1,u} = lambda_{j,u} - sum_m s_{j,u,m} gamma_{j,m},
+// over the vertices m new at level j+1 on u's edges, with the source's weights or, by the local
+// rule, s_{j,u,m} = I_{j+1,m} / (2 I_{j,u}) (every integral a ring of ids, present in the source
+// or not). The terms are taken in the order of the dense forest's midpoint numbers (their owners'
+// indices, then the owners' edges: GeodesicForest::subdivide), the order VertexTransform::update
+// meets them in.
+double VertexWalk::lifted(const Node& n, double lambda) {
+  const CornerRing ring = corner_ring(g_, n.at);
+  std::array<IdEdge, 2 * kMaxRing> edge;
+  int count = 0;
+  for (int k = 0; k < ring.count; ++k) {
+    const Corner& c = ring.corner[k];
+    for (int e : {(c.slot + 1) % 3, (c.slot + 2) % 3}) {  // the two edges of c.face at u
+      const IdEdge o =
+          edge_owner_with(c.face, e, [&](TriangleId t, int x) { return g_.across(t, x); });
+      bool seen = false;
+      for (int i = 0; i < count && !seen; ++i) {
+        seen =
+            edge[static_cast<size_t>(i)].id == o.id && edge[static_cast<size_t>(i)].edge == o.edge;
+      }
+      if (!seen) edge[static_cast<size_t>(count++)] = o;
+    }
   }
-  const uint32_t first = forest_.vertex_count(j);
-  const auto s1 = t_.lift_v1(j), s2 = t_.lift_v2(j);
-  double lambda = lambda_[index];
-  for (int k = 0; k < n; ++k) {
-    const auto vertex = static_cast<uint32_t>(m[k] >> 1);
-    const uint32_t i = vertex - first;
-    const bool is_v2 = (m[k] & 1) != 0;
-    assert(t_.prediction(j).site[is_v2 ? 1 : 0][i] == corners_[index].vertex);
-    lambda -= (is_v2 ? s2[i] : s1[i]) * gamma(vertex);
+  std::sort(edge.begin(), edge.begin() + count, [](const IdEdge& a, const IdEdge& b) {
+    return a.id.index() != b.id.index() ? a.id.index() < b.id.index() : a.edge < b.edge;
+  });
+  double twice_iu = 0;  // 2 I_{j,u}, by the local rule, when a weight needs it
+  for (int k = 0; k < count; ++k) {
+    double s;
+    if (const auto w = c_.lifting_weights(edge[k].id, edge[k].edge)) {
+      const Vec3 v1 = g_.corners(edge[k].id)[static_cast<size_t>((edge[k].edge + 1) % 3)];
+      s = same_bits(v1, n.position) ? (*w)[0] : (*w)[1];
+    } else if (lifting_ == LiftingIntegrals::kFinest) {
+      throw std::logic_error(
+          "point synthesis with the paper's lifting rule needs the source's lifting weights");
+    } else {
+      if (twice_iu == 0) twice_iu = 2 * integrals_.at(g_, n.at, n.position);
+      const Corner m{edge[k].id.child(0), edge[k].edge};  // the central child's corner e
+      s = integrals_.at(g_, m, g_.corners(m.face)[static_cast<size_t>(m.slot)]) / twice_iu;
+    }
+    lambda -= s * gamma(edge[k]);
   }
   return lambda;
 }
 
-// The vertices new at level j+1 on the edges of u, as m << 1 | (u is m's v2), from the level-j
-// faces around u: the central child's corner k is the midpoint of edge k. Walking
-// counter-clockwise, each face contributes the edge from u to its next corner; on the
-// hemisphere's boundary the walk stops and goes the other way, and the last face met also
-// contributes its edge on the boundary. The lower-numbered face of an edge made its midpoint,
-// with v1 the edge's first corner in that face (GeodesicForest::subdivide), so u is v1 exactly
-// when the edge leaves u counter-clockwise in that face: no need to read the stencil.
-int VertexSynthesis::edge_midpoints(int j, const Corner& u, std::array<uint64_t, 8>& m) const {
-  const auto fine = forest_.faces(j + 1);
-  const auto midpoint = [&](uint32_t face, uint32_t edge, bool is_v2) {
-    return uint64_t{fine[4 * size_t{face}][edge]} << 1 | uint64_t{is_v2};
-  };
-  int n = 0;
-  uint32_t face = u.face, slot = u.slot;
-  for (;;) {
-    assert(n < 8 && forest_.faces(j)[face][slot] == u.vertex);
-    const uint32_t out = (slot + 2) % 3;  // the edge from u to the next corner
-    const FaceEdge fe = forest_.across(j, face, static_cast<int>(out));
-    m[n++] = midpoint(face, out, fe.valid() && fe.face < face);
-    if (!fe.valid()) break;
-    face = static_cast<uint32_t>(fe.face);
-    slot = (fe.edge + 2u) % 3;  // shared edges run opposite ways
-    if (face == u.face) return n;
-  }
-  // An open ring: u is on the hemisphere's boundary.
-  face = u.face;
-  slot = u.slot;
-  for (;;) {
-    assert(n < 8);
-    const uint32_t in = (slot + 1) % 3;  // the edge from the previous corner to u
-    const FaceEdge fe = forest_.across(j, face, static_cast<int>(in));
-    if (!fe.valid()) {
-      m[n++] = midpoint(face, in, true);
-      return n;
-    }
-    const auto previous = static_cast<uint32_t>(fe.face);
-    m[n++] = midpoint(previous, fe.edge, face < previous);
-    face = previous;
-    slot = (fe.edge + 1u) % 3;
-  }
-}
-
-// lambda_{j+1,m} = gamma_{j,m} + sum_k s~_{j,k,m} lambda_{j+1,k} (SynthesisII), with the same
-// arithmetic as VertexTransform::predict so that both agree to the last bit where they can.
-// `sites` holds the entries of the prediction sites' lambdas.
-double VertexSynthesis::predicted(int j, uint32_t m, const uint32_t* sites) const {
-  const PredictionStencil& p = t_.prediction(j);
-  const size_t i = m - p.first_vertex;
-  std::array<double, 8> l{};
-  for (int k = 0; k < p.sites; ++k) l[k] = lambda_[sites[k]];
-  double out = j + 1 <= cut_ ? gamma(m) : 0.0;
-  switch (p.kind) {
-    case Predictor::kLazy:
-      break;
-    case Predictor::kLinear:
-      out += 0.5 * (l[0] + l[1]);
-      break;
-    case Predictor::kQuadratic:
-      out += p.weight[0][i] * l[0] + p.weight[1][i] * l[1] + p.weight[2][i] * l[2] +
-             p.weight[3][i] * l[3];
-      break;
-    case Predictor::kButterfly: {
-      const double near = l[0] + l[1];
-      const double opposite = l[2] + l[3];
-      const double far = l[4] + l[5] + l[6] + l[7];
-      out += 0.5 * near + 0.125 * opposite - 0.0625 * far;
-      break;
-    }
-  }
-  return out;
-}
-
-double VertexSynthesis::gamma(uint32_t m) const {
+double VertexWalk::gamma(const IdEdge& owner) {
   if (count_ != nullptr) ++count_->coefficients;
-  return c_.vertex_gamma(m);
+  return c_.vertex_gamma(owner.id, owner.edge);
 }
 
-// The same for a face basis: S_j holds the level-j faces the answer needs, sorted.
-class FaceSynthesis {
+// The same for a face basis, on the dense forest: S_j holds the level-j faces the answer needs,
+// sorted.
+class FaceWalk {
  public:
-  FaceSynthesis(const FaceTransform& t, const CoefficientSource& c, int cut,
-                PointSynthesisCount* count)
+  FaceWalk(const FaceTransform& t, const CoefficientSource& c, int cut, PointSynthesisCount* count)
       : t_(t), forest_(t.forest()), c_(c), cut_(cut), count_(count) {}
 
   double run(uint32_t face);
@@ -351,7 +328,7 @@ class FaceSynthesis {
   std::vector<Range> sets_;
 };
 
-double FaceSynthesis::run(uint32_t face) {
+double FaceWalk::run(uint32_t face) {
   const int top = forest_.level();
   sets_.resize(top + 1);
   faces_.reserve(16 * size_t(top + 1));
@@ -372,7 +349,7 @@ double FaceSynthesis::run(uint32_t face) {
 }
 
 // S_{j+1} -> S_j: a face needs its parent and, for lifted Bio-Haar, the parent's aunts.
-void FaceSynthesis::collect(int j) {
+void FaceWalk::collect(int j) {
   const size_t begin = faces_.size();
   const Range next = sets_[j + 1];
   const bool lifted = is_lifted(t_.basis());
@@ -392,12 +369,12 @@ void FaceSynthesis::collect(int j) {
 // lambda_{j+1} of one child from its parent's lambda_j and gammas (section 3.6), with the same
 // arithmetic as FaceTransform::synthesise_level. The transform's child areas are sums of the
 // finest level's; here they are the children's own spherical areas, equal up to round-off.
-double FaceSynthesis::child_lambda(int j, uint32_t child) {
+double FaceWalk::child_lambda(int j, uint32_t child) {
   const uint32_t parent = child >> 2;
   const double l = lambda_of(j, parent);
   std::array<double, 3> g{};
   if (j < cut_) {
-    g = c_.face_gammas(j, parent);
+    g = c_.face_gammas(TriangleId::from_index(j, parent));
     if (count_ != nullptr) count_->coefficients += 3;
   }
   if (is_lifted(t_.basis())) {
@@ -423,7 +400,7 @@ double FaceSynthesis::child_lambda(int j, uint32_t child) {
   return ((w[0] + w[1] + w[2] + w[3]) * l - (w[1] * c1 + w[2] * c2 + w[3] * c3)) / w[0];
 }
 
-double FaceSynthesis::lambda_of(int j, uint32_t face) const {
+double FaceWalk::lambda_of(int j, uint32_t face) const {
   const Range r = sets_[j];
   const auto* begin = faces_.data() + r.begin;
   const auto* end = faces_.data() + r.end;
@@ -432,52 +409,136 @@ double FaceSynthesis::lambda_of(int j, uint32_t face) const {
   return lambda_[static_cast<size_t>(at - faces_.data())];
 }
 
-// p scaled to unit length; nullopt when it has no direction (as point_location.cpp).
-std::optional<Vec3> direction(const Vec3& p) {
-  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return std::nullopt;
-  const double m = std::fmax(std::fabs(p.x), std::fmax(std::fabs(p.y), std::fabs(p.z)));
-  if (m == 0) return std::nullopt;
-  return normalized({p.x / m, p.y / m, p.z / m});
-}
-
-void check_cut(const WaveletTransform& t, int cut_level) {
-  if (cut_level < 0 || cut_level > t.forest().level()) {
+void check_cut_of(int cut_level, int level) {
+  if (cut_level < 0 || cut_level > level) {
     throw std::invalid_argument("cut level " + std::to_string(cut_level) +
-                                " outside the forest's 0.." + std::to_string(t.forest().level()));
+                                " outside the forest's 0.." + std::to_string(level));
   }
 }
 
-// The answer in the finest triangle `id` that holds the unit vector q.
-double synthesise_in(const WaveletTransform& t, const CoefficientSource& c, TriangleId id,
-                     const Vec3& q, int cut_level, PointSynthesisCount* count) {
-  const auto face = static_cast<uint32_t>(id.index());  // quadtree numbering, as the forest's
+}  // namespace
+
+// --- PointSynthesis ----------------------------------------------------------------------------
+
+PointSynthesis::PointSynthesis(ShapeKind shape, Basis basis, LiftingIntegrals lifting, int level)
+    : shape_(&base_shape(shape)), basis_(basis), lifting_(lifting), level_(level) {
+  if (!is_vertex_basis(basis)) {
+    throw std::invalid_argument("point synthesis on ids walks the vertex bases, not " +
+                                std::string(basis_name(basis)));
+  }
+  if (level < 0 || level > TriangleId::kMaxLevel) {
+    throw std::invalid_argument("level " + std::to_string(level) + " outside 0..29");
+  }
+}
+
+void PointSynthesis::check_cut(int cut_level) const {
+  check_cut_of(cut_level, level_);
+}
+
+std::optional<double> PointSynthesis::value_at(const CoefficientSource& c, LatLon p, int cut_level,
+                                               PointSynthesisCount* count) const {
+  check_cut(cut_level);
+  if (!std::isfinite(p.lat) || !std::isfinite(p.lon)) return std::nullopt;
+  return value_at_unit(c, to_unit_vector(p), cut_level, count);
+}
+
+std::optional<double> PointSynthesis::value_at(const CoefficientSource& c, const Vec3& p,
+                                               int cut_level, PointSynthesisCount* count) const {
+  check_cut(cut_level);
+  const auto q = unit_direction(p);
+  if (!q) return std::nullopt;
+  return value_at_unit(c, *q, cut_level, count);
+}
+
+std::optional<double> PointSynthesis::value_at_unit(const CoefficientSource& c, const Vec3& q,
+                                                    int cut_level,
+                                                    PointSynthesisCount* count) const {
+  const auto id = locate(*shape_, q, level_);
+  if (!id) return std::nullopt;
+  VertexWalk walk(*shape_, basis_, lifting_, c, cut_level, count);
+  const auto l = walk.run(*id);
+  const auto& t = walk.corners();
+  return interpolate_gnomonic(q, t[0], t[1], t[2], l[0], l[1], l[2]);
+}
+
+std::array<double, 3> PointSynthesis::corner_values(const CoefficientSource& c, TriangleId t,
+                                                    int cut_level,
+                                                    PointSynthesisCount* count) const {
+  check_cut(cut_level);
+  if (!belongs_to(*shape_, t) || t.level() > level_) {
+    throw std::invalid_argument("corner_values of a triangle outside the shape or below its level");
+  }
+  return VertexWalk(*shape_, basis_, lifting_, c, cut_level, count).run(t);
+}
+
+// --- DenseCoefficients -------------------------------------------------------------------------
+
+DenseCoefficients::DenseCoefficients(const WaveletTransform& transform, std::span<const double> c)
+    : transform_(&transform), forest_(&transform.forest()), c_(c) {
+  const size_t needed = transform.coefficient_count(forest_->level());
+  if (c.size() < needed) {
+    throw std::invalid_argument("coefficient array of " + std::to_string(c.size()) +
+                                " entries, the forest's level " + std::to_string(forest_->level()) +
+                                " needs " + std::to_string(needed));
+  }
+}
+
+// The midpoint of edge e of a face of level j is corner e of its central child (base_shape.h).
+uint32_t DenseCoefficients::midpoint(TriangleId owner, int edge) const {
+  assert(owner.level() < forest_->level());
+  return forest_->faces(owner.level() + 1)[4 * static_cast<size_t>(owner.index())][edge];
+}
+
+double DenseCoefficients::vertex_gamma(TriangleId owner, int edge) const {
+  return c_[midpoint(owner, edge)];
+}
+
+std::array<double, 3> DenseCoefficients::face_gammas(TriangleId face) const {
+  const size_t at =
+      size_t{forest_->face_count(face.level())} + 3 * static_cast<size_t>(face.index());
+  return {c_[at], c_[at + 1], c_[at + 2]};
+}
+
+std::optional<std::array<double, 2>> DenseCoefficients::lifting_weights(TriangleId owner,
+                                                                        int edge) const {
+  const auto* v = dynamic_cast<const VertexTransform*>(transform_);
+  const int j = owner.level();
+  if (v == nullptr || v->lift_v1(j).empty()) return std::nullopt;
+  const size_t i = midpoint(owner, edge) - forest_->vertex_count(j);
+  return std::array<double, 2>{v->lift_v1(j)[i], v->lift_v2(j)[i]};
+}
+
+// --- synthesise_at -----------------------------------------------------------------------------
+
+namespace {
+
+std::optional<double> dense_value(const WaveletTransform& t, const CoefficientSource& c,
+                                  const Vec3& q, int cut_level, PointSynthesisCount* count) {
   if (const auto* f = dynamic_cast<const FaceTransform*>(&t)) {
-    return FaceSynthesis(*f, c, cut_level, count).run(face);
+    const auto id = locate(t.forest().shape(), q, t.forest().level());
+    if (!id) return std::nullopt;
+    return FaceWalk(*f, c, cut_level, count).run(static_cast<uint32_t>(id->index()));
   }
-  if (const auto* v = dynamic_cast<const VertexTransform*>(&t)) {
-    return VertexSynthesis(*v, c, cut_level, count).run(face, q);
-  }
-  throw std::invalid_argument("point synthesis needs a transform made by make_transform");
+  const PointSynthesis walk(t.forest().shape_kind(), t.basis(), t.lifting_integrals(),
+                            t.forest().level());
+  return walk.value_at_unit(c, q, cut_level, count);
 }
 
 }  // namespace
 
 std::optional<double> synthesise_at(const WaveletTransform& transform, const CoefficientSource& c,
                                     LatLon p, int cut_level, PointSynthesisCount* count) {
-  check_cut(transform, cut_level);
-  const auto id = locate(transform.forest().shape(), p, transform.forest().level());
-  if (!id) return std::nullopt;
-  return synthesise_in(transform, c, *id, to_unit_vector(p), cut_level, count);
+  check_cut_of(cut_level, transform.forest().level());
+  if (!std::isfinite(p.lat) || !std::isfinite(p.lon)) return std::nullopt;
+  return dense_value(transform, c, to_unit_vector(p), cut_level, count);
 }
 
 std::optional<double> synthesise_at(const WaveletTransform& transform, const CoefficientSource& c,
                                     const Vec3& p, int cut_level, PointSynthesisCount* count) {
-  check_cut(transform, cut_level);
-  const auto q = direction(p);
+  check_cut_of(cut_level, transform.forest().level());
+  const auto q = unit_direction(p);
   if (!q) return std::nullopt;
-  const auto id = locate(transform.forest().shape(), *q, transform.forest().level());
-  if (!id) return std::nullopt;
-  return synthesise_in(transform, c, *id, *q, cut_level, count);
+  return dense_value(transform, c, *q, cut_level, count);
 }
 
 std::optional<double> synthesise_at(const WaveletTransform& transform, const CoefficientSource& c,

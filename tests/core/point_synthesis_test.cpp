@@ -225,17 +225,42 @@ TEST(SynthesiseAt, ConstantLambdaZeroGivesThatConstantEverywhere) {
   }
 }
 
-// A sparse forest plugs in through CoefficientSource; this one keeps a handful of gammas.
+// Other holders of coefficients plug in through CoefficientSource; this one keeps a handful of
+// a dense array's gammas (those of the vertices numbered 0 mod 5), named by triangle ids, with the
+// dense transform's lifting weights (the paper's rule needs them from the source).
 class FewGammas final : public CoefficientSource {
  public:
-  explicit FewGammas(std::span<const double> dense) : dense_(dense) {}
-  double base_lambda(uint32_t k) const override { return dense_[k]; }
-  double vertex_gamma(uint32_t m) const override { return m % 5 == 0 ? dense_[m] : 0.0; }
-  std::array<double, 3> face_gammas(int, uint32_t) const override { return {}; }
+  FewGammas(const WaveletTransform& t, std::span<const double> dense)
+      : forest_(t.forest()), dense_(t, dense), c_(dense) {}
+  double base_lambda(uint32_t k) const override { return c_[k]; }
+  double vertex_gamma(TriangleId owner, int edge) const override {
+    const uint32_t m = forest_.faces(owner.level() + 1)[4 * owner.index()][edge];
+    return m % 5 == 0 ? c_[m] : 0.0;
+  }
+  std::optional<std::array<double, 2>> lifting_weights(TriangleId owner, int edge) const override {
+    return dense_.lifting_weights(owner, edge);
+  }
 
  private:
-  std::span<const double> dense_;
+  const GeodesicForest& forest_;
+  DenseCoefficients dense_;
+  std::span<const double> c_;
 };
+
+// A source without the weights of the paper's rule cannot be walked: the walker says so.
+class NoWeights final : public CoefficientSource {
+ public:
+  double base_lambda(uint32_t) const override { return 1; }
+  double vertex_gamma(TriangleId, int) const override { return 1; }
+};
+
+TEST(SynthesiseAt, ThePapersRuleNeedsTheSourcesWeights) {
+  const GeodesicForest forest(ShapeKind::kOctahedron, 3);
+  const auto t = make_transform(forest, Basis::kLiftedLinear, LiftingIntegrals::kFinest);
+  EXPECT_THROW(synthesise_at(*t, NoWeights(), LatLon{10, 20}), std::logic_error);
+  const auto local = make_transform(forest, Basis::kLiftedLinear, LiftingIntegrals::kLocal);
+  EXPECT_TRUE(synthesise_at(*local, NoWeights(), LatLon{10, 20}).has_value());
+}
 
 TEST(SynthesiseAt, OtherCoefficientSourcesAreReadThroughTheInterface) {
   const GeodesicForest forest(ShapeKind::kHemisphere, 4);
@@ -245,7 +270,7 @@ TEST(SynthesiseAt, OtherCoefficientSourcesAreReadThroughTheInterface) {
   for (size_t m = forest.vertex_count(0); m < kept.size(); ++m) {
     if (m % 5 != 0) kept[m] = 0;
   }
-  const FewGammas sparse(c);
+  const FewGammas sparse(*t, c);
   const FlatVector<double> lambda = dense_synthesis(*t, kept, 4);
   for (const LatLon& p : probe_points(forest, 17)) {
     const auto expected = evaluate(forest, t->basis(), lambda, p);

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <map>
+#include <numbers>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -307,6 +309,53 @@ TEST(ClientCore, ElevationAtAVertexIsItsSynthesisedValue) {
   }
   EXPECT_TRUE(std::isnan(core.elevation({-45, 10})));
   EXPECT_TRUE(std::isnan(core.elevation({std::nan(""), 10})));
+}
+
+// The elevation a click reads is the surface the mesh draws: at random points of a partly refined
+// forest (finer patches over one root only, so leaves are fanned along its rim), the flat-triangle
+// interpolation of the mesh's own values over the mesh triangle that holds the point, found here
+// by brute force over the index list.
+void expect_elevation_is_the_drawn_mesh(const Built& b) {
+  ClientCore core(b.info);
+  std::string error;
+  for (const PatchInput& p : region_over(b, 1)) ASSERT_TRUE(core.apply_patch(p, &error)) << error;
+  const Mesh mesh = core.synthesise();
+  const auto at = [&](uint32_t v) {
+    return Vec3{mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]};
+  };
+  const auto exact = [&](uint32_t v) { return core.forest().position(v); };
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> z(b.info.shape == ShapeKind::kHemisphere ? 0.05 : -1, 1);
+  std::uniform_real_distribution<double> lon(-180, 180);
+  int checked = 0;
+  for (int k = 0; k < 300; ++k) {
+    const LatLon p{std::asin(z(rng)) * 180 / std::numbers::pi, lon(rng)};
+    const Vec3 u = to_unit_vector(p);
+    double expected = std::nan("");
+    for (size_t i = 0; i < mesh.indices.size() && std::isnan(expected); i += 3) {
+      const uint32_t a = mesh.indices[i], c = mesh.indices[i + 1], d = mesh.indices[i + 2];
+      if (dot(u, at(a)) < 0.5) continue;  // far side
+      const double wa = triple(u, exact(c), exact(d)), wc = triple(u, exact(d), exact(a)),
+                   wd = triple(u, exact(a), exact(c));
+      if (wa < -1e-15 || wc < -1e-15 || wd < -1e-15) continue;
+      expected = (wa * mesh.values[a] + wc * mesh.values[c] + wd * mesh.values[d]) / (wa + wc + wd);
+    }
+    ASSERT_FALSE(std::isnan(expected)) << p.lat << " " << p.lon;
+    EXPECT_NEAR(core.elevation(p), expected, 1e-6 * (1 + std::abs(expected)))
+        << p.lat << " " << p.lon;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 300);
+}
+
+TEST(ClientCore, ElevationIsTheDrawnMeshBetweenVertices) {
+  expect_elevation_is_the_drawn_mesh(build(ShapeKind::kIcosahedron, Basis::kLinear));
+  expect_elevation_is_the_drawn_mesh(build(ShapeKind::kOctahedron, Basis::kButterfly));
+  expect_elevation_is_the_drawn_mesh(build(ShapeKind::kHemisphere, Basis::kQuadratic));
+  expect_elevation_is_the_drawn_mesh(
+      build_lifted(ShapeKind::kIcosahedron, Basis::kLiftedButterfly, LiftingIntegrals::kLocal));
+  expect_elevation_is_the_drawn_mesh(
+      build_lifted(ShapeKind::kTetrahedron, Basis::kLiftedQuadratic, LiftingIntegrals::kFinest));
 }
 
 TEST(ClientCore, CheckInfoRefusesWhatItCannotSynthesise) {

@@ -8,6 +8,7 @@
 #include "spherelet/core/patch_order.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
+#include "spherelet/core/point_synthesis.h"
 #include "spherelet/core/subdivision.h"
 
 namespace spherelet::client {
@@ -200,7 +201,7 @@ void ClientCore::build_mesh() {
   for (uint32_t t = 0; t < f.triangle_count(); ++t) {
     if (f.subdivided(t)) continue;
     const auto& c = f.corners(t);
-    emit_leaf(c[0], c[1], c[2], kAllEdges);
+    emit_leaf(c[0], c[1], c[2]);
   }
   mesh_.deepest_level = f.level();
 }
@@ -210,8 +211,9 @@ void ClientCore::build_mesh() {
 // the pieces are handled again (a Linear forest is not restricted, so a neighbour may be several
 // levels finer). The splits follow the restricted quadtree's usual patterns: one midpoint, two
 // triangles from the opposite corner; two, a corner triangle and two more; three, the four
-// children of the subdivision itself.
-void ClientCore::emit_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real) {
+// children of the subdivision itself. `emit(a, b, c)` is called for every piece drawn.
+template <typename Emit>
+void ClientCore::split_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real, Emit& emit) const {
   const SparseForest& f = *forest_;
   const std::array<uint32_t, 3> v = {a, b, c};
   std::array<uint32_t, 3> m{};
@@ -228,36 +230,103 @@ void ClientCore::emit_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real) {
     }
   }
   if (count == 0) {
-    mesh_.indices.insert(mesh_.indices.end(), {a, b, c});
+    emit(a, b, c);
     return;
   }
   if (count == 3) {
-    emit_leaf(v[0], m[2], m[1], 0b110);  // child 1: its edges 1 and 2 halve the parent's
-    emit_leaf(m[2], v[1], m[0], 0b101);  // child 2
-    emit_leaf(m[1], m[0], v[2], 0b011);  // child 3
-    emit_leaf(m[0], m[1], m[2], 0);      // child 0, inside the leaf
+    split_leaf(v[0], m[2], m[1], 0b110, emit);  // child 1: its edges 1 and 2 halve the parent's
+    split_leaf(m[2], v[1], m[0], 0b101, emit);  // child 2
+    split_leaf(m[1], m[0], v[2], 0b011, emit);  // child 3
+    split_leaf(m[0], m[1], m[2], 0, emit);      // child 0, inside the leaf
     return;
   }
   if (count == 1) {
     const int e = has[0] ? 0 : has[1] ? 1 : 2;
     const uint32_t p = v[e], q = v[(e + 1) % 3], r = v[(e + 2) % 3];
-    emit_leaf(p, q, m[e], 0b001);
-    emit_leaf(p, m[e], r, 0b001);
+    split_leaf(p, q, m[e], 0b001, emit);
+    split_leaf(p, m[e], r, 0b001, emit);
     return;
   }
   // Two: edge e has no midpoint; corner p = v[e] sees the two split edges.
   const int e = !has[0] ? 0 : !has[1] ? 1 : 2;
   const uint32_t p = v[e], q = v[(e + 1) % 3], r = v[(e + 2) % 3];
   const uint32_t on_pq = m[(e + 2) % 3], on_rp = m[(e + 1) % 3];
-  emit_leaf(p, on_pq, on_rp, 0b110);
-  emit_leaf(on_pq, q, r, 0b100);
-  emit_leaf(on_pq, r, on_rp, 0b001);
+  split_leaf(p, on_pq, on_rp, 0b110, emit);
+  split_leaf(on_pq, q, r, 0b100, emit);
+  split_leaf(on_pq, r, on_rp, 0b001, emit);
+}
+
+void ClientCore::emit_leaf(uint32_t a, uint32_t b, uint32_t c) {
+  auto emit = [this](uint32_t x, uint32_t y, uint32_t z) {
+    mesh_.indices.insert(mesh_.indices.end(), {x, y, z});
+  };
+  split_leaf(a, b, c, kAllEdges, emit);
+}
+
+// The held coefficients by triangle ids, for core's point synthesis walker: an absent vertex's
+// gamma is zero, as in the sparse transform.
+class ClientCore::HeldCoefficients final : public CoefficientSource {
+ public:
+  explicit HeldCoefficients(const ClientCore& core) : core_(core) {}
+  double base_lambda(uint32_t k) const override { return core_.info_.root_lambda[k]; }
+  double vertex_gamma(TriangleId owner, int edge) const override {
+    const auto m = core_.midpoint(owner, edge);
+    return m && *m < core_.gamma_.size() ? core_.gamma_[*m] : 0.0;
+  }
+  // With the local rule the walker takes the weights from ids, as SparseTransform does; with the
+  // paper's rule, the transform's local approximation (client_core.h).
+  std::optional<std::array<double, 2>> lifting_weights(TriangleId owner, int edge) const override {
+    if (core_.info_.lifting == LiftingIntegrals::kLocal) return std::nullopt;
+    const auto m = core_.midpoint(owner, edge);
+    if (!m) return std::array<double, 2>{0, 0};  // absent: its gamma is zero anyway
+    return core_.transform_->lifting_weights(*m);
+  }
+
+ private:
+  const ClientCore& core_;
+};
+
+std::optional<uint32_t> ClientCore::midpoint(TriangleId owner, int edge) const {
+  const auto t = forest_->find(owner);
+  if (!t || !forest_->subdivided(*t)) return std::nullopt;
+  // The midpoint of edge e of a face is corner e of its central child (base_shape.h).
+  return forest_->corners(forest_->child(*t, 0))[edge];
+}
+
+// The deepest present triangle that has vertex v as a corner, and v's slot in it: lambda there is
+// what the sparse synthesis gives v (no gamma deeper touches it). Corner s of a face is corner s
+// of its child s + 1 (base_shape.h), and the faces around v at a level are its corner ring.
+Corner ClientCore::deepest_corner(uint32_t v) {
+  const SparseForest& f = *forest_;
+  Corner at;
+  if (f.vertex_level(v) == 0) {
+    const BaseShape& shape = f.shape();
+    for (uint32_t r = 0; r < shape.root_count() && !at.valid(); ++r) {
+      for (int s = 0; s < 3; ++s) {
+        if (shape.faces[r][static_cast<size_t>(s)] == v) at = {TriangleId::root(r), s};
+      }
+    }
+  } else {
+    const IdEdge o = f.origin(v);
+    at = {o.id.child(0), o.edge};
+  }
+  for (;;) {
+    const CornerRing ring = corner_ring(*geometry_, at);
+    bool deeper = false;
+    for (int k = 0; k < ring.count && !deeper; ++k) {
+      const auto t = f.find(ring.corner[k].face);
+      if (t && f.subdivided(*t)) {
+        at = {ring.corner[k].face.child(ring.corner[k].slot + 1), ring.corner[k].slot};
+        deeper = true;
+      }
+    }
+    if (!deeper) return at;
+  }
 }
 
 double ClientCore::elevation(LatLon p) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (!std::isfinite(p.lat) || !std::isfinite(p.lon) || std::abs(p.lat) > 90) return nan;
-  synthesise();
   const Vec3 u = to_unit_vector(p);
   const SparseForest& f = *forest_;
   std::optional<TriangleId> id = locate(f.shape(), u, 0);
@@ -270,9 +339,33 @@ double ClientCore::elevation(LatLon p) {
     if (!child || child->parent() != f.id(t)) break;
     t = *f.find(*child);
   }
+  // The piece of the leaf that the mesh draws around u (fanned through the hanging midpoints):
+  // the one whose smallest gnomonic barycentric weight of u is largest.
+  std::array<uint32_t, 3> best{};
+  double best_weight = -std::numeric_limits<double>::infinity();
+  auto consider = [&](uint32_t a, uint32_t b, uint32_t c) {
+    const Vec3 &pa = f.position(a), &pb = f.position(b), &pc = f.position(c);
+    const double w =
+        std::min({triple(u, pb, pc), triple(u, pc, pa), triple(u, pa, pb)}) / triple(pa, pb, pc);
+    if (w > best_weight) {
+      best_weight = w;
+      best = {a, b, c};
+    }
+  };
   const auto& c = f.corners(t);
-  return interpolate_gnomonic(u, f.position(c[0]), f.position(c[1]), f.position(c[2]),
-                              lambda_[c[0]], lambda_[c[1]], lambda_[c[2]]);
+  split_leaf(c[0], c[1], c[2], kAllEdges, consider);
+  if (info_.lifting != LiftingIntegrals::kLocal && is_lifted(info_.basis)) transform();
+  // Each corner's value, walked from the coefficients in O(level) (point_synthesis.h), without a
+  // synthesis of the whole forest.
+  const PointSynthesis walk(info_.shape, info_.basis, info_.lifting, info_.level);
+  const HeldCoefficients held(*this);
+  std::array<double, 3> value{};
+  for (int k = 0; k < 3; ++k) {
+    const Corner at = deepest_corner(best[k]);
+    value[k] = walk.corner_values(held, at.face, at.face.level())[at.slot];
+  }
+  return interpolate_gnomonic(u, f.position(best[0]), f.position(best[1]), f.position(best[2]),
+                              value[0], value[1], value[2]);
 }
 
 Stats ClientCore::stats() const {

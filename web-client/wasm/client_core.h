@@ -92,8 +92,10 @@ class ClientCore {
 
   // The synthesis of what is held, at every vertex of the forest.
   const Mesh& synthesise();
-  // The held surface at p, interpolated in the leaf that holds p (point_evaluation.h's gnomonic
-  // weights) from the synthesised values; NaN outside the shape or for a non-finite point.
+  // The held surface at p as the mesh draws it: interpolated (point_evaluation.h's gnomonic
+  // weights) in the piece of p's leaf that the mesh draws, from its corners' values, each walked
+  // from the held coefficients in O(level) by core's point synthesis (no whole synthesis needed).
+  // NaN outside the shape or for a non-finite point.
   double elevation(LatLon p);
 
   // The synthesis alone (SparseTransform::synthesise on a copy of the coefficients), for the
@@ -116,7 +118,12 @@ class ClientCore {
   void rebuild();
   const SparseTransform& transform();
   void build_mesh();
-  void emit_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real);
+  class HeldCoefficients;
+  template <typename Emit>
+  void split_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real, Emit& emit) const;
+  void emit_leaf(uint32_t a, uint32_t b, uint32_t c);
+  std::optional<uint32_t> midpoint(TriangleId owner, int edge) const;
+  Corner deepest_corner(uint32_t v);
 
   ClientInfo info_;
   std::unique_ptr<SparseForest> forest_;

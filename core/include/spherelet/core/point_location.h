@@ -29,6 +29,10 @@ struct IdEdge {
 };
 std::optional<IdEdge> edge_neighbour(const BaseShape& shape, TriangleId id, int edge);
 
+// p scaled to unit length; nullopt when it has no direction (not finite, or zero). Every caller
+// that takes points in R^3 normalises them so, before locating them.
+std::optional<Vec3> unit_direction(const Vec3& p);
+
 // The triangle at `level` that contains the unit vector p (a point on a shared edge or corner
 // gets one of the triangles that touch it). nullopt when p is outside the shape (the southern
 // hemisphere for kHemisphere) or p is not finite or zero. REQUIRES: 0 <= level <= 29.

@@ -4,26 +4,16 @@
 // transform or a dense coefficient array: what a server needs to answer /v1/elevation in memory
 // proportional to the file, not to 4^level.
 //
-// The answer is point_synthesis.h's synthesise_at on the store's coefficients (load_coefficients),
-// computed from triangle ids alone. Synthesis is local (section 3.2): walking from the point's
-// finest triangle up to the roots collects, per level j, the vertices whose lambda_j the answer
-// needs; each is a corner (face, slot) of a level-j triangle id. A corner of a level-(j+1) face is
-// either old (the parent's vertex its child keeps) or the midpoint of one of the parent's edges,
-// predicted from the sites of Figure 5 around the edge's owner face (the lower-numbered of the two,
-// as the dense forest and the patch layout both take it; sparse_forest.h's edge_stencil_with and
-// site_prediction). Geometry comes from IdGeometryCache, bit-identical to the dense forest's.
-//
-// The gammas come from the store's patches, decoded on demand (the few on the point's path) into a
-// small bounded cache shared by all threads.
+// The answer is core's point synthesis walker (point_synthesis.h's PointSynthesis) reading the
+// store's coefficients through StoreGammas: the gammas come from the store's patches, decoded on
+// demand (the few on the point's path) into a small bounded cache shared by all threads. It equals
+// the dense synthesis of the store's coefficients (load_coefficients) to rounding.
 //
 // Bases: the unlifted vertex bases (Lazy, Linear, Quadratic, Butterfly), and the lifted ones
 // (lifted Linear, Quadratic, Butterfly) when the store records the local lifting rule (basis.h's
-// LiftingIntegrals::kLocal): their primal lifting weights s_{j,k,m} = I_{j+1,m} / (2 I_{j,k})
-// (section 3.5) are then one-point rules at levels j and j+1, rings of ids around the vertex
-// (sparse_forest.h's local_integral). SynthesisI takes them from the old vertices of every level
-// on the point's path before SynthesisII predicts the new ones, from the same gammas. The paper's
-// rule (kFinest) takes its integrals from the whole forest down to level L; supports() says false
-// for it, and the service keeps a dense synthesis for such a (version 1) file.
+// LiftingIntegrals::kLocal), whose weights the walker takes from ids. The paper's rule (kFinest)
+// takes its integrals from the whole forest down to level L; supports() says false for it, and the
+// service keeps a dense synthesis for such a (version 1) file.
 
 #include <cstddef>
 #include <cstdint>
@@ -33,6 +23,7 @@
 #include <vector>
 
 #include "spherelet/core/basis.h"
+#include "spherelet/core/point_synthesis.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/triangle_id.h"
 #include "spherelet/core/vec3.h"
@@ -44,7 +35,7 @@ namespace spherelet {
 // at level l and the edge it is the midpoint of (patch_layout.h's ownership). Decoded patches are
 // kept in a direct-mapped cache of `slots` entries (rounded up to a power of two; a few hundred
 // bytes each). Thread-safe.
-class StoreGammas {
+class StoreGammas final : public CoefficientSource {
  public:
   // REQUIRES: the store outlives this; slots >= 1.
   explicit StoreGammas(const ForestStore& store, size_t slots = 1024);
@@ -53,6 +44,10 @@ class StoreGammas {
   // it. Throws std::runtime_error when its patch does not decode or has the wrong count (a
   // damaged file that passed its checksums).
   double gamma(TriangleId owner, int edge) const;
+
+  // CoefficientSource: the header's root lambdas, and gamma().
+  double base_lambda(uint32_t k) const override;
+  double vertex_gamma(TriangleId owner, int edge) const override { return gamma(owner, edge); }
 
   // Patches decoded since construction (misses of the cache), for tests and benchmarks.
   size_t decoded_count() const;
@@ -68,7 +63,7 @@ class StoreGammas {
   const ForestStore* store_;
   std::vector<int> patch_level_of_;  // per wavelet level l = 1..L: the patch level holding it
   mutable std::mutex mutex_;
-  int shift_ = 64;  // 64 - log2(slots)
+  int bits_ = 0;  // log2(slots)
   mutable std::vector<std::shared_ptr<const Decoded>> slot_;
   mutable size_t decoded_ = 0;
 };
@@ -92,11 +87,8 @@ class StoreSynthesis {
   const StoreGammas& gammas() const { return gammas_; }
 
  private:
-  void check_cut(int cut_level) const;
-  std::optional<double> value_at_unit(const Vec3& q, int cut_level) const;
-
-  const ForestStore* store_;
   StoreGammas gammas_;
+  PointSynthesis walk_;
 };
 
 }  // namespace spherelet
