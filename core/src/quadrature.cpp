@@ -65,7 +65,7 @@ namespace {
 
 // The areas of the level-j faces around corner `slot` of `face`, walking across the edges at the
 // corner one way round and, if a boundary stops the walk, the other way from the start (as
-// sparse_forest.cpp walks a ring of ids).
+// id_geometry.cpp walks a ring of ids).
 size_t ring_areas(const GeodesicForest& forest, int j, uint32_t face, int slot,
                   std::span<const double> area, std::array<double, kMaxRing>& out) {
   size_t n = 0;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Compiles the client core (client_api.cpp, client_core.cpp and every source of core/) with
-# Debian's em++ into one glue-free WebAssembly module (../shared/PLATFORM.md, "WebAssembly").
+# Debian's em++ into one glue-free WebAssembly module (web-client/README.md; em++ needs NODE_PATH, below).
 #   bash web-client/wasm/build-wasm.sh [OUT.wasm]   (default: web-client/src/synthesis/spherelet_client.wasm)
 # CMake's spherelet_client_wasm target and `npm run build:wasm` both call this, so there is one
 # set of flags. The core's sources are every file of core/src, as the spherelet_core target globs

@@ -90,7 +90,7 @@ void ClientCore::store_gammas(TriangleId id, int last_level, std::span<const int
   gamma_.resize(forest_->vertex_count(), 0.0);
   const std::vector<IdEdge> edges = patch_edges(*geometry_, id, last_level);
   for (size_t i = 0; i < edges.size(); ++i) {
-    // The midpoint of edge e of a face is corner e of its central child (sparse_forest.cpp).
+    // The midpoint of edge e of a face is corner e of its central child (base_shape.h).
     const uint32_t t = *forest_->find(edges[i].id);
     const uint32_t v = forest_->corners(forest_->child(t, 0))[edges[i].edge];
     gamma_[v] = static_cast<double>(q[i]) * quantum;

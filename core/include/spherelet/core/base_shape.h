@@ -53,7 +53,7 @@ struct BaseShape {
 // The shape, built once and kept for the life of the program.
 const BaseShape& base_shape(ShapeKind kind);
 
-// Command-line names of ../shared/DESIGN.md: tetrahedron, octahedron, icosahedron, hemisphere.
+// Command-line names (docs/design.md, "Bases"): tetrahedron, octahedron, icosahedron, hemisphere.
 std::string_view shape_name(ShapeKind kind);
 std::optional<ShapeKind> parse_shape(std::string_view name);
 std::span<const ShapeKind> all_shapes();

@@ -40,7 +40,7 @@ constexpr bool is_lifted(Basis b) {
 // REQUIRES: is_vertex_basis(b).
 Predictor predictor(Basis b);
 
-// Command-line names of ../shared/DESIGN.md: lazy, linear, lifted-linear, ..., lifted-bio-haar.
+// Command-line names (docs/design.md, "Bases"): lazy, linear, lifted-linear, ..., lifted-bio-haar.
 std::string_view basis_name(Basis b);
 std::optional<Basis> parse_basis(std::string_view name);
 std::span<const Basis> all_bases();

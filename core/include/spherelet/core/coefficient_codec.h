@@ -1,6 +1,6 @@
 #pragma once
 
-// The packing of one patch's quantized wavelet coefficients (../shared/DESIGN.md, "Patches";
+// The packing of one patch's quantized wavelet coefficients (docs/design.md, "Patches";
 // docs/format.md): the integers q_i = round(gamma_i / quantum), in canonical order, written as
 // pairs (run of zeros before the value, the value), both as base-128 varints, the value zigzag-
 // encoded as in protobuf's sint64. A patch of n coefficients with k non-zero ones is k pairs;

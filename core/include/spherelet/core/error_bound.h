@@ -1,6 +1,7 @@
 #pragma once
 
-// Error bounds for truncated expansions, the arithmetic behind ../shared/DESIGN.md's promise.
+// Error bounds for truncated expansions, the arithmetic behind the error
+// promise (docs/design.md, "The error bound"; docs/http.md).
 //
 // Leaving out the gammas of the levels above c changes the synthesis at a vertex v by
 // sum_m gamma_m psi_m(v). Running the synthesis with every weight and every gamma replaced by its

@@ -1,7 +1,7 @@
 #pragma once
 
 // PatchLayout: how a dense forest's wavelet coefficients are cut into patches named by triangle
-// (../shared/DESIGN.md, "Patches"; the file format is docs/format.md).
+// (docs/design.md, "Patches"; the file format is docs/format.md).
 //
 // Bands. The levels 1..L of wavelet coefficients are grouped in bands of `band` levels, aligned on
 // the finest level: with L = 10 and band = 3 the patch levels are 0, 1, 4, 7 and the bands they

@@ -1,6 +1,6 @@
 #pragma once
 
-// A latitude/longitude box on the sphere (../shared/DESIGN.md, "HTTP API"): west > east means the
+// A latitude/longitude box on the sphere (docs/design.md, "HTTP API"): west > east means the
 // box crosses the antimeridian; south = -90 or north = 90 holds a pole.
 
 #include <optional>

@@ -1,7 +1,7 @@
 #pragma once
 
 // TriangleId names one spherical triangle of the geodesic forest at any level 0..29, in the style
-// of S2 cell ids (../shared/DESIGN.md, "Triangle names").
+// of S2 cell ids (docs/design.md, "Triangle names").
 //
 // Bit layout of the 64-bit value, most significant first:
 //
