@@ -18,6 +18,13 @@ option(SPHERELET_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; see doc
 option(SPHERELET_CLANG_TIDY "Run clang-tidy while compiling" OFF)
 option(SPHERELET_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPHERELET_BUILD_BENCH "Build the Google Benchmark targets" ON)
+# The WebAssembly client core (web-client/wasm/) needs em++; without it the Node test that checks
+# the WASM build against the native one (web_client.synthesis) cannot run. Locally it is then
+# registered as a skipped placeholder; CI (the ci preset) turns this on, so that a machine without
+# em++ fails at configure time instead of passing without the test.
+option(SPHERELET_REQUIRE_WASM
+       "Fail to configure unless the WebAssembly client core is built (em++ found, SPHERELET_WASM on)"
+       OFF)
 
 add_library(spherelet_warnings INTERFACE)
 target_compile_options(spherelet_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -65,6 +72,21 @@ add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(cli)
 add_subdirectory(web-client/wasm)
+if(SPHERELET_REQUIRE_WASM AND NOT SPHERELET_CLIENT_WASM)
+  if(NOT SPHERELET_WASM)
+    set(SPHERELET_WASM_WHY "SPHERELET_WASM is OFF")
+    set(SPHERELET_WASM_FIX "Configure with -DSPHERELET_WASM=ON")
+  else()
+    set(SPHERELET_WASM_WHY "em++ was not found")
+    set(SPHERELET_WASM_FIX "Install it (apt-get install emscripten; scripts/setup.sh does)")
+  endif()
+  message(FATAL_ERROR
+          "SPHERELET_REQUIRE_WASM is ON (the ci preset sets it) but the WebAssembly client core "
+          "cannot be built: ${SPHERELET_WASM_WHY}, so the test web_client.synthesis (the WASM "
+          "synthesis against the native one) could not run. ${SPHERELET_WASM_FIX}, or configure "
+          "with -DSPHERELET_REQUIRE_WASM=OFF to build without it (the test is then reported as "
+          "skipped).")
+endif()
 
 if(SPHERELET_BUILD_TESTS)
   enable_testing()

@@ -63,6 +63,22 @@ if(SPHERELET_CLIENT_WASM)
     PROPERTIES ENVIRONMENT
                "SPHERELET=$<TARGET_FILE:spherelet>;SPHERELET_CLIENT=$<TARGET_FILE:spherelet-client>;SPHERELET_CLIENT_WASM=${SPHERELET_CLIENT_WASM}"
                TIMEOUT 300)
+else()
+  # No WebAssembly core (no em++, or SPHERELET_WASM=OFF as the sanitizer presets set it): the test
+  # is not silently missing but reported as skipped, with the reason in its output. CI cannot get
+  # here: the ci preset sets SPHERELET_REQUIRE_WASM, which fails the configure instead
+  # (CMakeLists.txt).
+  if(SPHERELET_WASM)
+    set(SPHERELET_WASM_SKIP_WHY "em++ was not found at configure time (apt-get install emscripten)")
+  else()
+    set(SPHERELET_WASM_SKIP_WHY "SPHERELET_WASM is OFF")
+  endif()
+  string(CONCAT SPHERELET_WASM_SKIP_MESSAGE
+         "web_client.synthesis skipped: ${SPHERELET_WASM_SKIP_WHY}, so no WebAssembly client "
+         "core was built and its synthesis is not checked against the native one")
+  add_test(NAME web_client.synthesis COMMAND sh -c "echo \"$0\"; exit 77"
+                                             "${SPHERELET_WASM_SKIP_MESSAGE}")
+  set_tests_properties(web_client.synthesis PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # tests/layers/: the layer check (scripts/check-layers.py, docs/design.md "Layers") on the tree

@@ -37,5 +37,6 @@ if(SPHERELET_WASM AND SPHERELET_EMXX)
   add_custom_target(spherelet_client_wasm ALL DEPENDS ${SPHERELET_CLIENT_WASM})
 else()
   unset(SPHERELET_CLIENT_WASM CACHE)
-  message(STATUS "no em++ (or SPHERELET_WASM=OFF): no WebAssembly client core, no Node test")
+  message(STATUS "no em++ (or SPHERELET_WASM=OFF): no WebAssembly client core; the Node test "
+                 "web_client.synthesis is reported as skipped (tests/CMakeLists.txt)")
 endif()
