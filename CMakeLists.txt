@@ -1,8 +1,10 @@
 cmake_minimum_required(VERSION 3.25)
 project(spherelet VERSION 0.1.0 LANGUAGES CXX)
 
-# One library target per folder (../shared/DESIGN.md, "Layers"); arrows between them are the only
-# allowed includes: cli -> core, bench -> core, tests -> everything.
+# One library target per folder (docs/design.md, "Layers"); the includes follow the arrows
+# server -> service -> store -> core, web-client/wasm -> core, ingest -> core
+# (scripts/check-layers.py, run by ctest); the tools (cli, tests, bench, fuzz) may include any
+# layer.
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

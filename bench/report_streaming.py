@@ -12,7 +12,7 @@ as wide as high) down to 1 x 1 degree. The error bound of a view is its width in
 spherelet: GET /v1/region?bbox=view&max_error=E_k&have=E_(k-1), gzip accepted, bytes as received
 (the gzip stream of length-delimited Patch messages). Its error is measured at up to 400 of the
 grid's samples inside the view, with /v1/elevation at the same E (the value a client holding
-region(E) synthesises there, DESIGN.md).
+region(E) synthesises there, docs/design.md, "The error bound").
 
 Cesium-style pyramid: the geographic tiling scheme (2 x 1 tiles of 180 degrees at level 0, four
 children each), 65 x 65 int16 posts per tile (bilinear samples of the grid, rounded to metres,

@@ -1,4 +1,4 @@
-# The `spherelet` command (../shared/DESIGN.md, "Commands").
+# The `spherelet` command (docs/design.md, "Commands").
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(spherelet main.cpp demo.cpp experiment.cpp forest_commands.cpp serve.cpp)
 target_include_directories(spherelet PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

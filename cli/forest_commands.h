@@ -4,7 +4,7 @@
 
 namespace spherelet::cli {
 
-// `spherelet build`: a raster to a forest file (../shared/DESIGN.md, "Commands").
+// `spherelet build`: a raster to a forest file (docs/design.md, "Commands").
 void add_build_command(CLI::App& app);
 // `spherelet info FILE`: what a forest holds, as JSON.
 void add_info_command(CLI::App& app);

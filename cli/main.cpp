@@ -1,4 +1,4 @@
-// spherelet: spherical wavelets for planetary relief (../shared/DESIGN.md, "Commands").
+// spherelet: spherical wavelets for planetary relief (docs/design.md, "Commands").
 
 #include <CLI/CLI.hpp>
 #include <cstdio>

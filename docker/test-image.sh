@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Builds docker/Dockerfile without a Docker engine, with buildah (../shared/PLATFORM.md,
-# "Containers"), then starts the server inside the image with `buildah run` on the host's network
-# and checks over loopback: /healthz, /v1/info (the ETOPO5 level-10 forest), a patch with its
-# ETag and a 304, the web client at /, the image's HEALTHCHECK command, the unprivileged user, and
-# a graceful stop on SIGTERM. Prints the build time and the image's size.
+# Builds docker/Dockerfile without a Docker engine, with buildah (docker/README.md, "Verified here
+# without a Docker engine"), then starts the server inside the image with `buildah run` on the
+# host's network and checks over loopback: /healthz, /v1/info (the ETOPO5 level-10 forest), a
+# patch with its ETag and a 304, the web client at /, the image's HEALTHCHECK command, the
+# unprivileged user, and a graceful stop on SIGTERM. Prints the build time and the image's size.
 #   bash docker/test-image.sh        (as root; installs buildah, podman, debootstrap; ~10-20 min)
 # Not run by CI: the image build compiles the server and builds the level-10 forest (about 2 GB
 # and a minute or two on 2 cores) every time.

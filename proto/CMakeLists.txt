@@ -1,4 +1,4 @@
-# spherelet::proto: the wire schema (../shared/DESIGN.md, "Layers"): spherelet/v1/*.proto compiled
+# spherelet::proto: the wire schema (docs/design.md, "Layers"): spherelet/v1/*.proto compiled
 # by protoc into a static library, and nothing else.
 find_package(Protobuf 3.21 REQUIRED)
 

@@ -1,7 +1,7 @@
 // Geometry of the view on the unit sphere, in the core's frame (core/src/sphere.cpp: x towards
 // lat 0 lon 0, z towards the north pole), and latitude/longitude boxes as the server takes them
-// (DESIGN.md "HTTP API": west > east crosses the antimeridian). Pure functions: no three.js, no
-// DOM, so Node's test runner checks them.
+// (docs/design.md, "HTTP API": west > east crosses the antimeridian). Pure functions: no
+// three.js, no DOM, so Node's test runner checks them.
 
 export const EARTH_RADIUS_M = 6371008.8; // mean radius (IUGG); one scene unit
 const DEG = Math.PI / 180;
@@ -188,8 +188,8 @@ function normalise(a) {
   return a.map((x) => x / l);
 }
 
-// The max_error to ask for (DESIGN.md "The error bound"): an error of E metres in height, drawn
-// with `exaggeration`, spans E * exaggeration / metresPerPixel pixels; keep that under
+// The max_error to ask for (docs/design.md, "The error bound"): an error of E metres in height,
+// drawn with `exaggeration`, spans E * exaggeration / metresPerPixel pixels; keep that under
 // `tolerance` pixels. Rounded down to a ladder of 2^(k/2) metres so that nearby views share
 // requests.
 export function maxErrorFor({ nearest, fovY, heightPx, tolerance, exaggeration, floor = 0 }) {

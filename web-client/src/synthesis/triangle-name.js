@@ -1,4 +1,4 @@
-// Triangle names (../shared/DESIGN.md, "Triangle names"; core/include/spherelet/core/
+// Triangle names (docs/design.md, "Triangle names"; core/include/spherelet/core/
 // triangle_id.h): "07-0312" <-> the 64-bit id as a BigInt. Root in the top 5 bits, 2 bits per
 // level, then a sentinel 1 bit. Parsing is as strict as the server's: anything else is an Error.
 

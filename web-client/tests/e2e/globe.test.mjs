@@ -1,6 +1,7 @@
 // End to end (issue 5): the real `spherelet serve` on a forest built here from Debian's etopo60,
 // serving the built page (web-client/dist), driven in Debian's headless Chromium through
-// playwright-core with ../shared/PLATFORM.md's flags (WebGL2 on swiftshader).
+// playwright-core, with CHROMIUM_ARGS below (with them Debian's chromium runs WebGL2 headless, in
+// software on swiftshader).
 //
 //   SPHERELET=build/ci/cli/spherelet node --test web-client/tests/e2e/globe.test.mjs
 //
@@ -303,7 +304,7 @@ test('a click reads out latitude, longitude and an elevation that /v1/elevation 
   const url = `${base}/v1/elevation?lat=${pick.lat}&lon=${pick.lon}&max_error=${pick.maxError}`;
   const server = await (await fetch(url)).json();
   figures.pick = { pick, server };
-  // Both are within max_error of the full-resolution representation (DESIGN.md, "The error
+  // Both are within max_error of the full-resolution representation (docs/design.md, "The error
   // bound"): the client's by the region rule, the server's by its bound.
   const allowed = pick.maxError + server.bound + 1e-6;
   assert.ok(Math.abs(pick.elevation - server.value) <= allowed,

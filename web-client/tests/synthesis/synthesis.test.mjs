@@ -107,7 +107,8 @@ test('the mesh has no cracks: every edge is shared by two triangles, opposite wa
 });
 
 // The largest |client - full resolution| over a sample of the vertices inside BOX, for a client
-// holding `stream` (DESIGN.md's promise: <= E at every vertex in the box).
+// holding `stream` (the promise of docs/design.md, "The error bound": <= E at every vertex in
+// the box).
 async function promiseWorst(url, forestInfo, stream) {
   const core = await loadCore(wasm);
   core.reset(forestInfo);
@@ -160,7 +161,7 @@ test('a lifted forest keeps the promise with the lifting rule its file records',
     assert.ok(worst > 0, 'the client synthesis equals the full resolution at every sample');
     // Holding the whole max_error=0 stream, the client is the full resolution inside the box. (It
     // was 0.02 m off while the region's closure walked 5 rings: lifted Butterfly's wavelets reach
-    // 7, forest_service.cpp's closure_rings.)
+    // 7, core's closure_rings, patch_layout.h.)
     const exact = await getBytes(`${lifted.url}/v1/region?bbox=${bbox}&max_error=0`);
     const gap = await promiseWorst(lifted.url, liftedInfo, exact);
     assert.ok(gap <= 1e-6, `holding the max_error=0 stream, the client is ${gap} m off`);

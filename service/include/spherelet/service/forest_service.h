@@ -1,9 +1,9 @@
 #pragma once
 
 // ForestService: the one facade of the engine that the server uses (the OSRM pattern): a forest
-// store opened for serving, with its patches, the region rule that keeps DESIGN.md's error
-// promise, and point evaluation. Thread-safe: every method is const and may run on any number of
-// threads at once.
+// store opened for serving, with its patches, the region rule that keeps the error promise
+// (docs/design.md, "The error bound"; docs/http.md), and point evaluation. Thread-safe: every
+// method is const and may run on any number of threads at once.
 
 #include <memory>
 #include <optional>
@@ -39,7 +39,7 @@ class ForestService {
 
   // The patches a client must apply, coarse to fine (by level, then id), so that its synthesis
   // differs from the full-resolution representation by at most max_error at every vertex inside
-  // `box` (../shared/DESIGN.md, "The error bound"). With `have`, leaves out those the same query
+  // `box` (docs/design.md, "The error bound"). With `have`, leaves out those the same query
   // at max_error = *have selects (a client holding them still lacks only the rest).
   // REQUIRES: check_box(box) is nullopt; max_error >= 0; *have >= 0 (all finite).
   std::vector<TriangleId> region(const LatLonBox& box, double max_error,
