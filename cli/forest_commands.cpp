@@ -76,7 +76,8 @@ ErrorSummary error_against(const ingest::Raster& r, const GeodesicForest& forest
   return {all.max, std::sqrt(all.sq / all.w), all.ref > 0 ? all.abs / all.ref : 0};
 }
 
-// The progress line on a terminal, and with --timings each stage's wall time on stderr at the end.
+// The progress line on a terminal, and with --timings each stage's wall and CPU seconds on stderr
+// at the end.
 class Stages {
  public:
   explicit Stages(bool timings)
@@ -240,7 +241,8 @@ void add_build_command(CLI::App& app) {
                   "raster's units")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_flag("--timings", o->timings, "Print each stage's wall time on stderr at the end");
+  cmd->add_flag("--timings", o->timings,
+                "Print each stage's wall and CPU seconds on stderr at the end");
   cmd->callback([o] { run_build(*o); });
 }
 
