@@ -1,9 +1,9 @@
 #pragma once
 
 // ForestService: the one facade of the engine that the server uses (the OSRM pattern): a forest
-// store opened for serving, with its patches, the region rule that keeps DESIGN.md's error
-// promise, and point evaluation. Thread-safe: every method is const and may run on any number of
-// threads at once.
+// store opened for serving, with its patches, the region rule that keeps the error promise
+// (docs/design.md, "The error bound"; docs/http.md), and point evaluation. Thread-safe: every
+// method is const and may run on any number of threads at once.
 
 #include <memory>
 #include <optional>
