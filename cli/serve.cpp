@@ -51,9 +51,9 @@ void run_serve(const ServeCommand& o) {
     ensure_default_forest(path);
   }
   std::string error;
-  std::shared_ptr<const ForestService> forest = ForestService::open(path, &error);
-  if (!forest) throw std::runtime_error(error);
-  if (!forest->sparse_elevation()) {
+  std::shared_ptr<const ForestService> service = ForestService::open(path, &error);
+  if (!service) throw std::runtime_error(error);
+  if (!service->sparse_elevation()) {
     // A lifted forest with the paper's rule (format version 1, or built with --lifting finest):
     // its lifting weights rest on integrals down to the finest level, so /v1/elevation needs the
     // dense forest, transform and coefficients in memory (store_synthesis.h).
@@ -70,7 +70,7 @@ void run_serve(const ServeCommand& o) {
   options.web_root = o.web;
   options.io_threads = o.threads;
   options.quiet = o.quiet;
-  server::Server server(forest, options);
+  server::Server server(service, options);
   server.start();
   // The one line scripts and tests wait for (with --port 0 it names the port chosen).
   std::printf("spherelet: serving %s at %s\n", path.c_str(), server.url().c_str());

@@ -68,12 +68,12 @@ struct World {
     std::string error;
     const std::string path = (dir / "fuzz.forest").string();
     if (!spherelet::write_forest(path, built.header, built.patches, &error)) std::abort();
-    std::shared_ptr<const spherelet::ForestService> forest =
+    std::shared_ptr<const spherelet::ForestService> service =
         spherelet::ForestService::open(path, &error);
-    if (!forest) std::abort();
+    if (!service) std::abort();
     options.quiet = true;
     options.web_root = (dir / "web").string();
-    state = std::make_shared<s::SharedState>(forest, options, pool.get_executor());
+    state = std::make_shared<s::SharedState>(service, options, pool.get_executor());
   }
   ~World() {
     std::error_code ec;

@@ -15,10 +15,10 @@ PatchCache::Value patch_body(SharedState& state, TriangleId id, bool gzip) {
   state.metrics.patch_cache_miss();
   PatchCache::Value identity = gzip ? state.cache.find(PatchCache::key(id.raw(), false)) : nullptr;
   if (identity == nullptr) {
-    const std::optional<PatchView> view = state.forest->patch(id);
+    const std::optional<PatchView> view = state.service->patch(id);
     if (!view) return nullptr;
     auto entry = std::make_shared<PatchCache::Entry>();
-    entry->body = to_proto(*view, state.forest->header().quantum).SerializeAsString();
+    entry->body = to_proto(*view, state.service->header().quantum).SerializeAsString();
     identity = entry;
     state.cache.insert(PatchCache::key(id.raw(), false), identity);
     if (!gzip) return identity;
@@ -42,7 +42,7 @@ RegionStream::RegionStream(std::shared_ptr<SharedState> state, LatLonBox box, do
 void RegionStream::prepare(Response& head) {
   // A client holding the stream of a bound no larger than max_error lacks nothing (a smaller bound
   // selects a superset, byte for byte); RegionWalk is then empty at once.
-  walk_ = std::make_unique<RegionWalk>(*state_->forest, box_, max_error_, have_);
+  walk_ = std::make_unique<RegionWalk>(*state_->service, box_, max_error_, have_);
   head.set(http::field::trailer, "X-Spherelet-Patch-Count");
 }
 

@@ -120,7 +120,7 @@ TriangleId parse_patch_name(SharedState& state, std::string_view encoded) {
   std::string why;
   const auto id = TriangleId::parse(*name, &why);
   if (!id) throw bad_request("bad_name", "bad triangle name: " + why);
-  const ForestHeader& h = state.forest->header();
+  const ForestHeader& h = state.service->header();
   if (id->level() > h.level) {
     throw bad_request("bad_name", "level " + std::to_string(id->level()) +
                                       " is finer than the forest's finest level " +
@@ -131,9 +131,9 @@ TriangleId parse_patch_name(SharedState& state, std::string_view encoded) {
 
 // Whether the store has a patch for `id`, without cutting it (so 304s cost nothing).
 bool has_patch(const SharedState& state, TriangleId id) {
-  const ForestStore& store = state.forest->store();
+  const ForestStore& store = state.service->store();
   return store.is_patch_level(id.level()) &&
-         id.root_index() < base_shape(state.forest->header().shape).root_count();
+         id.root_index() < base_shape(state.service->header().shape).root_count();
 }
 
 ApiError no_patch(TriangleId id) {
@@ -160,9 +160,9 @@ Reply patch(SharedState& state, const Request& req, const QueryParams& params,
   reply.response.set(http::field::cache_control, bsv(kImmutable));
   reply.response.set(http::field::vary, "Accept-Encoding");
   if (json) {
-    const std::optional<PatchView> view = state.forest->patch(id);
+    const std::optional<PatchView> view = state.service->patch(id);
     if (!view) throw no_patch(id);
-    set_body(reply, kJson, to_json(to_proto(*view, state.forest->header().quantum)));
+    set_body(reply, kJson, to_json(to_proto(*view, state.service->header().quantum)));
     reply.response.set(http::field::etag, tag);
     maybe_gzip(reply, req);
     return reply;
@@ -217,7 +217,7 @@ Reply elevation(SharedState& state, const Request& req, const QueryParams& param
   const double lon = parse_longitude(params.require("lon"));
   double e = 0;
   if (const std::string* m = params.find("max_error")) e = parse_max_error(*m, "max_error");
-  const std::optional<Elevation> r = state.forest->elevation(LatLon{lat, lon}, e);
+  const std::optional<Elevation> r = state.service->elevation(LatLon{lat, lon}, e);
   if (!r) throw ApiError(404, "outside_forest", "the forest does not cover that point");
   nlohmann::json body = {{"lat", lat},
                          {"lon", lon},
@@ -225,7 +225,7 @@ Reply elevation(SharedState& state, const Request& req, const QueryParams& param
                          {"value", r->value},
                          {"bound", r->bound},
                          {"level", r->level},
-                         {"units", state.forest->header().units}};
+                         {"units", state.service->header().units}};
   Reply reply = make_reply(req, Endpoint::kElevation, http::status::ok);
   set_body(reply, kJson, body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   reply.response.set(http::field::cache_control, "public, max-age=86400");

@@ -23,11 +23,11 @@ int or_cores(int n) {
 // Destroyed in reverse order: threads, timers, listener, state, then the io_context (which
 // destroys the handlers still queued, and with them their sessions), the CPU pool last.
 struct Server::Impl {
-  Impl(std::shared_ptr<const ForestService> forest, ServerOptions opts)
+  Impl(std::shared_ptr<const ForestService> service, ServerOptions opts)
       : options(std::move(opts)),
         cpu(static_cast<size_t>(or_cores(options.cpu_threads))),
         ioc(or_cores(options.io_threads)),
-        state(std::make_shared<SharedState>(std::move(forest), options, cpu.get_executor())),
+        state(std::make_shared<SharedState>(std::move(service), options, cpu.get_executor())),
         signals(ioc),
         drain(ioc) {
     beast::error_code ec;
@@ -76,9 +76,9 @@ struct Server::Impl {
   std::vector<std::thread> threads;
 };
 
-Server::Server(std::shared_ptr<const ForestService> forest, ServerOptions options) {
-  assert(forest != nullptr);
-  impl_ = std::make_unique<Impl>(std::move(forest), std::move(options));
+Server::Server(std::shared_ptr<const ForestService> service, ServerOptions options) {
+  assert(service != nullptr);
+  impl_ = std::make_unique<Impl>(std::move(service), std::move(options));
 }
 
 Server::~Server() {

@@ -9,9 +9,9 @@
 
 namespace spherelet::server {
 
-SharedState::SharedState(std::shared_ptr<const ForestService> forest_in,
+SharedState::SharedState(std::shared_ptr<const ForestService> service_in,
                          const ServerOptions& options_in, net::thread_pool::executor_type cpu_in)
-    : forest(std::move(forest_in)),
+    : service(std::move(service_in)),
       options(options_in),
       cpu(cpu_in),
       cache(options_in.patch_cache_bytes) {
@@ -21,9 +21,9 @@ SharedState::SharedState(std::shared_ptr<const ForestService> forest_in,
                                            std::make_shared<spdlog::sinks::stderr_sink_mt>());
     log->set_pattern("%Y-%m-%dT%H:%M:%S.%e %v");
   }
-  digest = forest->store().digest();
+  digest = service->store().digest();
   const spherelet::v1::Info info =
-      make_info(forest->header(), forest->store().patch_levels(), digest);
+      make_info(service->header(), service->store().patch_levels(), digest);
   info_json = to_json(info);
   info_proto = info.SerializeAsString();
 }

@@ -1,8 +1,8 @@
 #pragma once
 
 // SharedState: what every connection of one server shares (Beast chat-multi's shared_state):
-// the forest, options, caches, metrics, the log, the CPU pool's executor, and the registry of
-// open sessions that a graceful stop walks.
+// the service (the forest being served), options, caches, metrics, the log, the CPU pool's
+// executor, and the registry of open sessions that a graceful stop walks.
 
 #include <spdlog/logger.h>
 
@@ -26,10 +26,10 @@ namespace spherelet::server {
 class HttpSession;
 
 struct SharedState {
-  SharedState(std::shared_ptr<const ForestService> forest_in, const ServerOptions& options_in,
+  SharedState(std::shared_ptr<const ForestService> service_in, const ServerOptions& options_in,
               net::thread_pool::executor_type cpu_in);
 
-  std::shared_ptr<const ForestService> forest;
+  std::shared_ptr<const ForestService> service;
   ServerOptions options;
   net::thread_pool::executor_type cpu;  // region streams and big gzip bodies run here
   std::optional<StaticFiles> web;

@@ -58,8 +58,8 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-// The test forest: built at the first call, shared by every test of the binary.
-inline const std::shared_ptr<const ForestService>& test_forest() {
+// The test forest, served: built and opened at the first call, shared by every test of the binary.
+inline const std::shared_ptr<const ForestService>& test_service() {
   static TempDir dir;
   static const std::shared_ptr<const ForestService> service = [] {
     std::string error;
@@ -98,7 +98,7 @@ inline ServerOptions test_options() {
 class RunningServer {
  public:
   explicit RunningServer(ServerOptions options = test_options())
-      : server_(std::make_unique<Server>(test_forest(), options)) {
+      : server_(std::make_unique<Server>(test_service(), options)) {
     server_->start();
   }
   ~RunningServer() {

@@ -54,7 +54,7 @@ struct World {
   GeodesicForest forest{ShapeKind::kIcosahedron, kLevel};
   // The client synthesises with the rule the forest records (/v1/info's lifting_integrals).
   std::unique_ptr<WaveletTransform> transform =
-      make_transform(forest, Basis::kLiftedButterfly, test_forest()->header().lifting);
+      make_transform(forest, Basis::kLiftedButterfly, test_service()->header().lifting);
   std::unique_ptr<PatchLayout> layout;
   FlatVector<double> full;  // the full-resolution representation at every finest vertex
 
@@ -63,7 +63,7 @@ struct World {
     root_lambda = info["root_lambda"].get<std::vector<double>>();
     layout = std::make_unique<PatchLayout>(forest, info["band"].get<int>());
     std::string error;
-    if (!load_coefficients(test_forest()->store(), forest, full, &error)) {
+    if (!load_coefficients(test_service()->store(), forest, full, &error)) {
       throw std::runtime_error(error);
     }
     transform->synthesise(full, 0, kLevel);
@@ -173,7 +173,7 @@ TEST(ServerRegionTest, TheCheckCatchesAStreamThatLacksItsFinestPatches) {
   World& w = world();
   Client c(w.server.port());
   auto patches = fetch(c, query(kBoxes[3].box, 1));
-  const int finest = test_forest()->store().patch_levels().back();
+  const int finest = test_service()->store().patch_levels().back();
   std::erase_if(patches, [&](const spherelet::v1::Patch& p) {
     return TriangleId::from_raw(p.id()).level() == finest;
   });

@@ -46,11 +46,11 @@ std::string name_at(int level, uint32_t root = 7) {
 }
 // The test forest's second-finest patch level (patch levels depend on its level and band).
 int patch_level() {
-  const auto& levels = test_forest()->store().patch_levels();
+  const auto& levels = test_service()->store().patch_levels();
   return levels[levels.size() - 2];
 }
 int non_patch_level() {
-  const auto& levels = test_forest()->store().patch_levels();
+  const auto& levels = test_service()->store().patch_levels();
   for (int l = 0;; ++l) {
     if (std::find(levels.begin(), levels.end(), l) == levels.end()) return l;
   }
@@ -77,9 +77,9 @@ TEST(ServerTest, BindingAnAddressInUseThrowsOneSentence) {
   o.port = shared_server().port();
   o.address = "127.0.0.1";
   // SO_REUSEADDR lets two sockets bind only if neither listens; ours listens.
-  EXPECT_THROW(Server(test_forest(), o), std::runtime_error);
+  EXPECT_THROW(Server(test_service(), o), std::runtime_error);
   o.address = "not-an-address";
-  EXPECT_THROW(Server(test_forest(), o), std::runtime_error);
+  EXPECT_THROW(Server(test_service(), o), std::runtime_error);
 }
 
 TEST(ServerTest, HealthzAnswersOkAsPlainText) {
@@ -95,22 +95,22 @@ TEST(ServerTest, InfoDescribesTheForestAsJsonInTheSchemaMapping) {
   ASSERT_EQ(r.status, 200);
   EXPECT_EQ(r.header("content-type"), "application/json");
   const json info = json::parse(r.body);
-  const ForestHeader& h = test_forest()->header();
+  const ForestHeader& h = test_service()->header();
   EXPECT_EQ(info["api_version"], "spherelet.v1");
-  EXPECT_EQ(info["forest_version"], test_forest()->store().digest());
+  EXPECT_EQ(info["forest_version"], test_service()->store().digest());
   EXPECT_EQ(info["shape"], "icosahedron");
   EXPECT_EQ(info["basis"], "lifted-butterfly");
   EXPECT_EQ(info["lifting_integrals"], "local");  // what build_forest writes by default
   EXPECT_EQ(info["level"], kLevel);
   EXPECT_EQ(info["units"], "m");
-  EXPECT_EQ(info["patch_levels"], json(test_forest()->store().patch_levels()));
+  EXPECT_EQ(info["patch_levels"], json(test_service()->store().patch_levels()));
   EXPECT_EQ(info["root_lambda"].size(), h.root_lambda.size());
   EXPECT_DOUBLE_EQ(info["root_lambda"][0].get<double>(), h.root_lambda[0]);
   EXPECT_DOUBLE_EQ(info["quantum"].get<double>(), h.quantum);
   EXPECT_EQ(info["min_max_error"], 0);
   EXPECT_TRUE(info["representation_error"].contains("rms"));
   EXPECT_TRUE(info["dataset"].get<std::string>().find("etopo60") != std::string::npos);
-  EXPECT_EQ(r.header("etag"), "\"" + test_forest()->store().digest() + "-info\"");
+  EXPECT_EQ(r.header("etag"), "\"" + test_service()->store().digest() + "-info\"");
 }
 
 TEST(ServerTest, InfoAsProtobufParsesAsInfo) {
@@ -131,14 +131,14 @@ TEST(ServerTest, PatchIsTheStoredPatchVerbatimAsProtobuf) {
   spherelet::v1::Patch p;
   ASSERT_TRUE(p.ParseFromString(r.body));
   const auto id = *TriangleId::parse(name);
-  const auto view = test_forest()->patch(id);
+  const auto view = test_service()->patch(id);
   ASSERT_TRUE(view);
   EXPECT_EQ(p.id(), id.raw());
   EXPECT_EQ(p.name(), name);
   EXPECT_EQ(p.first_level(), view->first_level);
   EXPECT_EQ(p.last_level(), view->last_level);
   EXPECT_EQ(p.coefficient_count(), view->coefficient_count);
-  EXPECT_EQ(p.quantum(), test_forest()->header().quantum);
+  EXPECT_EQ(p.quantum(), test_service()->header().quantum);
   EXPECT_EQ(p.bound(), view->bound);
   EXPECT_EQ(p.coefficients(), std::string(view->coefficients.begin(), view->coefficients.end()));
   EXPECT_EQ(p.child_bounds(), std::string(view->child_bounds.begin(), view->child_bounds.end()));
@@ -171,7 +171,7 @@ TEST(ServerTest, PatchEtagGivesNotModified) {
   ASSERT_EQ(first.status, 200);
   const std::string etag = first.header("etag");
   ASSERT_FALSE(etag.empty());
-  EXPECT_NE(etag.find(test_forest()->store().digest()), std::string::npos);
+  EXPECT_NE(etag.find(test_service()->store().digest()), std::string::npos);
   const Reply again = c.get("/v1/patch/05", {{"If-None-Match", etag}});
   EXPECT_EQ(again.status, 304);
   EXPECT_TRUE(again.body.empty());
@@ -316,7 +316,7 @@ TEST(ServerTest, ElevationIsThePointEvaluationOfTheService) {
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(r.header("content-type"), "application/json");
   const json j = json::parse(r.body);
-  const auto e = test_forest()->elevation(LatLon{27.988, 86.925}, 10);
+  const auto e = test_service()->elevation(LatLon{27.988, 86.925}, 10);
   ASSERT_TRUE(e);
   EXPECT_DOUBLE_EQ(j["value"].get<double>(), e->value);
   EXPECT_DOUBLE_EQ(j["bound"].get<double>(), e->bound);
@@ -332,7 +332,7 @@ TEST(ServerTest, ElevationIsThePointEvaluationOfTheService) {
 // the file's coefficients with the rule it records, cut where the service's bound says, at random
 // points, the poles and the antimeridian.
 TEST(ServerTest, ElevationOfALiftedForestIsTheDenseSynthesisOfItsFile) {
-  const ForestService& service = *test_forest();
+  const ForestService& service = *test_service();
   const ForestHeader& h = service.header();
   ASSERT_EQ(h.basis, Basis::kLiftedButterfly);
   ASSERT_EQ(h.lifting, LiftingIntegrals::kLocal);
@@ -443,7 +443,7 @@ TEST(ServerTest, ConcurrentClientsAllGetTheirAnswers) {
 TEST(ServerTest, ConnectionsWaitingInTheBacklogAreAllAcceptedAtOnce) {
   ServerOptions o = test_options();
   o.io_threads = 1;
-  Server server(test_forest(), o);
+  Server server(test_service(), o);
   constexpr int kWaiting = 300;
   net::io_context ioc;
   const tcp::endpoint at(net::ip::make_address("127.0.0.1"), server.port());
@@ -589,7 +589,7 @@ TEST(ServerTest, StopFinishesInFlightRequestsThenRefusesConnections) {
 TEST(ServerTest, SigtermStopsAServerThatHandlesSignals) {
   ServerOptions o = test_options();
   o.handle_signals = true;
-  Server server(test_forest(), o);
+  Server server(test_service(), o);
   server.start();
   ASSERT_EQ(Client(server.port()).get("/healthz").status, 200);
   std::raise(SIGTERM);

@@ -3,7 +3,7 @@
 // Server: the HTTP API of ../shared/DESIGN.md on Boost.Beast (docs/http.md), over one forest
 // (ForestService, the engine's only facade). Shaped like Beast's chat-multi example: a listener
 // accepts, one http_session per connection runs on its own strand, shared state holds the
-// forest, caches and metrics. A fixed pool of I/O threads runs the sockets; region selection,
+// service, caches and metrics. A fixed pool of I/O threads runs the sockets; region selection,
 // streaming and gzip of big bodies run on a separate pool of CPU threads, so a heavy request
 // never stalls the I/O of other connections.
 
@@ -39,8 +39,8 @@ struct ServerOptions {
 class Server {
  public:
   // Binds and listens (so port() is known at once). Throws std::runtime_error with one sentence
-  // if the address cannot be bound or --web is not a directory. REQUIRES: forest != nullptr.
-  Server(std::shared_ptr<const ForestService> forest, ServerOptions options);
+  // if the address cannot be bound or --web is not a directory. REQUIRES: service != nullptr.
+  Server(std::shared_ptr<const ForestService> service, ServerOptions options);
   // Stops (as stop()) and joins every thread.
   ~Server();
   Server(const Server&) = delete;
