@@ -7,7 +7,6 @@
 #include <sstream>
 
 #include "region_stream.h"
-#include "spherelet/core/base_shape.h"
 #include "spherelet/server/api_error.h"
 #include "spherelet/server/gzip.h"
 #include "spherelet/server/query.h"
@@ -129,13 +128,6 @@ TriangleId parse_patch_name(SharedState& state, std::string_view encoded) {
   return *id;
 }
 
-// Whether the store has a patch for `id`, without cutting it (so 304s cost nothing).
-bool has_patch(const SharedState& state, TriangleId id) {
-  const ForestStore& store = state.service->store();
-  return store.is_patch_level(id.level()) &&
-         id.root_index() < base_shape(state.service->header().shape).root_count();
-}
-
 ApiError no_patch(TriangleId id) {
   return ApiError(404, "not_found",
                   "no patch for triangle " + id.to_string() + " (see patch_levels in /v1/info)");
@@ -149,7 +141,7 @@ Reply patch(SharedState& state, const Request& req, const QueryParams& params,
   if (const std::string* e = params.find("max_error")) parse_max_error(*e, "max_error");
   const bool json = format_of(params).value_or("protobuf") == "json";
   const TriangleId id = parse_patch_name(state, name);
-  if (!has_patch(state, id)) throw no_patch(id);
+  if (!state.service->has_patch(id)) throw no_patch(id);  // cuts nothing: a 304 stays cheap
   const bool gzip = !json && accepts_gzip(header(req, http::field::accept_encoding));
   const std::string tag = etag(state, id.to_string() + (json ? ".json" : gzip ? ".gz" : ""));
   const std::string plain_tag = etag(state, id.to_string());

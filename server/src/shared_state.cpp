@@ -21,9 +21,8 @@ SharedState::SharedState(std::shared_ptr<const ForestService> service_in,
                                            std::make_shared<spdlog::sinks::stderr_sink_mt>());
     log->set_pattern("%Y-%m-%dT%H:%M:%S.%e %v");
   }
-  digest = service->store().digest();
-  const spherelet::v1::Info info =
-      make_info(service->header(), service->store().patch_levels(), digest);
+  digest = service->digest();
+  const spherelet::v1::Info info = make_info(service->header(), service->patch_levels(), digest);
   info_json = to_json(info);
   info_proto = info.SerializeAsString();
 }

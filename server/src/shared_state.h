@@ -38,7 +38,7 @@ struct SharedState {
   std::shared_ptr<spdlog::logger> log;  // null with --quiet
 
   // Made once: the forest does not change while it is served.
-  std::string digest;  // ForestStore::digest()
+  std::string digest;  // ForestService::digest()
   std::string info_json, info_proto;
 
   std::atomic<bool> stopping{false};

@@ -88,6 +88,11 @@ bool ForestService::sparse_elevation() const {
   return engine_->points != nullptr;
 }
 
+bool ForestService::has_patch(TriangleId id) const {
+  return id.valid() && store_->is_patch_level(id.level()) &&
+         id.root_index() < base_shape(header().shape).root_count();
+}
+
 // --- the region rule ---------------------------------------------------------------------------
 
 // One bound's choice, level by level. The depth-first rule: a patch triangle that meets the box

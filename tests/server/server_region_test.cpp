@@ -173,7 +173,7 @@ TEST(ServerRegionTest, TheCheckCatchesAStreamThatLacksItsFinestPatches) {
   World& w = world();
   Client c(w.server.port());
   auto patches = fetch(c, query(kBoxes[3].box, 1));
-  const int finest = test_service()->store().patch_levels().back();
+  const int finest = test_service()->patch_levels().back();
   std::erase_if(patches, [&](const spherelet::v1::Patch& p) {
     return TriangleId::from_raw(p.id()).level() == finest;
   });

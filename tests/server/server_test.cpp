@@ -46,11 +46,11 @@ std::string name_at(int level, uint32_t root = 7) {
 }
 // The test forest's second-finest patch level (patch levels depend on its level and band).
 int patch_level() {
-  const auto& levels = test_service()->store().patch_levels();
+  const auto& levels = test_service()->patch_levels();
   return levels[levels.size() - 2];
 }
 int non_patch_level() {
-  const auto& levels = test_service()->store().patch_levels();
+  const auto& levels = test_service()->patch_levels();
   for (int l = 0;; ++l) {
     if (std::find(levels.begin(), levels.end(), l) == levels.end()) return l;
   }
@@ -97,20 +97,20 @@ TEST(ServerTest, InfoDescribesTheForestAsJsonInTheSchemaMapping) {
   const json info = json::parse(r.body);
   const ForestHeader& h = test_service()->header();
   EXPECT_EQ(info["api_version"], "spherelet.v1");
-  EXPECT_EQ(info["forest_version"], test_service()->store().digest());
+  EXPECT_EQ(info["forest_version"], test_service()->digest());
   EXPECT_EQ(info["shape"], "icosahedron");
   EXPECT_EQ(info["basis"], "lifted-butterfly");
   EXPECT_EQ(info["lifting_integrals"], "local");  // what build_forest writes by default
   EXPECT_EQ(info["level"], kLevel);
   EXPECT_EQ(info["units"], "m");
-  EXPECT_EQ(info["patch_levels"], json(test_service()->store().patch_levels()));
+  EXPECT_EQ(info["patch_levels"], json(test_service()->patch_levels()));
   EXPECT_EQ(info["root_lambda"].size(), h.root_lambda.size());
   EXPECT_DOUBLE_EQ(info["root_lambda"][0].get<double>(), h.root_lambda[0]);
   EXPECT_DOUBLE_EQ(info["quantum"].get<double>(), h.quantum);
   EXPECT_EQ(info["min_max_error"], 0);
   EXPECT_TRUE(info["representation_error"].contains("rms"));
   EXPECT_TRUE(info["dataset"].get<std::string>().find("etopo60") != std::string::npos);
-  EXPECT_EQ(r.header("etag"), "\"" + test_service()->store().digest() + "-info\"");
+  EXPECT_EQ(r.header("etag"), "\"" + test_service()->digest() + "-info\"");
 }
 
 TEST(ServerTest, InfoAsProtobufParsesAsInfo) {
@@ -171,7 +171,7 @@ TEST(ServerTest, PatchEtagGivesNotModified) {
   ASSERT_EQ(first.status, 200);
   const std::string etag = first.header("etag");
   ASSERT_FALSE(etag.empty());
-  EXPECT_NE(etag.find(test_service()->store().digest()), std::string::npos);
+  EXPECT_NE(etag.find(test_service()->digest()), std::string::npos);
   const Reply again = c.get("/v1/patch/05", {{"If-None-Match", etag}});
   EXPECT_EQ(again.status, 304);
   EXPECT_TRUE(again.body.empty());

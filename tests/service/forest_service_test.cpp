@@ -445,6 +445,55 @@ TEST(ForestService, ElevationUsesTheLiftingRuleTheFileRecords) {
   }
 }
 
+// has_patch answers what patch() would, without cutting: at every level down to one past the
+// finest, for the first and last face below every possible root (the hemisphere has fewer roots
+// than a triangle id can name), and for an invalid id.
+TEST(ForestService, HasPatchIsWhetherPatchFindsOne) {
+  for (ShapeKind shape : {ShapeKind::kIcosahedron, ShapeKind::kHemisphere}) {
+    const ForestService& s = *fixture(Basis::kLinear, shape).service;
+    const int L = s.header().level;
+    const uint32_t roots = base_shape(shape).root_count();
+    size_t found = 0;
+    for (int level = 0; level <= L + 1; ++level) {
+      const uint64_t per_root = uint64_t{1} << (2 * level);
+      for (uint32_t r = 0; r < TriangleId::kMaxRoots; ++r) {
+        for (uint64_t i : {r * per_root, (r + 1) * per_root - 1}) {
+          const TriangleId id = TriangleId::from_index(level, i);
+          SCOPED_TRACE(id.to_string());
+          EXPECT_EQ(s.has_patch(id), s.patch(id).has_value());
+          found += s.has_patch(id) ? 1 : 0;
+          const bool patch_level = std::find(s.patch_levels().begin(), s.patch_levels().end(),
+                                             level) != s.patch_levels().end() &&
+                                   level < L;
+          EXPECT_EQ(s.has_patch(id), patch_level && r < roots);
+        }
+      }
+    }
+    EXPECT_GT(found, 0u);
+    EXPECT_FALSE(s.has_patch(TriangleId()));
+  }
+}
+
+// digest() and patch_levels() are the store's: the same file opened twice has one digest, another
+// file another; the patch levels run coarse to fine from the roots.
+TEST(ForestService, DigestAndPatchLevelsAreTheStores) {
+  const Fixture& f = fixture(Basis::kLinear);
+  const ForestService& s = *f.service;
+  EXPECT_EQ(s.digest(), s.store().digest());
+  EXPECT_FALSE(s.digest().empty());
+  std::string error;
+  const auto again = ForestService::open(f.path, &error);
+  ASSERT_TRUE(again) << error;
+  EXPECT_EQ(again->digest(), s.digest());
+  EXPECT_NE(fixture(Basis::kButterfly).service->digest(), s.digest());
+  EXPECT_EQ(s.patch_levels(), s.store().patch_levels());
+  ASSERT_FALSE(s.patch_levels().empty());
+  EXPECT_EQ(s.patch_levels().front(), 0);
+  EXPECT_TRUE(std::is_sorted(s.patch_levels().begin(), s.patch_levels().end()));
+  EXPECT_EQ(std::adjacent_find(s.patch_levels().begin(), s.patch_levels().end()),
+            s.patch_levels().end());
+}
+
 TEST(ForestService, OpenFailsWithMissingFile) {
   std::string error;
   EXPECT_FALSE(ForestService::open("/nonexistent/x.forest", &error));

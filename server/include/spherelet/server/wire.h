@@ -18,7 +18,7 @@ namespace spherelet::server {
 // The Patch message of one stored patch: its coefficient bytes and bound codes copied verbatim.
 spherelet::v1::Patch to_proto(const PatchView& patch, double quantum);
 
-// The Info message of a served forest (digest = ForestStore::digest()).
+// The Info message of a served forest (digest = ForestService::digest()).
 spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
                               const std::string& digest);
 

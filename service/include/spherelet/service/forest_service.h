@@ -33,7 +33,14 @@ class ForestService {
 
   const ForestStore& store() const { return *store_; }
   const ForestHeader& header() const { return store_->header(); }
+  // The store's digest (ForestStore::digest): the forest's version, for ETags.
+  const std::string& digest() const { return store_->digest(); }
+  // The patch levels, coarse to fine (ForestStore::patch_levels).
+  const std::vector<int>& patch_levels() const { return store_->patch_levels(); }
 
+  // Whether patch(id) has a patch, without cutting it (so that a 304 costs nothing): `id` is a
+  // face of the shape at a patch level.
+  bool has_patch(TriangleId id) const;
   // The patch of `id`, or nullopt if `id` is not a patch triangle of this forest.
   std::optional<PatchView> patch(TriangleId id) const { return store_->patch(id); }
 
