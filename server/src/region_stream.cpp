@@ -2,36 +2,10 @@
 
 #include <stdexcept>
 
+#include "spherelet/server/patch_body.h"
 #include "spherelet/server/wire.h"
 
 namespace spherelet::server {
-
-PatchCache::Value patch_body(SharedState& state, TriangleId id, bool gzip) {
-  const uint64_t key = PatchCache::key(id.raw(), gzip);
-  if (auto hit = state.cache.find(key)) {
-    state.metrics.patch_cache_hit();
-    return hit;
-  }
-  state.metrics.patch_cache_miss();
-  PatchCache::Value identity = gzip ? state.cache.find(PatchCache::key(id.raw(), false)) : nullptr;
-  if (identity == nullptr) {
-    const std::optional<PatchView> view = state.service->patch(id);
-    if (!view) return nullptr;
-    auto entry = std::make_shared<PatchCache::Entry>();
-    entry->body = to_proto(*view, state.service->header().quantum).SerializeAsString();
-    identity = entry;
-    state.cache.insert(PatchCache::key(id.raw(), false), identity);
-    if (!gzip) return identity;
-  }
-  // Packed varints compress little: keep the gzip form only where it saves a twentieth.
-  std::string gz = gzip_compress(identity->body, 6);
-  PatchCache::Value value = identity;
-  if (gz.size() * 20 < identity->body.size() * 19) {
-    value = std::make_shared<const PatchCache::Entry>(PatchCache::Entry{std::move(gz), true});
-  }
-  state.cache.insert(key, value);
-  return value;
-}
 
 RegionStream::RegionStream(std::shared_ptr<SharedState> state, LatLonBox box, double max_error,
                            std::optional<double> have, bool gzip)
@@ -60,7 +34,8 @@ bool RegionStream::next(std::string& chunk) {
       next_ = 0;
       if (!walk_->next(ids_)) break;  // the next level is chosen only when it is needed
     }
-    const PatchCache::Value body = patch_body(*state_, ids_[next_++], false);
+    const PatchCache::Value body =
+        patch_body(*state_->service, ids_[next_++], false, state_->cache, state_->metrics);
     if (body == nullptr) throw std::logic_error("region selected a triangle without a patch");
     append_delimited(body->body, raw);
     ++sent_;

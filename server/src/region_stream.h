@@ -42,8 +42,4 @@ class RegionStream : public ChunkSource {
   bool first_ = true;
 };
 
-// The serialized Patch of `id` in the requested encoding, through the cache; nullptr if `id`
-// is not a patch triangle. gzip is used only where it makes the body smaller (Entry::gzip).
-PatchCache::Value patch_body(SharedState& state, TriangleId id, bool gzip);
-
 }  // namespace spherelet::server

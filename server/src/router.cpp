@@ -9,6 +9,7 @@
 #include "region_stream.h"
 #include "spherelet/server/api_error.h"
 #include "spherelet/server/gzip.h"
+#include "spherelet/server/patch_body.h"
 #include "spherelet/server/query.h"
 #include "spherelet/server/wire.h"
 
@@ -152,14 +153,14 @@ Reply patch(SharedState& state, const Request& req, const QueryParams& params,
   reply.response.set(http::field::cache_control, bsv(kImmutable));
   reply.response.set(http::field::vary, "Accept-Encoding");
   if (json) {
-    const std::optional<PatchView> view = state.service->patch(id);
-    if (!view) throw no_patch(id);
-    set_body(reply, kJson, to_json(to_proto(*view, state.service->header().quantum)));
+    const std::optional<spherelet::v1::Patch> message = patch_message(*state.service, id);
+    if (!message) throw no_patch(id);
+    set_body(reply, kJson, to_json(*message));
     reply.response.set(http::field::etag, tag);
     maybe_gzip(reply, req);
     return reply;
   }
-  const PatchCache::Value body = patch_body(state, id, gzip);
+  const PatchCache::Value body = patch_body(*state.service, id, gzip, state.cache, state.metrics);
   if (body == nullptr) throw no_patch(id);
   set_body(reply, kProtobuf, body->body);
   if (body->gzip) reply.response.set(http::field::content_encoding, "gzip");

@@ -20,6 +20,12 @@ spherelet::v1::Patch to_proto(const PatchView& patch, double quantum) {
   return p;
 }
 
+std::optional<spherelet::v1::Patch> patch_message(const ForestService& service, TriangleId id) {
+  const std::optional<PatchView> view = service.patch(id);
+  if (!view) return std::nullopt;
+  return to_proto(*view, service.header().quantum);
+}
+
 spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
                               const std::string& digest) {
   spherelet::v1::Info info;

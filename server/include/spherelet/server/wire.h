@@ -5,6 +5,7 @@
 // the JSON bodies (protobuf's canonical JSON mapping with the proto field names; errors as
 // {"error":{"code":"...","message":"..."}}).
 
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -17,6 +18,9 @@ namespace spherelet::server {
 
 // The Patch message of one stored patch: its coefficient bytes and bound codes copied verbatim.
 spherelet::v1::Patch to_proto(const PatchView& patch, double quantum);
+// The Patch message of patch `id` of `service`, with the forest's quantum; nullopt if `id` is not
+// a patch triangle. Both encodings of /v1/patch (protobuf through patch_body.h, JSON) start here.
+std::optional<spherelet::v1::Patch> patch_message(const ForestService& service, TriangleId id);
 
 // The Info message of a served forest (digest = ForestService::digest()).
 spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
