@@ -149,7 +149,7 @@ bool one_request(std::string_view& rest) {
     }
     if (ec) {
       // The session answers one error (400, 413 or 431) and closes.
-      s::Reply reply = s::error_reply(400, "bad_request", "malformed: " + ec.message(), 11);
+      s::Reply reply = s::error_reply(400, "bad_request", "malformed: " + ec.message(), s::kHttp11);
       run_reply(reply);
       return false;
     }

@@ -19,6 +19,9 @@ namespace http = boost::beast::http;
 namespace net = boost::asio;
 using tcp = boost::asio::ip::tcp;
 
+// HTTP/1.1 in Beast's numbering of versions (10 * major + minor).
+inline constexpr unsigned kHttp11 = 11;
+
 using Request = http::request<http::string_body>;
 using Response = http::response<http::string_body>;
 

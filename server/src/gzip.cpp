@@ -11,6 +11,9 @@ namespace {
 
 // windowBits 15 + 16 selects the gzip wrapper rather than zlib's own (RFC 1950).
 constexpr int kGzipWindow = 15 + 16;
+constexpr int kMemLevel = 8;             // zlib's default (deflateInit's)
+constexpr size_t kInflateChunk = 16384;  // bytes inflated per call
+constexpr size_t kDeflateSlack = 32;     // a margin beyond deflateBound
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -82,7 +85,7 @@ bool gzip_decompress(std::string_view gz, std::string& out, size_t max_size) {
   z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(gz.data()));
   z.avail_in = static_cast<uInt>(gz.size());
   int rc = Z_OK;
-  char buffer[16384];
+  char buffer[kInflateChunk];
   while (rc == Z_OK) {
     z.next_out = reinterpret_cast<Bytef*>(buffer);
     z.avail_out = sizeof buffer;
@@ -102,7 +105,8 @@ struct GzipStream::State {
 };
 
 GzipStream::GzipStream(int level) : state_(std::make_unique<State>()) {
-  if (deflateInit2(&state_->z, level, Z_DEFLATED, kGzipWindow, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+  if (deflateInit2(&state_->z, level, Z_DEFLATED, kGzipWindow, kMemLevel, Z_DEFAULT_STRATEGY) !=
+      Z_OK) {
     throw std::runtime_error("zlib: deflateInit2 failed");
   }
 }
@@ -128,7 +132,7 @@ std::string GzipStream::run(std::string_view data, int flush) {
   z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
   z.avail_in = static_cast<uInt>(data.size());
   // deflateBound covers the whole input plus the flush marker and trailer.
-  out.resize(deflateBound(&z, static_cast<uLong>(data.size())) + 32);
+  out.resize(deflateBound(&z, static_cast<uLong>(data.size())) + kDeflateSlack);
   size_t used = 0;
   for (;;) {
     z.next_out = reinterpret_cast<Bytef*>(out.data() + used);

@@ -17,8 +17,10 @@ std::string frame_chunk(const std::string& data) {
   return out;
 }
 
-constexpr size_t kMaxDrain = 1 << 20;
-constexpr size_t kLogTarget = 200;
+constexpr size_t kMaxDrain = 1 << 20;     // bytes read and dropped after a half-close, at most
+constexpr size_t kLogTarget = 200;        // characters of the target kept for the log
+constexpr size_t kFirstRead = 16 * 1024;  // the first read of a request, at most
+constexpr auto kDrainTimeout = std::chrono::seconds(1);  // for the client to stop sending
 
 }  // namespace
 
@@ -41,7 +43,7 @@ void HttpSession::run() {
       self->started_ = std::chrono::steady_clock::now();
       self->method_ = "-";
       self->target_ = "-";
-      Reply reply = error_reply(503, "overloaded", "too many connections; retry later", 11);
+      Reply reply = error_reply(503, "overloaded", "too many connections; retry later", kHttp11);
       reply.response.keep_alive(false);
       self->send(std::move(reply));
       return;
@@ -64,7 +66,7 @@ void HttpSession::do_read() {
   idle_ = true;
   stream_.expires_after(state_->options.idle_timeout);
   stream_.async_read_some(
-      buffer_.prepare(16 * 1024),
+      buffer_.prepare(kFirstRead),
       beast::bind_front_handler(&HttpSession::on_first_bytes, shared_from_this()));
 }
 
@@ -105,7 +107,7 @@ void HttpSession::on_read(beast::error_code ec, size_t) {
     } else if (ec.category() != http::make_error_code(http::error::bad_target).category()) {
       return close();  // a socket error: nobody to answer
     }
-    Reply reply = error_reply(status, code, message, 11);
+    Reply reply = error_reply(status, code, message, kHttp11);
     reply.response.keep_alive(false);
     return send(std::move(reply));
   }
@@ -245,7 +247,7 @@ void HttpSession::close() {
   beast::error_code ec;
   stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
   if (ec) return;
-  stream_.expires_after(std::chrono::seconds(1));
+  stream_.expires_after(kDrainTimeout);
   stream_.async_read_some(net::buffer(drain_),
                           beast::bind_front_handler(&HttpSession::on_drained, shared_from_this()));
 }

@@ -66,7 +66,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   bool stopping_ = false;  // stop() was called
   bool closed_ = false;
   size_t drained_ = 0;
-  char drain_[4096];
+  static constexpr size_t kDrainBuffer = 4096;
+  char drain_[kDrainBuffer];
 };
 
 }  // namespace spherelet::server

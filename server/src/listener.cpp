@@ -79,7 +79,7 @@ void Listener::start_session(tcp::socket socket) {
 // Out of file descriptors and the like: wait a little rather than spin.
 void Listener::retry_later(beast::error_code ec) {
   if (state_->log) state_->log->warn("accept: {}", ec.message());
-  retry_.expires_after(std::chrono::milliseconds(50));
+  retry_.expires_after(kRetryAfter);
   retry_.async_wait([self = shared_from_this()](beast::error_code e) {
     if (!e && self->acceptor_.is_open()) self->do_accept();
   });

@@ -3,6 +3,7 @@
 // Listener: accepts connections and starts a session for each (Beast chat-multi's listener), on
 // a strand of its own per connection. Beyond the connection limit a session only answers 503.
 
+#include <chrono>
 #include <memory>
 
 #include "beast.h"
@@ -28,6 +29,8 @@ class Listener : public std::enable_shared_from_this<Listener> {
 
   // At most this many connections taken at once (the kernel's usual backlog, SOMAXCONN).
   static constexpr size_t kMaxBatch = 4096;
+  // How long to wait after a failed accept (out of file descriptors and the like).
+  static constexpr auto kRetryAfter = std::chrono::milliseconds(50);
 
   net::io_context& ioc_;
   tcp::acceptor acceptor_;

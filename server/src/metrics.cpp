@@ -6,6 +6,8 @@
 namespace spherelet::server {
 namespace {
 
+constexpr double kSecondsPerMicrosecond = 1e-6;
+
 void append_line(std::string& out, const char* format, auto... args) {
   char line[256];
   const int n = std::snprintf(line, sizeof line, format, args...);
@@ -48,7 +50,7 @@ void Metrics::record(Endpoint endpoint, unsigned status, uint64_t bytes_sent,
   PerEndpoint& e = endpoints_[static_cast<size_t>(endpoint)];
   constexpr auto kRelaxed = std::memory_order_relaxed;
   e.requests[status_index(status)].fetch_add(1, kRelaxed);
-  const double seconds = static_cast<double>(latency.count()) * 1e-6;
+  const double seconds = static_cast<double>(latency.count()) * kSecondsPerMicrosecond;
   size_t bucket = 0;
   while (bucket < kBuckets.size() && seconds > kBuckets[bucket]) ++bucket;
   e.buckets[bucket].fetch_add(1, kRelaxed);
@@ -94,9 +96,9 @@ std::string Metrics::render() const {
                   "%llu\n",
                   name.c_str(), le, static_cast<unsigned long long>(cumulative));
     }
-    append_line(out, "spherelet_http_request_duration_seconds_sum{endpoint=\"%s\"} %.6f\n",
-                name.c_str(),
-                static_cast<double>(endpoints_[i].latency_us_sum.load(kRelaxed)) * 1e-6);
+    append_line(
+        out, "spherelet_http_request_duration_seconds_sum{endpoint=\"%s\"} %.6f\n", name.c_str(),
+        static_cast<double>(endpoints_[i].latency_us_sum.load(kRelaxed)) * kSecondsPerMicrosecond);
     append_line(out, "spherelet_http_request_duration_seconds_count{endpoint=\"%s\"} %llu\n",
                 name.c_str(), static_cast<unsigned long long>(cumulative));
   }

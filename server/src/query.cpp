@@ -9,6 +9,9 @@
 namespace spherelet::server {
 namespace {
 
+constexpr double kMaxLatitude = 90;    // degrees north and south
+constexpr double kMaxLongitude = 180;  // degrees east and west
+
 int hex_value(char c) {
   if (c >= '0' && c <= '9') return c - '0';
   if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -137,35 +140,44 @@ double parse_max_error(std::string_view text, std::string_view what) {
 
 double parse_latitude(std::string_view text) {
   const double lat = parse_finite(text, "lat");
-  if (lat < -90 || lat > 90) throw bad_parameter("lat", "outside [-90, 90]: " + quoted(text));
+  if (lat < -kMaxLatitude || lat > kMaxLatitude) {
+    throw bad_parameter("lat", "outside [-90, 90]: " + quoted(text));
+  }
   return lat;
 }
 
 double parse_longitude(std::string_view text) {
   const double lon = parse_finite(text, "lon");
-  if (lon < -180 || lon > 180) {
+  if (lon < -kMaxLongitude || lon > kMaxLongitude) {
     throw bad_parameter("lon", "outside [-180, 180]: " + quoted(text));
   }
   return lon;
 }
 
 LatLonBox parse_bbox(std::string_view text) {
-  double v[4];
-  static constexpr const char* kNames[4] = {"bbox west", "bbox south", "bbox east", "bbox north"};
-  for (int i = 0; i < 4; ++i) {
+  constexpr int kNumbers = 4;  // west,south,east,north
+  double v[kNumbers];
+  static constexpr const char* kNames[kNumbers] = {"bbox west", "bbox south", "bbox east",
+                                                   "bbox north"};
+  for (int i = 0; i < kNumbers; ++i) {
+    const bool last = i == kNumbers - 1;
     const size_t comma = text.find(',');
-    if ((i < 3) != (comma != std::string_view::npos)) {
+    if (last == (comma != std::string_view::npos)) {
       throw bad_parameter("bbox", "expected four numbers west,south,east,north");
     }
     v[i] = parse_finite(text.substr(0, comma), kNames[i]);
-    text = i < 3 ? text.substr(comma + 1) : std::string_view{};
+    text = last ? std::string_view{} : text.substr(comma + 1);
   }
   LatLonBox box{v[0], v[1], v[2], v[3]};
   for (double lon : {box.west, box.east}) {
-    if (lon < -180 || lon > 180) throw bad_parameter("bbox", "longitude outside [-180, 180]");
+    if (lon < -kMaxLongitude || lon > kMaxLongitude) {
+      throw bad_parameter("bbox", "longitude outside [-180, 180]");
+    }
   }
   for (double lat : {box.south, box.north}) {
-    if (lat < -90 || lat > 90) throw bad_parameter("bbox", "latitude outside [-90, 90]");
+    if (lat < -kMaxLatitude || lat > kMaxLatitude) {
+      throw bad_parameter("bbox", "latitude outside [-90, 90]");
+    }
   }
   if (box.south > box.north) throw bad_parameter("bbox", "south > north");
   return box;

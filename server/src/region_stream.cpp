@@ -10,7 +10,7 @@ namespace spherelet::server {
 RegionStream::RegionStream(std::shared_ptr<SharedState> state, LatLonBox box, double max_error,
                            std::optional<double> have, bool gzip)
     : state_(std::move(state)), box_(box), max_error_(max_error), have_(have) {
-  if (gzip) gzip_ = std::make_unique<GzipStream>(1);
+  if (gzip) gzip_ = std::make_unique<GzipStream>(kGzipLevel);
 }
 
 void RegionStream::prepare(Response& head) {
@@ -24,8 +24,8 @@ bool RegionStream::next(std::string& chunk) {
   chunk.clear();
   if (done_) return false;
   // A small first chunk gets the coarse patches to the client soonest.
-  const size_t target =
-      first_ ? state_->options.region_chunk_bytes / 8 : state_->options.region_chunk_bytes;
+  const size_t target = first_ ? state_->options.region_chunk_bytes / kFirstChunkDivisor
+                               : state_->options.region_chunk_bytes;
   first_ = false;
   std::string raw;
   while (raw.size() < target) {

@@ -33,6 +33,11 @@ class RegionStream : public ChunkSource {
   LatLonBox box_;
   double max_error_;
   std::optional<double> have_;
+  // zlib's fastest level: a region stream is compressed as it is sent, for every request.
+  static constexpr int kGzipLevel = 1;
+  // The first chunk's share of region_chunk_bytes: 1/kFirstChunkDivisor.
+  static constexpr size_t kFirstChunkDivisor = 8;
+
   std::unique_ptr<GzipStream> gzip_;
   std::unique_ptr<RegionWalk> walk_;
   std::vector<TriangleId> ids_;  // the levels chosen so far, not yet all sent

@@ -22,7 +22,14 @@ constexpr std::string_view kProtobufInfo =
     "application/x-protobuf; messageType=\"spherelet.v1.Info\"";
 constexpr std::string_view kProtobufStream =
     "application/x-protobuf; messageType=\"spherelet.v1.Patch\"; delimited=true";
-constexpr std::string_view kImmutable = "public, max-age=31536000, immutable";
+constexpr std::string_view kImmutable = "public, max-age=31536000, immutable";  // a year
+constexpr std::string_view kCacheADay = "public, max-age=86400";
+constexpr std::string_view kPreflightMaxAge = "86400";  // seconds: a day
+constexpr std::string_view kServerName = "spherelet/0.1";
+constexpr std::string_view kPatchPrefix = "/v1/patch/";  // then the triangle's name
+// FNV-1a, 64 bits: the offset basis and the prime.
+constexpr uint64_t kFnvOffset = 1469598103934665603ull;
+constexpr uint64_t kFnvPrime = 1099511628211ull;
 constexpr size_t kGzipMin = 1024;         // smaller bodies are not worth a gzip header
 constexpr size_t kGzipInline = 64 << 10;  // bigger ones are compressed on the CPU pool
 
@@ -174,8 +181,8 @@ std::string region_tag(SharedState& state, const LatLonBox& box, double e,
   char text[256];
   std::snprintf(text, sizeof text, "%.17g,%.17g,%.17g,%.17g;%.17g;%.17g;%d", box.west, box.south,
                 box.east, box.north, e, have.value_or(-1), gzip ? 1 : 0);
-  uint64_t h = 1469598103934665603ull;  // FNV-1a
-  for (const char* p = text; *p != '\0'; ++p) h = (h ^ static_cast<uint8_t>(*p)) * 1099511628211ull;
+  uint64_t h = kFnvOffset;
+  for (const char* p = text; *p != '\0'; ++p) h = (h ^ static_cast<uint8_t>(*p)) * kFnvPrime;
   char hex[32];
   std::snprintf(hex, sizeof hex, "region-%016" PRIx64, h);
   return etag(state, hex);
@@ -191,11 +198,10 @@ Reply region(const std::shared_ptr<SharedState>& state, const Request& req,
   if (const auto why = check_box(box)) throw bad_request("bad_parameter", "bbox: " + *why);
   const bool gzip = accepts_gzip(header(req, http::field::accept_encoding));
   const std::string tag = region_tag(*state, box, e, have, gzip);
-  constexpr std::string_view kCache = "public, max-age=86400";
-  if (none_match(req, tag)) return not_modified(req, Endpoint::kRegion, tag, kCache);
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kRegion, tag, kCacheADay);
   Reply reply = make_reply(req, Endpoint::kRegion, http::status::ok);
   reply.response.set(http::field::content_type, bsv(kProtobufStream));
-  reply.response.set(http::field::cache_control, bsv(kCache));
+  reply.response.set(http::field::cache_control, bsv(kCacheADay));
   reply.response.set(http::field::etag, tag);
   reply.response.set(http::field::vary, "Accept-Encoding");
   if (gzip) reply.response.set(http::field::content_encoding, "gzip");
@@ -221,7 +227,7 @@ Reply elevation(SharedState& state, const Request& req, const QueryParams& param
                          {"units", state.service->header().units}};
   Reply reply = make_reply(req, Endpoint::kElevation, http::status::ok);
   set_body(reply, kJson, body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-  reply.response.set(http::field::cache_control, "public, max-age=86400");
+  reply.response.set(http::field::cache_control, bsv(kCacheADay));
   return reply;
 }
 
@@ -303,13 +309,13 @@ Reply options_reply(const Request& req) {
   reply.response.set(http::field::access_control_allow_methods, "GET, HEAD, OPTIONS");
   reply.response.set(http::field::access_control_allow_headers,
                      "If-None-Match, Accept-Encoding, Content-Type");
-  reply.response.set(http::field::access_control_max_age, "86400");
+  reply.response.set(http::field::access_control_max_age, bsv(kPreflightMaxAge));
   return reply;
 }
 
 Endpoint endpoint_of(std::string_view path) {
   if (path == "/v1/info") return Endpoint::kInfo;
-  if (path.starts_with("/v1/patch/")) return Endpoint::kPatch;
+  if (path.starts_with(kPatchPrefix)) return Endpoint::kPatch;
   if (path == "/v1/region") return Endpoint::kRegion;
   if (path == "/v1/elevation") return Endpoint::kElevation;
   if (path == "/healthz") return Endpoint::kHealthz;
@@ -335,7 +341,7 @@ Reply route(const std::shared_ptr<SharedState>& state, const Request& req) {
     case Endpoint::kInfo:
       return info(*state, req, params);
     case Endpoint::kPatch:
-      return patch(*state, req, params, target.path.substr(10));
+      return patch(*state, req, params, target.path.substr(kPatchPrefix.size()));
     case Endpoint::kRegion:
       return region(state, req, params);
     case Endpoint::kElevation:
@@ -365,10 +371,19 @@ Reply error_reply(unsigned status, std::string_view code, std::string_view messa
 
 namespace {
 
+// What header_size adds to the method and the target: " HTTP/1.1\r\n" and the empty line that
+// ends the header (not the space between method and target); and to each field's name and value:
+// ": " and "\r\n".
+constexpr size_t kRequestLineFraming =
+    std::string_view(" HTTP/1.1\r\n").size() + std::string_view("\r\n").size();
+constexpr size_t kFieldFraming = std::string_view(": \r\n").size();
+
 // The size of the request line and headers as sent, but for optional whitespace.
 size_t header_size(const Request& req) {
-  size_t n = req.method_string().size() + req.target().size() + 13;  // " HTTP/1.1\r\n", "\r\n"
-  for (const auto& field : req) n += field.name_string().size() + field.value().size() + 4;
+  size_t n = req.method_string().size() + req.target().size() + kRequestLineFraming;
+  for (const auto& field : req) {
+    n += field.name_string().size() + field.value().size() + kFieldFraming;
+  }
   return n;
 }
 
@@ -419,13 +434,15 @@ Reply handle_request(const std::shared_ptr<SharedState>& state, const Request& r
 
 void finalize(Reply& reply) {
   Response& res = reply.response;
-  res.set(http::field::server, "spherelet/0.1");
+  res.set(http::field::server, bsv(kServerName));
   res.set(http::field::access_control_allow_origin, "*");
   res.set(http::field::access_control_expose_headers,
           "ETag, Content-Encoding, Content-Length, X-Spherelet-Patch-Count");
   if (!res.chunked()) {
-    const auto s = res.result_int();
-    if (s != 304 && s != 204) res.content_length(res.body().size());
+    const http::status s = res.result();
+    if (s != http::status::not_modified && s != http::status::no_content) {
+      res.content_length(res.body().size());
+    }
   }
 }
 

@@ -13,6 +13,9 @@
 namespace spherelet::server {
 namespace {
 
+// How often a graceful stop looks whether every session has ended.
+constexpr auto kDrainPoll = std::chrono::milliseconds(10);
+
 int or_cores(int n) {
   if (n > 0) return n;
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -61,7 +64,7 @@ struct Server::Impl {
       ioc.stop();
       return;
     }
-    drain.expires_after(std::chrono::milliseconds(10));
+    drain.expires_after(kDrainPoll);
     drain.async_wait([this](beast::error_code) { poll_drained(); });
   }
 

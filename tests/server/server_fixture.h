@@ -38,6 +38,7 @@ using tcp = net::ip::tcp;
 
 inline constexpr const char* kEtopo60 = "NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE";
 inline constexpr int kLevel = 7;
+inline constexpr unsigned kHttp11 = 11;  // HTTP/1.1 in Beast's numbering (10 * major + minor)
 
 // A folder under /tmp, removed at exit.
 class TempDir {
@@ -144,7 +145,7 @@ class Client {
   }
   void send(http::verb method, const std::string& target,
             const std::map<std::string, std::string>& headers = {}) {
-    http::request<http::string_body> req{method, target, 11};
+    http::request<http::string_body> req{method, target, kHttp11};
     req.set(http::field::host, "127.0.0.1");
     for (const auto& [k, v] : headers) req.set(k, v);
     stream_.expires_after(std::chrono::seconds(10));

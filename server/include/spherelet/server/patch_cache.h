@@ -52,11 +52,13 @@ class PatchCache {
     std::unordered_map<uint64_t, std::list<std::pair<uint64_t, Value>>::iterator> index;
     size_t bytes = 0;
   };
-  // Fibonacci hashing: ids differ mostly in their high bits.
-  Shard& shard(uint64_t key) {
-    return shards_[(key * 0x9e3779b97f4a7c15ull >> 32) % shards_.size()];
-  }
-  static size_t cost(const Value& v) { return v->body.size() + 96; }
+  // Fibonacci hashing (2^64 / the golden ratio): ids differ mostly in their high bits.
+  static constexpr uint64_t kFibonacci = 0x9e3779b97f4a7c15ull;
+  Shard& shard(uint64_t key) { return shards_[(key * kFibonacci >> 32) % shards_.size()]; }
+  // What an entry costs besides its body: the Entry, its shared_ptr's control block, the list
+  // node and the index's (an estimate).
+  static constexpr size_t kEntryOverhead = 96;
+  static size_t cost(const Value& v) { return v->body.size() + kEntryOverhead; }
 
   size_t shard_capacity_;
   std::vector<Shard> shards_;
