@@ -2,8 +2,9 @@
 // sends on one connection. It is parsed as HttpSession parses it (Beast's request parser with the
 // server's header and body limits, one fresh parser per pipelined request), each request goes
 // through handle_request, and each reply's deferred work (a file read, gzip, a region stream's
-// chunks) runs as the CPU pool would run it. Invariants: no crash, no 500 (a 500 is a bug:
-// docs/http.md), every error is JSON, and no file outside the web folder is served.
+// chunks) runs through the session's own CPU steps (reply_work.h), in place of the CPU pool.
+// Invariants: no crash, no 500 (a 500 is a bug: docs/http.md), every error is JSON, no chunk of a
+// stream is empty (it would end the body early), and no file outside the web folder is served.
 
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 #include <string_view>
 
 #include "beast.h"
+#include "reply_work.h"
 #include "router.h"
 #include "shared_state.h"
 #include "spherelet/core/sphere.h"
@@ -90,20 +92,21 @@ World& world() {
   return w;
 }
 
-// What the session does with a reply: the CPU work, then the header and body as written.
+// What the session does with a reply: the CPU work, then the header and body as written (a
+// stream's body as its chunks are framed on the wire, cut after kMaxChunks).
 void run_reply(s::Reply& reply) {
   std::string body;
   try {
-    if (reply.finish) {
-      auto finish = std::move(reply.finish);
-      reply.finish = nullptr;
-      finish(reply);
+    std::string chunk;
+    bool more = s::prepare_reply(reply, chunk);
+    int chunks = 0;
+    while (more) {
+      check(!chunk.starts_with("0\r\n"));  // a piece of size 0 is the last chunk's framing
+      body += chunk;
+      if (++chunks == kMaxChunks) break;
+      more = s::next_chunk(*reply.stream, chunk);
     }
-    if (reply.stream) {
-      reply.stream->prepare(reply.response);
-      std::string chunk;
-      for (int i = 0; i < kMaxChunks && reply.stream->next(chunk); ++i) body += chunk;
-    }
+    if (reply.stream && !more) body += s::last_chunk(*reply.stream);
   } catch (...) {
     std::abort();  // the session would answer 500 or cut the stream: a bug either way
   }

@@ -1,21 +1,9 @@
 #include "http_session.h"
 
-#include <cstdio>
+#include "reply_work.h"
 
 namespace spherelet::server {
 namespace {
-
-// Framing of one HTTP/1.1 chunk (RFC 9112 7.1): size in hex, CRLF, data, CRLF.
-std::string frame_chunk(const std::string& data) {
-  char size[24];
-  const int n = std::snprintf(size, sizeof size, "%zx\r\n", data.size());
-  std::string out;
-  out.reserve(static_cast<size_t>(n) + data.size() + 2);
-  out.append(size, static_cast<size_t>(n));
-  out += data;
-  out += "\r\n";
-  return out;
-}
 
 constexpr size_t kMaxDrain = 1 << 20;     // bytes read and dropped after a half-close, at most
 constexpr size_t kLogTarget = 200;        // characters of the target kept for the log
@@ -142,16 +130,7 @@ void HttpSession::run_on_cpu_pool() {
   net::post(state_->cpu, [self = shared_from_this()] {
     Reply& r = self->reply_;
     try {
-      if (r.finish) {
-        auto finish = std::move(r.finish);
-        r.finish = nullptr;
-        finish(r);
-      }
-      if (r.stream) {
-        r.stream->prepare(r.response);
-        self->more_chunks_ = r.stream->next(self->chunk_);
-        if (self->more_chunks_) self->chunk_ = frame_chunk(self->chunk_);
-      }
+      self->more_chunks_ = prepare_reply(r, self->chunk_);
     } catch (...) {
       self->log_failure("failed");
       r = error_reply(500, "internal", "internal error", r.response.version(), r.endpoint);
@@ -180,7 +159,7 @@ void HttpSession::on_written(beast::error_code ec, size_t n) {
 }
 
 void HttpSession::write_next_chunk() {
-  if (!more_chunks_) chunk_ = "0\r\n" + reply_.stream->trailer() + "\r\n";  // the last chunk
+  if (!more_chunks_) chunk_ = last_chunk(*reply_.stream);
   stream_.expires_after(state_->options.write_timeout);
   net::async_write(stream_, net::buffer(chunk_),
                    beast::bind_front_handler(&HttpSession::on_chunk_written, shared_from_this()));
@@ -196,8 +175,7 @@ void HttpSession::on_chunk_written(beast::error_code ec, size_t n) {
 void HttpSession::build_next_chunk() {
   net::post(state_->cpu, [self = shared_from_this()] {
     try {
-      self->more_chunks_ = self->reply_.stream->next(self->chunk_);
-      if (self->more_chunks_) self->chunk_ = frame_chunk(self->chunk_);
+      self->more_chunks_ = next_chunk(*self->reply_.stream, self->chunk_);
     } catch (...) {
       self->log_failure("stream failed");
       self->chunk_failed_ = true;
