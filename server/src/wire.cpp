@@ -1,7 +1,13 @@
 #include "spherelet/server/wire.h"
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+#include <google/protobuf/util/delimited_message_util.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
+#include <cassert>
+#include <climits>
 #include <nlohmann/json.hpp>
 
 namespace spherelet::server {
@@ -57,27 +63,26 @@ spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>
 }
 
 void append_delimited(std::string_view message_bytes, std::string& out) {
-  uint64_t n = message_bytes.size();
-  while (n >= 0x80) {
-    out += static_cast<char>((n & 0x7f) | 0x80);
-    n >>= 7;
-  }
-  out += static_cast<char>(n);
+  using google::protobuf::io::CodedOutputStream;
+  // SerializeDelimitedToCodedStream's framing: WriteVarint32 of the size, then the message.
+  assert(message_bytes.size() <= INT_MAX);  // protobuf's bound on one message
+  const auto size = static_cast<uint32_t>(message_bytes.size());
+  const size_t at = out.size();
+  out.resize(at + CodedOutputStream::VarintSize32(size));
+  CodedOutputStream::WriteVarint32ToArray(size, reinterpret_cast<uint8_t*>(out.data() + at));
   out.append(message_bytes);
 }
 
-bool read_delimited(std::string_view& stream, std::string_view& record) {
-  uint64_t n = 0;
-  size_t i = 0;
-  for (int shift = 0;; shift += 7) {
-    if (i >= stream.size() || shift > 56) return false;
-    const auto byte = static_cast<uint8_t>(stream[i++]);
-    n |= uint64_t{byte & 0x7fu} << shift;
-    if ((byte & 0x80) == 0) break;
+bool read_delimited(std::string_view& stream, google::protobuf::MessageLite& message) {
+  message.Clear();
+  google::protobuf::io::ArrayInputStream input(
+      stream.data(), static_cast<int>(std::min<size_t>(stream.size(), INT_MAX)));
+  if (!google::protobuf::util::ParseDelimitedFromZeroCopyStream(&message, &input, nullptr)) {
+    return false;
   }
-  if (n > stream.size() - i) return false;
-  record = stream.substr(i, n);
-  stream.remove_prefix(i + n);
+  // ParseDelimitedFromZeroCopyStream's CodedInputStream, gone, has backed `input` up to the
+  // first byte it did not use: the record's end.
+  stream.remove_prefix(static_cast<size_t>(input.ByteCount()));
   return true;
 }
 

@@ -78,12 +78,8 @@ World& world() {
 // The stream's Patch messages, in order; fails the test on a malformed stream.
 std::vector<spherelet::v1::Patch> parse_stream(std::string_view body) {
   std::vector<spherelet::v1::Patch> patches;
-  std::string_view record;
-  while (read_delimited(body, record)) {
-    spherelet::v1::Patch p;
-    EXPECT_TRUE(p.ParseFromArray(record.data(), static_cast<int>(record.size())));
-    patches.push_back(std::move(p));
-  }
+  spherelet::v1::Patch p;
+  while (read_delimited(body, p)) patches.push_back(p);
   EXPECT_TRUE(body.empty()) << body.size() << " bytes left over";
   return patches;
 }
@@ -237,6 +233,38 @@ TEST(ServerRegionTest, HaveSendsOnlyWhatTheHolderOfTheCoarserStreamLacks) {
       EXPECT_LE(max_error_in_box(w, both, b.box, &inside), fine);
     }
   }
+}
+
+// The stream's bytes, split with a varint reader of the test's own (not wire.h's): each record is
+// its size as a base-128 varint and then, byte for byte, the body /v1/patch sends for that patch.
+TEST(ServerRegionTest, EachRecordIsThePatchBodyBehindItsSizeAsAVarint) {
+  Client c(world().server.port());
+  const Reply r = c.get(query(kBoxes[2].box, 100));
+  ASSERT_EQ(r.status, 200);
+  std::string_view rest = r.body;
+  size_t records = 0;
+  while (!rest.empty()) {
+    uint64_t n = 0;
+    size_t i = 0;
+    for (int shift = 0;; shift += 7) {
+      ASSERT_LT(i, rest.size()) << "a size cut short";
+      ASSERT_LE(shift, 63);
+      const auto byte = static_cast<uint8_t>(rest[i++]);
+      n |= uint64_t{byte & 0x7fu} << shift;
+      if ((byte & 0x80) == 0) break;
+    }
+    ASSERT_LE(n, rest.size() - i) << "a record cut short";
+    const std::string record(rest.substr(i, n));
+    rest.remove_prefix(i + n);
+    spherelet::v1::Patch p;
+    ASSERT_TRUE(p.ParseFromString(record));
+    const Reply body = c.get("/v1/patch/" + p.name());
+    ASSERT_EQ(body.status, 200) << p.name();
+    EXPECT_EQ(body.body, record) << p.name();
+    ++records;
+  }
+  EXPECT_GT(records, 3u);
+  EXPECT_EQ(r.header("x-spherelet-patch-count"), std::to_string(records));
 }
 
 TEST(ServerRegionTest, HaveEqualToMaxErrorIsAnEmptyStream) {

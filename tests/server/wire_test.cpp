@@ -1,8 +1,14 @@
 #include "spherelet/server/wire.h"
 
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+#include <google/protobuf/util/delimited_message_util.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 namespace spherelet::server {
 namespace {
@@ -33,44 +39,145 @@ TEST(WireTest, PatchCarriesTheStoredBytesVerbatim) {
   EXPECT_EQ(p.child_bounds(), std::string("\x00\x80\xff\x07", 4));
 }
 
-TEST(WireTest, DelimitedRecordsRoundTripAcrossVarintSizes) {
+// The reference for the framing, written here rather than taken from wire.cpp or protobuf: a
+// base-128 varint, least significant group first, the high bit set on every byte but the last.
+// Splits `stream` into its records; false if it does not end on a record's end.
+bool split_records(std::string_view stream, std::vector<std::string_view>& records,
+                   std::vector<size_t>* prefix_sizes = nullptr) {
+  while (!stream.empty()) {
+    uint64_t n = 0;
+    size_t i = 0;
+    for (int shift = 0;; shift += 7) {
+      if (i >= stream.size() || shift > 63) return false;
+      const auto byte = static_cast<uint8_t>(stream[i++]);
+      n |= uint64_t{byte & 0x7fu} << shift;
+      if ((byte & 0x80) == 0) break;
+    }
+    if (n > stream.size() - i) return false;
+    records.push_back(stream.substr(i, n));
+    if (prefix_sizes) prefix_sizes->push_back(i);
+    stream.remove_prefix(i + n);
+  }
+  return true;
+}
+
+// A Patch whose serialized size is exactly `bytes` (at least 2): coefficient bytes alone, behind
+// their tag and length.
+spherelet::v1::Patch patch_of_size(size_t bytes) {
+  spherelet::v1::Patch p;
+  for (size_t n = bytes - 2; n > 0; --n) {
+    p.set_coefficients(std::string(n, 'c'));
+    if (p.ByteSizeLong() == bytes) return p;
+  }
+  ADD_FAILURE() << "no Patch of " << bytes << " bytes";
+  return p;
+}
+
+TEST(WireTest, DelimitedRecordsAreTheSizeAsAVarintThenTheBytes) {
+  const std::vector<size_t> sizes = {0, 1, 127, 128, 300, 16383, 16384, 2097151, 2097152};
   std::string stream;
-  const std::vector<size_t> sizes = {0, 1, 127, 128, 300, 20000};
-  for (size_t n : sizes) append_delimited(std::string(n, 'x'), stream);
-  EXPECT_EQ(static_cast<uint8_t>(stream[0]), 0);  // an empty record is one zero byte
-  std::string_view rest = stream, record;
-  for (size_t n : sizes) {
-    ASSERT_TRUE(read_delimited(rest, record));
-    EXPECT_EQ(record.size(), n);
+  for (size_t n : sizes) append_delimited(std::string(n, static_cast<char>('a' + n % 26)), stream);
+  std::vector<std::string_view> records;
+  std::vector<size_t> prefixes;
+  ASSERT_TRUE(split_records(stream, records, &prefixes));
+  ASSERT_EQ(records.size(), sizes.size());
+  for (size_t k = 0; k < sizes.size(); ++k) {
+    SCOPED_TRACE(sizes[k]);
+    EXPECT_EQ(records[k], std::string(sizes[k], static_cast<char>('a' + sizes[k] % 26)));
+    // The shortest varint: one byte per 7 bits of the size.
+    const size_t expected = sizes[k] < (1u << 7)    ? 1
+                            : sizes[k] < (1u << 14) ? 2
+                            : sizes[k] < (1u << 21) ? 3
+                                                    : 4;
+    EXPECT_EQ(prefixes[k], expected);
+  }
+  // The bytes themselves for a few sizes (300 is the encoding guide's example).
+  const std::pair<size_t, std::string> known[] = {
+      {0, std::string(1, '\0')}, {1, "\x01"},       {127, "\x7f"},
+      {128, "\x80\x01"},         {300, "\xac\x02"}, {16384, "\x80\x80\x01"}};
+  for (const auto& [n, prefix] : known) {
+    std::string one;
+    append_delimited(std::string(n, 'z'), one);
+    EXPECT_EQ(one, prefix + std::string(n, 'z')) << n;
+  }
+  std::string appended = "kept";
+  append_delimited("x", appended);  // appends, never replaces
+  EXPECT_EQ(appended, "kept\x01x");
+}
+
+TEST(WireTest, DelimitedRecordsAreWhatProtobufWritesForTheMessage) {
+  for (size_t n : {8, 127, 128, 129, 16383, 16384, 100000}) {
+    SCOPED_TRACE(n);
+    const spherelet::v1::Patch p = patch_of_size(n);
+    std::string ours;
+    append_delimited(p.SerializeAsString(), ours);
+    std::string theirs;
+    {
+      google::protobuf::io::StringOutputStream out(&theirs);
+      ASSERT_TRUE(google::protobuf::util::SerializeDelimitedToZeroCopyStream(p, &out));
+    }
+    EXPECT_EQ(ours, theirs);
+    std::vector<std::string_view> records;
+    ASSERT_TRUE(split_records(ours, records));
+    ASSERT_EQ(records.size(), 1u);
+    EXPECT_EQ(records[0].size(), n);
+  }
+}
+
+TEST(WireTest, ReadDelimitedParsesEachRecordInTurn) {
+  std::vector<spherelet::v1::Patch> sent;
+  sent.push_back(spherelet::v1::Patch());  // an empty message: a record of size 0
+  sent.push_back(to_proto(sample_patch({1, 2, 3}), 1));
+  for (size_t n : {127, 128, 20000}) sent.push_back(patch_of_size(n));
+  std::string stream;
+  for (const auto& p : sent) append_delimited(p.SerializeAsString(), stream);
+  std::string_view rest = stream;
+  spherelet::v1::Patch back;
+  for (const auto& p : sent) {
+    ASSERT_TRUE(read_delimited(rest, back));
+    EXPECT_EQ(back.SerializeAsString(), p.SerializeAsString());
   }
   EXPECT_TRUE(rest.empty());
-  EXPECT_FALSE(read_delimited(rest, record));
+  EXPECT_FALSE(read_delimited(rest, back));
+  // A message read replaces what `back` held (fields are not merged).
+  std::string two;
+  append_delimited(to_proto(sample_patch({9}), 1).SerializeAsString(), two);
+  append_delimited(spherelet::v1::Patch().SerializeAsString(), two);
+  rest = two;
+  ASSERT_TRUE(read_delimited(rest, back));
+  EXPECT_EQ(back.name(), "07-03");
+  ASSERT_TRUE(read_delimited(rest, back));
+  EXPECT_EQ(back.name(), "");
 }
 
-TEST(WireTest, ReadDelimitedRefusesTruncatedRecordsAndLeavesThemUntouched) {
-  std::string stream;
-  append_delimited(std::string(300, 'y'), stream);
-  std::string_view cut = std::string_view(stream).substr(0, 100), record;
-  EXPECT_FALSE(read_delimited(cut, record));
-  EXPECT_EQ(cut.size(), 100u);
-  std::string_view lone = "\x80";  // a varint that never ends
-  EXPECT_FALSE(read_delimited(lone, record));
-  const std::string overlong(11, '\xff');
-  std::string_view o = overlong;
-  EXPECT_FALSE(read_delimited(o, record));
-}
-
-TEST(WireTest, DelimitedFramingIsProtobufs) {
-  spherelet::v1::Patch p = to_proto(sample_patch({1, 2, 3}), 1);
+TEST(WireTest, ReadDelimitedRefusesTruncatedOrMalformedRecordsAndLeavesThemUntouched) {
+  const spherelet::v1::Patch p = patch_of_size(300);
   std::string stream;
   append_delimited(p.SerializeAsString(), stream);
-  std::string_view rest = stream, record;
-  ASSERT_TRUE(read_delimited(rest, record));
   spherelet::v1::Patch back;
-  ASSERT_TRUE(back.ParseFromArray(record.data(), static_cast<int>(record.size())));
-  EXPECT_EQ(back.name(), "07-03");
-  // The prefix is the message size as a varint, as protobuf's writeDelimited puts it.
-  EXPECT_EQ(static_cast<size_t>(static_cast<uint8_t>(stream[0])), p.ByteSizeLong());
+  for (size_t cut : {size_t{1}, size_t{2}, size_t{100}, stream.size() - 1}) {
+    std::string_view part = std::string_view(stream).substr(0, cut);
+    EXPECT_FALSE(read_delimited(part, back)) << cut;
+    EXPECT_EQ(part.size(), cut);
+  }
+  std::string_view lone = "\x80";  // a varint that never ends
+  EXPECT_FALSE(read_delimited(lone, back));
+  EXPECT_EQ(lone.size(), 1u);
+  const std::string overlong(11, '\xff');
+  std::string_view o = overlong;
+  EXPECT_FALSE(read_delimited(o, back));
+  EXPECT_EQ(o.size(), 11u);
+  // A whole record whose bytes are not a Patch: field 9 (child_bounds) says 5 bytes, has 1.
+  const std::string bad = "\x03\x4a\x05\x00";
+  std::string_view b = bad;
+  EXPECT_FALSE(read_delimited(b, back));
+  EXPECT_EQ(b.size(), bad.size());
+  // A good record, then junk: the record is read, the junk stays.
+  std::string then_junk = stream + "\x80";
+  std::string_view j = then_junk;
+  ASSERT_TRUE(read_delimited(j, back));
+  EXPECT_EQ(back.SerializeAsString(), p.SerializeAsString());
+  EXPECT_EQ(j, "\x80");
 }
 
 TEST(WireTest, InfoMapsTheHeader) {

@@ -5,6 +5,8 @@
 // the JSON bodies (protobuf's canonical JSON mapping with the proto field names; errors as
 // {"error":{"code":"...","message":"..."}}).
 
+#include <google/protobuf/message_lite.h>
+
 #include <optional>
 #include <string>
 #include <string_view>
@@ -26,12 +28,16 @@ std::optional<spherelet::v1::Patch> patch_message(const ForestService& service, 
 spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
                               const std::string& digest);
 
-// Appends the message's size as a base-128 varint and then its bytes: one record of the region
-// stream (protobuf's standard length-delimited framing).
+// Appends one record of the region stream: a message already serialized (`message_bytes`, as the
+// patch cache holds it) behind its size as a varint, protobuf's length-delimited framing: the
+// bytes util::SerializeDelimitedToZeroCopyStream writes for the message itself (and Java's
+// writeDelimitedTo), without serializing it again. REQUIRES: message_bytes.size() <= INT_MAX.
 void append_delimited(std::string_view message_bytes, std::string& out);
-// Reads one record from the front of `stream`: false (stream untouched) when it holds no whole
-// record; on true, `record` views its bytes and `stream` starts after it. For tests and clients.
-bool read_delimited(std::string_view& stream, std::string_view& record);
+// Parses one record from the front of `stream` into `message` (cleared first), with protobuf's
+// util::ParseDelimitedFromZeroCopyStream: on true `stream` starts after the record; false, with
+// `stream` untouched and `message` unspecified, when the front of `stream` is not one whole record
+// whose bytes parse as `message`. For tests and clients.
+bool read_delimited(std::string_view& stream, google::protobuf::MessageLite& message);
 
 // The canonical JSON mapping of `message`, field names as in the .proto, defaults included.
 std::string to_json(const google::protobuf::Message& message);
