@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
@@ -586,15 +587,31 @@ TEST(ServerTest, StopFinishesInFlightRequestsThenRefusesConnections) {
   EXPECT_THROW(Client{port}, boost::system::system_error);
 }
 
+// SIGTERM begins the graceful stop: wait() returns (within a deadline, so that a server that
+// ignores the signal fails the test rather than hanging it), the open idle connection is closed
+// by the server, and nothing listens on the port any more. Without the server's handler the
+// signal would end the test process.
 TEST(ServerTest, SigtermStopsAServerThatHandlesSignals) {
   ServerOptions o = test_options();
   o.handle_signals = true;
   Server server(test_service(), o);
   server.start();
-  ASSERT_EQ(Client(server.port()).get("/healthz").status, 200);
+  const uint16_t port = server.port();
+  Client idle(port);
+  ASSERT_EQ(idle.get("/healthz").status, 200);
+  std::promise<void> stopped;
+  std::future<void> done = stopped.get_future();
+  std::thread waiter([&] {
+    server.wait();
+    stopped.set_value();
+  });
   std::raise(SIGTERM);
-  server.wait();  // returns: the signal began a graceful stop
-  SUCCEED();
+  const bool returned = done.wait_for(std::chrono::seconds(10)) == std::future_status::ready;
+  if (!returned) server.stop();  // the signal did nothing: stop it so that the test can end
+  waiter.join();
+  EXPECT_TRUE(returned) << "wait() had not returned 10 s after SIGTERM";
+  EXPECT_TRUE(idle.closed_by_server());
+  EXPECT_THROW(Client{port}, boost::system::system_error);
 }
 
 TEST(ServerTest, WebFolderIsServedWithNoWayOut) {
