@@ -38,6 +38,7 @@ using tcp = net::ip::tcp;
 
 inline constexpr const char* kEtopo60 = "NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE";
 inline constexpr int kLevel = 7;
+inline constexpr unsigned kHttp11 = 11;  // HTTP/1.1 in Beast's numbering (10 * major + minor)
 
 // A folder under /tmp, removed at exit.
 class TempDir {
@@ -58,8 +59,8 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-// The test forest: built at the first call, shared by every test of the binary.
-inline const std::shared_ptr<const ForestService>& test_forest() {
+// The test forest, served: built and opened at the first call, shared by every test of the binary.
+inline const std::shared_ptr<const ForestService>& test_service() {
   static TempDir dir;
   static const std::shared_ptr<const ForestService> service = [] {
     std::string error;
@@ -98,7 +99,7 @@ inline ServerOptions test_options() {
 class RunningServer {
  public:
   explicit RunningServer(ServerOptions options = test_options())
-      : server_(std::make_unique<Server>(test_forest(), options)) {
+      : server_(std::make_unique<Server>(test_service(), options)) {
     server_->start();
   }
   ~RunningServer() {
@@ -144,7 +145,7 @@ class Client {
   }
   void send(http::verb method, const std::string& target,
             const std::map<std::string, std::string>& headers = {}) {
-    http::request<http::string_body> req{method, target, 11};
+    http::request<http::string_body> req{method, target, kHttp11};
     req.set(http::field::host, "127.0.0.1");
     for (const auto& [k, v] : headers) req.set(k, v);
     stream_.expires_after(std::chrono::seconds(10));
