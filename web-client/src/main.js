@@ -8,8 +8,8 @@ import {
   deepestVisibleLevel,
   toUnitVector,
   visibleRegion,
-  maxErrorFor,
 } from './geo.js';
+import { viewMaxError } from './forest.js';
 import { Panel } from './panel.js';
 import { globeMaterial } from './material.js';
 import './style.css';
@@ -111,14 +111,15 @@ function sendView() {
   const region = visibleRegion(eye, rayDir, project);
   if (!region) return;
   askGround();
-  const { maxError, metresPerPixel } = maxErrorFor({
+  // Pixels x tolerance / exaggeration, never below the forest's tolerance T (forest.js): no
+  // level is capped here, the server brings whatever levels (to max_level) that max_error needs.
+  const { maxError, metresPerPixel } = viewMaxError(app.info, {
     // The nearest point of the sphere, but no nearer than the relief under the camera.
     nearest: Math.max(controls.view.altitude, region.nearest - Math.max(lift(), 0)),
     fovY: controls.fovY,
     heightPx: canvas.clientHeight,
-    tolerance: settings.tolerance,
+    tolerancePx: settings.tolerance,
     exaggeration: settings.exaggeration,
-    floor: Number(app.info.min_max_error) || 0,
   });
   app.view = { box: region.box, maxError, metresPerPixel, ...controls.view };
   panel.setView(app.view);

@@ -15,6 +15,7 @@ import { PatchStreamDecoder } from './synthesis/patch-stream.js';
 import { Holdings } from './holdings.js';
 import { buildMesh } from './mesh.js';
 import { EARTH_RADIUS_M, boxContains, growBox, raySphere, toLatLon } from './geo.js';
+import { coreLevel } from './forest.js';
 
 // The core's module (web-client/wasm/build-wasm.sh writes it there; vite bundles it hashed).
 const wasmUrl = new URL('./synthesis/spherelet_client.wasm', import.meta.url);
@@ -93,7 +94,9 @@ async function init({ origin, pageOrigin, info: given, module, exaggeration }) {
   state.core = core;
   state.startedAt.ready = performance.now();
   mark('workerReady');
-  core.reset(info);
+  // The core synthesises down to the level it is given: a forest refined below its base level
+  // (max_level > level) needs the deeper one (forest.js, coreLevel).
+  core.reset({ ...info, level: coreLevel(info) });
   post({ type: 'info', info, readyAt: performance.timeOrigin + performance.now() });
   // The world's coarse stream needs no view: ask for it first, so that the server works on it
   // while this synthesises the root triangles' mesh.
