@@ -117,6 +117,8 @@ export function raySphere(eye, dir, radius = 1) {
   return [eye[0] + t * dir[0], eye[1] + t * dir[1], eye[2] + t * dir[2]];
 }
 
+export const MIN_PAD_DEGREES = 0.005; // about 550 m
+
 // What of the unit sphere a camera at `eye` sees: `rayDir(nx, ny)` gives the unit direction
 // through normalised device coordinates in [-1, 1]^2 and `project(p)` a point's device
 // coordinates [x, y]. Returns the box (snapped), and the distance to the nearest visible surface
@@ -157,11 +159,14 @@ export function visibleRegion(eye, rayDir, project, samples = 16) {
   }
   const arc = coveringLonArc(lons);
   // The samples lie on the region's edges (the screen's border, the horizon) a grid step apart;
-  // between them an edge may bulge out a little.
+  // between them an edge may bulge out a little. At least MIN_PAD_DEGREES more on every side: no
+  // more, since at the lowest altitude the view is 0.01 degrees across, where a pad of 0.1 degrees
+  // asked for 330 times the area in sight, and in a forest refined to level 20 (7 m triangles)
+  // the patches a box needs at a few metres grow with its area.
   const box = allLons || arc.width > 300
     ? [-180, south, 180, north]
     : [arc.west, south, arc.east, north];
-  return { box: snapBox(growBox(box, 0.5 / samples, 0.1)), nearest, distance: d };
+  return { box: snapBox(growBox(box, 0.5 / samples, MIN_PAD_DEGREES)), nearest, distance: d };
 }
 
 // Points of the horizon circle (where rays from `eye` graze the sphere) that are on screen.

@@ -111,6 +111,18 @@ test('close over the Himalaya the visible region is a few degrees around it', ()
   assert.ok(r.box[3] - r.box[1] < 3, `${r.box}`);
 });
 
+test('at the lowest altitude the box is a few times the view, not a tenth of a degree around it', () => {
+  // 1.3 km over Everest (controls.js's MIN_ALTITUDE), the page's 1024 x 720: 1.5 km x 1.1 km of
+  // ground in sight, 0.015 x 0.0095 degrees.
+  const eye = toUnitVector(28, 86).map((x) => x * 1.0002);
+  const { rayDir, project } = camera(eye, Math.PI / 4, 1024 / 720);
+  const { box } = visibleRegion(eye, rayDir, project);
+  assert.ok(boxContains(box, [86 - 0.0076, 28 - 0.0047, 86 + 0.0076, 28 + 0.0047]), `${box}`);
+  // The old minimum pad of 0.1 degrees made it 0.22 x 0.22 (330 times the ground in sight).
+  const area = (box[2] - box[0]) * (box[3] - box[1]);
+  assert.ok(area < 5 * 0.0153 * 0.0095, `${box}: ${area / (0.0153 * 0.0095)} times the view`);
+});
+
 test('looking at the antimeridian the box crosses it (west > east)', () => {
   const eye = toUnitVector(0, 180).map((x) => x * 1.05);
   const { rayDir, project } = camera(eye);
