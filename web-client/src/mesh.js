@@ -1,6 +1,10 @@
 // From the core's synthesis (unit vectors, heights in metres, crack-free triangles) to what
 // three.js draws: positions lifted by the exaggerated height, normals of the lifted surface (the
-// light follows the relief) and the heights themselves, which the shader tints.
+// hillshade follows the relief, shaders.js) and the heights themselves, which the shader tints.
+// The normals come from the lifted positions in double precision, not from their Float32 copy:
+// a level-20 triangle is 7 m across, where Float32's steps near radius 1 (0.38 m) tilted the
+// normals of a 6 degree slope by up to 1.8 degrees (0.66 with doubles, what the core's Float32
+// unit vectors leave; tests/unit/mesh.test.js).
 
 import { EARTH_RADIUS_M } from './geo.js';
 
@@ -8,25 +12,26 @@ export function buildMesh(synth, exaggeration) {
   const unit = synth.positions;
   const heights = synth.heights;
   const n = heights.length;
-  const positions = new Float32Array(3 * n);
+  const lifted = new Float64Array(3 * n);
   const heightsOut = new Float32Array(n);
   const scale = exaggeration / EARTH_RADIUS_M;
   for (let i = 0; i < n; ++i) {
     const h = heights[i];
     // Sea floor drawn at sea level would hide the bathymetry's light; relief goes both ways.
     const r = 1 + (Number.isFinite(h) ? h : 0) * scale;
-    positions[3 * i] = unit[3 * i] * r;
-    positions[3 * i + 1] = unit[3 * i + 1] * r;
-    positions[3 * i + 2] = unit[3 * i + 2] * r;
+    lifted[3 * i] = unit[3 * i] * r;
+    lifted[3 * i + 1] = unit[3 * i + 1] * r;
+    lifted[3 * i + 2] = unit[3 * i + 2] * r;
     heightsOut[i] = Number.isFinite(h) ? h : 0;
   }
+  const positions = new Float32Array(lifted);
   // A copy (the worker transfers it and keeps the synthesis); slice() is one memcpy where
   // Uint32Array.from walks an iterator, which cost tens of ms on the first mesh, still unoptimised.
   const indices =
     synth.indices instanceof Uint32Array ? synth.indices.slice() : Uint32Array.from(synth.indices);
   return {
     positions,
-    normals: vertexNormals(positions, indices),
+    normals: vertexNormals(lifted, indices),
     heights: heightsOut,
     indices,
     // A copy: the worker transfers it, and keeps the synthesis for the next exaggeration.
@@ -38,6 +43,8 @@ export function buildMesh(synth, exaggeration) {
 }
 
 // Area-weighted vertex normals: the sum of the (unnormalised) face normals around each vertex.
+// `positions` may be a Float64Array (buildMesh's lifted positions): the edges are then differences
+// of doubles.
 export function vertexNormals(positions, indices) {
   const normals = new Float32Array(positions.length);
   for (let t = 0; t < indices.length; t += 3) {

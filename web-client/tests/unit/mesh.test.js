@@ -1,6 +1,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { buildMesh } from '../../src/mesh.js';
+import { EARTH_RADIUS_M, toUnitVector } from '../../src/geo.js';
 
 // An octahedron, one triangle per octant, wound both ways.
 const unit = Float32Array.from([1, 0, 0, 0, 1, 0, 0, 0, 1, -1, 0, 0, 0, -1, 0, 0, 0, -1]);
@@ -22,4 +23,47 @@ test('normals point outwards whatever the winding', () => {
     const d = m.normals[3 * i] * unit[3 * i] + m.normals[3 * i + 1] * unit[3 * i + 1] + m.normals[3 * i + 2] * unit[3 * i + 2];
     assert.ok(d > 0.5, `vertex ${i}: ${d}`);
   }
+});
+
+// A level-20-sized grid (6.7 m triangles) over the Himalaya, its heights a plane sloping 1 in 10
+// up to the east, at 1x: the hillshade's normals must tilt as the slope does. From the lifted
+// positions' Float32 copy (0.38 m steps near radius 1) they were off by up to 1.78 degrees; from
+// doubles 0.66, what the core's Float32 unit vectors leave.
+test('normals of a deep level keep the slope: computed from doubles, not Float32 positions', () => {
+  const N = 20;
+  const step = ((6.7 / EARTH_RADIUS_M) * 180) / Math.PI;
+  const unitGrid = [];
+  const heights = [];
+  for (let i = 0; i < N; ++i) {
+    for (let j = 0; j < N; ++j) {
+      unitGrid.push(...toUnitVector(28 + i * step, 86 + (j * step) / Math.cos((28 * Math.PI) / 180)));
+      heights.push(5000 + 0.1 * j * 6.7);
+    }
+  }
+  const indices = [];
+  for (let i = 0; i + 1 < N; ++i) {
+    for (let j = 0; j + 1 < N; ++j) {
+      const a = i * N + j;
+      indices.push(a, a + 1, a + N, a + 1, a + N + 1, a + N);
+    }
+  }
+  const m = buildMesh({
+    positions: Float32Array.from(unitGrid), // as the core gives them
+    heights: Float32Array.from(heights),
+    indices: Uint32Array.from(indices),
+    deepestLevel: 20,
+  }, 1);
+  const up = toUnitVector(28, 86);
+  const east = [-up[1], up[0], 0].map((x) => x / Math.hypot(up[0], up[1]));
+  const slope = (Math.atan(0.1) * 180) / Math.PI;
+  let worst = 0;
+  for (let i = 1; i + 1 < N; ++i) {
+    for (let j = 1; j + 1 < N; ++j) {
+      const k = 3 * (i * N + j);
+      const towardEast = m.normals[k] * east[0] + m.normals[k + 1] * east[1] + m.normals[k + 2] * east[2];
+      const tilt = (-Math.asin(towardEast) * 180) / Math.PI; // rising to the east: tilted west
+      worst = Math.max(worst, Math.abs(tilt - slope));
+    }
+  }
+  assert.ok(worst < 0.8, `normals off the ${slope.toFixed(2)} degree slope by up to ${worst} degrees`);
 });
