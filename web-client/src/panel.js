@@ -1,11 +1,14 @@
-// The panel: what the globe shows and what it cost (issue 5), the tolerance and exaggeration
-// sliders, and the read-out of the last click. Every figure is also in a data-value attribute,
-// unformatted, for scripts and the end-to-end test.
+// The panel: what the globe shows and what it cost (issue 5), the bound that holds for what is on
+// screen and against what (issue 16), the tolerance and exaggeration sliders, and the read-out of
+// the last click. Every figure is also in a data-value attribute, unformatted, for scripts and the
+// end-to-end test. The texts come from the pure functions below (tests/unit/panel.test.js).
+
+import { forestTerms } from './forest.js';
 
 const FIELDS = [
   ['max-error', 'max_error'],
   ['metres-per-pixel', 'metres / pixel'],
-  ['deepest-level', 'deepest level'],
+  ['deepest-level', 'deepest level in sight'],
   ['coefficients', 'coefficients'],
   ['patches', 'patches held'],
   ['bytes', 'bytes received'],
@@ -15,12 +18,35 @@ const FIELDS = [
   ['first-globe', 'first globe'],
 ];
 
+// What the forest is: shape, basis, its levels (base level, and the deepest where the source
+// needed more) and its tolerance T when it has one.
+export function datasetText(info) {
+  const t = forestTerms(info);
+  const levels = t.maxLevel > t.level ? `levels ${t.level} to ${t.maxLevel}` : `level ${t.level}`;
+  const tolerance = t.tolerance > 0 ? `, T ${formatMetres(t.tolerance)}` : '';
+  return `${info.shape}, ${info.basis}, ${levels}${tolerance}`;
+}
+
+// "12.0 m against the source" (bound_kind "source": format version 3) or "... against the forest"
+// (older forests, whose bounds hold against their own full-resolution synthesis).
+export function boundText(bound, info) {
+  if (bound === null || bound === undefined || !Number.isFinite(Number(bound))) return '–';
+  const against = forestTerms(info).boundKind === 'source' ? 'the source' : 'the forest';
+  return `${formatMetres(Number(bound))} against ${against}`;
+}
+
+// The deepest level among the vertices in sight, with the deepest the forest has beside it.
+export function deepestLevelText(level, info) {
+  return info ? `${level} (forest: ${forestTerms(info).maxLevel})` : String(level);
+}
+
 export class Panel {
   constructor(root) {
     this.root = root;
     root.innerHTML = `
       <h1>spherelet</h1>
       <div class="dataset" data-field="dataset"></div>
+      <div class="bound">bound: <span id="stat-bound">–</span></div>
       <dl>${FIELDS.map(([k, label]) => `<dt>${label}</dt><dd id="stat-${k}">–</dd>`).join('')}</dl>
       <label>tolerance <output id="tolerance-value"></output> px
         <input id="tolerance" type="range" min="1" max="8" step="0.5"></label>
@@ -30,6 +56,8 @@ export class Panel {
       <div id="error" class="error" hidden></div>`;
     this.tolerance = root.querySelector('#tolerance');
     this.exaggeration = root.querySelector('#exaggeration');
+    this.info = null;
+    this.deepestLevel = null;
   }
 
   set(key, value, text) {
@@ -39,8 +67,17 @@ export class Panel {
   }
 
   setInfo(info) {
-    this.root.querySelector('[data-field=dataset]').textContent =
-      `${info.shape}, ${info.basis}, level ${info.level}`;
+    this.info = info;
+    const el = this.root.querySelector('[data-field=dataset]');
+    el.textContent = datasetText(info);
+    const t = forestTerms(info);
+    Object.assign(el.dataset, {
+      boundKind: t.boundKind,
+      tolerance: String(t.tolerance),
+      level: String(t.level),
+      maxLevel: String(t.maxLevel),
+    });
+    if (this.deepestLevel !== null) this.setDeepestLevel(this.deepestLevel);
   }
 
   setView(view) {
@@ -55,11 +92,18 @@ export class Panel {
     this.set('in-flight', s.inFlight ?? 0);
     this.set('requests', s.requests ?? 0);
     this.set('vertices', s.vertices ?? 0, (s.vertices ?? 0).toLocaleString('en'));
+    // The bound for what is on screen: that of the complete stream the view's box is held at.
+    if (s.bound !== undefined) this.set('bound', s.bound ?? '', boundText(s.bound, this.info));
   }
 
-  // The deepest level in sight (main.js reads it from the mesh on screen).
+  // The deepest level in sight (main.js reads it from the mesh on screen); data-value is it alone.
   setDeepestLevel(level) {
-    this.set('deepest-level', level);
+    this.deepestLevel = level;
+    this.set('deepest-level', level, deepestLevelText(level, this.info));
+    if (this.info) {
+      const el = this.root.querySelector('#stat-deepest-level');
+      el.dataset.maxLevel = String(forestTerms(this.info).maxLevel);
+    }
   }
 
   setFirstGlobe(ms) {
@@ -103,7 +147,7 @@ export class Panel {
   }
 }
 
-function formatMetres(m) {
+export function formatMetres(m) {
   if (!Number.isFinite(m)) return '–';
   return m >= 1000 ? `${(m / 1000).toPrecision(3)} km` : `${m.toPrecision(3)} m`;
 }

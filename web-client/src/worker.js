@@ -15,7 +15,7 @@ import { PatchStreamDecoder } from './synthesis/patch-stream.js';
 import { Holdings } from './holdings.js';
 import { buildMesh } from './mesh.js';
 import { EARTH_RADIUS_M, boxContains, growBox, raySphere, toLatLon } from './geo.js';
-import { coreLevel } from './forest.js';
+import { boundFor, coreLevel } from './forest.js';
 
 // The core's module (web-client/wasm/build-wasm.sh writes it there; vite bundles it hashed).
 const wasmUrl = new URL('./synthesis/spherelet_client.wasm', import.meta.url);
@@ -114,6 +114,13 @@ async function jsonOrThrow(response) {
   return body;
 }
 
+// The bound that holds for what is held of the view's box: that of the complete stream with the
+// least max_error whose box contains it (the basis of the next request), null before there is one.
+function boundHeld() {
+  const basis = state.want && state.holdings.basisFor(state.want.box);
+  return basis ? boundFor(state.info, basis.maxError, basis.saidBound) : null;
+}
+
 function stats() {
   const core = state.core ? state.core.stats() : {};
   return {
@@ -125,6 +132,7 @@ function stats() {
     requests: state.requests,
     inFlight: state.inflight ? 1 : 0,
     maxError: state.want ? state.want.maxError : null,
+    bound: boundHeld(),
     viewSeq: state.want ? state.want.seq : null,
     // Everything the last view asked for is held (and nothing is streaming).
     satisfied: Boolean(!state.inflight && state.want && satisfied(state.want)),
@@ -247,6 +255,9 @@ async function fetchRegion(box, maxError, pinned) {
     // rather than once for its first chunk and again at its end.
     state.lastMeshAt = Math.max(state.lastMeshAt, performance.now());
     if (!response.ok) await jsonOrThrow(response);
+    // The contract's header for the bound an answer meets (docs/design.md, "HTTP API"), when the
+    // server sends it; else the bound is max(max_error, T) (forest.js, boundFor).
+    record.saidBound = response.headers.get('X-Spherelet-Bound');
     await consume(response.body.getReader(), record);
     state.holdings.complete(record);
   } catch (e) {

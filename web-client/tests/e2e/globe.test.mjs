@@ -113,6 +113,9 @@ async function settle(label, timeout = 60_000) {
     view: window.spherelet.view,
     visibleDeepestLevel: window.spherelet.visibleDeepestLevel,
     panelDeepestLevel: Number(document.getElementById('stat-deepest-level').dataset.value),
+    panelDeepestText: document.getElementById('stat-deepest-level').textContent,
+    panelBound: Number(document.getElementById('stat-bound').dataset.value),
+    panelBoundText: document.getElementById('stat-bound').textContent,
   }));
 }
 
@@ -281,6 +284,12 @@ test('zooming onto the Himalaya brings more patches, a lower max_error, a deeper
   assert.ok(zoomed.visibleDeepestLevel > first.visibleDeepestLevel,
     `visible ${zoomed.visibleDeepestLevel} <= ${first.visibleDeepestLevel}`);
   assert.equal(zoomed.panelDeepestLevel, zoomed.visibleDeepestLevel);
+  // Today's forest (no bound_kind): the bound holds against the forest itself, and is that of
+  // the stream the view is held at, no more than what the view asked for.
+  assert.equal(zoomed.panelDeepestText, `${zoomed.visibleDeepestLevel} (forest: ${LEVEL})`);
+  assert.ok(zoomed.panelBound <= zoomed.maxError, `bound ${zoomed.panelBound}, asked ${zoomed.maxError}`);
+  assert.equal(zoomed.panelBound, zoomed.bound);
+  assert.match(zoomed.panelBoundText, / against the forest$/);
   assert.ok(zoomed.bytesReceived > first.bytesReceived);
   const diff = meanDifference(firstPixels, await pixels());
   figures.pictureDifference = diff;
@@ -385,6 +394,52 @@ test('a pinch zooms like the wheel (touch events through CDP)', { timeout: 90_00
   await cdp.send('Emulation.setTouchEmulationEnabled', { enabled: false });
   await cdp.detach();
   assert.deepEqual(await page.evaluate(() => window.spherelet.errors), []);
+});
+
+// A forest whose bounds hold against the source (format version 3): today's server does not say
+// so yet, so its /v1/info is given the new fields on the way (tolerance T = 500 m, max_level 11
+// beside the base level 8). The panel says against what the bound holds and the forest's deepest
+// level, and max_error stops at T however close the view.
+test('a forest with bounds against the source: the panel says so and max_error stops at T', {
+  timeout: 120_000,
+}, async () => {
+  const context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT } });
+  try {
+    await context.route('**/v1/info', async (route) => {
+      const response = await route.fetch();
+      const info = await response.json();
+      await route.fulfill({
+        response,
+        json: { ...info, bound_kind: 'source', tolerance: 500, max_level: 11 },
+      });
+    });
+    const p = await context.newPage();
+    await p.goto(`${base}/#lat=28&lon=86&alt=0.05&tol=2&exag=10`);
+    await p.waitForFunction(() => window.spherelet && window.spherelet.idle(), null,
+      { timeout: 60_000, polling: 100 });
+    const s = await p.evaluate(() => ({
+      stats: window.spherelet.stats,
+      view: window.spherelet.view,
+      visible: window.spherelet.visibleDeepestLevel,
+      errors: window.spherelet.errors,
+      dataset: document.querySelector('[data-field=dataset]').textContent,
+      bound: document.getElementById('stat-bound').textContent,
+      boundValue: Number(document.getElementById('stat-bound').dataset.value),
+      deepest: document.getElementById('stat-deepest-level').textContent,
+    }));
+    await p.screenshot({ path: path.join(out, '8-source-bounds.png') });
+    figures.sourceBounds = s;
+    assert.deepEqual(s.errors, []);
+    // 367 m a pixel at 2 px and 10x asks for 64 m; T is all there is.
+    assert.equal(s.view.maxError, 500);
+    assert.equal(s.stats.maxError, 500);
+    assert.equal(s.boundValue, 500);
+    assert.equal(s.bound, '500 m against the source');
+    assert.equal(s.deepest, `${s.visible} (forest: 11)`);
+    assert.match(s.dataset, /levels 8 to 11, T 500 m$/);
+  } finally {
+    await context.close();
+  }
 });
 
 // Issue 5: "works in current Chromium and Firefox". Debian's firefox-esr (scripts/setup.sh installs
