@@ -275,7 +275,11 @@ new ResizeObserver(resize).observe(canvas);
 function readHash() {
   const { tolerance, exaggeration, ...view } = readHashText(location.hash);
   if (tolerance !== undefined) settings.tolerance = tolerance;
-  if (exaggeration !== undefined) settings.exaggeration = exaggeration;
+  if (exaggeration !== undefined && exaggeration !== settings.exaggeration) {
+    settings.exaggeration = exaggeration;
+    // The worker lifts the mesh by it (and the normals follow): a new hash's exaggeration too.
+    worker.postMessage({ type: 'exaggeration', value: settings.exaggeration });
+  }
   panel.setSettings(settings);
   controls.setView(view);
 }
