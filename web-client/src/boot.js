@@ -53,7 +53,10 @@ window.sphereletSoftwareGL = first ? isSoftware(first.gl) : false;
 first?.warmUp();
 marks.firstFrameReady = performance.now();
 
-if (first) first.view = clampView(hash, DEFAULT_VIEW);
+if (first) {
+  first.view = clampView(hash, DEFAULT_VIEW);
+  first.shading = hash.shading ?? true;
+}
 worker.onmessage = (event) => {
   window.sphereletEarly.push(event.data);
   if (event.data.type === 'mesh') first?.show(event.data);

@@ -19,8 +19,9 @@ export function clampView(view, base = DEFAULT_VIEW) {
   };
 }
 
-// What the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..) says, each in range; undefined where
-// it says nothing (or not a number). boot.js reads it for the first frame, main.js for the rest.
+// What the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..&shade=0|1) says, each in range;
+// undefined where it says nothing (or not a number). boot.js reads it for the first frame, main.js
+// for the rest. shade=0 turns the hillshade off (the tints alone), anything else on.
 export function readHashText(hash) {
   const q = new URLSearchParams(String(hash).replace(/^#/, ''));
   const num = (k) => (q.has(k) && Number.isFinite(Number(q.get(k))) ? Number(q.get(k)) : undefined);
@@ -31,6 +32,7 @@ export function readHashText(hash) {
     altitude: num('alt'),
     tolerance: clamp(num('tol'), 1, 8),
     exaggeration: clamp(num('exag'), 1, 100),
+    shading: q.has('shade') ? q.get('shade') !== '0' : undefined,
   };
 }
 

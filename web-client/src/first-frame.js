@@ -26,8 +26,8 @@ const unit = (a) => {
 };
 
 // main.js's placeCamera for a view {lat, lon, altitude} before the height under the camera is
-// known (lift 0), as column-major matrices: the camera looks at the centre, z (north) up; the
-// light comes from over the viewer's left shoulder.
+// known (lift 0), as column-major matrices: the camera looks at the centre, z (north) up; `eye`
+// is also the shader's uniform of that name.
 export function cameraFor(view, aspect) {
   const { lat, lon, altitude } = view;
   const eye = toUnitVector(lat, lon).map((c) => c * (1 + altitude));
@@ -53,8 +53,7 @@ export function cameraFor(view, aspect) {
     0, 0, -(far + near) / (far - near), -1,
     0, 0, (-2 * far * near) / (far - near), 0,
   ]);
-  const light = unit(z.map((c, i) => c - 0.6 * x[i] + 0.8 * y[i]));
-  return { eye, viewMatrix, projection, light };
+  return { eye, viewMatrix, projection };
 }
 
 function compile(gl, type, source) {
@@ -74,6 +73,7 @@ export class FirstFrame {
   constructor(canvas, gl) {
     this.canvas = canvas;
     this.view = null; // {lat, lon, altitude}: the page's, from its URL
+    this.shading = true; // the hillshade, as the page's URL says (shade=0: off)
     this.gl = gl;
     const program = gl.createProgram();
     gl.attachShader(program, compile(gl, gl.VERTEX_SHADER, vertexShader));
@@ -81,7 +81,7 @@ export class FirstFrame {
     gl.linkProgram(program);
     this.program = program;
     this.uniforms = Object.fromEntries(
-      ['modelViewMatrix', 'projectionMatrix', 'ramp', 'rampRange', 'lightDirection'].map((n) => [
+      ['modelViewMatrix', 'projectionMatrix', 'ramp', 'rampRange', 'eye', 'shading'].map((n) => [
         n,
         gl.getUniformLocation(program, n),
       ]),
@@ -120,7 +120,7 @@ export class FirstFrame {
     const identity = Float32Array.from([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
     this.upload({ positions: p, normals: new Float32Array(9), heights: new Float32Array(3) },
       Uint32Array.from([0, 1, 2]));
-    this.drawWith(identity, identity, [0, 0, 1], 3);
+    this.drawWith(identity, identity, [0, 0, 3], 3);
     this.clear();
     this.gl.flush();
   }
@@ -143,13 +143,14 @@ export class FirstFrame {
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
   }
 
-  drawWith(viewMatrix, projection, light, count) {
+  drawWith(viewMatrix, projection, eye, count) {
     const gl = this.gl;
     gl.useProgram(this.program);
     gl.uniformMatrix4fv(this.uniforms.modelViewMatrix, false, viewMatrix);
     gl.uniformMatrix4fv(this.uniforms.projectionMatrix, false, projection);
     gl.uniform2f(this.uniforms.rampRange, RAMP_LOW, RAMP_HIGH);
-    gl.uniform3fv(this.uniforms.lightDirection, light);
+    gl.uniform3fv(this.uniforms.eye, eye);
+    gl.uniform1f(this.uniforms.shading, this.shading ? 1 : 0);
     gl.uniform1i(this.uniforms.ramp, 0);
     gl.bindVertexArray(this.vao);
     gl.drawElements(gl.TRIANGLES, count, gl.UNSIGNED_INT, 0);
@@ -168,7 +169,7 @@ export class FirstFrame {
     const camera = cameraFor(view, w / Math.max(h, 1));
     this.upload(mesh, mesh.indices);
     this.clear();
-    this.drawWith(camera.viewMatrix, camera.projection, camera.light, mesh.indices.length);
+    this.drawWith(camera.viewMatrix, camera.projection, camera.eye, mesh.indices.length);
   }
 
   // Draws the worker's mesh message at the next frame (the newest, if several come first). After

@@ -1,5 +1,6 @@
 // The page: a three.js globe drawn from the meshes the worker posts, the controls, the panel.
-// The view is kept in the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..) so it can be shared.
+// The view is kept in the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..[&shade=0]) so it can
+// be shared.
 
 import * as THREE from 'three';
 import { GlobeControls, readHashText } from './controls.js';
@@ -38,7 +39,7 @@ const panel = new Panel(document.getElementById('panel'));
 // Started by boot.js before three.js was even parsed, so the core and the first stream load
 // while the renderer starts.
 const worker = window.sphereletWorker;
-const settings = { tolerance: 2, exaggeration: 10 };
+const settings = { tolerance: 2, exaggeration: 10, shading: true };
 const app = { firstGlobeMs: null, meshes: 0, stats: {}, info: null, errors: [], picks: [], viewSeq: 0 };
 app.marks = marks;
 let drawn = null; // the mesh on screen: positions and per-vertex levels
@@ -76,15 +77,10 @@ function placeCamera() {
   camera.lookAt(0, 0, 0);
   camera.updateProjectionMatrix();
   camera.updateMatrixWorld();
-  // Light from over the viewer's left shoulder, so relief reads the same wherever one looks.
-  const right = new THREE.Vector3().setFromMatrixColumn(camera.matrixWorld, 0);
-  const up = new THREE.Vector3().setFromMatrixColumn(camera.matrixWorld, 1);
-  const toward = camera.position.clone().normalize();
-  material.uniforms.lightDirection.value
-    .copy(toward)
-    .addScaledVector(right, -0.6)
-    .addScaledVector(up, 0.8)
-    .normalize();
+  // The hillshade's light is in each point's own frame (shaders.js); the camera's side of the
+  // globe sets only the limb's darkening.
+  material.uniforms.eye.value.copy(camera.position);
+  material.uniforms.shading.value = settings.shading ? 1 : 0;
   requestRender();
 }
 
@@ -273,13 +269,14 @@ new ResizeObserver(resize).observe(canvas);
 
 // Settings and the view from the hash; the panel's sliders write them back.
 function readHash() {
-  const { tolerance, exaggeration, ...view } = readHashText(location.hash);
+  const { tolerance, exaggeration, shading, ...view } = readHashText(location.hash);
   if (tolerance !== undefined) settings.tolerance = tolerance;
   if (exaggeration !== undefined && exaggeration !== settings.exaggeration) {
     settings.exaggeration = exaggeration;
     // The worker lifts the mesh by it (and the normals follow): a new hash's exaggeration too.
     worker.postMessage({ type: 'exaggeration', value: settings.exaggeration });
   }
+  if (shading !== undefined) settings.shading = shading;
   panel.setSettings(settings);
   controls.setView(view);
 }
@@ -289,7 +286,7 @@ function writeHash() {
   if (writing) return;
   const { lat, lon, altitude } = controls.view;
   const hash = `#lat=${lat.toFixed(4)}&lon=${lon.toFixed(4)}&alt=${altitude.toPrecision(4)}` +
-    `&tol=${settings.tolerance}&exag=${settings.exaggeration}`;
+    `&tol=${settings.tolerance}&exag=${settings.exaggeration}${settings.shading ? '' : '&shade=0'}`;
   writing = true;
   history.replaceState(null, '', hash);
   writing = false;
@@ -298,11 +295,12 @@ window.addEventListener('hashchange', readHash);
 
 panel.onSettings((s) => {
   const exaggerationChanged = s.exaggeration !== settings.exaggeration;
+  const shadingChanged = s.shading !== settings.shading;
   Object.assign(settings, s);
   if (exaggerationChanged) {
     worker.postMessage({ type: 'exaggeration', value: settings.exaggeration });
-    placeCamera();
   }
+  if (exaggerationChanged || shadingChanged) placeCamera();
   writeHash();
   scheduleView();
 });

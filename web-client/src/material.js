@@ -1,5 +1,5 @@
 // The globe's material: hypsometric tints read from a ramp texture at the interpolated height,
-// lit from the relief's normals by a light from the viewer's side plus a sky term. A small raw
+// hillshaded from the relief's normals in each point's tangent frame (shaders.js). A small raw
 // shader of our own rather than three's Lambert: it compiles in a fraction of the time under
 // software WebGL (swiftshader), which is what holds up the first picture there.
 
@@ -17,7 +17,8 @@ export function globeMaterial() {
     uniforms: {
       ramp: { value: ramp },
       rampRange: { value: new THREE.Vector2(RAMP_LOW, RAMP_HIGH) },
-      lightDirection: { value: new THREE.Vector3(0, 0, 1) },
+      eye: { value: new THREE.Vector3(0, 0, 3) }, // main.js: the camera's position
+      shading: { value: 1 }, // main.js: 1 hillshade, 0 the tints alone
     },
     vertexShader,
     fragmentShader,

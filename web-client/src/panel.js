@@ -1,7 +1,8 @@
 // The panel: what the globe shows and what it cost (issue 5), the bound that holds for what is on
-// screen and against what (issue 16), the tolerance and exaggeration sliders, and the read-out of
-// the last click. Every figure is also in a data-value attribute, unformatted, for scripts and the
-// end-to-end test. The texts come from the pure functions below (tests/unit/panel.test.js).
+// screen and against what (issue 16), the tolerance and exaggeration sliders and the hillshade
+// switch, and the read-out of the last click. Every figure is also in a data-value attribute,
+// unformatted, for scripts and the end-to-end test. The texts come from the pure functions below
+// (tests/unit/panel.test.js).
 
 import { forestTerms } from './forest.js';
 
@@ -52,10 +53,12 @@ export class Panel {
         <input id="tolerance" type="range" min="1" max="8" step="0.5"></label>
       <label>exaggeration <output id="exaggeration-value"></output>x
         <input id="exaggeration" type="range" min="1" max="100" step="1"></label>
+      <label><input id="shading" type="checkbox"> hillshade</label>
       <div id="pick" class="pick">click the globe for latitude, longitude and elevation</div>
       <div id="error" class="error" hidden></div>`;
     this.tolerance = root.querySelector('#tolerance');
     this.exaggeration = root.querySelector('#exaggeration');
+    this.shading = root.querySelector('#shading');
     this.info = null;
     this.deepestLevel = null;
   }
@@ -132,18 +135,24 @@ export class Panel {
   setSettings(s) {
     this.tolerance.value = s.tolerance;
     this.exaggeration.value = s.exaggeration;
+    this.shading.checked = s.shading !== false;
     this.root.querySelector('#tolerance-value').textContent = s.tolerance;
     this.root.querySelector('#exaggeration-value').textContent = s.exaggeration;
   }
 
   onSettings(callback) {
     const read = () => {
-      const s = { tolerance: Number(this.tolerance.value), exaggeration: Number(this.exaggeration.value) };
+      const s = {
+        tolerance: Number(this.tolerance.value),
+        exaggeration: Number(this.exaggeration.value),
+        shading: this.shading.checked,
+      };
       this.setSettings(s);
       callback(s);
     };
     this.tolerance.addEventListener('input', read);
     this.exaggeration.addEventListener('input', read);
+    this.shading.addEventListener('change', read);
   }
 }
 

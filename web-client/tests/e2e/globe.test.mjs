@@ -396,6 +396,78 @@ test('a pinch zooms like the wheel (touch events through CDP)', { timeout: 90_00
   assert.deepEqual(await page.evaluate(() => window.spherelet.errors), []);
 });
 
+// Rec. 709 luma of each pixel of a pixels() grid.
+function luminance(rgba) {
+  const out = new Array(rgba.length / 4);
+  for (let i = 0; i < rgba.length; i += 4) {
+    out[i >> 2] = 0.2126 * rgba[i] + 0.7152 * rgba[i + 1] + 0.0722 * rgba[i + 2];
+  }
+  return out;
+}
+
+function standardDeviation(xs) {
+  const mean = xs.reduce((a, b) => a + b, 0) / xs.length;
+  return Math.sqrt(xs.reduce((a, x) => a + (x - mean) ** 2, 0) / xs.length);
+}
+
+// One view with the hillshade on and off (the panel's checkbox, the real input path): the
+// luminance's standard deviation of each, and the hillshade's own share, the standard deviation
+// of shaded / unshaded pixel by pixel (the same mesh, the same tints: what the light does).
+async function shadedAndNot(label, hash) {
+  await page.evaluate((h) => {
+    location.hash = h;
+  }, `${hash}&shade=1`);
+  const view = await settle(`${label}, shaded`);
+  await page.screenshot({ path: path.join(out, `7-${label}.png`) });
+  const on = luminance(await pixels());
+  await page.locator('#shading').click();
+  await settle(`${label}, unshaded`);
+  assert.match(await page.evaluate(() => location.hash), /&shade=0/);
+  await page.screenshot({ path: path.join(out, `7-${label}-unshaded.png`) });
+  const off = luminance(await pixels());
+  await page.locator('#shading').click();
+  await settle(`${label}, shaded again`);
+  const ratio = on.map((x, i) => x / Math.max(off[i], 1)).filter((_, i) => off[i] > 8);
+  return {
+    sdShaded: standardDeviation(on),
+    sdUnshaded: standardDeviation(off),
+    hillshade: standardDeviation(ratio),
+    maxError: view.maxError,
+    visibleDeepestLevel: view.visibleDeepestLevel,
+  };
+}
+
+// Issue 16: relief legible in a view straight down, from a light in each point's own frame
+// (north-west, 45 degrees up), so the centre of any view shows it. On this forest (etopo60: one
+// sample a degree) a 1,900 km high view holds enough samples for relief; closer, it has none.
+test('a view straight down shows the relief: the hillshade adds contrast over mountains', {
+  timeout: 180_000,
+}, async () => {
+  if (page.url() === 'about:blank') await page.goto(`${base}/#lat=20&lon=60&alt=3.5`);
+  figures.hillshade = {};
+  const mountains = await shadedAndNot('nadir-himalaya', '#lat=30&lon=88&alt=0.3&tol=2&exag=10');
+  figures.hillshade.himalaya = mountains;
+  const flat = await shadedAndNot('nadir-pacific', '#lat=-30&lon=-100&alt=0.3&tol=2&exag=10');
+  figures.hillshade.flatSea = flat;
+  const low = await shadedAndNot('nadir-himalaya-1x', '#lat=30&lon=88&alt=0.3&tol=2&exag=1');
+  figures.hillshade.himalaya1x = low;
+  // The brief's view (318 km over Everest at 1x): measured, not asserted here, since etopo60 has
+  // two or three samples across it.
+  figures.hillshade.everest1x = await shadedAndNot('nadir-everest-1x', '#lat=28&lon=86&alt=0.05&tol=2&exag=1');
+  // Measured (2026-12-20, swiftshader): sd 41.3 shaded against 39.3 (+5 %); the shade's own sd
+  // 0.066 over the Himalaya, 0.017 over the flat sea, 0.0072 at 1x.
+  assert.ok(mountains.sdShaded > 1.03 * mountains.sdUnshaded,
+    `over the Himalaya the luminance's sd is ${mountains.sdShaded} shaded, ${mountains.sdUnshaded} not`);
+  assert.ok(mountains.hillshade > 0.04, `the hillshade changes the Himalaya by ${mountains.hillshade}`);
+  assert.ok(mountains.hillshade > 3 * flat.hillshade,
+    `the hillshade: ${mountains.hillshade} over the Himalaya, ${flat.hillshade} over the flat sea`);
+  // The exaggeration steepens the relief and so the shading (1x: the same patches, held); small
+  // slopes scale with it, so about 10 times.
+  assert.ok(mountains.hillshade > 4 * low.hillshade,
+    `the hillshade: ${mountains.hillshade} at 10x, ${low.hillshade} at 1x`);
+  assert.deepEqual(await page.evaluate(() => window.spherelet.errors), []);
+});
+
 // A forest whose bounds hold against the source (format version 3): today's server does not say
 // so yet, so its /v1/info is given the new fields on the way (tolerance T = 500 m, max_level 11
 // beside the base level 8). The panel says against what the bound holds and the forest's deepest

@@ -15,11 +15,8 @@ function threeCamera({ lat, lon, altitude }, aspect) {
   camera.lookAt(0, 0, 0);
   camera.updateProjectionMatrix();
   camera.updateMatrixWorld();
-  const right = new THREE.Vector3().setFromMatrixColumn(camera.matrixWorld, 0);
-  const up = new THREE.Vector3().setFromMatrixColumn(camera.matrixWorld, 1);
-  const light = camera.position.clone().normalize()
-    .addScaledVector(right, -0.6).addScaledVector(up, 0.8).normalize();
-  return { camera, light };
+  // The shader's `eye` uniform (main.js copies the camera's position into it).
+  return { camera, eye: camera.position.toArray() };
 }
 
 function assertClose(actual, expected, tolerance, what) {
@@ -31,7 +28,7 @@ function assertClose(actual, expected, tolerance, what) {
   }
 }
 
-test('the first frame sees the globe as three does: view, projection and light', () => {
+test('the first frame sees the globe as three does: view, projection and eye', () => {
   const views = [
     { lat: 20, lon: 60, altitude: 3.5 }, // the e2e test's first view
     { lat: 20, lon: 0, altitude: 2.2 }, // the default
@@ -42,13 +39,13 @@ test('the first frame sees the globe as three does: view, projection and light',
   for (const view of views) {
     for (const aspect of [1024 / 720, 0.5, 1]) {
       const mine = cameraFor(view, aspect);
-      const { camera, light } = threeCamera(view, aspect);
+      const { camera, eye } = threeCamera(view, aspect);
       const what = `${JSON.stringify(view)} at ${aspect}`;
       // Float32 on both sides; the view matrix of a camera 1.0002 from the centre is the
       // steepest case.
       assertClose(mine.viewMatrix, camera.matrixWorldInverse.elements, 1e-5, `${what} view`);
       assertClose(mine.projection, camera.projectionMatrix.elements, 1e-5, `${what} projection`);
-      assertClose(mine.light, light.toArray(), 1e-6, `${what} light`);
+      assertClose(mine.eye, eye, 1e-12, `${what} eye`);
     }
   }
 });
