@@ -12,10 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "spherelet/core/parallel.h"
-#include "spherelet/core/point_evaluation.h"
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_sampler.h"
+#include "spherelet/ingest/raster_samples.h"
 #include "spherelet/service/forest_service.h"
 #include "spherelet/store/forest_builder.h"
 
@@ -32,49 +31,6 @@ struct BuildCommand {
   double quantum = 1;
   bool timings = false;
 };
-
-// The representation against the raster at every one of its samples, weighted by the area a
-// sample stands for (cos latitude on a lon/lat grid). The rows split over the cores; each row's
-// sums are kept apart and added in row order, so the figures (which the file's header holds) are
-// the same whatever the number of cores.
-ErrorSummary error_against(const ingest::Raster& r, const GeodesicForest& forest, Basis basis,
-                           std::span<const double> lambda) {
-  struct Part {
-    double max = 0, sq = 0, abs = 0, ref = 0, w = 0;
-  };
-  std::vector<Part> rows(static_cast<size_t>(r.height));
-  parallel_for(
-      rows.size(),
-      [&](size_t begin, size_t end) {
-        for (size_t row = begin; row < end; ++row) {
-          Part& p = rows[row];
-          const double lat = r.lat_of_row(static_cast<int>(row));
-          const double w = std::max(0.0, std::cos(lat * M_PI / 180));
-          uint32_t hint = 0;
-          for (int col = 0; col < r.width; ++col) {
-            const LatLon at{lat, r.lon_of_col(col)};
-            const auto v = is_vertex_basis(basis) ? evaluate_near(forest, lambda, at, hint)
-                                                  : evaluate(forest, basis, lambda, at);
-            const double f = r.at(static_cast<int>(row), col), d = std::abs(*v - f);
-            p.max = std::max(p.max, d);
-            p.sq += w * d * d;
-            p.abs += w * d;
-            p.ref += w * std::abs(f);
-            p.w += w;
-          }
-        }
-      },
-      1);
-  Part all;
-  for (const Part& p : rows) {
-    all.max = std::max(all.max, p.max);
-    all.sq += p.sq;
-    all.abs += p.abs;
-    all.ref += p.ref;
-    all.w += p.w;
-  }
-  return {all.max, std::sqrt(all.sq / all.w), all.ref > 0 ? all.abs / all.ref : 0};
-}
 
 // The progress line on a terminal, and with --timings each stage's wall and CPU seconds on stderr
 // at the end.
@@ -164,10 +120,8 @@ void run_build(BuildCommand o) {
   }
   b.source = raster->description;
   const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
-  BuiltForest built = build_forest(b, f, std::ref(stage));
-  stage("measuring against the raster");
-  built.header.representation_error =
-      error_against(*raster, *built.forest, b.basis, built.representation);
+  const ingest::RasterSamples samples(*raster);
+  BuiltForest built = build_forest(b, f, std::ref(stage), &samples);
   stage("writing");
   if (!write_forest(o.output, built.header, built.patches, &error)) throw std::runtime_error(error);
   const double seconds = stage.elapsed();
@@ -178,11 +132,12 @@ void run_build(BuildCommand o) {
   std::printf(
       "wrote %s: %s %s level %d, %llu coefficients (%llu non-zero), %zu bytes, %.1f s\n"
       "error against the raster at its %d x %d samples: max %.3g, rms %.3g, relative l1 %.3g "
-      "(%s)\n",
+      "(%s); tolerance %.3g\n",
       o.output.c_str(), o.shape.c_str(), o.basis.c_str(), o.level,
       static_cast<unsigned long long>(built.header.coefficient_count),
       static_cast<unsigned long long>(built.header.nonzero_count), store->file_size(), seconds,
-      raster->width, raster->height, e.max, e.rms, e.relative_l1, built.header.units.c_str());
+      raster->width, raster->height, e.max, e.rms, e.relative_l1, built.header.units.c_str(),
+      built.header.tolerance);
 }
 
 nlohmann::json info_json(const ForestStore& s) {
@@ -199,13 +154,16 @@ nlohmann::json info_json(const ForestStore& s) {
           {"units", h.units},
           {"source", h.source},
           {"value_range", {h.min_value, h.max_value}},
+          {"bound_kind", h.bounds_against_source() ? "source" : "representation"},
+          {"tolerance", h.tolerance},
+          {"source_samples", h.source_samples},
           {"representation_error",
            {{"max", h.representation_error.max},
             {"rms", h.representation_error.rms},
             {"relative_l1", h.representation_error.relative_l1}}},
           {"coefficients", h.coefficient_count},
           {"nonzero_coefficients", h.nonzero_count},
-          {"min_max_error", 0.0},
+          {"min_max_error", h.tolerance},
           {"root_lambda", h.root_lambda},
           {"bytes", s.file_size()}};
 }

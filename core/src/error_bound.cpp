@@ -84,11 +84,6 @@ void synthesise_magnitudes(const VertexTransform& t, Channels& ch, std::span<con
 }
 
 // A double rounded up to float, so that a stored bound never falls below the computed one.
-float round_up(double m) {
-  float v = static_cast<float>(m);
-  if (v < m) v = std::nextafter(v, INFINITY);
-  return v;
-}
 
 // The largest value of channel k over the finest vertices of each face of level j. The finest
 // faces of face f of level j are the contiguous range f 4^(L-j) .. (f+1) 4^(L-j) - 1.
@@ -107,7 +102,7 @@ std::vector<float> channel_face_maxima(const GeodesicForest& forest, const doubl
           for (size_t g = f << shift; g < (f + 1) << shift; ++g) {
             for (uint32_t v : faces[g]) m = std::max(m, u[K * v + k]);
           }
-          out[f] = round_up(m);
+          out[f] = bound_to_float(m);
         }
       },
       1);
@@ -268,6 +263,12 @@ std::vector<float> face_maxima(const GeodesicForest& forest, std::span<const dou
                                int j) {
   assert(finest.size() >= forest.vertex_count(forest.level()));
   return channel_face_maxima(forest, finest.data(), 1, 0, j);
+}
+
+float bound_to_float(double bound) {
+  auto v = static_cast<float>(bound);
+  if (static_cast<double>(v) < bound) v = std::nextafter(v, INFINITY);
+  return v;
 }
 
 }  // namespace spherelet

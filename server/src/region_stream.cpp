@@ -1,5 +1,6 @@
 #include "region_stream.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "spherelet/server/patch_body.h"
@@ -18,6 +19,11 @@ void RegionStream::prepare(Response& head) {
   // selects a superset, byte for byte); RegionWalk is then empty at once.
   walk_ = std::make_unique<RegionWalk>(*state_->service, box_, max_error_, have_);
   head.set(http::field::trailer, "X-Spherelet-Patch-Count");
+  // The bound the stream meets (docs/http.md): max_error, or the tolerance when it is larger.
+  const ForestHeader& h = state_->service->header();
+  const double bound = h.bounds_against_source() ? std::max(max_error_, h.tolerance) : max_error_;
+  head.set("X-Spherelet-Bound", format_bound(bound));
+  head.set("X-Spherelet-Bound-Kind", h.bounds_against_source() ? "source" : "representation");
 }
 
 bool RegionStream::next(std::string& chunk) {

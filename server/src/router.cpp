@@ -437,7 +437,8 @@ void finalize(Reply& reply) {
   res.set(http::field::server, bsv(kServerName));
   res.set(http::field::access_control_allow_origin, "*");
   res.set(http::field::access_control_expose_headers,
-          "ETag, Content-Encoding, Content-Length, X-Spherelet-Patch-Count");
+          "ETag, Content-Encoding, Content-Length, X-Spherelet-Patch-Count, X-Spherelet-Bound, "
+          "X-Spherelet-Bound-Kind");
   if (!res.chunked()) {
     const http::status s = res.result();
     if (s != http::status::not_modified && s != http::status::no_content) {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <charconv>
 #include <climits>
 #include <nlohmann/json.hpp>
 
@@ -53,9 +54,14 @@ spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>
   error->set_rms(header.representation_error.rms);
   error->set_relative_l1(header.representation_error.relative_l1);
   info.set_quantum(header.quantum);
-  // Every coefficient of the store sent gives the full-resolution representation itself (the
-  // stop bound at level L is 0, forest_store.h), so any E >= 0 can be honoured.
-  info.set_min_max_error(0);
+  // Against the source, a smaller bound than the tolerance cannot be met; against the
+  // representation, every coefficient sent gives the representation itself.
+  const bool source = header.bounds_against_source();
+  info.set_min_max_error(source ? header.tolerance : 0);
+  info.set_bound_kind(source ? "source" : "representation");
+  info.set_tolerance(source ? header.tolerance : 0);
+  info.set_max_level(header.level);
+  info.set_source_samples(header.source_samples);
   info.set_coefficient_count(header.coefficient_count);
   info.set_nonzero_count(header.nonzero_count);
   for (double lambda : header.root_lambda) info.add_root_lambda(lambda);
@@ -100,6 +106,12 @@ std::string error_json(std::string_view code, std::string_view message) {
   nlohmann::json body = {{"error", {{"code", code}, {"message", message}}}};
   // Messages quote client input, which may be invalid UTF-8: replace, never throw.
   return body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+std::string format_bound(double bound) {
+  char text[32];
+  const auto r = std::to_chars(text, text + sizeof text, bound);
+  return std::string(text, r.ptr);
 }
 
 }  // namespace spherelet::server

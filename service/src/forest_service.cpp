@@ -207,13 +207,43 @@ std::vector<TriangleId> ForestService::region(const LatLonBox& box, double max_e
   return chosen;
 }
 
+// t flat, between its corners' values synthesised with the gammas up to t's own level (a client
+// holding exactly the bands above t).
+double ForestService::drawn_in(TriangleId t, const Vec3& q) const {
+  const Engine& e = *engine_;
+  const ForestHeader& h = header();
+  const BaseShape& shape = base_shape(h.shape);
+  const auto corners = *triangle_vertices(shape, t);
+  const std::array<double, 3> v = e.points ? e.points->corner_values(t, t.level())
+                                           : PointSynthesis(h.shape, h.basis, h.lifting, h.level)
+                                                 .corner_values(*e.source, t, t.level());
+  return interpolate_gnomonic(q, corners[0], corners[1], corners[2], v[0], v[1], v[2]);
+}
+
 std::optional<Elevation> ForestService::elevation(LatLon p, double max_error) const {
   assert(max_error >= 0);
   const Engine& e = *engine_;
-  const BaseShape& shape = base_shape(header().shape);
-  // The coarsest patch level along the point's path whose stop bound meets the error: what the
-  // region rule would stop at there; synthesis from the levels up to it, in O(level).
-  int cut = header().level;
+  const ForestHeader& h = header();
+  const BaseShape& shape = base_shape(h.shape);
+  if (h.bounds_against_source()) {
+    // The leaf the region rule leaves a client with at p (docs/http.md): the coarsest patch-level
+    // triangle whose stop bound meets the error, or the finest level's; the value is what the
+    // client draws there, and the bound holds against the source.
+    for (int a : store_->patch_levels()) {
+      const auto t = locate(shape, p, a);
+      if (!t) return std::nullopt;
+      if (const double b = store_->stop_bound(*t); b <= max_error) {
+        return Elevation{drawn_in(*t, to_unit_vector(p)), b, a};
+      }
+    }
+    const auto t = locate(shape, p, h.level);
+    if (!t) return std::nullopt;
+    return Elevation{drawn_in(*t, to_unit_vector(p)), store_->stop_bound(*t), h.level};
+  }
+  // Before version 3 (bounds against the representation at its vertices): the coarsest patch
+  // level along the point's path whose stop bound meets the error; synthesis from the levels up
+  // to it, to level L, in O(level).
+  int cut = h.level;
   double bound = 0;
   for (int a : store_->patch_levels()) {
     const auto t = locate(shape, p, a);

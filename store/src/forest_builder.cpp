@@ -9,6 +9,7 @@
 #include "spherelet/core/error_bound.h"
 #include "spherelet/core/parallel.h"
 #include "spherelet/core/patch_layout.h"
+#include "spherelet/core/source_bound.h"
 #include "spherelet/core/vertex_transform.h"
 
 namespace spherelet {
@@ -59,10 +60,34 @@ ForestPatches cut_patches(const PatchLayout& layout, const std::vector<int64_t>&
   return out;
 }
 
-void fill_stop_bounds(ForestPatches& patches, const std::vector<std::vector<float>>& stop) {
-  for (size_t i = 0; i < patches.entries.size(); ++i) {
+// The stop bounds against the source (source_bound.h): the vertex stop bound B of each patch
+// triangle plus the larger of its flat and vertex errors, and each patch's bound once applied,
+// the largest stop bound of the faces it refines to (at the finest level, max(flat, vertex)).
+void fill_stop_bounds(ForestPatches& patches, const std::vector<std::vector<float>>& stop,
+                      const SourceErrors& source) {
+  const size_t n = patches.entries.size();
+  assert(source.levels.size() == n + 1);
+  std::vector<std::vector<float>> bound(n + 1);
+  for (size_t i = 0; i <= n; ++i) {
+    const auto& flat = source.flat[i];
+    const auto& vertex = source.vertex[i];
+    bound[i].resize(flat.size());
+    for (size_t f = 0; f < flat.size(); ++f) {
+      const double b = (i < n ? static_cast<double>(stop[i][f]) : 0.0) +
+                       std::max(static_cast<double>(flat[f]), static_cast<double>(vertex[f]));
+      bound[i][f] = bound_to_float(b);
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
     auto& entries = patches.entries[i];
-    for (size_t f = 0; f < entries.size(); ++f) entries[f].stop_bound = stop[i][f];
+    const int shift = 2 * (source.levels[i + 1] - source.levels[i]);
+    for (size_t f = 0; f < entries.size(); ++f) {
+      entries[f].stop_bound = bound[i][f];
+      float applied = 0;
+      for (size_t c = f << shift; c < (f + 1) << shift; ++c)
+        applied = std::max(applied, bound[i + 1][c]);
+      entries[f].applied_bound = applied;
+    }
   }
 }
 
@@ -79,7 +104,8 @@ FlatVector<double> sample_concurrently(const GeodesicForest& forest, const Spher
 }  // namespace
 
 BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
-                         const std::function<void(const char*)>& progress) {
+                         const std::function<void(const char*)>& progress,
+                         const SourceSamples* samples) {
   if (!is_vertex_basis(o.basis) || o.basis == Basis::kLazy) {
     throw std::invalid_argument("serving supports the vertex bases other than lazy for now");
   }
@@ -91,12 +117,19 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   if (!(o.quantum > 0) || !std::isfinite(o.quantum)) {
     throw std::invalid_argument("quantum must be a positive number");
   }
+  if (o.format_version < 2 || o.format_version > ForestHeader::kVersion) {
+    throw std::invalid_argument("format version must lie in 2.." +
+                                std::to_string(ForestHeader::kVersion));
+  }
   BuiltForest b;
   tell(progress, "subdividing");
   b.forest = std::make_unique<GeodesicForest>(o.shape, o.level);
   const GeodesicForest& forest = *b.forest;
   tell(progress, "sampling");
   FlatVector<double> c = sample_concurrently(forest, f);
+  // The source at the finest vertices, for the bounds against it (from format version 3).
+  FlatVector<double> source;
+  if (o.format_version >= 3) source = c;
   tell(progress, "analysing");
   // One analysis and one synthesis: the forest's own stencil arrays, not the packed copy, keep the
   // build's peak memory under 2 GB at icosahedron level 10.
@@ -104,6 +137,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   t.analyse(c, o.level);
   std::vector<int> patch_levels;
   std::vector<FlatVector<double>> coarse;
+  std::vector<std::vector<float>> stop;
   {
     tell(progress, "cutting patches");
     const PatchLayout layout(forest, o.band);
@@ -118,7 +152,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
     // The coarse patches' signed syntheses (error_bound.h), while the layout is at hand.
     coarse = coarse_patch_magnitudes(t, layout, c, closure_rings(o.basis, o.shape));
   }  // the integers and the layout's tables go before the bounds' channels come
-  fill_stop_bounds(b.patches, patch_stop_bounds(t, patch_levels, c, coarse));
+  stop = patch_stop_bounds(t, patch_levels, c, coarse);
   coarse.clear();
 
   ForestHeader& h = b.header;
@@ -137,6 +171,32 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   t.synthesise(c, 0, o.level);
   h.min_value = *std::min_element(c.begin(), c.end());
   h.max_value = *std::max_element(c.begin(), c.end());
+
+  h.version = o.format_version;
+  if (!h.bounds_against_source()) {
+    // As before version 3: the vertex stop bounds alone, against the representation.
+    for (size_t i = 0; i < stop.size(); ++i) {
+      for (size_t k = 0; k < stop[i].size(); ++k) b.patches.entries[i][k].stop_bound = stop[i][k];
+    }
+    b.representation = std::move(c);
+    return b;
+  }
+  tell(progress, "measuring against the source");
+  std::vector<int> levels = patch_levels;
+  levels.push_back(o.level);
+  const SourceErrors against = source_errors(forest, c, source, samples, levels);
+  source = {};
+  fill_stop_bounds(b.patches, stop, against);
+  h.tolerance = against.tolerance;
+  h.source_samples = against.samples;
+  if (samples != nullptr) {
+    h.representation_error = {against.max, against.rms, against.relative_l1};
+  } else {
+    // Known at the finest vertices alone: the largest difference there.
+    double worst = 0;
+    for (float v : against.vertex.back()) worst = std::max(worst, static_cast<double>(v));
+    h.representation_error = {worst, 0, 0};
+  }
   b.representation = std::move(c);
   return b;
 }

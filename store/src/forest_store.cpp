@@ -28,7 +28,11 @@ constexpr uint32_t kSectionCount = 3;
 enum Section : uint32_t { kHeaderSection = 1, kIndexSection = 2, kDataSection = 3 };
 constexpr size_t kPreamble = 16;  // magic, version, section count
 constexpr size_t kTableEntry = 24;
-constexpr size_t kIndexEntry = 20;
+// Index entries: offset u64, length u32, count u32, stop bound f32; from version 3 also the
+// bound once applied, f32.
+size_t index_entry_size(uint32_t version) {
+  return version >= 3 ? 24 : 20;
+}
 
 uint32_t crc(std::span<const uint8_t> b) {
   uLong c = crc32(0L, Z_NULL, 0);
@@ -60,6 +64,10 @@ std::vector<uint8_t> encode_header(const ForestHeader& h) {
   w.u64(h.nonzero_count);
   w.u32(static_cast<uint32_t>(h.root_lambda.size()));
   for (double v : h.root_lambda) w.f64(v);
+  if (h.version >= 3) {
+    w.f64(h.tolerance);
+    w.u64(h.source_samples);
+  }
   return w.take();
 }
 
@@ -82,6 +90,10 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
     h.root_lambda.resize(roots);
     for (double& v : h.root_lambda) v = r.f64();
   }
+  if (version >= 3) {
+    h.tolerance = r.f64();
+    h.source_samples = r.u64();
+  }
   const char* why = nullptr;
   if (!r.ok() || roots > 64)
     why = "its header is truncated";
@@ -97,6 +109,8 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
     why = "its levels are invalid";
   else if (!(h.quantum > 0) || !std::isfinite(h.quantum))
     why = "its quantum is invalid";
+  else if (!(h.tolerance >= 0))
+    why = "its tolerance is invalid";
   if (why) {
     if (error) *error = why;
     return false;
@@ -115,7 +129,7 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
   return true;
 }
 
-std::vector<uint8_t> encode_index(const ForestPatches& p) {
+std::vector<uint8_t> encode_index(const ForestPatches& p, uint32_t version) {
   ByteWriter w;
   uint64_t offset = 0;
   for (const auto& level : p.entries) {
@@ -124,6 +138,7 @@ std::vector<uint8_t> encode_index(const ForestPatches& p) {
       w.u32(static_cast<uint32_t>(e.coefficients.size()));
       w.u32(e.coefficient_count);
       w.f32(e.stop_bound);
+      if (version >= 3) w.f32(e.applied_bound);
       offset += e.coefficients.size();
     }
   }
@@ -199,15 +214,15 @@ double decode_bound(uint8_t code) {
 
 bool write_forest(const std::string& path, const ForestHeader& header, const ForestPatches& patches,
                   std::string* error) {
-  if (header.version != ForestHeader::kVersion &&
-      !(header.version == 1 && header.lifting == LiftingIntegrals::kFinest)) {
+  if (header.version < 1 || header.version > ForestHeader::kVersion ||
+      (header.version == 1 && header.lifting != LiftingIntegrals::kFinest)) {
     return fail(error, "format version " + std::to_string(header.version) +
                            " cannot record this forest (version 1 holds the finest lifting rule "
-                           "only; this spherelet writes version " +
+                           "only; this spherelet writes versions 1 to " +
                            std::to_string(ForestHeader::kVersion) + ")");
   }
   const std::vector<uint8_t> head = encode_header(header);
-  const std::vector<uint8_t> index = encode_index(patches);
+  const std::vector<uint8_t> index = encode_index(patches, header.version);
   std::vector<uint8_t> data;
   for (const auto& level : patches.entries) {
     for (const auto& e : level)
@@ -346,13 +361,14 @@ bool ForestStore::parse(std::string* error) {
     band_end_[start] = end;
   }
   index_offset_.assign(L + 1, 0);
+  index_entry_ = index_entry_size(version);
   const uint64_t roots = base_shape(header_.shape).root_count();
   uint64_t entries = 0;
   for (int a : patch_levels_) {
-    index_offset_[a] = static_cast<size_t>(parts[1].data() - data_) + entries * kIndexEntry;
+    index_offset_[a] = static_cast<size_t>(parts[1].data() - data_) + entries * index_entry_;
     entries += roots << (2 * a);
   }
-  if (parts[1].size() != entries * kIndexEntry) return fail(error, "its index has the wrong size");
+  if (parts[1].size() != entries * index_entry_) return fail(error, "its index has the wrong size");
   data_offset_ = static_cast<size_t>(parts[2].data() - data_);
   // Every entry must point inside the coefficient section, and count no more gammas than its
   // band has new vertices inside the triangle (4^(b-a) - 1: 3 x 4^(l-1-a) edge midpoints at each
@@ -365,7 +381,8 @@ bool ForestStore::parse(std::string* error) {
       const uint32_t len = idx.u32();
       const uint32_t count = idx.u32();
       const float stop = idx.f32();
-      if (off > parts[2].size() || len > parts[2].size() - off || !(stop >= 0)) {
+      const float applied = version >= 3 ? idx.f32() : 0.0f;
+      if (off > parts[2].size() || len > parts[2].size() - off || !(stop >= 0) || !(applied >= 0)) {
         return fail(error, "its index points outside its coefficients (corrupt)");
       }
       if (count > most) return fail(error, "its index claims too many coefficients (corrupt)");
@@ -386,7 +403,7 @@ std::optional<PatchView> ForestStore::patch_coefficients(TriangleId id) const {
   if (!id.valid() || id.level() > header_.level || !is_patch_level(id.level())) return std::nullopt;
   if (id.root_index() >= base_shape(header_.shape).root_count()) return std::nullopt;
   const int a = id.level();
-  ByteReader e({data_ + index_offset_[a] + id.index() * kIndexEntry, kIndexEntry});
+  ByteReader e({data_ + index_offset_[a] + id.index() * index_entry_, index_entry_});
   PatchView p;
   p.id = id;
   p.first_level = a + 1;
@@ -401,25 +418,46 @@ std::optional<PatchView> ForestStore::patch_coefficients(TriangleId id) const {
 std::optional<PatchView> ForestStore::patch(TriangleId id) const {
   std::optional<PatchView> p = patch_coefficients(id);
   if (!p) return p;
-  // What holds once it is applied: the largest stop bound of the faces it refines to.
+  // Whether refining further lowers the error, and to what: the stop bounds of the faces it
+  // refines to. The finest band has none to offer from version 3 (nothing is finer).
   const int a = id.level();
   const int b = p->last_level;
+  p->bound = applied_bound(id);
+  if (b == header_.level && header_.bounds_against_source()) return p;
   const uint64_t per = uint64_t{1} << (2 * (b - a));
   p->child_bounds.resize(per);
   for (uint64_t c = 0; c < per; ++c) {
-    const double bound = stop_bound(TriangleId::from_index(b, id.index() * per + c));
-    p->child_bounds[c] = encode_bound(bound);
-    p->bound = std::max(p->bound, bound);
+    p->child_bounds[c] = encode_bound(stop_bound(TriangleId::from_index(b, id.index() * per + c)));
   }
   return p;
 }
 
 double ForestStore::stop_bound(TriangleId id) const {
   const int a = id.level();
-  if (a == header_.level) return 0;
+  if (a == header_.level) {
+    if (!header_.bounds_against_source()) return 0;
+    return applied_bound(id.parent(patch_levels_.back()));
+  }
   assert(is_patch_level(a));
-  ByteReader e({data_ + index_offset_[a] + id.index() * kIndexEntry + 16, 4});
+  ByteReader e({data_ + index_offset_[a] + id.index() * index_entry_ + 16, 4});
   return e.f32();
+}
+
+double ForestStore::applied_bound(TriangleId id) const {
+  const int a = id.level();
+  assert(is_patch_level(a));
+  if (header_.bounds_against_source()) {
+    ByteReader e({data_ + index_offset_[a] + id.index() * index_entry_ + 20, 4});
+    return e.f32();
+  }
+  // Before version 3: the largest stop bound of the faces the patch refines to.
+  const int b = band_end_[a];
+  const uint64_t per = uint64_t{1} << (2 * (b - a));
+  double bound = 0;
+  for (uint64_t c = 0; c < per; ++c) {
+    bound = std::max(bound, stop_bound(TriangleId::from_index(b, id.index() * per + c)));
+  }
+  return bound;
 }
 
 bool load_coefficients(const ForestStore& store, const GeodesicForest& forest,

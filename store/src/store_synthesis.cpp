@@ -146,4 +146,8 @@ std::optional<double> StoreSynthesis::value_at(const Vec3& p, int cut_level) con
   return walk_.value_at(gammas_, p, cut_level);
 }
 
+std::array<double, 3> StoreSynthesis::corner_values(TriangleId t, int cut_level) const {
+  return walk_.corner_values(gammas_, t, cut_level);
+}
+
 }  // namespace spherelet

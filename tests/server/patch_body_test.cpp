@@ -15,12 +15,12 @@
 namespace spherelet::server {
 namespace {
 
-// A small forest (icosahedron level 6, band 3, a smooth function): what is tested is the encoding
-// and the cache, not the data.
+// A small forest (icosahedron level 7, band 3: patch levels 0, 1 and 4, a smooth function): what
+// is tested is the encoding and the cache, not the data.
 const ForestService& small_service() {
   static const std::unique_ptr<ForestService> service = [] {
     BuildOptions o;
-    o.level = 6;
+    o.level = 7;
     o.band = 3;
     o.quantum = 0.5;
     const auto built =

@@ -25,6 +25,7 @@
 
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_sampler.h"
+#include "spherelet/ingest/raster_samples.h"
 #include "spherelet/server/server.h"
 #include "spherelet/service/forest_service.h"
 #include "spherelet/store/forest_builder.h"
@@ -73,7 +74,8 @@ inline const std::shared_ptr<const ForestService>& test_service() {
     o.quantum = 0.5;
     o.source = raster->description;
     const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
-    const BuiltForest built = build_forest(o, f);
+    const ingest::RasterSamples samples(*raster);  // the bounds hold against these
+    const BuiltForest built = build_forest(o, f, {}, &samples);
     const std::string path = (dir.path() / "etopo60.forest").string();
     if (!write_forest(path, built.header, built.patches, &error)) throw std::runtime_error(error);
     std::shared_ptr<const ForestService> s = ForestService::open(path, &error);

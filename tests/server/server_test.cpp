@@ -15,6 +15,8 @@
 #include "server_fixture.h"
 #include "spherelet/core/coefficient_codec.h"
 #include "spherelet/core/geodesic_forest.h"
+#include "spherelet/core/point_evaluation.h"
+#include "spherelet/core/point_location.h"
 #include "spherelet/core/point_synthesis.h"
 #include "spherelet/core/wavelet_transform.h"
 #include "spherelet/server/gzip.h"
@@ -108,7 +110,17 @@ TEST(ServerTest, InfoDescribesTheForestAsJsonInTheSchemaMapping) {
   EXPECT_EQ(info["root_lambda"].size(), h.root_lambda.size());
   EXPECT_DOUBLE_EQ(info["root_lambda"][0].get<double>(), h.root_lambda[0]);
   EXPECT_DOUBLE_EQ(info["quantum"].get<double>(), h.quantum);
-  EXPECT_EQ(info["min_max_error"], 0);
+  // Bounds against the source raster (format version 3): no bound below the tolerance.
+  EXPECT_EQ(info["bound_kind"], "source");
+  EXPECT_GT(h.tolerance, 0);
+  EXPECT_DOUBLE_EQ(info["tolerance"].get<double>(), h.tolerance);
+  EXPECT_DOUBLE_EQ(info["min_max_error"].get<double>(), h.tolerance);
+  EXPECT_EQ(info["max_level"], kLevel);
+  EXPECT_EQ(info["source_samples"], std::to_string(h.source_samples));  // 64-bit: a string
+  std::string error;
+  const auto raster = ingest::load_raster(kEtopo60, &error);
+  ASSERT_TRUE(raster) << error;
+  EXPECT_EQ(h.source_samples, static_cast<uint64_t>(raster->width) * raster->height);
   EXPECT_TRUE(info["representation_error"].contains("rms"));
   EXPECT_TRUE(info["dataset"].get<std::string>().find("etopo60") != std::string::npos);
   EXPECT_EQ(r.header("etag"), "\"" + test_service()->digest() + "-info\"");
@@ -322,51 +334,83 @@ TEST(ServerTest, ElevationIsThePointEvaluationOfTheService) {
   EXPECT_DOUBLE_EQ(j["value"].get<double>(), e->value);
   EXPECT_DOUBLE_EQ(j["bound"].get<double>(), e->bound);
   EXPECT_EQ(j["level"], e->level);
-  EXPECT_LE(e->bound, 10);
+  // Against the source: no bound below the tolerance, the Himalaya's steep one-degree cells.
+  EXPECT_LE(e->bound, std::max(10.0, test_service()->header().tolerance));
   EXPECT_GT(e->value, 1000);  // the Himalaya, even at one degree
   const json sea = json::parse(client().get("/v1/elevation?lat=0&lon=-140").body);
   EXPECT_LT(sea["value"].get<double>(), -1000);  // the Pacific
 }
 
 // The test forest is lifted Butterfly with the local rule (spherelet build's default), served
-// from the store alone (store_synthesis.h): every /v1/elevation agrees with the dense synthesis of
-// the file's coefficients with the rule it records, cut where the service's bound says, at random
-// points, the poles and the antimeridian.
-TEST(ServerTest, ElevationOfALiftedForestIsTheDenseSynthesisOfItsFile) {
+// from the store alone (store_synthesis.h), with bounds against the source (format version 3):
+// every /v1/elevation is what a client holding the region there draws, the flat triangle of the
+// level it names between its corners' values, computed here from the dense synthesis of the file's
+// coefficients cut at that level; at random points, the poles and the antimeridian. The bound is
+// within max(E, tolerance), and holds against the raster at its own samples.
+TEST(ServerTest, ElevationOfALiftedForestIsTheDrawnDenseSynthesisOfItsFile) {
   const ForestService& service = *test_service();
   const ForestHeader& h = service.header();
   ASSERT_EQ(h.basis, Basis::kLiftedButterfly);
   ASSERT_EQ(h.lifting, LiftingIntegrals::kLocal);
   ASSERT_TRUE(service.sparse_elevation());
+  ASSERT_TRUE(h.bounds_against_source());
   const GeodesicForest forest(h.shape, h.level);
   const auto transform = make_transform(forest, h.basis, h.lifting);
   FlatVector<double> c;
   std::string error;
   ASSERT_TRUE(load_coefficients(service.store(), forest, c, &error)) << error;
-  const DenseCoefficients source(*transform, c);
+  // The dense synthesis cut at each level: gammas new above it zero.
+  std::vector<FlatVector<double>> cut(h.level + 1);
+  for (int level = 0; level <= h.level; ++level) {
+    cut[level] = c;
+    for (size_t m = forest.vertex_count(level); m < cut[level].size(); ++m) cut[level][m] = 0;
+    transform->synthesise(cut[level], 0, h.level);
+  }
+  const auto drawn = [&](LatLon p, int level) {
+    const auto t = *locate(forest.shape(), p, level);
+    const Triangle& f = forest.faces(level)[t.index()];
+    const auto pos = forest.positions();
+    const auto& v = cut[level];
+    return interpolate_gnomonic(to_unit_vector(p), pos[f[0]], pos[f[1]], pos[f[2]], v[f[0]],
+                                v[f[1]], v[f[2]]);
+  };
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> lat(-90, 90), lon(-180, 180);
   std::vector<LatLon> points = {{90, 0},    {-90, 0},     {12.5, 180},     {12.5, -180},
                                 {-40, 180}, {0, 179.999}, {27.988, 86.925}};
   for (int i = 0; i < 40; ++i) points.push_back({lat(rng), lon(rng)});
   Client http = client();
+  const auto elevation = [&](LatLon p, double e) {
+    char target[128];
+    std::snprintf(target, sizeof target, "/v1/elevation?lat=%.17g&lon=%.17g&max_error=%g", p.lat,
+                  p.lon, e);
+    const Reply r = http.get(target);
+    EXPECT_EQ(r.status, 200) << target << " " << r.body;
+    return json::parse(r.body);
+  };
   for (double e : {0.0, 10.0, 100.0, 1000.0, 10000.0, 20000.0}) {
     for (const LatLon& p : points) {
-      char target[128];
-      std::snprintf(target, sizeof target, "/v1/elevation?lat=%.17g&lon=%.17g&max_error=%g", p.lat,
-                    p.lon, e);
-      const Reply r = http.get(target);
-      ASSERT_EQ(r.status, 200) << target << " " << r.body;
-      const json j = json::parse(r.body);
+      const json j = elevation(p, e);
       const int level = j["level"].get<int>();
-      const auto dense = synthesise_at(*transform, source, p, level);
-      ASSERT_TRUE(dense) << target;
-      EXPECT_NEAR(j["value"].get<double>(), *dense, 1e-9 * (1 + std::abs(*dense))) << target;
-      EXPECT_LE(j["bound"].get<double>(), e) << target;
-      // The bound holds against the full representation.
-      const auto full = synthesise_at(*transform, source, p, h.level);
-      EXPECT_LE(std::abs(j["value"].get<double>() - *full), j["bound"].get<double>() + 1e-6)
-          << target;
+      const double expected = drawn(p, level);
+      EXPECT_NEAR(j["value"].get<double>(), expected, 1e-9 * (1 + std::abs(expected)))
+          << p.lat << "," << p.lon << " E " << e;
+      EXPECT_LE(j["bound"].get<double>(), std::max(e, h.tolerance)) << p.lat << "," << p.lon;
+    }
+  }
+  // At the raster's samples (read again here), the drawn value is within its bound of them.
+  const auto raster = ingest::load_raster(kEtopo60, &error);
+  ASSERT_TRUE(raster) << error;
+  for (double e : {0.0, 50.0, 500.0, 5000.0}) {
+    for (int row = 1; row < raster->height - 1; row += 13) {
+      for (int col = 0; col < raster->width; col += 29) {
+        // Longitudes to [-180, 180], as the API takes them.
+        const LatLon p{raster->lat_of_row(row), std::remainder(raster->lon_of_col(col), 360.0)};
+        const json j = elevation(p, e);
+        EXPECT_LE(std::abs(j["value"].get<double>() - raster->at(row, col)),
+                  j["bound"].get<double>())
+            << p.lat << "," << p.lon << " E " << e;
+      }
     }
   }
 }

@@ -8,6 +8,7 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <tuple>
 #include <utility>
 
 #include "param_names.h"
@@ -39,9 +40,29 @@ struct Fixture {
   FlatVector<double> full;  // the representation at every finest vertex
 };
 
-Fixture& fixture(Basis basis, ShapeKind shape = ShapeKind::kIcosahedron) {
-  static std::map<std::pair<Basis, ShapeKind>, Fixture> all;
-  Fixture& f = all[{basis, shape}];
+// The source's own samples: relief on a 1-degree longitude/latitude grid (cell centres), which the
+// bounds of a version-3 forest hold at.
+class GridSamples final : public SourceSamples {
+ public:
+  size_t row_count() const override { return 180; }
+  void row(size_t r, std::vector<SourceSample>& out, double& weight) const override {
+    const double lat = -89.5 + static_cast<double>(r);
+    weight = std::cos(lat * std::numbers::pi / 180);
+    out.clear();
+    for (int k = 0; k < 360; ++k) {
+      const LatLon at{lat, -179.5 + k};
+      out.push_back({at, relief(to_unit_vector(at))});
+    }
+  }
+};
+
+// A forest of `basis` on `shape`, in format `version`: 3 (bounds against the source, here relief
+// at the grid's samples and at the finest vertices) or 2 (as written before: bounds against the
+// representation at its vertices).
+Fixture& fixture(Basis basis, ShapeKind shape = ShapeKind::kIcosahedron,
+                 uint32_t version = ForestHeader::kVersion) {
+  static std::map<std::tuple<Basis, ShapeKind, uint32_t>, Fixture> all;
+  Fixture& f = all[{basis, shape, version}];
   if (f.service) return f;
   BuildOptions o;
   o.shape = shape;
@@ -49,9 +70,12 @@ Fixture& fixture(Basis basis, ShapeKind shape = ShapeKind::kIcosahedron) {
   o.level = 6;
   o.band = 2;
   o.quantum = 0.25;
-  const BuiltForest built = build_forest(o, relief);
-  f.path = (fs::temp_directory_path() / ("spherelet-service-" + std::string(basis_name(basis)) +
-                                         "-" + std::string(shape_name(shape)) + ".forest"))
+  o.format_version = version;
+  const GridSamples samples;
+  const BuiltForest built = build_forest(o, relief, {}, version >= 3 ? &samples : nullptr);
+  f.path = (fs::temp_directory_path() /
+            ("spherelet-service-" + std::string(basis_name(basis)) + "-" +
+             std::string(shape_name(shape)) + "-v" + std::to_string(version) + ".forest"))
                .string();
   std::string error;
   EXPECT_TRUE(write_forest(f.path, built.header, built.patches, &error)) << error;
@@ -101,13 +125,16 @@ const LatLonBox kBoxes[] = {
 // A file built before 2026-12-17 holds the magnitude stop bound U_a at every patch level (the same
 // format, version 2): it is served by the same rule and meets the bound the same way; its coarse
 // levels' bounds are the looser ones (error_bound.h, patch_stop_bounds), so it sends more there.
+// Against the representation (format version 2, where both kinds of vertex stop bound were
+// written).
 TEST(ForestService, AFileWithTheEarlierMagnitudeBoundsMeetsTheBoundAndSendsMore) {
-  const Fixture& now = fixture(Basis::kLiftedButterfly);
+  const Fixture& now = fixture(Basis::kLiftedButterfly, ShapeKind::kIcosahedron, 2);
   BuildOptions o;
   o.basis = Basis::kLiftedButterfly;
   o.level = 6;
   o.band = 2;
   o.quantum = 0.25;
+  o.format_version = 2;
   BuiltForest built = build_forest(o, relief);
   FlatVector<double> c;
   std::string error;
@@ -216,13 +243,19 @@ TEST_P(ForestServiceBases, ElevationIsTheRepresentationAtAVertex) {
     const auto e = f.service->elevation(to_lat_lon(pos[v]), 0);
     ASSERT_TRUE(e);
     EXPECT_NEAR(e->value, f.full[v], 1e-6 * (1 + std::abs(f.full[v])));
-    EXPECT_GE(e->bound, 0);
+    // Everything held: the finest level, with the bound against the source there.
+    const int L = f.service->header().level;
+    EXPECT_EQ(e->level, L);
+    const auto t = locate(base_shape(f.service->header().shape), to_lat_lon(pos[v]), L);
+    EXPECT_EQ(e->bound, f.service->store().stop_bound(*t));
+    EXPECT_LE(e->bound, f.service->header().tolerance);
   }
 }
 
 // With a bound, the value is the truncated representation's, and within the bound of the full one.
+// Against the representation (format version 2): at the finest vertices.
 TEST_P(ForestServiceBases, ElevationMeetsItsBound) {
-  const Fixture& f = fixture(GetParam());
+  const Fixture& f = fixture(GetParam(), ShapeKind::kIcosahedron, 2);
   const auto pos = f.forest->positions();
   for (double e : {10.0, 300.0, 3000.0}) {
     for (uint32_t v = 0; v < f.full.size(); v += 997) {
@@ -235,10 +268,11 @@ TEST_P(ForestServiceBases, ElevationMeetsItsBound) {
   }
 }
 
-// Between vertices too: `bound` bounds the distance from the full-resolution surface (interpolated
-// in its finest triangle) at any point, and at E = 0 the value is that surface's.
+// Against the representation (format version 2): between vertices too, `bound` bounds the
+// distance from the full-resolution surface (interpolated in its finest triangle) at any point,
+// and at E = 0 the value is that surface's.
 TEST_P(ForestServiceBases, ElevationMeetsItsBoundBetweenVertices) {
-  const Fixture& f = fixture(GetParam());
+  const Fixture& f = fixture(GetParam(), ShapeKind::kIcosahedron, 2);
   double scale = 0;
   for (double v : f.full) scale = std::max(scale, std::abs(v));
   for (double e : {0.0, 1e-9, 10.0, 300.0, 3000.0}) {
@@ -255,6 +289,31 @@ TEST_P(ForestServiceBases, ElevationMeetsItsBoundBetweenVertices) {
           << p.lat << "," << p.lon << " E " << e;
     }
   }
+}
+
+// Against the source (format version 3): at every source sample, the value a client draws there
+// is within its bound of the source, and the bound within max(E, the tolerance).
+TEST_P(ForestServiceBases, ElevationMeetsItsBoundAgainstTheSourceAtItsSamples) {
+  const Fixture& f = fixture(GetParam());
+  const double tolerance = f.service->header().tolerance;
+  EXPECT_GT(tolerance, 0);
+  std::vector<SourceSample> row;
+  double weight = 0;
+  size_t checked = 0;
+  for (double e : {0.0, 10.0, 300.0, 3000.0}) {
+    for (size_t r = 0; r < GridSamples().row_count(); r += 7) {
+      GridSamples().row(r, row, weight);
+      for (size_t k = 0; k < row.size(); k += 11) {
+        const auto got = f.service->elevation(row[k].at, e);
+        ASSERT_TRUE(got);
+        EXPECT_LE(std::abs(got->value - row[k].value), got->bound)
+            << row[k].at.lat << "," << row[k].at.lon << " E " << e;
+        EXPECT_LE(got->bound, std::max(e, tolerance));
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 3000u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Bases, ForestServiceBases,

@@ -87,7 +87,11 @@ TEST_F(ForestStoreFile, OpensWhatWasWritten) {
       EXPECT_TRUE(std::equal(p->coefficients.begin(), p->coefficients.end(), e.coefficients.begin(),
                              e.coefficients.end()));
       EXPECT_EQ(s->stop_bound(p->id), e.stop_bound);
-      EXPECT_EQ(p->child_bounds.size(), size_t{1} << (2 * (p->last_level - a)));
+      EXPECT_EQ(s->applied_bound(p->id), e.applied_bound);
+      EXPECT_EQ(p->bound, e.applied_bound);
+      const bool finest_band = p->last_level == h.level;
+      EXPECT_EQ(p->child_bounds.size(),
+                finest_band ? size_t{0} : size_t{1} << (2 * (p->last_level - a)));
     }
   }
 }
@@ -119,7 +123,8 @@ TEST_F(ForestStoreFile, PatchCoefficientsArePatchWithoutItsBounds) {
       EXPECT_EQ(bare->coefficients.data(), full->coefficients.data());
       EXPECT_EQ(bare->coefficients.size(), full->coefficients.size());
       EXPECT_TRUE(bare->child_bounds.empty());
-      EXPECT_FALSE(full->child_bounds.empty());
+      // Every band but the finest tells its children's bounds; nothing is finer than the finest.
+      EXPECT_EQ(full->child_bounds.empty(), full->last_level == s->header().level);
     }
   }
   EXPECT_FALSE(s->patch_coefficients(TriangleId()));

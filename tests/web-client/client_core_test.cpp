@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -182,11 +183,17 @@ TEST_P(ClientCoreBases, MeshHasNoCracks) {
   if (shape == ShapeKind::kHemisphere) {
     EXPECT_GT(rim, 0u);
   }
-  // Hanging vertices were fanned: more triangles than leaves.
+  // Hanging vertices were fanned: more triangles than drawn leaves, and fewer leaves drawn than
+  // the forest holds (the triangles the restriction alone refined are drawn whole).
   size_t leaves = 0;
   for (uint32_t t = 0; t < core.forest().triangle_count(); ++t)
     leaves += !core.forest().subdivided(t);
-  EXPECT_GT(mesh.indices.size() / 3, leaves);
+  EXPECT_GT(mesh.indices.size() / 3, core.stats().drawn_leaves);
+  if (restriction_for(basis) == Restriction::kNone) {
+    EXPECT_EQ(core.stats().drawn_leaves, leaves);
+  } else {
+    EXPECT_LT(core.stats().drawn_leaves, leaves);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -302,7 +309,13 @@ TEST(ClientCore, ElevationAtAVertexIsItsSynthesisedValue) {
   std::string error;
   for (const PatchInput& p : region_over(b, 0)) ASSERT_TRUE(core.apply_patch(p, &error)) << error;
   const Mesh& mesh = core.synthesise();
-  for (uint32_t v = 0; v < mesh.values.size(); v += 7) {
+  // The vertices drawn (a vertex the restriction alone made is synthesised, not drawn).
+  std::vector<uint32_t> drawn(mesh.indices.begin(), mesh.indices.end());
+  std::sort(drawn.begin(), drawn.end());
+  drawn.erase(std::unique(drawn.begin(), drawn.end()), drawn.end());
+  ASSERT_LT(drawn.size(), mesh.values.size());
+  for (size_t i = 0; i < drawn.size(); i += 3) {
+    const uint32_t v = drawn[i];
     const Vec3& p = core.forest().position(v);
     if (p.z < 1e-9) continue;  // the rim: the southern side is outside
     EXPECT_NEAR(core.elevation(to_lat_lon(p)), mesh.values[v], 1e-6) << v;
@@ -334,10 +347,11 @@ void expect_elevation_is_the_drawn_mesh(const Built& b) {
     double expected = std::nan("");
     for (size_t i = 0; i < mesh.indices.size() && std::isnan(expected); i += 3) {
       const uint32_t a = mesh.indices[i], c = mesh.indices[i + 1], d = mesh.indices[i + 2];
-      if (dot(u, at(a)) < 0.5) continue;  // far side
+      if (dot(u, at(a)) < 0) continue;  // far side
       const double wa = triple(u, exact(c), exact(d)), wc = triple(u, exact(d), exact(a)),
                    wd = triple(u, exact(a), exact(c));
-      if (wa < -1e-15 || wc < -1e-15 || wd < -1e-15) continue;
+      const double sum = wa + wc + wd;
+      if (!(sum > 0) || wa < -1e-12 * sum || wc < -1e-12 * sum || wd < -1e-12 * sum) continue;
       expected = (wa * mesh.values[a] + wc * mesh.values[c] + wd * mesh.values[d]) / (wa + wc + wd);
     }
     ASSERT_FALSE(std::isnan(expected)) << p.lat << " " << p.lon;

@@ -42,7 +42,8 @@ std::optional<std::string> check_info(const ClientInfo& info) {
   return std::nullopt;
 }
 
-ClientCore::ClientCore(ClientInfo info) : info_(std::move(info)) {
+ClientCore::ClientCore(ClientInfo info)
+    : info_(std::move(info)), patch_levels_(patch_levels_for(info_.level, info_.band)) {
   rebuild();
 }
 
@@ -182,6 +183,29 @@ const Mesh& ClientCore::synthesise() {
   return mesh_;
 }
 
+// Whether the client draws t subdivided: the forest holds t's children and the client holds the
+// patch whose band that subdivision belongs to. Triangles refined only because the restriction
+// needs their vertices for a neighbour's stencils (section 4.1) are drawn whole: what is drawn is
+// then exactly what the bounds speak of, leaves at patch levels (docs/http.md).
+bool ClientCore::drawn_subdivided(uint32_t t) const {
+  const SparseForest& f = *forest_;
+  if (!f.subdivided(t)) return false;
+  const TriangleId id = f.id(t);
+  int a = 0;
+  for (int p : patch_levels_) {
+    if (p <= id.level()) a = p;
+  }
+  return patches_.contains(id.parent(a).raw());
+}
+
+void ClientCore::collect_drawn(uint32_t t, std::vector<uint32_t>& leaves) const {
+  if (!drawn_subdivided(t)) {
+    leaves.push_back(t);
+    return;
+  }
+  for (int c = 0; c < 4; ++c) collect_drawn(forest_->child(t, c), leaves);
+}
+
 void ClientCore::build_mesh() {
   const SparseForest& f = *forest_;
   const uint32_t n = f.vertex_count();
@@ -198,19 +222,27 @@ void ClientCore::build_mesh() {
     mesh_.levels[v] = static_cast<uint8_t>(f.vertex_level(v));
   }
   mesh_.indices.clear();
-  for (uint32_t t = 0; t < f.triangle_count(); ++t) {
-    if (f.subdivided(t)) continue;
+  std::vector<uint32_t> leaves;
+  for (uint32_t r = 0; r < f.shape().root_count(); ++r) collect_drawn(r, leaves);
+  // A hanging vertex on a leaf's edge is a corner of a finer drawn leaf next to it.
+  drawn_vertex_.assign(n, false);
+  for (uint32_t t : leaves) {
+    for (uint32_t v : f.corners(t)) drawn_vertex_[v] = true;
+  }
+  mesh_.deepest_level = 0;
+  mesh_.drawn_leaves = leaves.size();
+  for (uint32_t t : leaves) {
     const auto& c = f.corners(t);
     emit_leaf(c[0], c[1], c[2]);
+    mesh_.deepest_level = std::max(mesh_.deepest_level, f.id(t).level());
   }
-  mesh_.deepest_level = f.level();
 }
 
 // Triangle (a, b, c), counter-clockwise. A subdivision edge (bit set in `real`) holds a vertex at
-// its midpoint exactly when the face across it is subdivided deeper; such edges are split, and
-// the pieces are handled again (a Linear forest is not restricted, so a neighbour may be several
-// levels finer). The splits follow the restricted quadtree's usual patterns: one midpoint, two
-// triangles from the opposite corner; two, a corner triangle and two more; three, the four
+// its midpoint exactly when the face across it is drawn subdivided deeper; such edges are split,
+// and the pieces are handled again (a Linear forest is not restricted, so a neighbour may be
+// several levels finer). The splits follow the restricted quadtree's usual patterns: one midpoint,
+// two triangles from the opposite corner; two, a corner triangle and two more; three, the four
 // children of the subdivision itself. `emit(a, b, c)` is called for every piece drawn.
 template <typename Emit>
 void ClientCore::split_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real, Emit& emit) const {
@@ -223,7 +255,7 @@ void ClientCore::split_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real, E
     if (!(real & (1u << e))) continue;
     const auto mid =
         f.find_vertex(edge_midpoint(f.position(v[(e + 1) % 3]), f.position(v[(e + 2) % 3])));
-    if (mid) {
+    if (mid && drawn_vertex_[*mid]) {
       m[e] = *mid;
       has[e] = true;
       ++count;
@@ -331,9 +363,10 @@ double ClientCore::elevation(LatLon p) {
   const SparseForest& f = *forest_;
   std::optional<TriangleId> id = locate(f.shape(), u, 0);
   if (!id) return nan;
+  synthesise();  // the drawn leaves and their hanging vertices
   uint32_t t = *f.find(*id);
-  // Down the quadtree to the leaf: O(level) steps, each a location at the next level.
-  while (f.subdivided(t)) {
+  // Down the drawn quadtree to the leaf: O(level) steps, each a location at the next level.
+  while (drawn_subdivided(t)) {
     const int next = f.id(t).level() + 1;
     const std::optional<TriangleId> child = locate(f.shape(), u, next);
     if (!child || child->parent() != f.id(t)) break;
@@ -374,6 +407,7 @@ Stats ClientCore::stats() const {
   s.patches = patches_.size();
   s.vertices = forest_->vertex_count();
   s.triangles = mesh_.indices.size() / 3;
+  s.drawn_leaves = mesh_.drawn_leaves;
   s.bytes_held =
       forest_->memory_bytes() + held_bytes_ +
       patches_.size() * (sizeof(HeldPatch) + 4 * sizeof(void*)) +

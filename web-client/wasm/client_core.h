@@ -52,22 +52,27 @@ struct PatchInput {
   std::span<const uint8_t> coefficients;
 };
 
-// The synthesised surface: every vertex of the sparse forest, and the leaves as triangles, where a
-// leaf next to finer neighbours is fanned through the hanging midpoints on its edges.
+// The synthesised surface: every vertex of the sparse forest, and the drawn leaves as triangles,
+// where a leaf next to finer neighbours is fanned through the hanging midpoints on its edges. The
+// drawn leaves are the held patches' bands: a triangle is drawn subdivided when the client holds
+// the patch of that subdivision's band (a triangle the restriction alone refined is drawn whole),
+// so every leaf is at a patch level or the finest, where the bounds the server sends hold.
 struct Mesh {
   std::vector<float> positions;   // unit vectors, x y z per vertex
   std::vector<float> heights;     // the forest's units, per vertex
   std::vector<double> values;     // the same heights unrounded (for tests against native runs)
   std::vector<uint32_t> indices;  // three per triangle, counter-clockwise from outside
   std::vector<uint8_t> levels;    // per vertex, the level it is new at (0: the base shape's)
-  int deepest_level = 0;
+  int deepest_level = 0;          // of the drawn leaves
+  uint64_t drawn_leaves = 0;
 };
 
 struct Stats {
   uint64_t coefficients = 0;  // gammas held (the sum of the held patches' counts)
   uint64_t patches = 0;
   uint64_t vertices = 0;
-  uint64_t triangles = 0;  // of the last mesh
+  uint64_t triangles = 0;     // of the last mesh
+  uint64_t drawn_leaves = 0;  // of the last mesh, before fanning
   uint64_t bytes_held = 0;
 };
 
@@ -123,6 +128,8 @@ class ClientCore {
   void split_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real, Emit& emit) const;
   void emit_leaf(uint32_t a, uint32_t b, uint32_t c);
   std::optional<uint32_t> midpoint(TriangleId owner, int edge) const;
+  bool drawn_subdivided(uint32_t t) const;
+  void collect_drawn(uint32_t t, std::vector<uint32_t>& leaves) const;
   Corner deepest_corner(uint32_t v);
 
   ClientInfo info_;
@@ -133,7 +140,9 @@ class ClientCore {
   std::map<uint64_t, HeldPatch> patches_;
   uint64_t held_coefficients_ = 0, held_bytes_ = 0;
   Mesh mesh_;
-  std::vector<double> lambda_;  // the last synthesis
+  std::vector<double> lambda_;      // the last synthesis
+  std::vector<int> patch_levels_;   // of info_.level and info_.band
+  std::vector<bool> drawn_vertex_;  // per vertex: a corner of a drawn leaf (the last mesh)
   bool synthesised_ = false;
 };
 

@@ -24,7 +24,9 @@ const bin = path.resolve(repo, process.env.SPHERELET ?? 'build/ci/cli/spherelet'
 const dist = path.resolve(repo, 'web-client/dist');
 const out = path.resolve(repo, process.env.SPHERELET_E2E_OUT ?? 'build/e2e');
 const ETOPO60 = 'NETCDF:"/usr/share/ferret-vis/data/etopo60.cdf":ROSE';
-const LEVEL = 8;
+// Deep enough for zooming to sharpen under bounds against the source: at level 8 the first view
+// of etopo60 already needs the finest level somewhere (T is 752 m there).
+const LEVEL = 10;
 const CHROMIUM_ARGS = [
   '--no-sandbox',
   '--disable-gpu',
@@ -284,12 +286,12 @@ test('zooming onto the Himalaya brings more patches, a lower max_error, a deeper
   assert.ok(zoomed.visibleDeepestLevel > first.visibleDeepestLevel,
     `visible ${zoomed.visibleDeepestLevel} <= ${first.visibleDeepestLevel}`);
   assert.equal(zoomed.panelDeepestLevel, zoomed.visibleDeepestLevel);
-  // Today's forest (no bound_kind): the bound holds against the forest itself, and is that of
-  // the stream the view is held at, no more than what the view asked for.
+  // The forest's bounds hold against the source (format version 3): the bound is that of the
+  // stream the view is held at, no more than what the view asked for (never below T).
   assert.equal(zoomed.panelDeepestText, `${zoomed.visibleDeepestLevel} (forest: ${LEVEL})`);
   assert.ok(zoomed.panelBound <= zoomed.maxError, `bound ${zoomed.panelBound}, asked ${zoomed.maxError}`);
   assert.equal(zoomed.panelBound, zoomed.bound);
-  assert.match(zoomed.panelBoundText, / against the forest$/);
+  assert.match(zoomed.panelBoundText, / against the source$/);
   assert.ok(zoomed.bytesReceived > first.bytesReceived);
   const diff = meanDifference(firstPixels, await pixels());
   figures.pictureDifference = diff;
@@ -468,10 +470,10 @@ test('a view straight down shows the relief: the hillshade adds contrast over mo
   assert.deepEqual(await page.evaluate(() => window.spherelet.errors), []);
 });
 
-// A forest whose bounds hold against the source (format version 3): today's server does not say
-// so yet, so its /v1/info is given the new fields on the way (tolerance T = 500 m, max_level 11
-// beside the base level 8). The panel says against what the bound holds and the forest's deepest
-// level, and max_error stops at T however close the view.
+// A forest whose bounds hold against the source (format version 3), with its /v1/info changed on
+// the way to a tolerance of our choosing (T = 500 m, max_level 11 beside the base level LEVEL):
+// the panel says against what the bound holds and the forest's deepest level, and max_error stops
+// at T however close the view.
 test('a forest with bounds against the source: the panel says so and max_error stops at T', {
   timeout: 120_000,
 }, async () => {
@@ -482,7 +484,7 @@ test('a forest with bounds against the source: the panel says so and max_error s
       const info = await response.json();
       await route.fulfill({
         response,
-        json: { ...info, bound_kind: 'source', tolerance: 500, max_level: 11 },
+        json: { ...info, bound_kind: 'source', tolerance: 500, min_max_error: 500, max_level: 11 },
       });
     });
     const p = await context.newPage();
@@ -508,7 +510,7 @@ test('a forest with bounds against the source: the panel says so and max_error s
     assert.equal(s.boundValue, 500);
     assert.equal(s.bound, '500 m against the source');
     assert.equal(s.deepest, `${s.visible} (forest: 11)`);
-    assert.match(s.dataset, /levels 8 to 11, T 500 m$/);
+    assert.match(s.dataset, new RegExp(`levels ${LEVEL} to 11, T 500 m$`));
   } finally {
     await context.close();
   }

@@ -100,10 +100,11 @@ test('the mesh has no cracks: every edge is shared by two triangles, opposite wa
     const b = e % vertexCount;
     assert.ok(directed.has(key(b, a)), `edge ${a}-${b} has one triangle (a crack)`);
   }
-  // Every vertex is used (hanging midpoints included).
+  // The drawn leaves are the held bands (client_core.h): vertices the restriction alone made are
+  // synthesised but not drawn, so some may go unused; the base shape's never do.
   const used = new Uint8Array(vertexCount);
   for (const v of indices) used[v] = 1;
-  assert.equal(used.reduce((s, x) => s + x, 0), vertexCount);
+  for (let v = 0; v < 12; v++) assert.equal(used[v], 1, `base vertex ${v} not drawn`);
 });
 
 // The largest |client - full resolution| over a sample of the vertices inside BOX, for a client

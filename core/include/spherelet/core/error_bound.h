@@ -70,4 +70,7 @@ std::vector<uint32_t> separated_colours(const GeodesicForest& forest, int j, int
 // j, faces in quadtree order. REQUIRES: 0 <= j <= L.
 std::vector<float> face_maxima(const GeodesicForest& forest, std::span<const double> finest, int j);
 
+// The nearest float at or above `bound`: how every bound is stored, never below the true one.
+float bound_to_float(double bound);
+
 }  // namespace spherelet

@@ -42,6 +42,10 @@ bool read_delimited(std::string_view& stream, google::protobuf::MessageLite& mes
 // The canonical JSON mapping of `message`, field names as in the .proto, defaults included.
 std::string to_json(const google::protobuf::Message& message);
 
+// A bound in a header field (X-Spherelet-Bound): the shortest text that reads back as the same
+// double.
+std::string format_bound(double bound);
+
 // {"error":{"code":"...","message":"..."}}
 std::string error_json(std::string_view code, std::string_view message);
 

@@ -20,9 +20,15 @@
 namespace spherelet {
 
 struct Elevation {
-  double value = 0;  // the representation at the point, from the coefficients at levels <= level
-  double bound = 0;  // |value - full-resolution representation| <= bound there
-  int level = 0;     // the finest level of coefficients used
+  // Against the source (format version 3): what a client holding region(max_error) draws at the
+  // point, the flat triangle of level `level` between its corners synthesised from the
+  // coefficients at levels <= level. Before: the representation at the point from those
+  // coefficients, synthesised to the finest level.
+  double value = 0;
+  // Against the source: |value - source| <= bound at the source's samples and the synthesised
+  // vertices of that triangle. Before: |value - full-resolution representation| <= bound there.
+  double bound = 0;
+  int level = 0;  // the finest level of coefficients used
 };
 
 class ForestService {
@@ -52,7 +58,8 @@ class ForestService {
   std::vector<TriangleId> region(const LatLonBox& box, double max_error,
                                  std::optional<double> have = std::nullopt) const;
 
-  // The value at `p` that a client holding region(max_error) around p synthesises, in O(level).
+  // The value at `p` that a client holding region(max_error) around p draws (see Elevation), in
+  // O(level).
   // Nullopt outside the shape (the hemisphere's south). REQUIRES: max_error >= 0. Throws
   // std::runtime_error for a patch on the point's path that does not decode.
   std::optional<Elevation> elevation(LatLon p, double max_error) const;
@@ -63,6 +70,9 @@ class ForestService {
  private:
   struct Engine;
   ForestService() = default;
+  // What a client draws in the leaf t of its mesh at the unit vector q (see Elevation).
+  double drawn_in(TriangleId t, const Vec3& q) const;
+
   std::unique_ptr<ForestStore> store_;
   std::unique_ptr<Engine> engine_;
 };

@@ -2,14 +2,13 @@
 
 // Building a forest file's content from a function on the sphere: sample onto the dense forest
 // (vertex bases: point values at the finest vertices, which is also the paper's one-point
-// quadrature for the lifted ones; face bases: area averages by quadrature.h's face rule), analyse,
-// quantize the gammas to multiples of the quantum, cut them into patches (patch_layout.h) and
-// compute each patch triangle's stop bound (error_bound.h).
+// quadrature for the lifted ones), analyse, quantize the gammas to multiples of the quantum, cut
+// them into patches (patch_layout.h) and compute each patch triangle's stop bound against the
+// source (error_bound.h for what a client lacks, source_bound.h for what it draws).
 //
-// The full-resolution representation is the synthesis of the quantized coefficients: that is what
-// a client holding every patch synthesises, so the promise of DESIGN.md is exact from the file
-// alone; the quantization's own error is part of the representation error against the source,
-// measured by the caller (it knows the source's samples) and published in the header.
+// The full-resolution representation is the synthesis of the quantized coefficients: what a
+// client holding every patch synthesises. The bounds hold against the source: f at the finest
+// vertices and, when given, the source raster's own samples (docs/design.md, "The error bound").
 
 #include <functional>
 #include <memory>
@@ -18,6 +17,7 @@
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/huge_page_allocator.h"
 #include "spherelet/core/quadrature.h"
+#include "spherelet/core/source_bound.h"
 #include "spherelet/store/forest_store.h"
 
 namespace spherelet {
@@ -33,6 +33,10 @@ struct BuildOptions {
   double quantum = 1;  // in the source's units
   std::string units = "m";
   std::string source;
+  // The file format to build for (forest_store.h): from 3 the bounds hold against the source;
+  // 2 gives a file as spherelet wrote it before, with bounds against the representation at its
+  // vertices (for tests of how older files are served).
+  uint32_t format_version = ForestHeader::kVersion;
 };
 
 struct BuiltForest {
@@ -46,7 +50,10 @@ struct BuiltForest {
 // (parallel.h), so f is called from several threads at once and must allow it (a pure function
 // does); the result does not depend on the number of cores. Throws std::invalid_argument for
 // options out of range (face bases are not served yet: their stop bounds are not implemented).
+// `samples`: the source's own samples (a raster's), against which the bounds and the header's
+// error summary are measured; without them, against f at the finest vertices alone.
 BuiltForest build_forest(const BuildOptions& options, const SphereFunction& f,
-                         const std::function<void(const char*)>& progress = {});
+                         const std::function<void(const char*)>& progress = {},
+                         const SourceSamples* samples = nullptr);
 
 }  // namespace spherelet

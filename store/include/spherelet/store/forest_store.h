@@ -31,9 +31,12 @@ struct ErrorSummary {
 };
 
 struct ForestHeader {
-  // 2: the header records the lifting rule. Version 1 files are read as kFinest, the rule every
-  // spherelet used before the choice existed (docs/format.md, "Evolving").
-  static constexpr uint32_t kVersion = 2;
+  // 3: bounds against the source raster (source_bound.h), the tolerance, and each patch's bound
+  // once applied in its index entry. 2: the header records the lifting rule. Version 1 files are
+  // read as kFinest, the rule every spherelet used before the choice existed (docs/format.md,
+  // "Evolving"). Versions 1 and 2 are still read and written (their bounds are against the
+  // representation itself).
+  static constexpr uint32_t kVersion = 3;
   uint32_t version = kVersion;
   ShapeKind shape = ShapeKind::kIcosahedron;
   Basis basis = Basis::kLiftedButterfly;
@@ -47,9 +50,18 @@ struct ForestHeader {
   std::string source;                   // what was read, and how
   double min_value = 0, max_value = 0;  // of the representation at its finest vertices
   ErrorSummary representation_error;    // against the source raster at its own samples
-  uint64_t coefficient_count = 0;       // gammas in all patches
-  uint64_t nonzero_count = 0;           // of which non-zero after quantization
-  std::vector<double> root_lambda;      // lambda_0: one per base vertex (or root face)
+  // Version 3: every stored bound holds against the source (at its samples and at the finest
+  // vertices); the tolerance T is the largest bound at the finest level, what a client holding
+  // everything draws. `source_samples`: how many samples the bounds were measured at (0: only the
+  // source's values at the finest vertices were known).
+  double tolerance = 0;
+  uint64_t source_samples = 0;
+  uint64_t coefficient_count = 0;   // gammas in all patches
+  uint64_t nonzero_count = 0;       // of which non-zero after quantization
+  std::vector<double> root_lambda;  // lambda_0: one per base vertex (or root face)
+
+  // Whether the bounds hold against the source raster (version 3) or against the representation.
+  bool bounds_against_source() const { return version >= 3; }
 };
 
 // One patch as stored: views into the mapped file, valid while the store lives.
@@ -78,6 +90,9 @@ struct ForestPatches {
     std::vector<uint8_t> coefficients;  // coefficient_codec.h
     uint32_t coefficient_count = 0;
     float stop_bound = 0;
+    // Version 3: the bound in the triangle once this patch is applied (the largest stop bound of
+    // the faces it refines to; at the finest band, of the finest faces).
+    float applied_bound = 0;
   };
   std::vector<int> patch_levels;
   std::vector<std::vector<Entry>> entries;  // per patch level
@@ -112,10 +127,15 @@ class ForestStore {
   // The same without the bounds (bound 0, child_bounds empty): what synthesis needs, without
   // reading and encoding 4^band stop bounds per patch.
   std::optional<PatchView> patch_coefficients(TriangleId id) const;
-  // The error bound in `id` (a face at a patch level, or at level L: 0) when a client holds every
+  // The error bound in `id` (a face at a patch level, or at level L) when a client holds every
   // coefficient of the bands above it near it and nothing finer: the "stop" bound of the region
-  // rule. REQUIRES: id a face of the shape at a patch level or L.
+  // rule. At level L: 0 before version 3 (the representation itself), from version 3 the bound
+  // once the finest band's patch holding it is applied. REQUIRES: id a face of the shape at a
+  // patch level or L.
   double stop_bound(TriangleId id) const;
+  // The bound in `id` (a face at a patch level) once its patch is applied: the largest stop bound
+  // of the faces it refines to. REQUIRES: as stop_bound, below L.
+  double applied_bound(TriangleId id) const;
 
  private:
   ForestStore() = default;
@@ -128,6 +148,7 @@ class ForestStore {
   std::vector<int> patch_levels_;
   std::vector<int> band_end_;         // per level 0..L: last level of its band, or -1
   std::vector<size_t> index_offset_;  // per level 0..L: byte offset of its index entries, or 0
+  size_t index_entry_ = 20;           // bytes per index entry: 20, from version 3 24
   size_t data_offset_ = 0;
   void* mapping_ = nullptr;
 };

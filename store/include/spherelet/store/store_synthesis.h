@@ -15,6 +15,7 @@
 // takes its integrals from the whole forest down to level L; supports() says false for it, and the
 // service keeps a dense synthesis for such a (version 1) file.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -83,6 +84,9 @@ class StoreSynthesis {
   // for a patch that does not decode. Thread-safe.
   std::optional<double> value_at(LatLon p, int cut_level) const;
   std::optional<double> value_at(const Vec3& p, int cut_level) const;
+  // lambda at t's level at its three corners, with the gammas above cut_level zero
+  // (PointSynthesis::corner_values). REQUIRES: t a triangle of the shape at a level <= L.
+  std::array<double, 3> corner_values(TriangleId t, int cut_level) const;
 
   const StoreGammas& gammas() const { return gammas_; }
 

@@ -1,0 +1,181 @@
+#include "spherelet/core/source_bound.h"
+
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "spherelet/core/error_bound.h"
+#include "spherelet/core/parallel.h"
+#include "spherelet/core/point_evaluation.h"
+#include "spherelet/core/point_location.h"
+
+namespace spherelet {
+namespace {
+
+// Non-negative floats order as their bits: a maximum kept by compare-and-swap, so that the rows'
+// workers can share the faces on their borders. The result is the same whatever the order.
+void atomic_max(std::atomic<uint32_t>& slot, float v) {
+  const auto bits = std::bit_cast<uint32_t>(v);
+  uint32_t seen = slot.load(std::memory_order_relaxed);
+  while (bits > seen && !slot.compare_exchange_weak(seen, bits, std::memory_order_relaxed)) {
+  }
+}
+
+// F drawn flat: the gnomonic interpolation of `full` over face f of level j at the unit vector q.
+double flat_at(const GeodesicForest& g, std::span<const double> full, int j, uint32_t f,
+               const Vec3& q) {
+  const Triangle& t = g.faces(j)[f];
+  const auto p = g.positions();
+  return interpolate_gnomonic(q, p[t[0]], p[t[1]], p[t[2]], full[t[0]], full[t[1]], full[t[2]]);
+}
+
+// Calls visit(v) for every finest vertex strictly inside edge e of face f of level j: the edge's
+// midpoint is corner e of the central child (base_shape.h), and its halves are edge e of the two
+// corner children that keep the edge's ends, children (e + 1) % 3 + 1 and (e + 2) % 3 + 1.
+template <typename Visit>
+void edge_vertices(const GeodesicForest& g, int j, uint32_t f, int e, Visit& visit) {
+  if (j >= g.level()) return;
+  visit(g.faces(j + 1)[4 * size_t{f}][e]);
+  edge_vertices(g, j + 1, 4 * f + static_cast<uint32_t>((e + 1) % 3 + 1), e, visit);
+  edge_vertices(g, j + 1, 4 * f + static_cast<uint32_t>((e + 2) % 3 + 1), e, visit);
+}
+
+// The fans' and the pieces' terms of face f of level j < L (source_bound.h).
+double edge_terms(const GeodesicForest& g, std::span<const double> full, int j, uint32_t f) {
+  const auto p = g.positions();
+  const Triangle& t = g.faces(j)[f];
+  double worst = 0;
+  auto visit = [&](uint32_t v) {
+    worst = std::max(worst, std::abs(full[v] - flat_at(g, full, j, f, p[v])));
+  };
+  for (int e = 0; e < 3; ++e) edge_vertices(g, j, f, e, visit);
+  double theta = 0;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 d = p[t[k]] - p[t[(k + 1) % 3]];
+    theta = std::max(theta, 2 * std::asin(std::min(1.0, norm(d) / 2)));
+  }
+  const double range = std::max({full[t[0]], full[t[1]], full[t[2]]}) -
+                       std::min({full[t[0]], full[t[1]], full[t[2]]});
+  return worst + 0.375 * theta * theta * range;
+}
+
+struct RowSums {
+  double max = 0, sq = 0, abs = 0, ref = 0, w = 0;
+  size_t count = 0;
+};
+
+}  // namespace
+
+SourceErrors source_errors(const GeodesicForest& forest, std::span<const double> full,
+                           std::span<const double> source, const SourceSamples* samples,
+                           std::span<const int> levels) {
+  const int L = forest.level();
+  const size_t n = forest.vertex_count(L);
+  assert(full.size() >= n && source.size() >= n && !levels.empty() && levels.back() == L);
+  SourceErrors out;
+  out.levels.assign(levels.begin(), levels.end());
+  const size_t count = levels.size();
+
+  // vertex(F): the largest |full - source| over F's finest vertices.
+  {
+    FlatVector<double> r(n);
+    parallel_for(n, [&](size_t begin, size_t end) {
+      for (size_t v = begin; v < end; ++v) r[v] = std::abs(full[v] - source[v]);
+    });
+    for (int j : levels) out.vertex.push_back(face_maxima(forest, r, j));
+  }
+
+  // The samples' term of flat(F) at every level, and the summary at level L.
+  std::vector<std::unique_ptr<std::atomic<uint32_t>[]>> at(count);
+  for (size_t i = 0; i < count; ++i) {
+    const size_t faces = forest.face_count(levels[i]);
+    at[i] = std::make_unique<std::atomic<uint32_t>[]>(faces);
+    for (size_t f = 0; f < faces; ++f) at[i][f].store(0, std::memory_order_relaxed);
+  }
+  if (samples != nullptr) {
+    std::vector<RowSums> rows(samples->row_count());
+    parallel_for(
+        rows.size(),
+        [&](size_t begin, size_t end) {
+          std::vector<SourceSample> row;
+          for (size_t r = begin; r < end; ++r) {
+            double w = 0;
+            samples->row(r, row, w);
+            RowSums& s = rows[r];
+            for (const SourceSample& x : row) {
+              const Vec3 q = to_unit_vector(x.at);
+              const auto id = locate(forest.shape(), q, L);
+              if (!id) continue;
+              const uint64_t finest = id->index();
+              for (size_t i = 0; i < count; ++i) {
+                const auto f = static_cast<uint32_t>(finest >> (2 * (L - levels[i])));
+                const double d = std::abs(flat_at(forest, full, levels[i], f, q) - x.value);
+                atomic_max(at[i][f], bound_to_float(d));
+                if (i + 1 == count) {
+                  s.max = std::max(s.max, d);
+                  s.sq += w * d * d;
+                  s.abs += w * d;
+                  s.ref += w * std::abs(x.value);
+                  s.w += w;
+                  ++s.count;
+                }
+              }
+            }
+          }
+        },
+        1);
+    RowSums all;
+    for (const RowSums& s : rows) {  // in row order: the same sums whatever the core count
+      all.max = std::max(all.max, s.max);
+      all.sq += s.sq;
+      all.abs += s.abs;
+      all.ref += s.ref;
+      all.w += s.w;
+      all.count += s.count;
+    }
+    out.max = all.max;
+    out.rms = all.w > 0 ? std::sqrt(all.sq / all.w) : 0;
+    out.relative_l1 = all.ref > 0 ? all.abs / all.ref : 0;
+    out.samples = all.count;
+  }
+
+  // flat(F) = samples' term + (below L) the fans' and the pieces' terms.
+  out.flat.resize(count);
+  for (size_t i = 0; i < count; ++i) {
+    const int j = levels[i];
+    auto& flat = out.flat[i];
+    flat.resize(forest.face_count(j));
+    parallel_for(
+        flat.size(),
+        [&](size_t begin, size_t end) {
+          for (size_t f = begin; f < end; ++f) {
+            const double sampled = std::bit_cast<float>(at[i][f].load(std::memory_order_relaxed));
+            flat[f] = bound_to_float(
+                j < L ? sampled + edge_terms(forest, full, j, static_cast<uint32_t>(f)) : sampled);
+          }
+        },
+        1);
+    at[i].reset();
+  }
+  // A client holding some of F's finer patches draws F's descendants: fold their maxima in.
+  for (size_t i = count - 1; i-- > 0;) {
+    const int shift = 2 * (levels[i + 1] - levels[i]);
+    auto& coarse = out.flat[i];
+    const auto& fine = out.flat[i + 1];
+    for (size_t f = 0; f < coarse.size(); ++f) {
+      for (size_t c = f << shift; c < (f + 1) << shift; ++c)
+        coarse[f] = std::max(coarse[f], fine[c]);
+    }
+  }
+  for (size_t f = 0; f < out.flat.back().size(); ++f) {
+    out.tolerance = std::max(
+        out.tolerance, static_cast<double>(std::max(out.flat.back()[f], out.vertex.back()[f])));
+  }
+  return out;
+}
+
+}  // namespace spherelet
