@@ -29,8 +29,47 @@ struct ExperimentOptions {
   bool deep_refinement = false;   // earth: Figure 11 (middle)
   int deep_level = 0;             // 0: level + 1
   int deep_max_exponent = 12;
-  bool l1_rule = false;  // earth
+  bool l1_rule = false;   // earth
+  int lifting_depth = 2;  // earth, the oracle
+  std::string lifting = "finest";
+  std::string samples = "error-level";
+  double threshold_scale = 1;
+  std::vector<std::string> bases;  // earth, brdf; empty: the paper's eight
 };
+
+// "eight bases" or "2 bases (--bases)", for messages.
+std::string bases_text(const ExperimentOptions& o) {
+  return o.bases.empty() ? "eight bases" : std::to_string(o.bases.size()) + " bases (--bases)";
+}
+
+std::vector<Basis> bases_of(const ExperimentOptions& o) {
+  std::vector<Basis> out;
+  for (const std::string& name : o.bases) out.push_back(*parse_basis(name));
+  return out;
+}
+
+// The curve options every experiment shares (compression_curve.h).
+experiments::CurveOptions curve_options(const ExperimentOptions& o) {
+  experiments::CurveOptions c;
+  c.lifting = *parse_lifting_integrals(o.lifting);
+  c.sampling = *experiments::parse_sampling(o.samples);
+  c.threshold_scale = o.threshold_scale;
+  return c;
+}
+
+// What the expansion to `level` started from, for messages and plot titles: "samples at level
+// 10, finest lifting" (and the threshold scale when it is not 1).
+std::string variant(const ExperimentOptions& o, int level) {
+  const bool below = o.samples == "error-level";
+  std::string s = "samples at level " + std::to_string(below ? level + 1 : level) + ", " +
+                  o.lifting + " lifting";
+  if (o.threshold_scale != 1) {
+    char scale[48];
+    std::snprintf(scale, sizeof scale, ", thresholds x %.6g", o.threshold_scale);
+    s += scale;
+  }
+  return s;
+}
 
 // Written next to its final name and renamed, so a failure never leaves half a file.
 void write_file(const std::filesystem::path& path, const std::string& text) {
@@ -72,10 +111,11 @@ void write_curves(const ExperimentOptions& o, const std::vector<experiments::Cur
 void run_sqrt_abs(const ExperimentOptions& o) {
   const std::string shape = o.shape.empty() ? "icosahedron" : o.shape;
   const int level = o.level > 0 ? o.level : 8;
-  std::fprintf(stderr, "sqrt-abs: expanding on the %s to level %d (error at level %d)...\n",
-               shape.c_str(), level, level + 1);
-  const auto result = experiments::run_sqrt_abs(*parse_shape(shape), level);
-  write_curves(o, result.points, "f = sqrt(|s_x|): Linear and lifted Linear (Figure 10)");
+  std::fprintf(stderr, "sqrt-abs: expanding on the %s to level %d (error at level %d; %s)...\n",
+               shape.c_str(), level, level + 1, variant(o, level).c_str());
+  const auto result = experiments::run_sqrt_abs(*parse_shape(shape), level, 17, curve_options(o));
+  write_curves(o, result.points,
+               "f = sqrt(|s_x|): Linear and lifted Linear (Figure 10)\n" + variant(o, level));
   std::printf("relative l1   linear coeffs   lifted coeffs   lifted / linear\n");
   for (const auto& r : result.ratios) {
     std::printf("%11.4g %15.0f %15.0f %17.2f\n", r.relative_l1, r.linear, r.lifted,
@@ -105,8 +145,14 @@ void write_picture(const ExperimentOptions& o, const experiments::EarthResult::P
 // Figure 11 (middle) and section 5.1's memory figures: the oracle's points beside the paper's.
 void write_deep_refinement(const ExperimentOptions& o, const experiments::EarthOptions& e,
                            const experiments::EarthResult& result) {
-  std::printf("deep refinement to level %d (errors at level %d), the oracle's own memory:\n",
-              e.deep_level, e.deep_level + 1);
+  std::printf(
+      "deep refinement to level %d (errors at level %d; lifting depth %d; the oracle lifts with "
+      "the paper's rule at each vertex's finest present level), the oracle's own memory:\n",
+      e.deep_level, e.deep_level + 1, e.lifting_depth);
+  if (e.curve.threshold_scale != 1) {
+    std::printf("thresholds are %.6g x 2^-i; the paper's column is at 2^-9 and 2^-10\n",
+                e.curve.threshold_scale);
+  }
   std::printf("%-18s %9s %12s %11s %10s %8s %22s\n", "basis", "threshold", "coefficients",
               "relative l1", "oracle MB", "seconds", "paper: coefficients, MB");
   for (const auto& d : result.deep) {
@@ -121,11 +167,12 @@ void write_deep_refinement(const ExperimentOptions& o, const experiments::EarthO
               static_cast<double>(result.raster_bytes) / 1e6);
   const std::filesystem::path dir(o.out);
   const auto csv = dir / "earth-deep-refinement.csv";
-  write_file(csv, experiments::deep_refinement_csv(result, e.level, e.deep_level));
+  write_file(csv, experiments::deep_refinement_csv(result, e));
   const auto png = dir / "earth-deep-refinement.png";
   std::string error;
   const std::string title = "ETOPO5, deep-refinement oracle to level " +
-                            std::to_string(e.deep_level) + " (Figure 11, middle)";
+                            std::to_string(e.deep_level) +
+                            " (Figure 11, middle)\ndense: " + variant(o, e.level);
   if (!experiments::plot_curves(csv, png, {title}, &error)) throw std::runtime_error(error);
   std::printf("wrote %s and %s\n", csv.c_str(), png.c_str());
 }
@@ -136,13 +183,17 @@ void run_earth(const ExperimentOptions& o) {
   e.halve_resolution = !o.full_resolution;
   if (!o.shape.empty()) e.shape = *parse_shape(o.shape);
   if (o.level > 0) e.level = o.level;
-  if (o.l1_rule) e.rule = ThresholdRule::kL1;
+  e.curve = curve_options(o);
+  e.bases = bases_of(o);
+  if (o.l1_rule) e.curve.rule = ThresholdRule::kL1;
   if (o.deep_refinement) {
     e.deep_level = o.deep_level > 0 ? o.deep_level : e.level + 1;
     e.deep_max_exponent = o.deep_max_exponent;
+    e.lifting_depth = o.lifting_depth;
   }
-  std::fprintf(stderr, "earth: %s on the %s to level %d, eight bases...\n", e.raster.c_str(),
-               std::string(shape_name(e.shape)).c_str(), e.level);
+  std::fprintf(stderr, "earth: %s on the %s to level %d (error at level %d; %s), %s...\n",
+               e.raster.c_str(), std::string(shape_name(e.shape)).c_str(), e.level, e.level + 1,
+               variant(o, e.level).c_str(), bases_text(o).c_str());
   const auto result = experiments::run_earth(e);
   std::printf("%s\n%-18s %16s %16s\n", result.raster.c_str(), "basis", "coeffs at 7 %",
               "coeffs at 2 %");
@@ -154,7 +205,8 @@ void run_earth(const ExperimentOptions& o) {
   const std::string source = o.raster == experiments::kEtopo5 ? "ETOPO5" : o.raster;
   write_curves(o, result.points,
                source + ", " + std::string(shape_name(e.shape)) + " to level " +
-                   std::to_string(e.level) + " (Figure 11, left)");
+                   std::to_string(e.level) + " (Figure 11, left)\n" + variant(o, e.level) +
+                   (o.l1_rule ? ", l1 rule" : ""));
   for (size_t i = 0; i < result.pictures.size(); ++i) {
     write_picture(o, result.pictures[i], e.picture_coefficients[i]);
   }
@@ -192,6 +244,22 @@ void print_brdf_tables(const experiments::BrdfResult& r) {
   std::printf("%-18s %10d %10d %10d\n", "paper (lifted bf.)", 19, 73, 203);
 }
 
+void print_brdf_regions(const experiments::BrdfResult& r, const experiments::BrdfOptions& b) {
+  if (r.regions.empty()) return;
+  std::printf(
+      "where the lifted Butterfly's error and kept wavelets sit (lobe: within %g deg of the "
+      "mirror direction; band: within %g deg of the horizon, outside the lobe; rest: the "
+      "others):\n%9s %7s %6s %8s %8s %8s %8s %6s %6s %6s\n",
+      b.lobe_degrees, b.horizon_degrees, "threshold", "coeffs", "roots", "l1", "l1 lobe", "l1 band",
+      "l1 rest", "lobe", "band", "rest");
+  for (const auto& row : r.regions) {
+    std::printf("%6s-%-2d %7zu %6zu %8.4f %8.4f %8.4f %8.4f %6zu %6zu %6zu\n", "2^",
+                row.point.exponent, row.point.coefficients, row.roots, row.point.error.relative_l1,
+                row.part[0].relative_l1, row.part[1].relative_l1, row.part[2].relative_l1,
+                row.part[0].wavelets, row.part[1].wavelets, row.part[2].wavelets);
+  }
+}
+
 void run_brdf(const ExperimentOptions& o) {
   if (!o.shape.empty() && o.shape != "hemisphere") {
     throw std::runtime_error("brdf expands over the hemisphere only, not the " + o.shape);
@@ -200,18 +268,21 @@ void run_brdf(const ExperimentOptions& o) {
   if (o.level > 0) b.level = o.level;
   b.phi_i = o.incidence_azimuth * std::numbers::pi / 180;
   b.reemission = !o.no_reemission;
+  b.curve = curve_options(o);
+  b.bases = bases_of(o);
   char setting[160];
   std::snprintf(setting, sizeof setting, "Schlick%s, theta_i = pi/3 at %g deg, r = 0.05, p = 1",
                 b.reemission ? "" : " without re-emission", o.incidence_azimuth);
-  std::fprintf(stderr, "brdf: %s, hemisphere to level %d (error at level %d), eight bases...\n",
-               setting, b.level, b.level + 1);
+  std::fprintf(stderr, "brdf: %s, hemisphere to level %d (error at level %d; %s), %s...\n", setting,
+               b.level, b.level + 1, variant(o, b.level).c_str(), bases_text(o).c_str());
   const auto result = experiments::run_brdf(b);
   print_brdf_tables(result);
+  print_brdf_regions(result, b);
   char curves_title[120];
   std::snprintf(curves_title, sizeof curves_title,
                 "Schlick BRDF%s, azimuth %g deg, level %d (Figure 11, right)",
                 b.reemission ? "" : " without re-emission", o.incidence_azimuth, b.level);
-  write_curves(o, result.points, curves_title);
+  write_curves(o, result.points, curves_title + std::string("\n") + variant(o, b.level));
   const auto& exact = result.exact.values;
   const double top = *std::max_element(exact.begin(), exact.end());
   write_hemisphere(o, result.exact, "brdf-exact", std::string("cos(theta_o) f_r: ") + setting, top);
@@ -262,6 +333,32 @@ void add_experiment_command(CLI::App& app) {
                 "a minute at level 10");
   cmd->add_option("--deep-level", o->deep_level, "earth: the oracle's deepest level")
       ->check(CLI::Range(1, 11));
+  cmd->add_option("--bases", o->bases,
+                  "earth, brdf: the bases to expand with, comma-separated (default: all but lazy)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"linear", "lifted-linear", "quadratic", "lifted-quadratic",
+                             "butterfly", "lifted-butterfly", "bio-haar", "lifted-bio-haar"}));
+  cmd->add_option("--lifting-depth", o->lifting_depth,
+                  "earth: levels the oracle samples below its leaves for the lifted bases (0: "
+                  "the paper's procedure)")
+      ->check(CLI::Range(0, 6))
+      ->capture_default_str();
+  cmd->add_option("--lifting", o->lifting,
+                  "The lifted vertex bases' integrals I_{j,k} (section 3.5): finest, the paper's "
+                  "one-point rule at the finest level coarsened; local, the one-point rule at "
+                  "each level (basis.h). Not the deep-refinement oracle's")
+      ->check(CLI::IsMember({"finest", "local"}))
+      ->capture_default_str();
+  cmd->add_option("--samples", o->samples,
+                  "Where the expansion to --level starts: error-level, f sampled one level "
+                  "below (where the error is measured), analysed, and the finest gammas "
+                  "dropped; expansion-level, f sampled at --level, as the paper")
+      ->check(CLI::IsMember({"error-level", "expansion-level"}))
+      ->capture_default_str();
+  cmd->add_option("--threshold-scale", o->threshold_scale,
+                  "Multiply every threshold 2^-i (dense curves, pictures, the oracle) by this")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--deep-max-exponent", o->deep_max_exponent,
                   "earth: the oracle's thresholds are 2^-i for i = 0..this")
       ->check(CLI::Range(0, 17))

@@ -32,12 +32,15 @@ target_link_libraries(spherelet_ingest_tests PRIVATE spherelet::ingest GDAL::GDA
                                                      GTest::gtest_main spherelet_warnings)
 gtest_discover_tests(spherelet_ingest_tests DISCOVERY_TIMEOUT 60)
 
-# tests/experiments/foo_test.cpp tests experiments/include/spherelet/experiments/foo.h.
+# tests/experiments/foo_test.cpp tests experiments/include/spherelet/experiments/foo.h;
+# experiment_command_test.cpp runs `spherelet experiment` (cli/experiment.cpp) itself.
 file(GLOB SPHERELET_EXPERIMENT_TESTS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/experiments/*_test.cpp)
 add_executable(spherelet_experiment_tests ${SPHERELET_EXPERIMENT_TESTS})
 target_link_libraries(spherelet_experiment_tests PRIVATE spherelet::experiments GTest::gtest
                                                          GTest::gtest_main spherelet_warnings)
+add_dependencies(spherelet_experiment_tests spherelet)
+target_compile_definitions(spherelet_experiment_tests PRIVATE SPHERELET_CLI="$<TARGET_FILE:spherelet>")
 gtest_discover_tests(spherelet_experiment_tests DISCOVERY_TIMEOUT 60)
 
 # tests/server/: the HTTP server, unit and integration (the real server on loopback).

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <span>
 #include <stdexcept>
@@ -129,9 +130,10 @@ const CurvePoint* at_exponent(std::span<const CurvePoint> curve, int exponent) {
 // the lifted Butterfly's curve (empty when it is not among the bases).
 std::vector<CurvePoint> add_curves(const GeodesicForest& forest, const SphereFunction& f,
                                    const BrdfOptions& options, BrdfResult& result) {
+  // options.curve.expansion_forest is set by run_brdf when the sampling needs it.
   std::vector<CurvePoint> lifted_butterfly;
   for (Basis b : bases_or_all_but_lazy(options.bases)) {
-    const auto curve = compression_curve(forest, b, f, options.max_exponent);
+    const auto curve = compression_curve(forest, b, f, options.max_exponent, options.curve);
     result.points.insert(result.points.end(), curve.begin(), curve.end());
     if (b == Basis::kLiftedButterfly) lifted_butterfly = curve;
     BrdfResult::BasisRow row{b, {}};
@@ -143,6 +145,33 @@ std::vector<CurvePoint> add_curves(const GeodesicForest& forest, const SphereFun
   return lifted_butterfly;
 }
 
+// The parts of BrdfResult::RegionRow: 0 the lobe, 1 the horizon band, 2 the rest.
+int part_of(const Vec3& p, const Vec3& mirror, double cos_lobe, double sin_band) {
+  if (dot(p, mirror) > cos_lobe) return 0;
+  return p.z < sin_band ? 1 : 2;
+}
+
+BrdfResult::RegionRow region_row(const PreparedExpansion& p, const ThresholdedExpansion& e,
+                                 const Vec3& mirror, const BrdfOptions& options) {
+  const double cos_lobe = std::cos(options.lobe_degrees * std::numbers::pi / 180);
+  const double sin_band = std::sin(options.horizon_degrees * std::numbers::pi / 180);
+  const GeodesicForest& forest = p.error_forest();
+  const auto pos = forest.positions();
+  BrdfResult::RegionRow row{e.point, forest.vertex_count(0), {}};
+  const auto f = p.samples(), w = p.weights();
+  double total = 0;
+  for (size_t v = 0; v < f.size(); ++v) {
+    total += w[v] * std::abs(f[v]);
+    row.part[part_of(pos[v], mirror, cos_lobe, sin_band)].relative_l1 +=
+        w[v] * std::abs(f[v] - e.reconstruction[v]);
+  }
+  for (auto& part : row.part) part.relative_l1 /= total;
+  for (size_t v = row.roots; v < e.coefficients.size(); ++v) {
+    if (e.coefficients[v] != 0) ++row.part[part_of(pos[v], mirror, cos_lobe, sin_band)].wavelets;
+  }
+  return row;
+}
+
 }  // namespace
 
 BrdfResult run_brdf(const BrdfOptions& options) {
@@ -151,23 +180,35 @@ BrdfResult run_brdf(const BrdfOptions& options) {
                          hemisphere_direction(options.theta_i, options.phi_i), options.reemission};
   const SphereFunction f = [brdf](const Vec3& s) { return brdf.cosine_weighted(s); };
   const GeodesicForest forest(ShapeKind::kHemisphere, options.level + 1);
+  BrdfOptions o = options;
+  std::unique_ptr<GeodesicForest> expansion;
+  if (o.curve.sampling == Sampling::kExpansionLevel && o.curve.expansion_forest == nullptr) {
+    expansion = std::make_unique<GeodesicForest>(ShapeKind::kHemisphere, options.level);
+    o.curve.expansion_forest = expansion.get();
+  }
   BrdfResult result;
-  const auto lifted_butterfly = add_curves(forest, f, options, result);
+  const auto lifted_butterfly = add_curves(forest, f, o, result);
   for (const PaperRow& row : kPaperRows) {
     if (const CurvePoint* p = at_exponent(lifted_butterfly, row.exponent)) {
       result.paper_rows.push_back({row.exponent, *p, row.coefficients, row.relative_l1});
     }
   }
   result.exact = exact_picture(f, options.picture_width);
+  if (lifted_butterfly.empty()) return result;
+  // Figure 13's pictures and the regions: the lifted Butterfly at the curve's thresholds.
+  const PreparedExpansion p(forest, Basis::kLiftedButterfly, f, o.curve);
+  auto at = [&](int exponent) {
+    return p.thresholded(o.curve.threshold_scale * std::ldexp(1.0, -exponent), exponent);
+  };
   for (int exponent : options.picture_exponents) {
-    // The kept sets are nested in the threshold, so asking for the count a threshold keeps gives
-    // back that threshold's expansion.
-    const CurvePoint* p = at_exponent(lifted_butterfly, exponent);
-    if (p == nullptr) continue;
-    const auto e = expansion_with_count(forest, Basis::kLiftedButterfly, f, p->coefficients);
-    CurvePoint point = e.point;
-    point.exponent = exponent;
-    result.pictures.push_back(picture_of(forest, e.reconstruction, options.picture_width, point));
+    if (at_exponent(lifted_butterfly, exponent) == nullptr) continue;
+    const auto e = at(exponent);
+    result.pictures.push_back(picture_of(forest, e.reconstruction, options.picture_width, e.point));
+  }
+  const Vec3 mirror = mirror_direction(brdf.incoming);
+  for (int exponent : options.region_exponents) {
+    if (at_exponent(lifted_butterfly, exponent) == nullptr) continue;
+    result.regions.push_back(region_row(p, at(exponent), mirror, options));
   }
   return result;
 }

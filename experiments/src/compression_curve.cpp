@@ -1,88 +1,162 @@
 #include "spherelet/experiments/compression_curve.h"
 
 #include <algorithm>
-#include <cassert>
+#include <array>
 #include <cmath>
 #include <cstdio>
-#include <memory>
+#include <stdexcept>
 
-#include "spherelet/core/threshold.h"
-#include "spherelet/core/wavelet_transform.h"
+#include "spherelet/core/vertex_transform.h"
 
 namespace spherelet::experiments {
 
 namespace {
 
-// f sampled one level below the expansion and analysed, with the expansion's finest level left
-// out: the common start of every experiment of section 5.1.
-struct Prepared {
-  std::unique_ptr<WaveletTransform> transform;
-  std::unique_ptr<Thresholder> thresholder;
-  FlatVector<double> samples, weights, analysed;
-  double range = 0;
-  int expansion = 0;
-};
+constexpr std::array<std::string_view, 2> kSamplingNames = {"error-level", "expansion-level"};
 
-Prepared prepare(const GeodesicForest& forest, Basis basis, const SphereFunction& f,
-                 ThresholdRule rule = ThresholdRule::kL2) {
-  assert(forest.level() >= 2);
-  Prepared p;
-  const int fine = forest.level();
-  p.expansion = fine - 1;
-  p.transform = make_transform(forest, basis);
-  const bool faces = is_face_basis(basis);
-  p.samples = faces ? sample_faces(forest, fine, f) : sample_vertices(forest, fine, f);
-  p.weights = faces ? face_areas(forest, fine) : vertex_areas(forest, fine);
-  const auto [lo, hi] = std::minmax_element(p.samples.begin(), p.samples.end());
-  p.range = *hi - *lo;
-  p.thresholder = std::make_unique<Thresholder>(*p.transform, p.expansion, rule);
-  p.analysed = p.samples;
-  p.transform->analyse(p.analysed, fine);
-  std::fill(
-      p.analysed.begin() + static_cast<ptrdiff_t>(p.transform->coefficient_count(p.expansion)),
-      p.analysed.end(), 0.0);
-  return p;
+FlatVector<double> sample(const GeodesicForest& forest, Basis basis, int level,
+                          const SphereFunction& f) {
+  return is_face_basis(basis) ? sample_faces(forest, level, f) : sample_vertices(forest, level, f);
 }
 
-size_t kept_at(const Prepared& p, double eps, FlatVector<double>& c) {
-  std::copy(p.analysed.begin(), p.analysed.end(), c.begin());
-  return p.thresholder->apply(c, eps, p.range).kept;
+double range_of(std::span<const double> v) {
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  return *hi - *lo;
+}
+
+// The level-E forest of the same shape, checked against the error forest: the coefficient
+// layouts agree only if its vertices are the error forest's first ones, bit for bit.
+void check_expansion_forest(const GeodesicForest& forest, const GeodesicForest& expansion) {
+  const int e = forest.level() - 1;
+  if (expansion.shape_kind() != forest.shape_kind() || expansion.level() != e) {
+    throw std::invalid_argument(
+        "the expansion forest must have the error forest's shape and level " + std::to_string(e));
+  }
+  const auto a = forest.positions().first(forest.vertex_count(e));
+  const auto b = expansion.positions();
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i].x != b[i].x || a[i].y != b[i].y || a[i].z != b[i].z) {
+      throw std::logic_error("the expansion forest's vertices differ from the error forest's");
+    }
+  }
 }
 
 }  // namespace
 
+std::string_view sampling_name(Sampling s) {
+  return kSamplingNames[static_cast<size_t>(s)];
+}
+
+std::optional<Sampling> parse_sampling(std::string_view name) {
+  for (size_t i = 0; i < kSamplingNames.size(); ++i) {
+    if (kSamplingNames[i] == name) return static_cast<Sampling>(i);
+  }
+  return std::nullopt;
+}
+
+PreparedExpansion::PreparedExpansion(const GeodesicForest& forest, Basis basis,
+                                     const SphereFunction& f, const CurveOptions& options)
+    : forest_(&forest), basis_(basis), expansion_level_(forest.level() - 1) {
+  if (forest.level() < 2) throw std::invalid_argument("the error forest needs level >= 2");
+  const int fine = forest.level(), e = expansion_level_;
+  const bool faces = is_face_basis(basis);
+  samples_ = sample(forest, basis, fine, f);
+  weights_ = faces ? face_areas(forest, fine) : vertex_areas(forest, fine);
+  range_ = range_of(samples_);
+  if (options.sampling == Sampling::kErrorLevel) {
+    error_transform_ = make_transform(forest, basis, options.lifting);
+    FlatVector<double> c = samples_;
+    error_transform_->analyse(c, fine, e);
+    const size_t n = error_transform_->coefficient_count(e);
+    finest_.assign(c.begin(), c.begin() + static_cast<ptrdiff_t>(n));
+    error_transform_->analyse(c, e, 0);
+    analysed_.assign(c.begin(), c.begin() + static_cast<ptrdiff_t>(n));
+    thresholder_ = std::make_unique<Thresholder>(*error_transform_, e, options.rule);
+    return;
+  }
+  const GeodesicForest* expansion = options.expansion_forest;
+  if (expansion == nullptr) {
+    own_expansion_forest_ = std::make_unique<GeodesicForest>(forest.shape_kind(), e);
+    expansion = own_expansion_forest_.get();
+  }
+  check_expansion_forest(forest, *expansion);
+  expansion_transform_ = make_transform(*expansion, basis, options.lifting);
+  // Used for one level with zero gammas: the stencils shared with the forest (same results as
+  // the packed layout, to the bit; vertex_transform.h) to spare the memory.
+  if (faces) {
+    error_transform_ = make_transform(forest, basis, options.lifting);
+  } else {
+    error_transform_ =
+        std::make_unique<VertexTransform>(forest, basis, options.lifting, StencilLayout::kShared);
+  }
+  finest_ = sample(*expansion, basis, e, f);
+  analysed_ = finest_;
+  expansion_transform_->analyse(analysed_, e, 0);
+  thresholder_ = std::make_unique<Thresholder>(*expansion_transform_, e, options.rule);
+}
+
+PreparedExpansion::~PreparedExpansion() = default;
+
+ThresholdCount PreparedExpansion::threshold(double eps, FlatVector<double>& c) const {
+  c.assign(analysed_.begin(), analysed_.end());
+  return thresholder_->apply(c, eps, range_);
+}
+
+void PreparedExpansion::reconstruct(std::span<const double> c, FlatVector<double>& out) const {
+  const int fine = forest_->level(), e = expansion_level_;
+  out.assign(error_transform_->coefficient_count(fine), 0.0);
+  std::copy(c.begin(), c.begin() + static_cast<ptrdiff_t>(analysed_.size()), out.begin());
+  const WaveletTransform& t = expansion_transform_ ? *expansion_transform_ : *error_transform_;
+  t.synthesise(out, 0, e);
+  error_transform_->synthesise(out, e, fine);
+}
+
+ErrorNorms PreparedExpansion::error(std::span<const double> reconstruction) const {
+  return error_norms(samples_, reconstruction, weights_);
+}
+
+ThresholdedExpansion PreparedExpansion::thresholded(double eps, int exponent) const {
+  ThresholdedExpansion out;
+  out.threshold = eps;
+  const size_t kept = threshold(eps, out.coefficients).kept;
+  reconstruct(out.coefficients, out.reconstruction);
+  out.point = {basis_, exponent, kept, error(out.reconstruction)};
+  return out;
+}
+
 std::vector<CurvePoint> compression_curve(const GeodesicForest& forest, Basis basis,
                                           const SphereFunction& f, int max_exponent,
-                                          ThresholdRule rule) {
-  const Prepared p = prepare(forest, basis, f, rule);
+                                          const CurveOptions& options) {
+  const PreparedExpansion p(forest, basis, f, options);
   std::vector<CurvePoint> curve;
-  FlatVector<double> c(p.analysed.size());
+  FlatVector<double> c, g;
   for (int i = 0; i <= max_exponent; ++i) {
-    const size_t kept = kept_at(p, std::ldexp(1.0, -i), c);
-    p.transform->synthesise(c, 0, forest.level());
-    curve.push_back({basis, i, kept, error_norms(p.samples, c, p.weights)});
+    const size_t kept = p.threshold(options.threshold_scale * std::ldexp(1.0, -i), c).kept;
+    p.reconstruct(c, g);
+    curve.push_back({basis, i, kept, p.error(g)});
   }
   return curve;
 }
 
 ThresholdedExpansion expansion_with_count(const GeodesicForest& forest, Basis basis,
-                                          const SphereFunction& f, size_t target) {
-  const Prepared p = prepare(forest, basis, f);
-  FlatVector<double> c(p.analysed.size());
+                                          const SphereFunction& f, size_t target,
+                                          const CurveOptions& options) {
+  const PreparedExpansion p(forest, basis, f, options);
+  FlatVector<double> c;
   // The kept count falls as the exponent falls: bisect on it.
   double lo = 0, hi = 40;
   for (int step = 0; step < 40; ++step) {
     const double mid = 0.5 * (lo + hi);
-    (kept_at(p, std::exp2(-mid), c) < target ? lo : hi) = mid;
+    (p.threshold(std::exp2(-mid), c).kept < target ? lo : hi) = mid;
   }
-  ThresholdedExpansion out;
-  out.threshold = std::exp2(-hi);
-  const size_t kept = kept_at(p, out.threshold, c);
-  p.transform->synthesise(c, 0, forest.level());
-  out.point = {basis, static_cast<int>(std::lround(hi)), kept,
-               error_norms(p.samples, c, p.weights)};
-  out.reconstruction = std::move(c);
-  return out;
+  return p.thresholded(std::exp2(-hi), static_cast<int>(std::lround(hi)));
+}
+
+ThresholdedExpansion expansion_at_exponent(const GeodesicForest& forest, Basis basis,
+                                           const SphereFunction& f, int exponent,
+                                           const CurveOptions& options) {
+  const PreparedExpansion p(forest, basis, f, options);
+  return p.thresholded(options.threshold_scale * std::ldexp(1.0, -exponent), exponent);
 }
 
 double coefficients_for_error(std::span<const CurvePoint> curve, double relative_l1) {

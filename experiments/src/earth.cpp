@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -15,6 +16,12 @@ namespace {
 
 void dense_curves(const EarthOptions& options, const SphereFunction& f, EarthResult& result) {
   const GeodesicForest forest(options.shape, options.level + 1);
+  CurveOptions curve = options.curve;
+  std::unique_ptr<GeodesicForest> expansion;
+  if (curve.sampling == Sampling::kExpansionLevel && curve.expansion_forest == nullptr) {
+    expansion = std::make_unique<GeodesicForest>(options.shape, options.level);
+    curve.expansion_forest = expansion.get();
+  }
   std::vector<Basis> bases = options.bases;
   if (bases.empty()) {
     for (Basis b : all_bases()) {
@@ -22,13 +29,13 @@ void dense_curves(const EarthOptions& options, const SphereFunction& f, EarthRes
     }
   }
   for (Basis b : bases) {
-    const auto curve = compression_curve(forest, b, f, options.max_exponent, options.rule);
-    result.points.insert(result.points.end(), curve.begin(), curve.end());
+    const auto points = compression_curve(forest, b, f, options.max_exponent, curve);
+    result.points.insert(result.points.end(), points.begin(), points.end());
     result.rows.push_back(
-        {b, coefficients_for_error(curve, 0.07), coefficients_for_error(curve, 0.02)});
+        {b, coefficients_for_error(points, 0.07), coefficients_for_error(points, 0.02)});
   }
   for (size_t target : options.picture_coefficients) {
-    const auto e = expansion_with_count(forest, Basis::kButterfly, f, target);
+    const auto e = expansion_with_count(forest, Basis::kButterfly, f, target, curve);
     const int w = options.picture_width, h = options.picture_width / 2;
     result.pictures.push_back(
         {e.point, w, h, render_equirectangular(forest, Basis::kButterfly, e.reconstruction, w, h)});
@@ -39,7 +46,9 @@ void deep_curves(const EarthOptions& options, const SphereFunction& f, const ing
                  EarthResult& result) {
   const auto [lo, hi] = std::minmax_element(raster.values.begin(), raster.values.end());
   std::vector<double> thresholds;
-  for (int i = 0; i <= options.deep_max_exponent; ++i) thresholds.push_back(std::ldexp(1.0, -i));
+  for (int i = 0; i <= options.deep_max_exponent; ++i) {
+    thresholds.push_back(options.curve.threshold_scale * std::ldexp(1.0, -i));
+  }
   for (Basis b : options.deep_bases) {
     const DeepRefinementOptions o{options.shape,        b, options.deep_level, 0, *hi - *lo,
                                   options.lifting_depth};
@@ -73,7 +82,7 @@ EarthResult run_earth(const EarthOptions& options) {
   return result;
 }
 
-std::string deep_refinement_csv(const EarthResult& result, int level, int deep_level) {
+std::string deep_refinement_csv(const EarthResult& result, const EarthOptions& options) {
   std::string out =
       "curve,basis,threshold_exponent,coefficients,relative_l1,relative_l2,relative_linf,max_abs,"
       "rms,oracle_bytes,visited,subdivided,seconds\n";
@@ -91,14 +100,20 @@ std::string deep_refinement_csv(const EarthResult& result, int level, int deep_l
     std::snprintf(extra, sizeof extra, "%zu,%llu,%zu,%.3f", s.peak_bytes,
                   static_cast<unsigned long long>(s.visited),
                   s.kept + s.restriction_added + s.lifting_added, d.seconds);
-    add(std::string(basis_name(d.point.basis)) + " oracle to level " + std::to_string(deep_level),
+    add(std::string(basis_name(d.point.basis)) + " oracle to level " +
+            std::to_string(options.deep_level),
         d.point, extra);
   }
+  const int sampled = options.level + (options.curve.sampling == Sampling::kErrorLevel ? 1 : 0);
+  const std::string dense = " dense to level " + std::to_string(options.level) + " from level-" +
+                            std::to_string(sampled) + " samples";
   for (const auto& p : result.points) {
     const bool deep_basis = std::any_of(result.deep.begin(), result.deep.end(),
                                         [&](const auto& d) { return d.point.basis == p.basis; });
     if (deep_basis) {
-      add(std::string(basis_name(p.basis)) + " dense to level " + std::to_string(level), p, ",,,");
+      const bool local = is_lifted(p.basis) && is_vertex_basis(p.basis) &&
+                         options.curve.lifting == LiftingIntegrals::kLocal;
+      add(std::string(basis_name(p.basis)) + dense + (local ? ", local lifting" : ""), p, ",,,");
     }
   }
   return out;

@@ -238,6 +238,26 @@ TEST(Brdf, PicturesShowTheLobeAtTheMirrorDirection) {
   EXPECT_LT(r.pictures[1].point.error.relative_l1, r.pictures[0].point.error.relative_l1);
 }
 
+// The regions split the lifted Butterfly's points: their errors add up to the point's relative
+// l1, their wavelets and the roots to its count, and the point is the curve's at that threshold.
+TEST(Brdf, RegionsSplitTheLiftedButterflysErrorAndCoefficients) {
+  const BrdfResult& r = small_experiment();
+  const auto curves = curves_of(r);
+  const auto& lifted = curves.at(Basis::kLiftedButterfly);
+  ASSERT_EQ(r.regions.size(), 4u);  // 2^-3, 2^-6, 2^-9, 2^-12
+  for (const auto& row : r.regions) {
+    const CurvePoint& on_curve = lifted[static_cast<size_t>(row.point.exponent)];
+    EXPECT_EQ(row.point.coefficients, on_curve.coefficients) << row.point.exponent;
+    EXPECT_DOUBLE_EQ(row.point.error.relative_l1, on_curve.error.relative_l1);
+    double l1 = 0;
+    size_t wavelets = row.roots;
+    for (const auto& part : row.part) l1 += part.relative_l1, wavelets += part.wavelets;
+    EXPECT_NEAR(l1, row.point.error.relative_l1, 1e-12) << row.point.exponent;
+    EXPECT_EQ(wavelets, row.point.coefficients) << row.point.exponent;
+    EXPECT_EQ(row.roots, 5u);  // the hemisphere's base vertices: the pole and four on the equator
+  }
+}
+
 TEST(Brdf, RefusesAGrazingIncidenceWithOneClearError) {
   BrdfOptions o;
   o.theta_i = kPi / 2;

@@ -89,11 +89,32 @@ TEST(Earth, DeepRefinementFollowsTheDenseCurveWithMemoryThatFollowsTheOutput) {
     EXPECT_LT(oracle, 1.25 * dense) << e;
     EXPECT_GT(oracle, 0.8 * dense) << e;
   }
-  const std::string csv = deep_refinement_csv(r, 6, 7);
+  const std::string csv = deep_refinement_csv(r, o);
   EXPECT_EQ(csv.rfind("curve,basis,threshold_exponent,coefficients,relative_l1", 0), 0u);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 9 + 9);
   EXPECT_NE(csv.find("lifted-butterfly oracle to level 7,lifted-butterfly,8,"), std::string::npos);
-  EXPECT_NE(csv.find("lifted-butterfly dense to level 6,lifted-butterfly,8,"), std::string::npos);
+  EXPECT_NE(csv.find("lifted-butterfly dense to level 6 from level-7 samples,lifted-butterfly,8,"),
+            std::string::npos);
+}
+
+// Sampled at the expansion's level, the deep-refinement CSV says so in the dense curve's name.
+TEST(Earth, DeepRefinementCsvNamesTheDenseCurvesSamples) {
+  EarthOptions o;
+  o.raster = kEtopo60;
+  o.level = 3;
+  o.halve_resolution = false;
+  o.bases = {Basis::kLiftedButterfly};
+  o.max_exponent = 2;
+  o.picture_coefficients = {};
+  o.deep_level = 4;
+  o.deep_max_exponent = 2;
+  o.curve.sampling = Sampling::kExpansionLevel;
+  o.curve.lifting = LiftingIntegrals::kLocal;
+  const std::string csv = deep_refinement_csv(run_earth(o), o);
+  EXPECT_NE(csv.find("lifted-butterfly dense to level 3 from level-3 samples, local lifting,"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find("lifted-butterfly oracle to level 4,"), std::string::npos) << csv;
 }
 
 TEST(Earth, ARasterThatIsNotThereIsRefusedWithItsName) {

@@ -69,9 +69,18 @@ struct BrdfOptions {
   bool reemission = true;    // SchlickBrdf::reemission
   std::vector<Basis> bases;  // empty: the paper's eight (all but Lazy)
   int max_exponent = 17;
+  // Lifting integrals, sampling and threshold scale of the curves, pictures and regions
+  // (compression_curve.h; the rule stays section 5's L2 unless set).
+  CurveOptions curve;
   // Figure 13: lifted Butterfly expansions at these thresholds 2^-i, rendered as pictures.
   std::vector<int> picture_exponents = {3, 6, 9};
   int picture_width = 360;  // longitudes of the polar grid; latitudes are width / 4
+  // Where the lifted Butterfly's error and kept wavelets sit at these thresholds 2^-i: the mirror
+  // lobe (directions within lobe_degrees of the mirror direction), the band within
+  // horizon_degrees of the horizon outside the lobe, and the rest of the hemisphere.
+  std::vector<int> region_exponents = {3, 6, 9, 12};
+  double lobe_degrees = 34;
+  double horizon_degrees = 6;
 };
 
 struct BrdfResult {
@@ -99,6 +108,19 @@ struct BrdfResult {
   };
   Picture exact;                  // cos(theta_o) f_r itself
   std::vector<Picture> pictures;  // one per picture exponent the curve reaches
+  // The lifted Butterfly at each region exponent (when it is among the bases and the exponent
+  // within max_exponent). A wavelet sits at the vertex it is the detail of; the error is summed
+  // over the error level's vertices, so that the parts' relative l1 add up to point's.
+  struct Region {
+    double relative_l1 = 0;  // sum over the part of w |f - g|, over sum of w |f| everywhere
+    size_t wavelets = 0;     // kept gammas whose vertex lies in the part
+  };
+  struct RegionRow {
+    CurvePoint point;
+    size_t roots = 0;            // the root scaling coefficients point.coefficients counts too
+    std::array<Region, 3> part;  // lobe, horizon band, the rest
+  };
+  std::vector<RegionRow> regions;
 };
 
 // Throws std::invalid_argument unless level >= 1, 0 <= theta_i < pi / 2, phi_i is finite,

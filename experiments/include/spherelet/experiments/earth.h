@@ -23,7 +23,9 @@ struct EarthOptions {
   int level = 9;             // of the expansion; errors are measured at level + 1
   std::vector<Basis> bases;  // empty: the paper's eight (all but Lazy)
   int max_exponent = 17;
-  ThresholdRule rule = ThresholdRule::kL2;  // section 5's; kL1 weighs by the l1 norm
+  // The dense curves' and pictures' rule, lifting integrals, sampling and threshold scale
+  // (compression_curve.h); the threshold scale applies to the oracle's thresholds too.
+  CurveOptions curve;
   // As the paper, halve ETOPO5's resolution to 10 arc minutes first (ingest::halve_resolution).
   bool halve_resolution = true;
   // Figure 12: Butterfly expansions with about these many coefficients, drawn as maps.
@@ -31,7 +33,9 @@ struct EarthOptions {
   int picture_width = 1440;  // equirectangular, height = width / 2
   // Figure 11 (middle): the deep-refinement oracle to this level (0: not run) for each of
   // deep_bases at 2^-i, i = 0..deep_max_exponent, its errors measured at deep_level + 1 as the
-  // dense curves' are at level + 1; section 5's range is the raster's max - min.
+  // dense curves' are at level + 1; section 5's range is the raster's max - min. The oracle
+  // samples f at the vertices it keeps, down to deep_level, and lifts with the paper's rule at
+  // each vertex's finest present level (deep_refinement.h; curve.lifting does not reach it).
   int deep_level = 0;
   std::vector<Basis> deep_bases = {Basis::kLiftedButterfly};
   int deep_max_exponent = 12;
@@ -61,10 +65,12 @@ struct EarthResult {
   size_t raster_bytes = 0;  // the samples the oracle reads (the paper counts its data set)
 };
 
-// CSV of the deep-refinement points, with a `curve` column for the plot ("BASIS, oracle to level
-// L") and the dense curves of the same bases beside them ("BASIS, dense to level L"): the
-// columns of curves_csv, then oracle_bytes, visited, subdivided and seconds (empty for dense).
-std::string deep_refinement_csv(const EarthResult& result, int level, int deep_level);
+// CSV of the deep-refinement points, with a `curve` column for the plot ("BASIS oracle to level
+// D") and the dense curves of the same bases beside them ("BASIS dense to level L from level-S
+// samples", S = L + 1 or L as options.curve.sampling says, with ", local lifting" when the dense
+// curve lifted with the local rule): the columns of curves_csv, then oracle_bytes, visited,
+// subdivided and seconds (empty for dense).
+std::string deep_refinement_csv(const EarthResult& result, const EarthOptions& options);
 
 // The expansion's values on an equirectangular grid of pixel centres, rows north to south.
 std::vector<float> render_equirectangular(const GeodesicForest& forest, Basis basis,

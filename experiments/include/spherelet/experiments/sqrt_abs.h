@@ -20,7 +20,9 @@ struct SqrtAbsResult {
   std::vector<Ratio> ratios;  // at relative l1 errors the two curves both reach
 };
 
-// The expansion goes to `level` (the error is measured at level + 1).
-SqrtAbsResult run_sqrt_abs(ShapeKind shape, int level, int max_exponent = 17);
+// The expansion goes to `level` (the error is measured at level + 1); `options` as
+// compression_curve takes them (its expansion_forest is made here when the sampling needs it).
+SqrtAbsResult run_sqrt_abs(ShapeKind shape, int level, int max_exponent = 17,
+                           const CurveOptions& options = {});
 
 }  // namespace spherelet::experiments
