@@ -260,6 +260,33 @@ void print_brdf_regions(const experiments::BrdfResult& r, const experiments::Brd
   }
 }
 
+// Figure 13 as the paper made it: the deep-refinement oracle's points beside the paper's.
+void write_brdf_deep_refinement(const ExperimentOptions& o, const experiments::BrdfOptions& b,
+                                const experiments::BrdfResult& r) {
+  std::printf(
+      "deep refinement to level %d, lifted Butterfly (errors at level %d; lifting depth %d; the "
+      "oracle lifts with the paper's rule at each vertex's finest present level):\n"
+      "%9s %12s %9s %10s %11s %10s %8s %18s\n",
+      b.level, b.level + 1, b.lifting_depth, "threshold", "coefficients", "vertices", "triangles",
+      "relative l1", "oracle MB", "seconds", "paper: coeffs, l1");
+  for (const auto& d : r.deep) {
+    const int i = d.point.exponent;
+    const char* paper = i == 3 ? "19, 0.35" : i == 6 ? "73, 0.065" : i == 9 ? "203, 0.015" : "";
+    std::printf("%6s-%-2d %12zu %9u %10u %11.4f %10.2f %8.2f %18s\n", "2^", i, d.point.coefficients,
+                d.vertices, d.triangles, d.point.error.relative_l1,
+                static_cast<double>(d.stats.peak_bytes) / 1e6, d.seconds, paper);
+  }
+  const std::filesystem::path dir(o.out);
+  const auto csv = dir / "brdf-deep-refinement.csv";
+  write_file(csv, experiments::brdf_deep_refinement_csv(r, b));
+  const auto png = dir / "brdf-deep-refinement.png";
+  std::string error;
+  const std::string title = "Schlick BRDF, deep-refinement oracle to level " +
+                            std::to_string(b.level) + " (Figure 13)\ndense: " + variant(o, b.level);
+  if (!experiments::plot_curves(csv, png, {title}, &error)) throw std::runtime_error(error);
+  std::printf("wrote %s and %s\n", csv.c_str(), png.c_str());
+}
+
 void run_brdf(const ExperimentOptions& o) {
   if (!o.shape.empty() && o.shape != "hemisphere") {
     throw std::runtime_error("brdf expands over the hemisphere only, not the " + o.shape);
@@ -270,6 +297,9 @@ void run_brdf(const ExperimentOptions& o) {
   b.reemission = !o.no_reemission;
   b.curve = curve_options(o);
   b.bases = bases_of(o);
+  b.deep_refinement = o.deep_refinement;
+  b.deep_max_exponent = o.deep_max_exponent;
+  b.lifting_depth = o.lifting_depth;
   char setting[160];
   std::snprintf(setting, sizeof setting, "Schlick%s, theta_i = pi/3 at %g deg, r = 0.05, p = 1",
                 b.reemission ? "" : " without re-emission", o.incidence_azimuth);
@@ -278,6 +308,7 @@ void run_brdf(const ExperimentOptions& o) {
   const auto result = experiments::run_brdf(b);
   print_brdf_tables(result);
   print_brdf_regions(result, b);
+  if (b.deep_refinement) write_brdf_deep_refinement(o, b, result);
   char curves_title[120];
   std::snprintf(curves_title, sizeof curves_title,
                 "Schlick BRDF%s, azimuth %g deg, level %d (Figure 11, right)",
@@ -330,7 +361,8 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_flag("--deep-refinement", o->deep_refinement,
                 "earth: also run the deep-refinement oracle (section 4.3, Figure 11 middle) with "
                 "lifted Butterfly, one level deeper than --level unless --deep-level says; about "
-                "a minute at level 10");
+                "a minute at level 10. brdf: the oracle to --level with lifted Butterfly "
+                "(Figure 13), when it is among the bases");
   cmd->add_option("--deep-level", o->deep_level, "earth: the oracle's deepest level")
       ->check(CLI::Range(1, 11));
   cmd->add_option("--bases", o->bases,
@@ -339,8 +371,8 @@ void add_experiment_command(CLI::App& app) {
       ->check(CLI::IsMember({"linear", "lifted-linear", "quadratic", "lifted-quadratic",
                              "butterfly", "lifted-butterfly", "bio-haar", "lifted-bio-haar"}));
   cmd->add_option("--lifting-depth", o->lifting_depth,
-                  "earth: levels the oracle samples below its leaves for the lifted bases (0: "
-                  "the paper's procedure)")
+                  "earth, brdf: levels the oracle samples below its leaves for the lifted bases "
+                  "(0: the paper's procedure)")
       ->check(CLI::Range(0, 6))
       ->capture_default_str();
   cmd->add_option("--lifting", o->lifting,
@@ -360,7 +392,7 @@ void add_experiment_command(CLI::App& app) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--deep-max-exponent", o->deep_max_exponent,
-                  "earth: the oracle's thresholds are 2^-i for i = 0..this")
+                  "earth, brdf: the oracle's thresholds are 2^-i for i = 0..this")
       ->check(CLI::Range(0, 17))
       ->capture_default_str();
   cmd->callback([o] {

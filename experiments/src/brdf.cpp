@@ -2,14 +2,19 @@
 
 #include <algorithm>
 #include <cassert>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numbers>
 #include <span>
 #include <stdexcept>
+#include <string>
 
 #include "spherelet/core/base_shape.h"
 #include "spherelet/core/geodesic_forest.h"
+#include "spherelet/core/sparse_forest.h"
+#include "spherelet/core/sparse_on_dense.h"
 #include "spherelet/experiments/earth.h"
 
 namespace spherelet::experiments {
@@ -172,6 +177,31 @@ BrdfResult::RegionRow region_row(const PreparedExpansion& p, const ThresholdedEx
   return row;
 }
 
+// The oracle at each threshold, one after the other, measured against f at level + 1 as the
+// dense curve is.
+void add_deep_refinement(const PreparedExpansion& p, const SphereFunction& f,
+                         const BrdfOptions& options, BrdfResult& result) {
+  for (int i = 0; i <= options.deep_max_exponent; ++i) {
+    const DeepRefinementOptions o{ShapeKind::kHemisphere,
+                                  Basis::kLiftedButterfly,
+                                  options.level,
+                                  options.curve.threshold_scale * std::ldexp(1.0, -i),
+                                  p.range(),
+                                  options.lifting_depth};
+    const auto start = std::chrono::steady_clock::now();
+    const DeepRefinement run = deep_refinement(o, f);
+    BrdfResult::DeepPoint d;
+    d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    d.vertices = run.forest->vertex_count();
+    d.triangles = run.forest->triangle_count();
+    d.stats = run.stats;
+    const FlatVector<double> g =
+        synthesise_on_dense(*run.transform, run.coefficients, p.error_forest());
+    d.point = {Basis::kLiftedButterfly, i, run.count.kept, p.error(g)};
+    result.deep.push_back(d);
+  }
+}
+
 }  // namespace
 
 BrdfResult run_brdf(const BrdfOptions& options) {
@@ -210,7 +240,42 @@ BrdfResult run_brdf(const BrdfOptions& options) {
     if (at_exponent(lifted_butterfly, exponent) == nullptr) continue;
     result.regions.push_back(region_row(p, at(exponent), mirror, options));
   }
+  if (options.deep_refinement) add_deep_refinement(p, f, o, result);
   return result;
+}
+
+std::string brdf_deep_refinement_csv(const BrdfResult& result, const BrdfOptions& options) {
+  std::string out =
+      "curve,basis,threshold_exponent,coefficients,relative_l1,relative_l2,relative_linf,max_abs,"
+      "rms,oracle_bytes,visited,subdivided,vertices,seconds\n";
+  char line[320];
+  auto add = [&](const std::string& curve, const CurvePoint& p, const std::string& extra) {
+    std::snprintf(line, sizeof line, "%s,%s,%d,%zu,%.9g,%.9g,%.9g,%.9g,%.9g,%s\n", curve.c_str(),
+                  std::string(basis_name(p.basis)).c_str(), p.exponent, p.coefficients,
+                  p.error.relative_l1, p.error.relative_l2, p.error.relative_linf, p.error.max_abs,
+                  p.error.rms, extra.c_str());
+    out += line;
+  };
+  const std::string level = std::to_string(options.level);
+  for (const auto& d : result.deep) {
+    const DeepRefinementStats& s = d.stats;
+    char extra[160];
+    std::snprintf(extra, sizeof extra, "%zu,%llu,%zu,%u,%.3f", s.peak_bytes,
+                  static_cast<unsigned long long>(s.visited),
+                  s.kept + s.restriction_added + s.lifting_added, d.vertices, d.seconds);
+    add("lifted-butterfly oracle to level " + level + ", lifting depth " +
+            std::to_string(options.lifting_depth),
+        d.point, extra);
+  }
+  const int sampled = options.level + (options.curve.sampling == Sampling::kErrorLevel ? 1 : 0);
+  const bool local = options.curve.lifting == LiftingIntegrals::kLocal;
+  for (const auto& p : result.points) {
+    if (p.basis != Basis::kLiftedButterfly) continue;
+    add("lifted-butterfly dense to level " + level + " from level-" + std::to_string(sampled) +
+            " samples" + (local ? ", local lifting" : ""),
+        p, ",,,,");
+  }
+  return out;
 }
 
 }  // namespace spherelet::experiments

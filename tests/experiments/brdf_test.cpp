@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -256,6 +257,43 @@ TEST(Brdf, RegionsSplitTheLiftedButterflysErrorAndCoefficients) {
     EXPECT_EQ(wavelets, row.point.coefficients) << row.point.exponent;
     EXPECT_EQ(row.roots, 5u);  // the hemisphere's base vertices: the pole and four on the equator
   }
+}
+
+// Figure 13 as the paper made it: the deep-refinement oracle to the expansion's level follows the
+// dense lifted Butterfly curve (within 0.8-1.25 of its count for 20 % and 10 % error), keeps no
+// more coefficients than its forest has vertices, and visits every triangle at every threshold.
+TEST(Brdf, DeepRefinementFollowsTheDenseLiftedButterfly) {
+  BrdfOptions o;
+  o.level = 5;
+  o.max_exponent = 10;
+  o.bases = {Basis::kLiftedButterfly};
+  o.picture_exponents = {};
+  o.region_exponents = {};
+  o.picture_width = 8;
+  o.deep_refinement = true;
+  o.deep_max_exponent = 10;
+  const BrdfResult r = run_brdf(o);
+  ASSERT_EQ(r.deep.size(), 11u);
+  std::vector<CurvePoint> deep;
+  for (const auto& d : r.deep) {
+    EXPECT_LE(d.point.coefficients, d.vertices) << d.point.exponent;
+    EXPECT_EQ(d.stats.visited, r.deep.front().stats.visited) << d.point.exponent;
+    deep.push_back(d.point);
+  }
+  for (double e : {0.2, 0.1}) {
+    const double dense = coefficients_for_error(r.points, e),
+                 oracle = coefficients_for_error(deep, e);
+    ASSERT_GT(dense, 0) << e;
+    ASSERT_GT(oracle, 0) << e;
+    EXPECT_LT(oracle, 1.25 * dense) << e;
+    EXPECT_GT(oracle, 0.8 * dense) << e;
+  }
+  const std::string csv = brdf_deep_refinement_csv(r, o);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 11 + 11);
+  EXPECT_NE(csv.find("lifted-butterfly oracle to level 5, lifting depth 2,lifted-butterfly,3,"),
+            std::string::npos);
+  EXPECT_NE(csv.find("lifted-butterfly dense to level 5 from level-6 samples,lifted-butterfly,3,"),
+            std::string::npos);
 }
 
 TEST(Brdf, RefusesAGrazingIncidenceWithOneClearError) {

@@ -8,14 +8,16 @@
 // is cos(theta_o) f_r, not f_r.
 //
 // The paper drove this experiment with its deep-refinement oracle (section 4.3); here the curves
-// come from the section 5.1 threshold oracle on a dense forest (compression_curve.h), which the
-// paper reports gives the same curves (Figure 11, left and middle). The hemisphere is the
+// come from the section 5.1 threshold oracle on a dense forest (compression_curve.h), and, with
+// BrdfOptions::deep_refinement, the lifted Butterfly also from the deep-refinement oracle to the
+// same level (deep_refinement.h), as the paper's Figure 13. The hemisphere is the
 // octahedron's four northern faces, with core's boundary rules of section 4.2.
 
 #include <array>
 #include <vector>
 
 #include "spherelet/core/basis.h"
+#include "spherelet/core/deep_refinement.h"
 #include "spherelet/core/vec3.h"
 #include "spherelet/experiments/compression_curve.h"
 
@@ -81,6 +83,12 @@ struct BrdfOptions {
   std::vector<int> region_exponents = {3, 6, 9, 12};
   double lobe_degrees = 34;
   double horizon_degrees = 6;
+  // The deep-refinement oracle (section 4.3) to `level` with the lifted Butterfly at
+  // curve.threshold_scale x 2^-i, i = 0..deep_max_exponent, errors at level + 1 as the dense
+  // curves'; section 5's range is the dense curve's (max - min of f at level + 1).
+  bool deep_refinement = false;
+  int deep_max_exponent = 12;
+  int lifting_depth = 2;  // DeepRefinementOptions::lifting_depth (0: the paper's procedure)
 };
 
 struct BrdfResult {
@@ -121,7 +129,19 @@ struct BrdfResult {
     std::array<Region, 3> part;  // lobe, horizon band, the rest
   };
   std::vector<RegionRow> regions;
+  struct DeepPoint {
+    CurvePoint point;        // kept coefficients (ThresholdCount::kept) and errors
+    uint32_t vertices = 0;   // present in the oracle's sparse forest (each holds a coefficient)
+    uint32_t triangles = 0;  // present in it
+    DeepRefinementStats stats;
+    double seconds = 0;  // the oracle's wall time
+  };
+  std::vector<DeepPoint> deep;
 };
+
+// CSV of the deep-refinement points beside the dense lifted Butterfly curve, as
+// deep_refinement_csv (earth.h) with a `vertices` column (the sparse forest's) before `seconds`.
+std::string brdf_deep_refinement_csv(const BrdfResult& result, const BrdfOptions& options);
 
 // Throws std::invalid_argument unless level >= 1, 0 <= theta_i < pi / 2, phi_i is finite,
 // roughness and isotropy lie in (0, 1], max_exponent >= 0 and picture_width is a positive
