@@ -165,6 +165,22 @@ void write_deep_refinement(const ExperimentOptions& o, const experiments::EarthO
   }
   std::printf("the raster the oracle reads: %.1f MB\n",
               static_cast<double>(result.raster_bytes) / 1e6);
+  for (Basis basis : e.deep_bases) {
+    std::vector<experiments::CurvePoint> oracle, dense;
+    for (const auto& d : result.deep) {
+      if (d.point.basis == basis) oracle.push_back(d.point);
+    }
+    for (const auto& p : result.points) {
+      if (p.basis == basis) dense.push_back(p);
+    }
+    std::printf(
+        "%s, coefficients for relative l1 7 %% / 5 %% (interpolated): oracle %.0f / %.0f, "
+        "dense %.0f / %.0f\n",
+        std::string(basis_name(basis)).c_str(), experiments::coefficients_for_error(oracle, 0.07),
+        experiments::coefficients_for_error(oracle, 0.05),
+        experiments::coefficients_for_error(dense, 0.07),
+        experiments::coefficients_for_error(dense, 0.05));
+  }
   const std::filesystem::path dir(o.out);
   const auto csv = dir / "earth-deep-refinement.csv";
   write_file(csv, experiments::deep_refinement_csv(result, e));
@@ -276,6 +292,14 @@ void write_brdf_deep_refinement(const ExperimentOptions& o, const experiments::B
                 d.vertices, d.triangles, d.point.error.relative_l1,
                 static_cast<double>(d.stats.peak_bytes) / 1e6, d.seconds, paper);
   }
+  std::vector<experiments::CurvePoint> oracle;
+  for (const auto& d : r.deep) oracle.push_back(d.point);
+  std::printf(
+      "oracle, coefficients for the paper's l1 0.35 / 0.065 / 0.015 (interpolated): %.0f / "
+      "%.0f / %.0f\n",
+      experiments::coefficients_for_error(oracle, 0.35),
+      experiments::coefficients_for_error(oracle, 0.065),
+      experiments::coefficients_for_error(oracle, 0.015));
   const std::filesystem::path dir(o.out);
   const auto csv = dir / "brdf-deep-refinement.csv";
   write_file(csv, experiments::brdf_deep_refinement_csv(r, b));

@@ -263,8 +263,8 @@ std::string brdf_deep_refinement_csv(const BrdfResult& result, const BrdfOptions
     std::snprintf(extra, sizeof extra, "%zu,%llu,%zu,%u,%.3f", s.peak_bytes,
                   static_cast<unsigned long long>(s.visited),
                   s.kept + s.restriction_added + s.lifting_added, d.vertices, d.seconds);
-    add("lifted-butterfly oracle to level " + level + ", lifting depth " +
-            std::to_string(options.lifting_depth),
+    add("lifted-butterfly oracle to level " + level + " (lifting depth " +
+            std::to_string(options.lifting_depth) + ")",
         d.point, extra);
   }
   const int sampled = options.level + (options.curve.sampling == Sampling::kErrorLevel ? 1 : 0);
@@ -272,7 +272,7 @@ std::string brdf_deep_refinement_csv(const BrdfResult& result, const BrdfOptions
   for (const auto& p : result.points) {
     if (p.basis != Basis::kLiftedButterfly) continue;
     add("lifted-butterfly dense to level " + level + " from level-" + std::to_string(sampled) +
-            " samples" + (local ? ", local lifting" : ""),
+            " samples" + (local ? " (local lifting)" : ""),
         p, ",,,,");
   }
   return out;

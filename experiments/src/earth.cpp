@@ -113,7 +113,7 @@ std::string deep_refinement_csv(const EarthResult& result, const EarthOptions& o
     if (deep_basis) {
       const bool local = is_lifted(p.basis) && is_vertex_basis(p.basis) &&
                          options.curve.lifting == LiftingIntegrals::kLocal;
-      add(std::string(basis_name(p.basis)) + dense + (local ? ", local lifting" : ""), p, ",,,");
+      add(std::string(basis_name(p.basis)) + dense + (local ? " (local lifting)" : ""), p, ",,,");
     }
   }
   return out;

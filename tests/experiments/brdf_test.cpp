@@ -6,7 +6,9 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace spherelet::experiments {
 namespace {
@@ -290,10 +292,18 @@ TEST(Brdf, DeepRefinementFollowsTheDenseLiftedButterfly) {
   }
   const std::string csv = brdf_deep_refinement_csv(r, o);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 11 + 11);
-  EXPECT_NE(csv.find("lifted-butterfly oracle to level 5, lifting depth 2,lifted-butterfly,3,"),
+  EXPECT_NE(csv.find("lifted-butterfly oracle to level 5 (lifting depth 2),lifted-butterfly,3,"),
             std::string::npos);
   EXPECT_NE(csv.find("lifted-butterfly dense to level 5 from level-6 samples,lifted-butterfly,3,"),
             std::string::npos);
+  // Every line has the header's fields: no name carries a comma.
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  const auto fields = std::count(line.begin(), line.end(), ',');
+  while (std::getline(lines, line)) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), fields) << line;
+  }
 }
 
 TEST(Brdf, RefusesAGrazingIncidenceWithOneClearError) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -111,10 +112,17 @@ TEST(Earth, DeepRefinementCsvNamesTheDenseCurvesSamples) {
   o.curve.sampling = Sampling::kExpansionLevel;
   o.curve.lifting = LiftingIntegrals::kLocal;
   const std::string csv = deep_refinement_csv(run_earth(o), o);
-  EXPECT_NE(csv.find("lifted-butterfly dense to level 3 from level-3 samples, local lifting,"),
+  EXPECT_NE(csv.find("lifted-butterfly dense to level 3 from level-3 samples (local lifting),"),
             std::string::npos)
       << csv;
   EXPECT_NE(csv.find("lifted-butterfly oracle to level 4,"), std::string::npos) << csv;
+  // Every line has the header's fields: no name carries a comma.
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  const auto fields = std::count(line.begin(), line.end(), ',');
+  while (std::getline(lines, line))
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), fields) << line;
 }
 
 TEST(Earth, ARasterThatIsNotThereIsRefusedWithItsName) {

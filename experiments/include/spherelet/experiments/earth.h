@@ -67,9 +67,9 @@ struct EarthResult {
 
 // CSV of the deep-refinement points, with a `curve` column for the plot ("BASIS oracle to level
 // D") and the dense curves of the same bases beside them ("BASIS dense to level L from level-S
-// samples", S = L + 1 or L as options.curve.sampling says, with ", local lifting" when the dense
-// curve lifted with the local rule): the columns of curves_csv, then oracle_bytes, visited,
-// subdivided and seconds (empty for dense).
+// samples", S = L + 1 or L as options.curve.sampling says, then " (local lifting)" when the
+// dense curve lifted with the local rule; no commas, the names are CSV fields): the columns of
+// curves_csv, then oracle_bytes, visited, subdivided and seconds (empty for dense).
 std::string deep_refinement_csv(const EarthResult& result, const EarthOptions& options);
 
 // The expansion's values on an equirectangular grid of pixel centres, rows north to south.
