@@ -52,8 +52,12 @@ add_subdirectory(docker)
 # tests/web-client/: the web client's synthesis core (web-client/wasm/), native; then the Node
 # test (web-client/tests/synthesis/) that checks the WebAssembly build of the same core against the native
 # tool on a real server's region stream.
-add_executable(spherelet_client_tests web-client/client_core_test.cpp)
-target_link_libraries(spherelet_client_tests PRIVATE spherelet::client spherelet::store GTest::gtest
+# web-client/source_promise_test.cpp: the promise against the source end to end (a raster read by
+# GDAL, the service's regions, what the client core draws).
+add_executable(spherelet_client_tests web-client/client_core_test.cpp
+                                      web-client/source_promise_test.cpp)
+target_link_libraries(spherelet_client_tests PRIVATE spherelet::client spherelet::service
+                                                     spherelet::ingest GDAL::GDAL GTest::gtest
                                                      GTest::gtest_main spherelet_warnings)
 gtest_discover_tests(spherelet_client_tests DISCOVERY_TIMEOUT 60)
 if(SPHERELET_CLIENT_WASM)
