@@ -33,3 +33,9 @@ foreach(probe structured_probe update_probe)
   target_link_libraries(spherelet_${probe} PRIVATE spherelet::core spherelet_warnings)
   target_compile_options(spherelet_${probe} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-falign-loops=64>)
 endforeach()
+
+# How deep a forest must go for the source: flat triangles at each level against the raster's
+# samples (docs/benchmarks.md, "How deep the source needs").
+add_executable(spherelet_source_depth source_depth.cpp)
+target_link_libraries(spherelet_source_depth PRIVATE spherelet::core spherelet::ingest
+                                                     spherelet_warnings)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "spherelet/core/error_bound.h"
 #include "spherelet/core/parallel.h"
@@ -18,9 +19,10 @@ namespace {
 
 // Non-negative floats order as their bits: a maximum kept by compare-and-swap, so that the rows'
 // workers can share the faces on their borders. The result is the same whatever the order.
-void atomic_max(std::atomic<uint32_t>& slot, float v) {
-  const auto bits = std::bit_cast<uint32_t>(v);
+void atomic_max(std::atomic<uint32_t>& slot, double v) {
   uint32_t seen = slot.load(std::memory_order_relaxed);
+  if (v <= static_cast<double>(std::bit_cast<float>(seen))) return;  // the common case
+  const auto bits = std::bit_cast<uint32_t>(bound_to_float(v));
   while (bits > seen && !slot.compare_exchange_weak(seen, bits, std::memory_order_relaxed)) {
   }
 }
@@ -63,6 +65,28 @@ double edge_terms(const GeodesicForest& g, std::span<const double> full, int j, 
   return worst + 0.375 * theta * theta * range;
 }
 
+// The face of level L holding the unit vector q, walked from face f across the edge q lies
+// beyond (edge k is opposite corner k: beyond it when triple(q, next, next-but-one) < 0), a step or
+// two from a neighbouring sample's face; from the root when the walk is long or leaves the shape.
+std::optional<uint64_t> walk_to(const GeodesicForest& g, uint64_t f, const Vec3& q) {
+  const int L = g.level();
+  const auto p = g.positions();
+  for (int step = 0; step < 8; ++step) {
+    const Triangle& t = g.faces(L)[f];
+    int beyond = -1;
+    for (int k = 0; k < 3 && beyond < 0; ++k) {
+      if (triple(q, p[t[(k + 1) % 3]], p[t[(k + 2) % 3]]) < 0) beyond = k;
+    }
+    if (beyond < 0) return f;
+    const FaceEdge next = g.across(L, static_cast<uint32_t>(f), beyond);
+    if (!next.valid()) break;
+    f = static_cast<uint64_t>(next.face);
+  }
+  const auto id = locate(g.shape(), q, L);
+  if (!id) return std::nullopt;
+  return id->index();
+}
+
 struct RowSums {
   double max = 0, sq = 0, abs = 0, ref = 0, w = 0;
   size_t count = 0;
@@ -86,7 +110,19 @@ SourceErrors source_errors(const GeodesicForest& forest, std::span<const double>
     parallel_for(n, [&](size_t begin, size_t end) {
       for (size_t v = begin; v < end; ++v) r[v] = std::abs(full[v] - source[v]);
     });
-    for (int j : levels) out.vertex.push_back(face_maxima(forest, r, j));
+    // The finest level's faces from their corners, each coarser level from its children.
+    out.vertex.resize(count);
+    std::vector<float> at = face_maxima(forest, r, L);
+    for (int j = L, i = static_cast<int>(count) - 1; i >= 0; --j) {
+      if (j == levels[static_cast<size_t>(i)]) out.vertex[static_cast<size_t>(i--)] = at;
+      if (j == 0 || i < 0) break;
+      std::vector<float> coarse(forest.face_count(j - 1));
+      for (size_t f = 0; f < coarse.size(); ++f) {
+        coarse[f] =
+            std::max(std::max(at[4 * f], at[4 * f + 1]), std::max(at[4 * f + 2], at[4 * f + 3]));
+      }
+      at.swap(coarse);
+    }
   }
 
   // The samples' term of flat(F) at every level, and the summary at level L.
@@ -106,15 +142,22 @@ SourceErrors source_errors(const GeodesicForest& forest, std::span<const double>
             double w = 0;
             samples->row(r, row, w);
             RowSums& s = rows[r];
+            // Each row walks from its first sample's face (so the faces found, where a sample
+            // lies on an edge, do not depend on how the rows were split over the cores).
+            std::optional<uint64_t> at_face;
             for (const SourceSample& x : row) {
               const Vec3 q = to_unit_vector(x.at);
-              const auto id = locate(forest.shape(), q, L);
-              if (!id) continue;
-              const uint64_t finest = id->index();
+              if (at_face) {
+                at_face = walk_to(forest, *at_face, q);
+              } else if (const auto id = locate(forest.shape(), q, L)) {
+                at_face = id->index();
+              }
+              if (!at_face) continue;
+              const uint64_t finest = *at_face;
               for (size_t i = 0; i < count; ++i) {
                 const auto f = static_cast<uint32_t>(finest >> (2 * (L - levels[i])));
                 const double d = std::abs(flat_at(forest, full, levels[i], f, q) - x.value);
-                atomic_max(at[i][f], bound_to_float(d));
+                atomic_max(at[i][f], d);
                 if (i + 1 == count) {
                   s.max = std::max(s.max, d);
                   s.sq += w * d * d;
