@@ -1,4 +1,4 @@
-// Fuzzes TriangleId::parse, the strict parser of patch names in URLs (../shared/DESIGN.md,
+// Fuzzes TriangleId::parse, the strict parser of patch names in URLs (docs/design.md,
 // "Triangle names"): it must never crash or throw, and whatever it accepts must be a valid id whose
 // text form is exactly the input (names are canonical, so caches and ETags cannot be split).
 

@@ -1,4 +1,4 @@
-# spherelet::server: the Boost.Beast HTTP server (../shared/DESIGN.md, "HTTP API"; docs/http.md);
+# spherelet::server: the Boost.Beast HTTP server (docs/design.md, "HTTP API"; docs/http.md);
 # depends on spherelet::service, spherelet::proto and nlohmann/json, with zlib for gzip and spdlog
 # for the request log.
 find_package(Boost 1.74 REQUIRED)

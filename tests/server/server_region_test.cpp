@@ -1,4 +1,4 @@
-// The error promise of ../shared/DESIGN.md ("The error bound"), checked end to end through HTTP:
+// The error promise of docs/design.md ("The error bound"), checked end to end through HTTP:
 // what /v1/region streams, synthesised by a client with core's own code, differs from the
 // forest's full-resolution representation by at most max_error at every finest vertex inside the
 // box; and the progressive rule: with have=E0, only what a holder of E0's stream lacks is sent.

@@ -1,7 +1,7 @@
 #pragma once
 
 // ApiError: a request the server refuses, with the HTTP status and the body's error code
-// (../shared/DESIGN.md, "HTTP API": {"error":{"code":"...","message":"..."}}; codes in
+// (docs/design.md, "HTTP API": {"error":{"code":"...","message":"..."}}; codes in
 // docs/http.md). Validation throws it; the router turns it into the response, so that no
 // exception leaves a handler.
 

@@ -1,6 +1,6 @@
 #pragma once
 
-// Server: the HTTP API of ../shared/DESIGN.md on Boost.Beast (docs/http.md), over one forest
+// Server: the HTTP API of docs/design.md on Boost.Beast (docs/http.md), over one forest
 // (ForestService, the engine's only facade). Shaped like Beast's chat-multi example: a listener
 // accepts, one http_session per connection runs on its own strand, shared state holds the
 // service, caches and metrics. A fixed pool of I/O threads runs the sockets; region selection,
