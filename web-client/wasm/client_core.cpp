@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/leaf_fan.h"
 #include "spherelet/core/patch_order.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
@@ -21,7 +22,7 @@ bool say(std::string* error, std::string message) {
 
 // Edge k of a triangle is the one opposite corner k (base_shape.h); bit k of `real` says that
 // edge k lies on an edge of the subdivision, where a finer neighbour may have put a midpoint.
-constexpr unsigned kAllEdges = 7;
+constexpr unsigned kAllEdges = kAllLeafEdges;
 
 }  // namespace
 
@@ -238,54 +239,19 @@ void ClientCore::build_mesh() {
   }
 }
 
-// Triangle (a, b, c), counter-clockwise. A subdivision edge (bit set in `real`) holds a vertex at
-// its midpoint exactly when the face across it is drawn subdivided deeper; such edges are split,
-// and the pieces are handled again (a Linear forest is not restricted, so a neighbour may be
-// several levels finer). The splits follow the restricted quadtree's usual patterns: one midpoint,
-// two triangles from the opposite corner; two, a corner triangle and two more; three, the four
-// children of the subdivision itself. `emit(a, b, c)` is called for every piece drawn.
+// Triangle (a, b, c), counter-clockwise, drawn as core's leaf_fan.h cuts a leaf: an edge (bit set
+// in `real`) is split where it holds a drawn vertex at its midpoint, which happens exactly when
+// the face across it is drawn subdivided deeper (a Linear forest is not restricted, so a neighbour
+// may be several levels finer). `emit(a, b, c)` is called for every piece drawn.
 template <typename Emit>
 void ClientCore::split_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned real, Emit& emit) const {
   const SparseForest& f = *forest_;
-  const std::array<uint32_t, 3> v = {a, b, c};
-  std::array<uint32_t, 3> m{};
-  std::array<bool, 3> has{};
-  int count = 0;
-  for (int e = 0; e < 3; ++e) {
-    if (!(real & (1u << e))) continue;
-    const auto mid =
-        f.find_vertex(edge_midpoint(f.position(v[(e + 1) % 3]), f.position(v[(e + 2) % 3])));
-    if (mid && drawn_vertex_[*mid]) {
-      m[e] = *mid;
-      has[e] = true;
-      ++count;
-    }
-  }
-  if (count == 0) {
-    emit(a, b, c);
-    return;
-  }
-  if (count == 3) {
-    split_leaf(v[0], m[2], m[1], 0b110, emit);  // child 1: its edges 1 and 2 halve the parent's
-    split_leaf(m[2], v[1], m[0], 0b101, emit);  // child 2
-    split_leaf(m[1], m[0], v[2], 0b011, emit);  // child 3
-    split_leaf(m[0], m[1], m[2], 0, emit);      // child 0, inside the leaf
-    return;
-  }
-  if (count == 1) {
-    const int e = has[0] ? 0 : has[1] ? 1 : 2;
-    const uint32_t p = v[e], q = v[(e + 1) % 3], r = v[(e + 2) % 3];
-    split_leaf(p, q, m[e], 0b001, emit);
-    split_leaf(p, m[e], r, 0b001, emit);
-    return;
-  }
-  // Two: edge e has no midpoint; corner p = v[e] sees the two split edges.
-  const int e = !has[0] ? 0 : !has[1] ? 1 : 2;
-  const uint32_t p = v[e], q = v[(e + 1) % 3], r = v[(e + 2) % 3];
-  const uint32_t on_pq = m[(e + 2) % 3], on_rp = m[(e + 1) % 3];
-  split_leaf(p, on_pq, on_rp, 0b110, emit);
-  split_leaf(on_pq, q, r, 0b100, emit);
-  split_leaf(on_pq, r, on_rp, 0b001, emit);
+  auto drawn_midpoint = [&](uint32_t x, uint32_t y) -> std::optional<uint32_t> {
+    const auto mid = f.find_vertex(edge_midpoint(f.position(x), f.position(y)));
+    if (mid && drawn_vertex_[*mid]) return mid;
+    return std::nullopt;
+  };
+  fan_leaf(a, b, c, real, drawn_midpoint, emit);
 }
 
 void ClientCore::emit_leaf(uint32_t a, uint32_t b, uint32_t c) {

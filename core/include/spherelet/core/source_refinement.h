@@ -1,0 +1,118 @@
+#pragma once
+
+// SourceRefinement: a forest refined below its base level L, where the source needs it, until the
+// surface drawn at full resolution is within a tolerance T of the source at every source sample
+// and at every vertex (docs/design.md, "The error bound"; the paper's adaptive subdivision,
+// section 4.3, with its restricted quadtrees, section 4.1).
+//
+// - The base: a dense forest of level L and the representation's values at its vertices (the
+//   synthesis of the quantized coefficients, whatever the basis and lifting above L).
+// - Below L the basis' prediction alone refines (the interpolating scheme of section 3.4, no
+//   primal lifting): the value of a vertex new at level j+1 is its prediction from the level-j
+//   values of Figure 5's sites plus its gamma, quantized to the quantum, and gamma is the
+//   source's value there minus the prediction. So a deep vertex is the source within half a
+//   quantum, the values above L do not move, and every gamma is computed once, coarse to fine,
+//   from what is already there. Lifting below L would make every coarser lambda depend on the
+//   deep gammas and the whole forest would have to be analysed again for each refinement.
+// - The oracle: a leaf (a face of level >= L that is not subdivided) is subdivided while the
+//   surface drawn from it misses the source by more than T at a sample inside it, and its level
+//   is below M. The drawn surface is the leaf drawn flat (gnomonic interpolation of its corners,
+//   point_evaluation.h), fanned through the midpoints its subdivided neighbours put on its edges
+//   (leaf_fan.h): what a client holding everything draws. Subdividing follows the basis'
+//   restriction (sparse_forest.h), so the prediction's sites are present and neighbouring leaves
+//   differ by at most one level: each fan has at most one vertex per edge and no crack.
+// - Passes: each pass measures every sample whose drawn surface could have changed (its base face
+//   or a neighbour of it is subdivided) and subdivides the leaves that miss; it ends when none
+//   misses or the misses are all at M. The last pass's figures are what the forest holds.
+//
+// Memory is the refined part alone: the sparse forest holds the subdivided faces of levels >= L and
+// their ancestors (with what the restriction adds), one value and gamma per vertex, and one face
+// number per sample (the base face it lies in).
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "spherelet/core/basis.h"
+#include "spherelet/core/geodesic_forest.h"
+#include "spherelet/core/quadrature.h"
+#include "spherelet/core/source_bound.h"
+#include "spherelet/core/sparse_forest.h"
+
+namespace spherelet {
+
+struct SourceRefinementOptions {
+  double tolerance = 5;  // T, in the source's units: > 0 and at least half the quantum
+  int max_level = 20;    // M: base level < M <= TriangleId::kMaxLevel
+  double quantum = 1;    // the deep gammas' quantum, > 0
+  // The basis whose prediction refines (a vertex basis other than lazy; lifting is not used below
+  // the base level) and so whose restriction the forest keeps.
+  Basis basis = Basis::kLiftedButterfly;
+};
+
+struct SourceRefinementStats {
+  // Per level j from L: the faces of level j the oracle asked to subdivide, and all the faces of
+  // level j subdivided in the end (with those the restriction added).
+  std::vector<size_t> asked, subdivided;
+  size_t deep_vertices = 0;  // vertices below L
+  int passes = 0;
+  // At the samples, of the surface drawn at full resolution, after the last pass.
+  size_t samples = 0;          // inside the shape
+  size_t over_tolerance = 0;   // samples still more than T off (only where M stopped the oracle)
+  double max_error = 0;        // the largest |drawn - source| at the samples
+  double max_vertex_error = 0;  // the largest |value - source| at the deep vertices
+  size_t memory_bytes = 0;     // the sparse forest, values and gammas, the samples' faces
+};
+
+class SourceRefinement {
+ public:
+  // `base`: the dense forest of level L; `base_values`: the representation at its vertices;
+  // `source`: the source's continuous surface (the raster's bilinear one), called from several
+  // threads at once; `samples`: the source's own samples. `base` and `base_values` must outlive
+  // the refinement (drawn_at reads them); the others need not. Throws std::invalid_argument for options out of
+  // range (messages name the option) or base_values shorter than the base's vertices.
+  SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
+                   const SphereFunction& source, const SourceSamples& samples,
+                   const SourceRefinementOptions& options);
+  ~SourceRefinement();
+
+  int base_level() const { return base_->level(); }
+  // The deepest level present: L when nothing was refined.
+  int level() const;
+  // The refined part: every subdivided face of level >= L, with its ancestors.
+  const SparseForest& forest() const { return *forest_; }
+  // The value of vertex v of forest() (a base vertex's from base_values) and, for a vertex below
+  // L, its gamma as an integer multiple of the quantum (0 for the others). REQUIRES: v <
+  // forest().vertex_count().
+  double value(uint32_t v) const { return value_[v]; }
+  int64_t gamma(uint32_t v) const { return gamma_[v]; }
+  // Whether face id (of any level) is subdivided in the refined forest: every face below L is.
+  bool subdivided(TriangleId id) const;
+  // The surface drawn at full resolution at the unit vector q (see above); nullopt outside the
+  // shape. REQUIRES: |q| = 1.
+  std::optional<double> drawn_at(const Vec3& q) const;
+
+  const SourceRefinementStats& stats() const { return stats_; }
+
+ private:
+  struct Pass;
+  void assign_values(const SphereFunction& source);
+  std::vector<uint32_t> locate_samples(const SourceSamples& samples) const;
+  Pass measure(const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces) const;
+  double drawn_in(const Vec3& q, uint32_t base_face) const;
+  uint32_t leaf_below(uint32_t t, const Vec3& q) const;
+  double fanned_at(const Vec3& q, uint32_t leaf) const;
+
+  const GeodesicForest* base_;
+  std::span<const double> base_values_;
+  SourceRefinementOptions options_;
+  std::unique_ptr<SparseForest> forest_;
+  std::vector<double> value_;
+  std::vector<int64_t> gamma_;
+  SourceRefinementStats stats_;
+};
+
+}  // namespace spherelet

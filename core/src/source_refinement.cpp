@@ -1,0 +1,279 @@
+#include "spherelet/core/source_refinement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "spherelet/core/id_stencil.h"
+#include "spherelet/core/leaf_fan.h"
+#include "spherelet/core/parallel.h"
+#include "spherelet/core/point_evaluation.h"
+#include "spherelet/core/point_location.h"
+#include "spherelet/core/prediction.h"
+#include "spherelet/core/subdivision.h"
+
+namespace spherelet {
+namespace {
+
+constexpr uint32_t kOutside = UINT32_MAX;
+
+void check(const GeodesicForest& base, std::span<const double> base_values,
+           const SourceRefinementOptions& o) {
+  if (!is_vertex_basis(o.basis) || o.basis == Basis::kLazy)
+    throw std::invalid_argument("refinement below the base level needs a vertex basis but lazy");
+  if (!(o.quantum > 0) || !std::isfinite(o.quantum))
+    throw std::invalid_argument("quantum must be a positive number");
+  // Deep values are the source within half a quantum: a tolerance below that cannot be met.
+  if (!std::isfinite(o.tolerance) || !(o.tolerance >= 0.5 * o.quantum))
+    throw std::invalid_argument("tolerance must be a number of at least half the quantum");
+  if (o.max_level <= base.level() || o.max_level > TriangleId::kMaxLevel)
+    throw std::invalid_argument("max level must lie in " + std::to_string(base.level() + 1) +
+                                ".." + std::to_string(TriangleId::kMaxLevel));
+  if (base_values.size() < base.vertex_count(base.level()))
+    throw std::invalid_argument("base values shorter than the base forest's vertices");
+}
+
+// The deep levels need their neighbours present (fans of one vertex an edge) even where the
+// basis' own restriction does not (Linear).
+Restriction deep_restriction(Basis b) {
+  const Restriction r = restriction_for(b);
+  return satisfies(r, Restriction::kNeighbours) ? r : Restriction::kNeighbours;
+}
+
+// The smallest gnomonic barycentric weight of q in (a, b, c): positive inside.
+double inside_weight(const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
+  return std::min({triple(q, b, c), triple(q, c, a), triple(q, a, b)}) / triple(a, b, c);
+}
+
+}  // namespace
+
+// What one pass over the samples found.
+struct SourceRefinement::Pass {
+  std::vector<TriangleId> ask;  // leaves to subdivide, sorted, unique
+  size_t samples = 0, over = 0;
+  double max = 0;
+};
+
+SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
+                                   const SphereFunction& source, const SourceSamples& samples,
+                                   const SourceRefinementOptions& options)
+    : base_(&base), base_values_(base_values), options_(options) {
+  check(base, base_values, options);
+  forest_ = std::make_unique<SparseForest>(base.shape_kind(), deep_restriction(options.basis));
+  const int L = base.level();
+  const size_t levels = static_cast<size_t>(options.max_level - L) + 1;
+  stats_.asked.assign(levels, 0);
+  stats_.subdivided.assign(levels, 0);
+  assign_values(source);
+
+  std::vector<std::vector<uint32_t>> faces(samples.row_count());
+  parallel_for(
+      faces.size(),
+      [&](size_t begin, size_t end) {
+        std::vector<SourceSample> row;
+        for (size_t r = begin; r < end; ++r) {
+          double w = 0;
+          samples.row(r, row, w);
+          faces[r].resize(row.size());
+          for (size_t k = 0; k < row.size(); ++k) {
+            const auto id = locate(base.shape(), to_unit_vector(row[k].at), L);
+            faces[r][k] = id ? static_cast<uint32_t>(id->index()) : kOutside;
+          }
+        }
+      },
+      1);
+
+  for (;;) {
+    Pass p = measure(samples, faces);
+    stats_.samples = p.samples;
+    stats_.over_tolerance = p.over;
+    stats_.max_error = p.max;
+    if (p.ask.empty()) break;
+    ++stats_.passes;
+    for (const TriangleId id : p.ask) {
+      ++stats_.asked[static_cast<size_t>(id.level() - L)];
+      forest_->insert(id);
+      forest_->refine(id);
+    }
+    assign_values(source);
+  }
+  for (uint32_t t = 0; t < forest_->triangle_count(); ++t) {
+    const int j = forest_->id(t).level();
+    if (j >= L && forest_->subdivided(t)) ++stats_.subdivided[static_cast<size_t>(j - L)];
+  }
+  size_t faces_bytes = 0;
+  for (const auto& r : faces) faces_bytes += r.capacity() * sizeof(uint32_t);
+  stats_.memory_bytes = forest_->memory_bytes() + value_.capacity() * sizeof(double) +
+                        gamma_.capacity() * sizeof(int64_t) + faces_bytes;
+}
+
+SourceRefinement::~SourceRefinement() = default;
+
+int SourceRefinement::level() const {
+  return std::max(base_->level(), forest_->level());
+}
+
+bool SourceRefinement::subdivided(TriangleId id) const {
+  if (id.level() < base_->level()) return true;
+  const auto t = forest_->find(id);
+  return t && forest_->subdivided(*t);
+}
+
+// The values of the vertices made since the last call, in the order they were made: a vertex's
+// prediction sites were present when it was made (section 4.1), so theirs are known.
+void SourceRefinement::assign_values(const SphereFunction& source) {
+  const SparseForest& f = *forest_;
+  const int L = base_->level();
+  const Predictor kind = predictor(options_.basis);
+  const double q = options_.quantum;
+  for (uint32_t v = static_cast<uint32_t>(value_.size()); v < f.vertex_count(); ++v) {
+    const int level = f.vertex_level(v);
+    if (level <= L) {
+      // The dense forest's number: base vertices keep theirs; a midpoint is corner `edge` of
+      // its owner's central child (base_shape.h).
+      uint32_t dense = v;
+      if (level > 0) {
+        const IdEdge o = f.origin(v);
+        dense = base_->faces(level)[4 * o.id.index()][o.edge];
+      }
+      value_.push_back(base_values_[dense]);
+      gamma_.push_back(0);
+      continue;
+    }
+    const IdEdge o = f.origin(v);
+    const EdgeStencil s = edge_stencil(f.shape(), o.id, o.edge);
+    std::array<uint32_t, 8> site{};
+    std::array<Vec3, 8> position{};
+    for (int k = 0; k < 8; ++k) {
+      if (!s.site[k].valid()) continue;
+      const auto t = f.find(s.site[k].face);
+      if (!t) throw std::logic_error("a prediction site is missing: the restriction failed");
+      site[k] = f.corners(*t)[s.site[k].slot];
+      position[k] = f.position(site[k]);
+    }
+    const SitePrediction p = site_prediction(kind, s, position);
+    std::array<double, 8> at{};
+    for (int k = 0; k < p.count; ++k) at[k] = value_[site[p.raw[k]]];
+    const double predicted = predicted_value(p, at);
+    const double g = std::nearbyint((source(f.position(v)) - predicted) / q);
+    gamma_.push_back(static_cast<int64_t>(g));
+    value_.push_back(predicted + g * q);
+    ++stats_.deep_vertices;
+    stats_.max_vertex_error =
+        std::max(stats_.max_vertex_error, std::abs(value_.back() - source(f.position(v))));
+  }
+}
+
+SourceRefinement::Pass SourceRefinement::measure(
+    const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces) const {
+  const int L = base_->level();
+  const double T = options_.tolerance;
+  Pass all;
+  std::mutex merge;
+  parallel_for(
+      faces.size(),
+      [&](size_t begin, size_t end) {
+        Pass mine;
+        std::vector<SourceSample> row;
+        for (size_t r = begin; r < end; ++r) {
+          double w = 0;
+          samples.row(r, row, w);
+          for (size_t k = 0; k < row.size(); ++k) {
+            if (faces[r][k] == kOutside) continue;
+            const Vec3 q = to_unit_vector(row[k].at);
+            const double d = std::abs(drawn_in(q, faces[r][k]) - row[k].value);
+            ++mine.samples;
+            mine.max = std::max(mine.max, d);
+            if (d <= T) continue;
+            const auto present = forest_->find(TriangleId::from_index(L, faces[r][k]));
+            const TriangleId leaf = present ? forest_->id(leaf_below(*present, q))
+                                            : TriangleId::from_index(L, faces[r][k]);
+            if (leaf.level() < options_.max_level) {
+              mine.ask.push_back(leaf);
+            } else {
+              ++mine.over;
+            }
+          }
+        }
+        std::sort(mine.ask.begin(), mine.ask.end());
+        mine.ask.erase(std::unique(mine.ask.begin(), mine.ask.end()), mine.ask.end());
+        const std::lock_guard<std::mutex> lock(merge);
+        all.ask.insert(all.ask.end(), mine.ask.begin(), mine.ask.end());
+        all.samples += mine.samples;
+        all.over += mine.over;
+        all.max = std::max(all.max, mine.max);
+      },
+      1);
+  // Sorted ids are coarse-first within a root's quadtree order, the same whatever the split.
+  std::sort(all.ask.begin(), all.ask.end());
+  all.ask.erase(std::unique(all.ask.begin(), all.ask.end()), all.ask.end());
+  return all;
+}
+
+std::optional<double> SourceRefinement::drawn_at(const Vec3& q) const {
+  const auto id = locate(base_->shape(), q, base_->level());
+  if (!id) return std::nullopt;
+  return drawn_in(q, static_cast<uint32_t>(id->index()));
+}
+
+// In base face f: drawn flat from the base when the refined forest does not hold f (then no
+// neighbour of f is subdivided either, since the restriction would have made f present), else
+// the leaf below it, fanned.
+double SourceRefinement::drawn_in(const Vec3& q, uint32_t f) const {
+  const int L = base_->level();
+  if (const auto t = forest_->find(TriangleId::from_index(L, f)))
+    return fanned_at(q, leaf_below(*t, q));
+  const Triangle& c = base_->faces(L)[f];
+  const auto p = base_->positions();
+  return interpolate_gnomonic(q, p[c[0]], p[c[1]], p[c[2]], base_values_[c[0]],
+                              base_values_[c[1]], base_values_[c[2]]);
+}
+
+// Down the subdivided faces from t to the leaf holding q: at each level the child in which q's
+// smallest barycentric weight is largest (a point on an edge goes to either side, both of which
+// draw the same value there).
+uint32_t SourceRefinement::leaf_below(uint32_t t, const Vec3& q) const {
+  const SparseForest& f = *forest_;
+  while (f.subdivided(t)) {
+    uint32_t best = f.child(t, 0);
+    double weight = -std::numeric_limits<double>::infinity();
+    for (int c = 0; c < 4; ++c) {
+      const uint32_t k = f.child(t, c);
+      const auto& v = f.corners(k);
+      const double w = inside_weight(q, f.position(v[0]), f.position(v[1]), f.position(v[2]));
+      if (w > weight) {
+        weight = w;
+        best = k;
+      }
+    }
+    t = best;
+  }
+  return t;
+}
+
+// The leaf drawn as leaf_fan.h cuts it (every vertex of the refined forest is drawn), in the
+// piece that holds q.
+double SourceRefinement::fanned_at(const Vec3& q, uint32_t leaf) const {
+  const SparseForest& f = *forest_;
+  auto midpoint = [&](uint32_t x, uint32_t y) {
+    return f.find_vertex(edge_midpoint(f.position(x), f.position(y)));
+  };
+  std::array<uint32_t, 3> best{};
+  double weight = -std::numeric_limits<double>::infinity();
+  auto consider = [&](uint32_t a, uint32_t b, uint32_t c) {
+    const double w = inside_weight(q, f.position(a), f.position(b), f.position(c));
+    if (w > weight) {
+      weight = w;
+      best = {a, b, c};
+    }
+  };
+  const auto& c = f.corners(leaf);
+  fan_leaf(c[0], c[1], c[2], kAllLeafEdges, midpoint, consider);
+  return interpolate_gnomonic(q, f.position(best[0]), f.position(best[1]), f.position(best[2]),
+                              value_[best[0]], value_[best[1]], value_[best[2]]);
+}
+
+}  // namespace spherelet

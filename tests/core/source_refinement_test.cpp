@@ -1,0 +1,258 @@
+#include "spherelet/core/source_refinement.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <numbers>
+#include <stdexcept>
+#include <vector>
+
+#include "spherelet/core/point_location.h"
+#include "spherelet/core/sphere.h"
+#include "spherelet/core/subdivision.h"
+
+namespace spherelet {
+namespace {
+
+constexpr double kDegree = std::numbers::pi / 180;
+
+// A raster on a latitude/longitude grid (a node every `step` degrees, rows from the north pole),
+// with the test's own bilinear surface between the nodes.
+class Grid final : public SourceSamples {
+ public:
+  Grid(double step, const std::function<double(double, double)>& height)
+      : step_(step),
+        rows_(static_cast<size_t>(std::lround(180 / step)) + 1),
+        cols_(static_cast<size_t>(std::lround(360 / step))) {
+    value_.resize(rows_ * cols_);
+    for (size_t i = 0; i < rows_; ++i)
+      for (size_t k = 0; k < cols_; ++k) value_[i * cols_ + k] = height(lat(i), lon(k));
+  }
+  size_t row_count() const override { return rows_; }
+  void row(size_t r, std::vector<SourceSample>& out, double& weight) const override {
+    out.clear();
+    for (size_t k = 0; k < cols_; ++k) out.push_back({{lat(r), lon(k)}, value_[r * cols_ + k]});
+    weight = std::cos(lat(r) * kDegree);
+  }
+  double bilinear(LatLon p) const {
+    const double t = std::clamp((90 - p.lat) / step_, 0.0, static_cast<double>(rows_ - 1));
+    const size_t i = std::min(static_cast<size_t>(t), rows_ - 2);
+    double u = (p.lon + 180) / step_;
+    u -= std::floor(u / static_cast<double>(cols_)) * static_cast<double>(cols_);
+    const size_t k = std::min(static_cast<size_t>(u), cols_ - 1), k1 = (k + 1) % cols_;
+    const double a = t - static_cast<double>(i), b = u - static_cast<double>(k);
+    auto at = [&](size_t r, size_t c) { return value_[r * cols_ + c]; };
+    return (1 - a) * ((1 - b) * at(i, k) + b * at(i, k1)) +
+           a * ((1 - b) * at(i + 1, k) + b * at(i + 1, k1));
+  }
+
+ private:
+  double lat(size_t i) const { return 90 - step_ * static_cast<double>(i); }
+  double lon(size_t k) const { return -180 + step_ * static_cast<double>(k); }
+  double step_;
+  size_t rows_, cols_;
+  std::vector<double> value_;
+};
+
+// Gentle relief everywhere (a few metres of curvature on a level-4 face) and a 1,500 m cliff
+// around a box 40 degrees wide on the equator.
+double cliff(double lat, double lon) {
+  const bool up = std::abs(lat) < 20 && lon > 0 && lon < 40;
+  return 200 * std::sin(2 * lat * kDegree) + (up ? 1500 : 0);
+}
+
+// Angular distance in degrees from p to the cliff box's boundary region.
+bool far_from_cliff(LatLon p) {
+  return std::abs(p.lat) > 30 || p.lon < -10 || p.lon > 50;
+}
+
+struct CliffSource {
+  Grid grid{1.0, cliff};
+  GeodesicForest base{ShapeKind::kIcosahedron, 4};
+  std::vector<double> base_values;
+  SphereFunction source;
+  CliffSource() {
+    source = [this](const Vec3& p) { return grid.bilinear(to_lat_lon(p)); };
+    const auto p = base.positions();
+    for (uint32_t v = 0; v < base.vertex_count(4); ++v) base_values.push_back(source(p[v]));
+  }
+};
+
+// The test's own drawing of a leaf: the pieces leaf_fan.h promises, listed case by case, and the
+// gnomonic interpolation (projective barycentric weights) in the piece holding q.
+double drawn_reference(const Vec3& q, const std::array<Vec3, 3>& v, const std::array<double, 3>& h,
+                       const std::array<std::optional<std::pair<Vec3, double>>, 3>& mid) {
+  struct Point {
+    Vec3 p;
+    double h;
+  };
+  std::vector<Point> pt = {{v[0], h[0]}, {v[1], h[1]}, {v[2], h[2]}};
+  std::array<int, 3> m{-1, -1, -1};
+  int count = 0;
+  for (int e = 0; e < 3; ++e) {
+    if (mid[e]) {
+      m[e] = static_cast<int>(pt.size());
+      pt.push_back({mid[e]->first, mid[e]->second});
+      ++count;
+    }
+  }
+  std::vector<std::array<int, 3>> pieces;
+  if (count == 0) pieces = {{0, 1, 2}};
+  if (count == 3) pieces = {{0, m[2], m[1]}, {m[2], 1, m[0]}, {m[1], m[0], 2}, {m[0], m[1], m[2]}};
+  if (count == 1) {
+    const int e = m[0] >= 0 ? 0 : m[1] >= 0 ? 1 : 2;
+    pieces = {{e, (e + 1) % 3, m[e]}, {e, m[e], (e + 2) % 3}};
+  }
+  if (count == 2) {
+    const int e = m[0] < 0 ? 0 : m[1] < 0 ? 1 : 2;
+    const int a = m[(e + 2) % 3], b = m[(e + 1) % 3];
+    pieces = {{e, a, b}, {a, (e + 1) % 3, (e + 2) % 3}, {a, (e + 2) % 3, b}};
+  }
+  for (const auto& k : pieces) {
+    const Vec3 &a = pt[k[0]].p, &b = pt[k[1]].p, &c = pt[k[2]].p;
+    const double wa = triple(q, b, c), wb = triple(q, c, a), wc = triple(q, a, b);
+    if (wa < -1e-15 || wb < -1e-15 || wc < -1e-15) continue;
+    return (wa * pt[k[0]].h + wb * pt[k[1]].h + wc * pt[k[2]].h) / (wa + wb + wc);
+  }
+  ADD_FAILURE() << "no piece holds the point";
+  return 0;
+}
+
+// The surface at q as the test draws it from the refinement's forest and values: its own
+// descent (point location level by level), corners and hanging midpoints.
+double drawn_by_test(const CliffSource& s, const SourceRefinement& r, const Vec3& q) {
+  const BaseShape& shape = s.base.shape();
+  TriangleId id = *locate(shape, q, 4);
+  while (r.subdivided(id)) {
+    const auto child = locate(shape, q, id.level() + 1);
+    if (!child || child->parent() != id) break;
+    id = *child;
+  }
+  const SparseForest& f = r.forest();
+  std::array<Vec3, 3> v;
+  std::array<double, 3> h;
+  const auto t = f.find(id);
+  if (!t) {
+    const Triangle& c = s.base.faces(4)[id.index()];
+    for (int k = 0; k < 3; ++k) {
+      v[k] = s.base.positions()[c[k]];
+      h[k] = s.base_values[c[k]];
+    }
+  } else {
+    for (int k = 0; k < 3; ++k) {
+      v[k] = f.position(f.corners(*t)[k]);
+      h[k] = r.value(f.corners(*t)[k]);
+    }
+  }
+  std::array<std::optional<std::pair<Vec3, double>>, 3> mid;
+  for (int e = 0; e < 3; ++e) {
+    const Vec3 p = edge_midpoint(v[(e + 1) % 3], v[(e + 2) % 3]);
+    if (const auto m = f.find_vertex(p)) {
+      EXPECT_TRUE(t.has_value()) << "a base face outside the refined forest has a hanging vertex";
+      mid[e] = std::make_pair(p, r.value(*m));
+    }
+  }
+  return drawn_reference(q, v, h, mid);
+}
+
+TEST(SourceRefinement, EverySampleWithinTheToleranceOfTheDrawnSurface) {
+  const CliffSource s;
+  const SourceRefinementOptions o{.tolerance = 5, .max_level = 16, .quantum = 1};
+  const SourceRefinement r(s.base, s.base_values, s.source, s.grid, o);
+  EXPECT_EQ(r.stats().over_tolerance, 0u);
+  EXPECT_LE(r.stats().max_error, 5.0);
+  EXPECT_GT(r.stats().passes, 3);
+  std::vector<SourceSample> row;
+  size_t checked = 0;
+  double worst = 0;
+  for (size_t i = 0; i < s.grid.row_count(); ++i) {
+    double w = 0;
+    s.grid.row(i, row, w);
+    for (const SourceSample& x : row) {
+      const Vec3 q = to_unit_vector(x.at);
+      const double d = std::abs(drawn_by_test(s, r, q) - x.value);
+      worst = std::max(worst, d);
+      ++checked;
+      ASSERT_LE(d, 5.0 + 1e-9) << x.at.lat << ", " << x.at.lon;
+      ASSERT_NEAR(*r.drawn_at(q), drawn_by_test(s, r, q), 1e-9);
+    }
+  }
+  EXPECT_EQ(checked, r.stats().samples);
+  EXPECT_NEAR(worst, r.stats().max_error, 1e-9);
+}
+
+TEST(SourceRefinement, DeepVerticesAreTheSourceWithinHalfAQuantum) {
+  const CliffSource s;
+  const SourceRefinementOptions o{.tolerance = 4, .max_level = 14, .quantum = 0.5};
+  const SourceRefinement r(s.base, s.base_values, s.source, s.grid, o);
+  const SparseForest& f = r.forest();
+  size_t deep = 0;
+  for (uint32_t v = 0; v < f.vertex_count(); ++v) {
+    if (f.vertex_level(v) <= 4) continue;
+    ++deep;
+    const double source = s.grid.bilinear(to_lat_lon(f.position(v)));
+    ASSERT_LE(std::abs(r.value(v) - source), 0.25 + 1e-9);
+  }
+  EXPECT_EQ(deep, r.stats().deep_vertices);
+  EXPECT_GT(deep, 1000u);
+}
+
+TEST(SourceRefinement, RestrictedNeighboursAtMostOneLevelApart) {
+  const CliffSource s;
+  const SourceRefinement r(s.base, s.base_values, s.source, s.grid, {.tolerance = 5});
+  const SparseForest& f = r.forest();
+  size_t checked = 0;
+  for (uint32_t t = 0; t < f.triangle_count(); ++t) {
+    const TriangleId id = f.id(t);
+    if (id.level() < 4 || !f.subdivided(t)) continue;
+    for (int e = 0; e < 3; ++e) {
+      const auto n = edge_neighbour(f.shape(), id, e);
+      ASSERT_TRUE(n.has_value());
+      ASSERT_TRUE(f.contains(n->id)) << id.to_string() << " edge " << e;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 0u);
+}
+
+TEST(SourceRefinement, RefinementStopsWhereTheSourceIsSmooth) {
+  const CliffSource s;
+  const SourceRefinement r(s.base, s.base_values, s.source, s.grid, {.tolerance = 5});
+  const SparseForest& f = r.forest();
+  size_t near = 0, far = 0;
+  int deepest = 0;
+  for (uint32_t t = 0; t < f.triangle_count(); ++t) {
+    const TriangleId id = f.id(t);
+    if (id.level() < 4 || !f.subdivided(t)) continue;
+    bool all_far = true;
+    for (uint32_t v : f.corners(t)) all_far = all_far && far_from_cliff(to_lat_lon(f.position(v)));
+    (all_far ? far : near) += 1;
+    deepest = std::max(deepest, id.level() + 1);
+  }
+  EXPECT_EQ(far, 0u) << "smooth relief was refined";
+  EXPECT_GT(near, 100u);
+  EXPECT_GE(deepest, 9);
+  EXPECT_EQ(r.level(), deepest);
+  // The subdivided faces per level, as the stats count them, add up to the forest's.
+  size_t counted = 0;
+  for (size_t n : r.stats().subdivided) counted += n;
+  EXPECT_EQ(counted, near + far);
+}
+
+TEST(SourceRefinement, RefusesOptionsOutOfRange) {
+  const CliffSource s;
+  auto build = [&](SourceRefinementOptions o) {
+    return SourceRefinement(s.base, s.base_values, s.source, s.grid, o);
+  };
+  EXPECT_THROW(build({.tolerance = -1}), std::invalid_argument);
+  EXPECT_THROW(build({.tolerance = std::nan("")}), std::invalid_argument);
+  EXPECT_THROW(build({.tolerance = 0.4, .quantum = 1}), std::invalid_argument);
+  EXPECT_THROW(build({.tolerance = 5, .max_level = 4}), std::invalid_argument);
+  EXPECT_THROW(build({.tolerance = 5, .max_level = 30}), std::invalid_argument);
+  EXPECT_THROW(build({.tolerance = 5, .quantum = 0}), std::invalid_argument);
+  EXPECT_THROW(build({.tolerance = 5, .basis = Basis::kBioHaar}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace spherelet
