@@ -39,3 +39,9 @@ endforeach()
 add_executable(spherelet_source_depth source_depth.cpp)
 target_link_libraries(spherelet_source_depth PRIVATE spherelet::core spherelet::ingest
                                                      spherelet_warnings)
+
+# What refinement below the base level to a tolerance costs on a raster (docs/benchmarks.md,
+# "Refined to a tolerance").
+add_executable(spherelet_source_refinement source_refinement_bench.cpp)
+target_link_libraries(spherelet_source_refinement PRIVATE spherelet::core spherelet::store
+                                                          spherelet::ingest spherelet_warnings)

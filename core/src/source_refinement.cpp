@@ -26,9 +26,10 @@ void check(const GeodesicForest& base, std::span<const double> base_values,
     throw std::invalid_argument("refinement below the base level needs a vertex basis but lazy");
   if (!(o.quantum > 0) || !std::isfinite(o.quantum))
     throw std::invalid_argument("quantum must be a positive number");
-  // Deep values are the source within half a quantum: a tolerance below that cannot be met.
-  if (!std::isfinite(o.tolerance) || !(o.tolerance >= 0.5 * o.quantum))
-    throw std::invalid_argument("tolerance must be a number of at least half the quantum");
+  // Deep values are the source within half a quantum and the base's vertices within a few
+  // quanta: a tolerance below one quantum is not one the forest can keep.
+  if (!std::isfinite(o.tolerance) || !(o.tolerance >= o.quantum))
+    throw std::invalid_argument("tolerance must be a number of at least the quantum");
   if (o.max_level <= base.level() || o.max_level > TriangleId::kMaxLevel)
     throw std::invalid_argument("max level must lie in " + std::to_string(base.level() + 1) +
                                 ".." + std::to_string(TriangleId::kMaxLevel));
@@ -145,18 +146,25 @@ void SourceRefinement::assign_values(const SphereFunction& source) {
     }
     const IdEdge o = f.origin(v);
     const EdgeStencil s = edge_stencil(f.shape(), o.id, o.edge);
-    std::array<uint32_t, 8> site{};
+    // The stencil's sites that are present (a Linear forest keeps only the edge's ends); the
+    // prediction must read present ones alone.
+    std::array<uint32_t, 8> site;
+    site.fill(SparseForest::kNone);
     std::array<Vec3, 8> position{};
     for (int k = 0; k < 8; ++k) {
       if (!s.site[k].valid()) continue;
-      const auto t = f.find(s.site[k].face);
-      if (!t) throw std::logic_error("a prediction site is missing: the restriction failed");
-      site[k] = f.corners(*t)[s.site[k].slot];
-      position[k] = f.position(site[k]);
+      if (const auto t = f.find(s.site[k].face)) {
+        site[k] = f.corners(*t)[s.site[k].slot];
+        position[k] = f.position(site[k]);
+      }
     }
     const SitePrediction p = site_prediction(kind, s, position);
     std::array<double, 8> at{};
-    for (int k = 0; k < p.count; ++k) at[k] = value_[site[p.raw[k]]];
+    for (int k = 0; k < p.count; ++k) {
+      if (site[p.raw[k]] == SparseForest::kNone)
+        throw std::logic_error("a prediction site is missing: the restriction failed");
+      at[k] = value_[site[p.raw[k]]];
+    }
     const double predicted = predicted_value(p, at);
     const double g = std::nearbyint((source(f.position(v)) - predicted) / q);
     gamma_.push_back(static_cast<int64_t>(g));

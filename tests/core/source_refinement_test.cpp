@@ -11,6 +11,7 @@
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/subdivision.h"
+#include "param_names.h"
 
 namespace spherelet {
 namespace {
@@ -156,9 +157,12 @@ double drawn_by_test(const CliffSource& s, const SourceRefinement& r, const Vec3
   return drawn_reference(q, v, h, mid);
 }
 
-TEST(SourceRefinement, EverySampleWithinTheToleranceOfTheDrawnSurface) {
+class SourceRefinementBy : public testing::TestWithParam<Basis> {};
+
+TEST_P(SourceRefinementBy, EverySampleWithinTheToleranceOfTheDrawnSurface) {
   const CliffSource s;
-  const SourceRefinementOptions o{.tolerance = 5, .max_level = 16, .quantum = 1};
+  const SourceRefinementOptions o{
+      .tolerance = 5, .max_level = 16, .quantum = 1, .basis = GetParam()};
   const SourceRefinement r(s.base, s.base_values, s.source, s.grid, o);
   EXPECT_EQ(r.stats().over_tolerance, 0u);
   EXPECT_LE(r.stats().max_error, 5.0);
@@ -182,9 +186,10 @@ TEST(SourceRefinement, EverySampleWithinTheToleranceOfTheDrawnSurface) {
   EXPECT_NEAR(worst, r.stats().max_error, 1e-9);
 }
 
-TEST(SourceRefinement, DeepVerticesAreTheSourceWithinHalfAQuantum) {
+TEST_P(SourceRefinementBy, DeepVerticesAreTheSourceWithinHalfAQuantum) {
   const CliffSource s;
-  const SourceRefinementOptions o{.tolerance = 4, .max_level = 14, .quantum = 0.5};
+  const SourceRefinementOptions o{
+      .tolerance = 4, .max_level = 14, .quantum = 0.5, .basis = GetParam()};
   const SourceRefinement r(s.base, s.base_values, s.source, s.grid, o);
   const SparseForest& f = r.forest();
   size_t deep = 0;
@@ -198,9 +203,10 @@ TEST(SourceRefinement, DeepVerticesAreTheSourceWithinHalfAQuantum) {
   EXPECT_GT(deep, 1000u);
 }
 
-TEST(SourceRefinement, RestrictedNeighboursAtMostOneLevelApart) {
+TEST_P(SourceRefinementBy, RestrictedNeighboursAtMostOneLevelApart) {
   const CliffSource s;
-  const SourceRefinement r(s.base, s.base_values, s.source, s.grid, {.tolerance = 5});
+  const SourceRefinement r(s.base, s.base_values, s.source, s.grid,
+                           {.tolerance = 5, .basis = GetParam()});
   const SparseForest& f = r.forest();
   size_t checked = 0;
   for (uint32_t t = 0; t < f.triangle_count(); ++t) {
@@ -216,9 +222,10 @@ TEST(SourceRefinement, RestrictedNeighboursAtMostOneLevelApart) {
   EXPECT_GT(checked, 0u);
 }
 
-TEST(SourceRefinement, RefinementStopsWhereTheSourceIsSmooth) {
+TEST_P(SourceRefinementBy, RefinementStopsWhereTheSourceIsSmooth) {
   const CliffSource s;
-  const SourceRefinement r(s.base, s.base_values, s.source, s.grid, {.tolerance = 5});
+  const SourceRefinement r(s.base, s.base_values, s.source, s.grid,
+                           {.tolerance = 5, .basis = GetParam()});
   const SparseForest& f = r.forest();
   size_t near = 0, far = 0;
   int deepest = 0;
@@ -247,12 +254,17 @@ TEST(SourceRefinement, RefusesOptionsOutOfRange) {
   };
   EXPECT_THROW(build({.tolerance = -1}), std::invalid_argument);
   EXPECT_THROW(build({.tolerance = std::nan("")}), std::invalid_argument);
-  EXPECT_THROW(build({.tolerance = 0.4, .quantum = 1}), std::invalid_argument);
+  EXPECT_THROW(build({.tolerance = 0.9, .quantum = 1}), std::invalid_argument);
+  EXPECT_NO_THROW(build({.tolerance = 1000, .quantum = 1}));
   EXPECT_THROW(build({.tolerance = 5, .max_level = 4}), std::invalid_argument);
   EXPECT_THROW(build({.tolerance = 5, .max_level = 30}), std::invalid_argument);
   EXPECT_THROW(build({.tolerance = 5, .quantum = 0}), std::invalid_argument);
   EXPECT_THROW(build({.tolerance = 5, .basis = Basis::kBioHaar}), std::invalid_argument);
 }
+
+INSTANTIATE_TEST_SUITE_P(Predictions, SourceRefinementBy,
+                         testing::Values(Basis::kLinear, Basis::kLiftedButterfly),
+                         testing_names::basis_param_name);
 
 }  // namespace
 }  // namespace spherelet

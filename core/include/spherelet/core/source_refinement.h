@@ -45,12 +45,15 @@
 namespace spherelet {
 
 struct SourceRefinementOptions {
-  double tolerance = 5;  // T, in the source's units: > 0 and at least half the quantum
+  double tolerance = 5;  // T, in the source's units: at least the quantum
   int max_level = 20;    // M: base level < M <= TriangleId::kMaxLevel
   double quantum = 1;    // the deep gammas' quantum, > 0
   // The basis whose prediction refines (a vertex basis other than lazy; lifting is not used below
-  // the base level) and so whose restriction the forest keeps.
-  Basis basis = Basis::kLiftedButterfly;
+  // the base level) and so whose restriction the forest keeps, at least the neighbours. Linear by
+  // default: on etopo60 from level 7 to T = 5 it needs 0.97 M deep vertices and 1.8 MB of packed
+  // gammas where Butterfly, whose restriction is the two-neighbourhood, needs 1.48 M and 2.8 MB
+  // (bench/source_refinement_bench.cpp; docs/benchmarks.md, "Refined to a tolerance").
+  Basis basis = Basis::kLinear;
 };
 
 struct SourceRefinementStats {
