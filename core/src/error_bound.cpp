@@ -1,6 +1,7 @@
 #include "spherelet/core/error_bound.h"
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <cstdint>
@@ -269,6 +270,14 @@ float bound_to_float(double bound) {
   auto v = static_cast<float>(bound);
   if (static_cast<double>(v) < bound) v = std::nextafter(v, INFINITY);
   return v;
+}
+
+void atomic_max_bound(std::atomic<uint32_t>& slot, double v) {
+  uint32_t seen = slot.load(std::memory_order_relaxed);
+  if (v <= static_cast<double>(std::bit_cast<float>(seen))) return;  // the common case
+  const auto bits = std::bit_cast<uint32_t>(bound_to_float(v));
+  while (bits > seen && !slot.compare_exchange_weak(seen, bits, std::memory_order_relaxed)) {
+  }
 }
 
 }  // namespace spherelet

@@ -17,16 +17,6 @@
 namespace spherelet {
 namespace {
 
-// Non-negative floats order as their bits: a maximum kept by compare-and-swap, so that the rows'
-// workers can share the faces on their borders. The result is the same whatever the order.
-void atomic_max(std::atomic<uint32_t>& slot, double v) {
-  uint32_t seen = slot.load(std::memory_order_relaxed);
-  if (v <= static_cast<double>(std::bit_cast<float>(seen))) return;  // the common case
-  const auto bits = std::bit_cast<uint32_t>(bound_to_float(v));
-  while (bits > seen && !slot.compare_exchange_weak(seen, bits, std::memory_order_relaxed)) {
-  }
-}
-
 // F drawn flat: the gnomonic interpolation of `full` over face f of level j at the unit vector q.
 double flat_at(const GeodesicForest& g, std::span<const double> full, int j, uint32_t f,
                const Vec3& q) {
@@ -157,7 +147,7 @@ SourceErrors source_errors(const GeodesicForest& forest, std::span<const double>
               for (size_t i = 0; i < count; ++i) {
                 const auto f = static_cast<uint32_t>(finest >> (2 * (L - levels[i])));
                 const double d = std::abs(flat_at(forest, full, levels[i], f, q) - x.value);
-                atomic_max(at[i][f], d);
+                atomic_max_bound(at[i][f], d);
                 if (i + 1 == count) {
                   s.max = std::max(s.max, d);
                   s.sq += w * d * d;

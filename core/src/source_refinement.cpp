@@ -1,12 +1,15 @@
 #include "spherelet/core/source_refinement.h"
 
 #include <algorithm>
+#include <atomic>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 
+#include "spherelet/core/error_bound.h"
 #include "spherelet/core/id_stencil.h"
 #include "spherelet/core/leaf_fan.h"
 #include "spherelet/core/parallel.h"
@@ -87,11 +90,8 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
       },
       1);
 
-  for (;;) {
-    Pass p = measure(samples, faces);
-    stats_.samples = p.samples;
-    stats_.over_tolerance = p.over;
-    stats_.max_error = p.max;
+  for (bool every = true;; every = false) {
+    const Pass p = measure(samples, faces, every);
     if (p.ask.empty()) break;
     ++stats_.passes;
     for (const TriangleId id : p.ask) {
@@ -101,6 +101,11 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
     }
     assign_values(source);
   }
+  const Pass last = measure(samples, faces, true);
+  stats_.samples = last.samples;
+  stats_.over_tolerance = last.over;
+  stats_.max_error = last.max;
+  measure_flat(samples, faces);
   for (uint32_t t = 0; t < forest_->triangle_count(); ++t) {
     const int j = forest_->id(t).level();
     if (j >= L && forest_->subdivided(t)) ++stats_.subdivided[static_cast<size_t>(j - L)];
@@ -108,7 +113,8 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
   size_t faces_bytes = 0;
   for (const auto& r : faces) faces_bytes += r.capacity() * sizeof(uint32_t);
   stats_.memory_bytes = forest_->memory_bytes() + value_.capacity() * sizeof(double) +
-                        gamma_.capacity() * sizeof(int64_t) + faces_bytes;
+                        gamma_.capacity() * sizeof(int64_t) + flat_.capacity() * sizeof(float) +
+                        faces_bytes;
 }
 
 SourceRefinement::~SourceRefinement() = default;
@@ -175,8 +181,9 @@ void SourceRefinement::assign_values(const SphereFunction& source) {
   }
 }
 
-SourceRefinement::Pass SourceRefinement::measure(
-    const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces) const {
+SourceRefinement::Pass SourceRefinement::measure(const SourceSamples& samples,
+                                                 const std::vector<std::vector<uint32_t>>& faces,
+                                                 bool every) const {
   const int L = base_->level();
   const double T = options_.tolerance;
   Pass all;
@@ -191,12 +198,13 @@ SourceRefinement::Pass SourceRefinement::measure(
           samples.row(r, row, w);
           for (size_t k = 0; k < row.size(); ++k) {
             if (faces[r][k] == kOutside) continue;
+            const auto present = forest_->find(TriangleId::from_index(L, faces[r][k]));
+            if (!every && !present) continue;
             const Vec3 q = to_unit_vector(row[k].at);
             const double d = std::abs(drawn_in(q, faces[r][k]) - row[k].value);
             ++mine.samples;
             mine.max = std::max(mine.max, d);
             if (d <= T) continue;
-            const auto present = forest_->find(TriangleId::from_index(L, faces[r][k]));
             const TriangleId leaf = present ? forest_->id(leaf_below(*present, q))
                                             : TriangleId::from_index(L, faces[r][k]);
             if (leaf.level() < options_.max_level) {
@@ -219,6 +227,101 @@ SourceRefinement::Pass SourceRefinement::measure(
   std::sort(all.ask.begin(), all.ask.end());
   all.ask.erase(std::unique(all.ask.begin(), all.ask.end()), all.ask.end());
   return all;
+}
+
+namespace {
+
+// A sample on an edge lies in the faces on both sides, and a client may draw either: the walk
+// down takes one, so the faces across the edges q lies on (to rounding) are credited too.
+template <typename Credit>
+void credit_across_edges(const SparseForest& f, uint32_t t, const Vec3& q, const Credit& credit) {
+  const auto& c = f.corners(t);
+  for (int e = 0; e < 3; ++e) {
+    if (std::abs(triple(q, f.position(c[(e + 1) % 3]), f.position(c[(e + 2) % 3]))) > 1e-12)
+      continue;
+    if (const auto n = edge_neighbour(f.shape(), f.id(t), e)) {
+      if (const auto u = f.find(n->id)) credit(*u);
+    }
+  }
+}
+
+}  // namespace
+
+// flat_bound's three terms: the samples' along each sample's path from its base face to its leaf,
+// the edges' from each vertex below L up the faces whose edges hold it, the pieces' per face.
+void SourceRefinement::measure_flat(const SourceSamples& samples,
+                                    const std::vector<std::vector<uint32_t>>& faces) {
+  const SparseForest& f = *forest_;
+  const int L = base_->level();
+  const uint32_t n = f.triangle_count();
+  auto slots = std::make_unique<std::atomic<uint32_t>[]>(n);
+  for (uint32_t t = 0; t < n; ++t) slots[t].store(0, std::memory_order_relaxed);
+  auto flat = [&](uint32_t t, const Vec3& q) {
+    const auto& c = f.corners(t);
+    return interpolate_gnomonic(q, f.position(c[0]), f.position(c[1]), f.position(c[2]),
+                                value_[c[0]], value_[c[1]], value_[c[2]]);
+  };
+  parallel_for(
+      faces.size(),
+      [&](size_t begin, size_t end) {
+        std::vector<SourceSample> row;
+        for (size_t r = begin; r < end; ++r) {
+          double w = 0;
+          samples.row(r, row, w);
+          for (size_t k = 0; k < row.size(); ++k) {
+            if (faces[r][k] == kOutside) continue;
+            auto t = f.find(TriangleId::from_index(L, faces[r][k]));
+            if (!t) continue;
+            const Vec3 q = to_unit_vector(row[k].at);
+            for (;;) {
+              atomic_max_bound(slots[*t], std::abs(flat(*t, q) - row[k].value));
+              credit_across_edges(f, *t, q, [&](uint32_t u) {
+                atomic_max_bound(slots[u], std::abs(flat(u, q) - row[k].value));
+              });
+              if (!f.subdivided(*t)) break;
+              t = leaf_child(*t, q);
+            }
+          }
+        }
+      },
+      1);
+  // A vertex new on edge e of face X lies strictly inside that edge, and inside edge e of X's
+  // parent while X is a corner child whose edge e halves the parent's (child c >= 1 keeps corner
+  // c - 1; its edge c - 1 is inside the parent), and so on up; the same from the face across.
+  std::vector<float> edge(n, 0);
+  for (uint32_t v = 0; v < f.vertex_count(); ++v) {
+    if (f.vertex_level(v) <= L) continue;
+    const IdEdge o = f.origin(v);
+    std::array<std::optional<IdEdge>, 2> side = {o, edge_neighbour(f.shape(), o.id, o.edge)};
+    for (const auto& s : side) {
+      if (!s) continue;
+      TriangleId x = s->id;
+      while (x.level() >= L) {
+        if (const auto t = f.find(x)) {
+          const double d = std::abs(value_[v] - flat(*t, f.position(v)));
+          edge[*t] = std::max(edge[*t], bound_to_float(d));
+        }
+        const int c = x.child_position(x.level());
+        if (x.level() == L || c == 0 || c - 1 == s->edge) break;
+        x = x.parent();
+      }
+    }
+  }
+  flat_.assign(n, 0);
+  for (uint32_t t = 0; t < n; ++t) {
+    if (f.id(t).level() < L) continue;
+    const auto& c = f.corners(t);
+    double theta = 0, lo = value_[c[0]], hi = lo;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 d = f.position(c[k]) - f.position(c[(k + 1) % 3]);
+      theta = std::max(theta, 2 * std::asin(std::min(1.0, norm(d) / 2)));
+      lo = std::min(lo, value_[c[k]]);
+      hi = std::max(hi, value_[c[k]]);
+    }
+    const double sampled = std::bit_cast<float>(slots[t].load(std::memory_order_relaxed));
+    flat_[t] = bound_to_float(sampled + static_cast<double>(edge[t]) +
+                              0.375 * theta * theta * (hi - lo));
+  }
 }
 
 std::optional<double> SourceRefinement::drawn_at(const Vec3& q) const {
@@ -244,22 +347,24 @@ double SourceRefinement::drawn_in(const Vec3& q, uint32_t f) const {
 // smallest barycentric weight is largest (a point on an edge goes to either side, both of which
 // draw the same value there).
 uint32_t SourceRefinement::leaf_below(uint32_t t, const Vec3& q) const {
-  const SparseForest& f = *forest_;
-  while (f.subdivided(t)) {
-    uint32_t best = f.child(t, 0);
-    double weight = -std::numeric_limits<double>::infinity();
-    for (int c = 0; c < 4; ++c) {
-      const uint32_t k = f.child(t, c);
-      const auto& v = f.corners(k);
-      const double w = inside_weight(q, f.position(v[0]), f.position(v[1]), f.position(v[2]));
-      if (w > weight) {
-        weight = w;
-        best = k;
-      }
-    }
-    t = best;
-  }
+  while (forest_->subdivided(t)) t = leaf_child(t, q);
   return t;
+}
+
+uint32_t SourceRefinement::leaf_child(uint32_t t, const Vec3& q) const {
+  const SparseForest& f = *forest_;
+  uint32_t best = f.child(t, 0);
+  double weight = -std::numeric_limits<double>::infinity();
+  for (int c = 0; c < 4; ++c) {
+    const uint32_t k = f.child(t, c);
+    const auto& v = f.corners(k);
+    const double w = inside_weight(q, f.position(v[0]), f.position(v[1]), f.position(v[2]));
+    if (w > weight) {
+      weight = w;
+      best = k;
+    }
+  }
+  return best;
 }
 
 // The leaf drawn as leaf_fan.h cuts it (every vertex of the refined forest is drawn), in the

@@ -186,6 +186,63 @@ TEST_P(SourceRefinementBy, EverySampleWithinTheToleranceOfTheDrawnSurface) {
   EXPECT_NEAR(worst, r.stats().max_error, 1e-9);
 }
 
+// Whether v lies on the great-circle arc from a to b, strictly between them.
+bool on_edge(const Vec3& v, const Vec3& a, const Vec3& b) {
+  if (std::abs(triple(v, a, b)) > 1e-12) return false;
+  const double ab = dot(a, b);
+  return dot(v, a) > ab + 1e-12 && dot(v, b) > ab + 1e-12;
+}
+
+// flat_bound against its definition by brute force, on every 61st face below the base level:
+// the samples inside the face (the test's own containment) and every vertex on its edges.
+TEST_P(SourceRefinementBy, FlatBoundsAreTheirDefinition) {
+  const CliffSource s;
+  const SourceRefinement r(s.base, s.base_values, s.source, s.grid,
+                           {.tolerance = 20, .max_level = 12, .basis = GetParam()});
+  const SparseForest& f = r.forest();
+  std::vector<SourceSample> all, row;
+  for (size_t i = 0; i < s.grid.row_count(); ++i) {
+    double w = 0;
+    s.grid.row(i, row, w);
+    all.insert(all.end(), row.begin(), row.end());
+  }
+  size_t checked = 0, with_edges = 0;
+  for (uint32_t t = 0; t < f.triangle_count(); t += 61) {
+    if (f.id(t).level() < 4) {
+      EXPECT_EQ(r.flat_bound(t), 0.0);
+      continue;
+    }
+    const auto& c = f.corners(t);
+    const Vec3 &a = f.position(c[0]), &b = f.position(c[1]), &d = f.position(c[2]);
+    auto flat = [&](const Vec3& q) {
+      const double wa = triple(q, b, d), wb = triple(q, d, a), wc = triple(q, a, b);
+      return (wa * r.value(c[0]) + wb * r.value(c[1]) + wc * r.value(c[2])) / (wa + wb + wc);
+    };
+    double sampled = 0, edge = 0;
+    for (const SourceSample& x : all) {
+      const Vec3 q = to_unit_vector(x.at);
+      if (triple(q, b, d) >= -1e-13 && triple(q, d, a) >= -1e-13 && triple(q, a, b) >= -1e-13)
+        sampled = std::max(sampled, std::abs(flat(q) - x.value));
+    }
+    for (uint32_t v = 0; v < f.vertex_count(); ++v) {
+      const Vec3& p = f.position(v);
+      if (on_edge(p, b, d) || on_edge(p, d, a) || on_edge(p, a, b))
+        edge = std::max(edge, std::abs(r.value(v) - flat(p)));
+    }
+    with_edges += edge > 0;
+    const double range = std::max({r.value(c[0]), r.value(c[1]), r.value(c[2])}) -
+                         std::min({r.value(c[0]), r.value(c[1]), r.value(c[2])});
+    double theta = 0;
+    for (const Vec3& e : {a - b, b - d, d - a}) theta = std::max(theta, 2 * std::asin(norm(e) / 2));
+    ASSERT_GE(r.flat_bound(t), sampled + edge - 1e-6) << f.id(t).to_string();
+    ASSERT_LE(r.flat_bound(t), sampled + edge + 0.375 * theta * theta * range + 1e-3)
+        << f.id(t).to_string();
+    ++checked;
+  }
+  EXPECT_GT(checked, 100u);
+  EXPECT_GT(with_edges, 10u);
+}
+
 TEST_P(SourceRefinementBy, DeepVerticesAreTheSourceWithinHalfAQuantum) {
   const CliffSource s;
   const SourceRefinementOptions o{

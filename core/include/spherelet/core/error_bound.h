@@ -10,6 +10,8 @@
 // a bound that holds whichever subset of those gammas a client lacks. The stop bound of a face T
 // of level c is the largest U_c over the finest vertices of T.
 
+#include <atomic>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -72,5 +74,10 @@ std::vector<float> face_maxima(const GeodesicForest& forest, std::span<const dou
 
 // The nearest float at or above `bound`: how every bound is stored, never below the true one.
 float bound_to_float(double bound);
+
+// slot = max(slot, bound_to_float(v)) for a slot holding a non-negative float's bits, by
+// compare-and-swap: non-negative floats order as their bits, so workers can share slots and the
+// result is the same whatever the order. REQUIRES: v >= 0.
+void atomic_max_bound(std::atomic<uint32_t>& slot, double v);
 
 }  // namespace spherelet

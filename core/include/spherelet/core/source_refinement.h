@@ -21,9 +21,10 @@
 //   (leaf_fan.h): what a client holding everything draws. Subdividing follows the basis'
 //   restriction (sparse_forest.h), so the prediction's sites are present and neighbouring leaves
 //   differ by at most one level: each fan has at most one vertex per edge and no crack.
-// - Passes: each pass measures every sample whose drawn surface could have changed (its base face
-//   or a neighbour of it is subdivided) and subdivides the leaves that miss; it ends when none
-//   misses or the misses are all at M. The last pass's figures are what the forest holds.
+// - Passes: the first measures every sample, the next ones those whose drawn surface could have
+//   changed (their base face is in the refined forest: a face with a subdivided neighbour is,
+//   by the restriction), each subdividing the leaves that miss; they end when none misses or the
+//   misses are all at M. A last pass over every sample gives the figures the forest holds.
 //
 // Memory is the refined part alone: the sparse forest holds the subdivided faces of levels >= L and
 // their ancestors (with what the restriction adds), one value and gamma per vertex, and one face
@@ -97,6 +98,12 @@ class SourceRefinement {
   // The surface drawn at full resolution at the unit vector q (see above); nullopt outside the
   // shape. REQUIRES: |q| = 1.
   std::optional<double> drawn_at(const Vec3& q) const;
+  // source_bound.h's flat(F) for face t of forest() of level >= L drawn as a leaf, fanned through
+  // any of the forest's vertices on its edges: the largest |P_t(s) - S(s)| over the samples inside
+  // t, plus the largest |value(c) - P_t(c)| over the forest's vertices c strictly inside t's edges,
+  // plus (3/8) theta^2 (the corners' range) for the pieces' own gnomonic weights. 0 above L.
+  // REQUIRES: t < forest().triangle_count().
+  double flat_bound(uint32_t t) const { return flat_[t]; }
 
   const SourceRefinementStats& stats() const { return stats_; }
 
@@ -104,9 +111,12 @@ class SourceRefinement {
   struct Pass;
   void assign_values(const SphereFunction& source);
   std::vector<uint32_t> locate_samples(const SourceSamples& samples) const;
-  Pass measure(const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces) const;
+  Pass measure(const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces,
+               bool every) const;
+  void measure_flat(const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces);
   double drawn_in(const Vec3& q, uint32_t base_face) const;
   uint32_t leaf_below(uint32_t t, const Vec3& q) const;
+  uint32_t leaf_child(uint32_t t, const Vec3& q) const;
   double fanned_at(const Vec3& q, uint32_t leaf) const;
 
   const GeodesicForest* base_;
@@ -115,6 +125,7 @@ class SourceRefinement {
   std::unique_ptr<SparseForest> forest_;
   std::vector<double> value_;
   std::vector<int64_t> gamma_;
+  std::vector<float> flat_;  // per triangle of forest_
   SourceRefinementStats stats_;
 };
 
