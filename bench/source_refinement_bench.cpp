@@ -73,6 +73,9 @@ int main(int argc, char** argv) {
   std::printf("refined to T %.1f, M %d: %d passes, %.1f s, peak %.0f MB, held %.0f MB\n",
               o.tolerance, o.max_level, s.passes, refine_s, peak_mb(),
               static_cast<double>(s.memory_bytes) / 1e6);
+  std::printf("stages (s): locate %.1f, measure %.1f, refine %.1f, values %.1f, flat bounds %.1f\n",
+              s.seconds_locate, s.seconds_measure, s.seconds_refine, s.seconds_values,
+              s.seconds_flat);
   std::printf("level  asked  subdivided\n");
   for (size_t j = 0; j < s.subdivided.size(); ++j) {
     if (s.asked[j] == 0 && s.subdivided[j] == 0) continue;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -22,6 +23,13 @@ namespace spherelet {
 namespace {
 
 constexpr uint32_t kOutside = UINT32_MAX;
+
+double seconds_since(std::chrono::steady_clock::time_point& t) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
 
 void check(const GeodesicForest& base, std::span<const double> base_values,
            const SourceRefinementOptions& o) {
@@ -58,7 +66,7 @@ double inside_weight(const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c)
 struct SourceRefinement::Pass {
   std::vector<TriangleId> ask;  // leaves to subdivide, sorted, unique
   size_t samples = 0, over = 0;
-  double max = 0;
+  double max = 0, sq = 0, abs = 0, ref = 0, weight = 0;
 };
 
 SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
@@ -71,6 +79,7 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
   const size_t levels = static_cast<size_t>(options.max_level - L) + 1;
   stats_.asked.assign(levels, 0);
   stats_.subdivided.assign(levels, 0);
+  auto clock = std::chrono::steady_clock::now();
   assign_values(source);
 
   std::vector<std::vector<uint32_t>> faces(samples.row_count());
@@ -90,8 +99,10 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
       },
       1);
 
+  stats_.seconds_locate = seconds_since(clock);
   for (bool every = true;; every = false) {
     const Pass p = measure(samples, faces, every);
+    stats_.seconds_measure += seconds_since(clock);
     if (p.ask.empty()) break;
     ++stats_.passes;
     for (const TriangleId id : p.ask) {
@@ -99,13 +110,19 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
       forest_->insert(id);
       forest_->refine(id);
     }
+    stats_.seconds_refine += seconds_since(clock);
     assign_values(source);
+    stats_.seconds_values += seconds_since(clock);
   }
   const Pass last = measure(samples, faces, true);
+  stats_.seconds_measure += seconds_since(clock);
   stats_.samples = last.samples;
   stats_.over_tolerance = last.over;
   stats_.max_error = last.max;
+  stats_.rms = last.weight > 0 ? std::sqrt(last.sq / last.weight) : 0;
+  stats_.relative_l1 = last.ref > 0 ? last.abs / last.ref : 0;
   measure_flat(samples, faces);
+  stats_.seconds_flat = seconds_since(clock);
   for (uint32_t t = 0; t < forest_->triangle_count(); ++t) {
     const int j = forest_->id(t).level();
     if (j >= L && forest_->subdivided(t)) ++stats_.subdivided[static_cast<size_t>(j - L)];
@@ -151,6 +168,28 @@ void SourceRefinement::assign_values(const SphereFunction& source) {
       continue;
     }
     const IdEdge o = f.origin(v);
+    double predicted = 0;
+    if (kind == Predictor::kLinear) {
+      // The edge's ends are corners of its owner, present since v was made on its edge.
+      const auto& c = f.corners(*f.find(o.id));
+      predicted = linear_prediction(value_[c[(o.edge + 1) % 3]], value_[c[(o.edge + 2) % 3]]);
+    } else {
+      predicted = predicted_from_sites(o);
+    }
+    const double at = source(f.position(v));
+    const double g = std::nearbyint((at - predicted) / q);
+    gamma_.push_back(static_cast<int64_t>(g));
+    value_.push_back(predicted + g * q);
+    ++stats_.deep_vertices;
+    stats_.max_vertex_error = std::max(stats_.max_vertex_error, std::abs(value_.back() - at));
+  }
+}
+
+// The basis' prediction of the vertex new on edge o.edge of o.id from Figure 5's sites.
+double SourceRefinement::predicted_from_sites(IdEdge o) const {
+  const SparseForest& f = *forest_;
+  const Predictor kind = predictor(options_.basis);
+  {
     const EdgeStencil s = edge_stencil(f.shape(), o.id, o.edge);
     // The stencil's sites that are present (a Linear forest keeps only the edge's ends); the
     // prediction must read present ones alone.
@@ -171,13 +210,7 @@ void SourceRefinement::assign_values(const SphereFunction& source) {
         throw std::logic_error("a prediction site is missing: the restriction failed");
       at[k] = value_[site[p.raw[k]]];
     }
-    const double predicted = predicted_value(p, at);
-    const double g = std::nearbyint((source(f.position(v)) - predicted) / q);
-    gamma_.push_back(static_cast<int64_t>(g));
-    value_.push_back(predicted + g * q);
-    ++stats_.deep_vertices;
-    stats_.max_vertex_error =
-        std::max(stats_.max_vertex_error, std::abs(value_.back() - source(f.position(v))));
+    return predicted_value(p, at);
   }
 }
 
@@ -204,6 +237,10 @@ SourceRefinement::Pass SourceRefinement::measure(const SourceSamples& samples,
             const double d = std::abs(drawn_in(q, faces[r][k]) - row[k].value);
             ++mine.samples;
             mine.max = std::max(mine.max, d);
+            mine.sq += w * d * d;
+            mine.abs += w * d;
+            mine.ref += w * std::abs(row[k].value);
+            mine.weight += w;
             if (d <= T) continue;
             const TriangleId leaf = present ? forest_->id(leaf_below(*present, q))
                                             : TriangleId::from_index(L, faces[r][k]);
@@ -221,6 +258,10 @@ SourceRefinement::Pass SourceRefinement::measure(const SourceSamples& samples,
         all.samples += mine.samples;
         all.over += mine.over;
         all.max = std::max(all.max, mine.max);
+        all.sq += mine.sq;
+        all.abs += mine.abs;
+        all.ref += mine.ref;
+        all.weight += mine.weight;
       },
       1);
   // Sorted ids are coarse-first within a root's quadtree order, the same whatever the split.

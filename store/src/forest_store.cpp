@@ -17,6 +17,7 @@
 #include <limits>
 
 #include "byte_io.h"
+#include "spherelet/core/deep_patch.h"
 #include "spherelet/core/patch_layout.h"
 
 namespace spherelet {
@@ -24,8 +25,21 @@ namespace {
 
 // docs/format.md. The magic's CR LF catches files mangled by text-mode transfers.
 constexpr char kMagic[8] = {'S', 'P', 'H', 'L', 'E', 'T', '\r', '\n'};
-constexpr uint32_t kSectionCount = 3;
-enum Section : uint32_t { kHeaderSection = 1, kIndexSection = 2, kDataSection = 3 };
+// Version 4 adds the deep patches' index and bytes (docs/format.md, "Deep patches").
+constexpr uint32_t kMaxSections = 5;
+uint32_t section_count(uint32_t version) {
+  return version >= 4 ? 5 : 3;
+}
+enum Section : uint32_t {
+  kHeaderSection = 1,
+  kIndexSection = 2,
+  kDataSection = 3,
+  kDeepIndexSection = 4,
+  kDeepDataSection = 5
+};
+// Deep index entries: id u64, offset u64, mask bytes u32, coefficient bytes u32, count u32, stop
+// bound f32, applied bound f32.
+constexpr size_t kDeepEntry = 36;
 constexpr size_t kPreamble = 16;  // magic, version, section count
 constexpr size_t kTableEntry = 24;
 // Index entries: offset u64, length u32, count u32, stop bound f32; from version 3 also the
@@ -68,6 +82,11 @@ std::vector<uint8_t> encode_header(const ForestHeader& h) {
     w.f64(h.tolerance);
     w.u64(h.source_samples);
   }
+  if (h.version >= 4) {
+    w.u8(static_cast<uint8_t>(h.deep_band));
+    w.u8(static_cast<uint8_t>(h.deep_level));
+    w.f64(h.base_tolerance);
+  }
   return w.take();
 }
 
@@ -94,6 +113,14 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
     h.tolerance = r.f64();
     h.source_samples = r.u64();
   }
+  uint8_t deep_band = 3, deep_level = level;
+  if (version >= 4) {
+    deep_band = r.u8();
+    deep_level = r.u8();
+    h.base_tolerance = r.f64();
+  } else {
+    h.base_tolerance = h.tolerance;
+  }
   const char* why = nullptr;
   if (!r.ok() || roots > 64)
     why = "its header is truncated";
@@ -109,8 +136,11 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
     why = "its levels are invalid";
   else if (!(h.quantum > 0) || !std::isfinite(h.quantum))
     why = "its quantum is invalid";
-  else if (!(h.tolerance >= 0))
+  else if (!(h.tolerance >= 0) || !(h.base_tolerance >= 0))
     why = "its tolerance is invalid";
+  else if (deep_band < 1 || deep_band > 6 || deep_level < level ||
+           deep_level > TriangleId::kMaxLevel)
+    why = "its deep levels are invalid";
   if (why) {
     if (error) *error = why;
     return false;
@@ -120,6 +150,8 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
   h.lifting = static_cast<LiftingIntegrals>(lifting);
   h.level = level;
   h.band = band;
+  h.deep_band = deep_band;
+  h.deep_level = deep_level;
   const size_t want = is_vertex_basis(h.basis) ? base_shape(h.shape).vertices.size()
                                                : base_shape(h.shape).root_count();
   if (h.root_lambda.size() != want) {
@@ -127,6 +159,22 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
     return false;
   }
   return true;
+}
+
+std::vector<uint8_t> encode_deep_index(const ForestPatches& p) {
+  ByteWriter w;
+  uint64_t offset = 0;
+  for (const auto& e : p.deep) {
+    w.u64(e.id.raw());
+    w.u64(offset);
+    w.u32(static_cast<uint32_t>(e.mask.size()));
+    w.u32(static_cast<uint32_t>(e.coefficients.size()));
+    w.u32(e.coefficient_count);
+    w.f32(e.stop_bound);
+    w.f32(e.applied_bound);
+    offset += e.mask.size() + e.coefficients.size();
+  }
+  return w.take();
 }
 
 std::vector<uint8_t> encode_index(const ForestPatches& p, uint32_t version) {
@@ -228,13 +276,26 @@ bool write_forest(const std::string& path, const ForestHeader& header, const For
     for (const auto& e : level)
       data.insert(data.end(), e.coefficients.begin(), e.coefficients.end());
   }
+  if (header.version < 4 && !patches.deep.empty())
+    return fail(error, "format version " + std::to_string(header.version) +
+                           " cannot record deep patches (version 4 can)");
+  const std::vector<uint8_t> deep_index = encode_deep_index(patches);
+  std::vector<uint8_t> deep_data;
+  for (const auto& e : patches.deep) {
+    deep_data.insert(deep_data.end(), e.mask.begin(), e.mask.end());
+    deep_data.insert(deep_data.end(), e.coefficients.begin(), e.coefficients.end());
+  }
+  const uint32_t count = section_count(header.version);
   ByteWriter pre;
   for (char c : kMagic) pre.u8(static_cast<uint8_t>(c));
   pre.u32(header.version);
-  pre.u32(kSectionCount);
-  uint64_t offset = kPreamble + kTableEntry * kSectionCount + 4;
-  const std::pair<Section, const std::vector<uint8_t>*> sections[] = {
-      {kHeaderSection, &head}, {kIndexSection, &index}, {kDataSection, &data}};
+  pre.u32(count);
+  uint64_t offset = kPreamble + kTableEntry * count + 4;
+  const std::pair<Section, const std::vector<uint8_t>*> all[] = {
+      {kHeaderSection, &head},          {kIndexSection, &index},
+      {kDataSection, &data},            {kDeepIndexSection, &deep_index},
+      {kDeepDataSection, &deep_data}};
+  const std::span sections(all, count);
   for (const auto& [kind, bytes] : sections) {
     pre.u32(kind);
     pre.u32(crc(*bytes));
@@ -261,9 +322,9 @@ bool write_forest(const std::string& path, const ForestHeader& header, const For
   // flock is not supported, no later writer can lock it either, so nothing is removed.
   ::flock(fd, LOCK_EX);
   ::fchmod(fd, 0644);
-  bool ok = write_all(fd, table) && write_all(fd, tc) && write_all(fd, head) &&
-            write_all(fd, index) && write_all(fd, data) && ::fsync(fd) == 0 &&
-            ::rename(tmp.c_str(), path.c_str()) == 0;
+  bool ok = write_all(fd, table) && write_all(fd, tc);
+  for (const auto& [kind, bytes] : sections) ok = ok && write_all(fd, *bytes);
+  ok = ok && ::fsync(fd) == 0 && ::rename(tmp.c_str(), path.c_str()) == 0;
   const int saved = errno;
   // Renamed (or removed) before the close, so the temporary is locked for as long as it has its
   // name. fsync has already reported any write error, so close has none left to report.
@@ -327,16 +388,17 @@ bool ForestStore::parse(std::string* error) {
                            std::to_string(version) + "; this one reads " +
                            std::to_string(ForestHeader::kVersion) + ")");
   }
-  if (version == 0 || sections != kSectionCount) return fail(error, "its preamble is corrupt");
-  const size_t table_end = kPreamble + kTableEntry * kSectionCount;
+  if (version == 0 || sections != section_count(version))
+    return fail(error, "its preamble is corrupt");
+  const size_t table_end = kPreamble + kTableEntry * sections;
   if (size_ < table_end + 4) return fail(error, "it is truncated (no section table)");
   ByteReader tc(file.subspan(table_end, 4));
   if (tc.u32() != crc(file.first(table_end))) {
     return fail(error, "its section table fails its checksum (corrupt)");
   }
-  ByteReader table(file.subspan(kPreamble, kTableEntry * kSectionCount));
-  std::span<const uint8_t> parts[kSectionCount];
-  for (uint32_t i = 0; i < kSectionCount; ++i) {
+  ByteReader table(file.subspan(kPreamble, kTableEntry * sections));
+  std::span<const uint8_t> parts[kMaxSections];
+  for (uint32_t i = 0; i < sections; ++i) {
     const uint32_t kind = table.u32(), sum = table.u32();
     const uint64_t off = table.u64(), len = table.u64();
     if (kind != i + 1) return fail(error, "its section table is corrupt");
@@ -346,7 +408,7 @@ bool ForestStore::parse(std::string* error) {
     }
     parts[i] = file.subspan(off, len);
     if (crc(parts[i]) != sum) {
-      static const char* names[] = {"header", "index", "coefficient"};
+      static const char* names[] = {"header", "index", "coefficient", "deep index", "deep patch"};
       return fail(error, std::string("its ") + names[i] + " section fails its checksum (corrupt)");
     }
   }
@@ -388,11 +450,71 @@ bool ForestStore::parse(std::string* error) {
       if (count > most) return fail(error, "its index claims too many coefficients (corrupt)");
     }
   }
+  if (version >= 4 && !parse_deep(parts[3], parts[4], error)) return false;
   char hex[17];
   std::snprintf(hex, sizeof hex, "%08x%08x", crc(file.first(table_end)),
                 crc(parts[2]) ^ crc(parts[1]));
   digest_ = hex;
   return true;
+}
+
+// Every deep entry: ids strictly increasing, each a face of the shape at a deep patch level no
+// deeper than the header says, its bytes inside the section, and no more mask bytes and gammas
+// than a patch of the deep band can have, so that decoding never allocates what the file claims.
+bool ForestStore::parse_deep(std::span<const uint8_t> index, std::span<const uint8_t> data,
+                             std::string* error) {
+  if (index.size() % kDeepEntry != 0) return fail(error, "its deep index has the wrong size");
+  deep_index_offset_ = static_cast<size_t>(index.data() - data_);
+  deep_data_offset_ = static_cast<size_t>(data.data() - data_);
+  deep_count_ = index.size() / kDeepEntry;
+  const int L = header_.level, band = header_.deep_band;
+  const uint64_t faces = ((uint64_t{1} << (2 * band)) - 1) / 3;  // levels a .. a + band - 1
+  ByteReader r(index);
+  uint64_t previous = 0;
+  for (size_t i = 0; i < deep_count_; ++i) {
+    const uint64_t raw = r.u64(), off = r.u64();
+    const uint32_t mask = r.u32(), len = r.u32(), count = r.u32();
+    const float stop = r.f32(), applied = r.f32();
+    const TriangleId id = TriangleId::from_raw(raw);
+    const int a = id.valid() ? id.level() : -1;
+    if (!id.valid() || raw <= previous || a < L || a >= header_.deep_level ||
+        (a - L) % band != 0 || id.root_index() >= base_shape(header_.shape).root_count())
+      return fail(error, "its deep index names a face it cannot hold (corrupt)");
+    if (off > data.size() || uint64_t{mask} + len > data.size() - off || !(stop >= 0) ||
+        !(applied >= 0))
+      return fail(error, "its deep index points outside its deep patches (corrupt)");
+    if (mask > deep_mask_bytes(faces) || count > 3 * faces)
+      return fail(error, "its deep index claims too large a patch (corrupt)");
+    previous = raw;
+  }
+  return true;
+}
+
+std::optional<DeepPatchView> ForestStore::deep_patch(TriangleId id) const {
+  if (deep_count_ == 0 || !id.valid()) return std::nullopt;
+  const uint8_t* base = data_ + deep_index_offset_;
+  auto raw_at = [&](size_t i) { return ByteReader({base + i * kDeepEntry, 8}).u64(); };
+  size_t lo = 0, hi = deep_count_;
+  while (lo < hi) {  // the first entry whose id is not below id
+    const size_t mid = lo + (hi - lo) / 2;
+    if (raw_at(mid) < id.raw()) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
+  }
+  if (lo == deep_count_ || raw_at(lo) != id.raw()) return std::nullopt;
+  ByteReader e({base + lo * kDeepEntry + 8, kDeepEntry - 8});
+  const uint64_t off = e.u64();
+  const uint32_t mask = e.u32(), len = e.u32();
+  DeepPatchView v;
+  v.id = id;
+  v.coefficient_count = e.u32();
+  v.stop_bound = e.f32();
+  v.applied_bound = e.f32();
+  v.mask = {data_ + deep_data_offset_ + off, mask};
+  v.coefficients = {data_ + deep_data_offset_ + off + mask, len};
+  return v;
 }
 
 bool ForestStore::is_patch_level(int level) const {

@@ -69,6 +69,11 @@ struct SourceRefinementStats {
   double max_error = 0;        // the largest |drawn - source| at the samples
   double max_vertex_error = 0;  // the largest |value - source| at the deep vertices
   size_t memory_bytes = 0;     // the sparse forest, values and gammas, the samples' faces
+  double rms = 0, relative_l1 = 0;  // at the samples, area-weighted (SourceSamples' weights)
+  // Wall seconds: locating the samples, the passes' measures, subdividing, the new vertices'
+  // values, the flat bounds.
+  double seconds_locate = 0, seconds_measure = 0, seconds_refine = 0, seconds_values = 0,
+         seconds_flat = 0;
 };
 
 class SourceRefinement {
@@ -110,6 +115,7 @@ class SourceRefinement {
  private:
   struct Pass;
   void assign_values(const SphereFunction& source);
+  double predicted_from_sites(IdEdge o) const;
   std::vector<uint32_t> locate_samples(const SourceSamples& samples) const;
   Pass measure(const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces,
                bool every) const;

@@ -36,7 +36,9 @@ struct ForestHeader {
   // read as kFinest, the rule every spherelet used before the choice existed (docs/format.md,
   // "Evolving"). Versions 1 and 2 are still read and written (their bounds are against the
   // representation itself).
-  static constexpr uint32_t kVersion = 3;
+  // 4: the deep patches below the base level L (deep_patch.h; source_refinement.h), the deep band
+  // and level, and the base's own tolerance beside the whole forest's.
+  static constexpr uint32_t kVersion = 4;
   uint32_t version = kVersion;
   ShapeKind shape = ShapeKind::kIcosahedron;
   Basis basis = Basis::kLiftedButterfly;
@@ -56,12 +58,21 @@ struct ForestHeader {
   // source's values at the finest vertices were known).
   double tolerance = 0;
   uint64_t source_samples = 0;
+  // Version 4: below L the forest is refined to the tolerance where the source needs it, in deep
+  // patches of `deep_band` levels from L, down to `deep_level` (L when nothing is refined; level
+  // stays the base level L). `base_tolerance`: the largest bound at level L, what a client that
+  // holds no deep patch draws; `tolerance` is then the whole forest's, with every deep patch.
+  int deep_band = 3;
+  int deep_level = 0;
+  double base_tolerance = 0;
   uint64_t coefficient_count = 0;   // gammas in all patches
   uint64_t nonzero_count = 0;       // of which non-zero after quantization
   std::vector<double> root_lambda;  // lambda_0: one per base vertex (or root face)
 
   // Whether the bounds hold against the source raster (version 3) or against the representation.
   bool bounds_against_source() const { return version >= 3; }
+  // Whether the forest has levels below L (version 4).
+  bool has_deep_levels() const { return version >= 4 && deep_level > level; }
 };
 
 // One patch as stored: views into the mapped file, valid while the store lives.
@@ -96,6 +107,24 @@ struct ForestPatches {
   };
   std::vector<int> patch_levels;
   std::vector<std::vector<Entry>> entries;  // per patch level
+  // Version 4: the deep patches (deep_patch.h), in increasing order of their ids' raw values.
+  struct DeepEntry {
+    TriangleId id;
+    std::vector<uint8_t> mask;
+    std::vector<uint8_t> coefficients;  // coefficient_codec.h
+    uint32_t coefficient_count = 0;
+    float stop_bound = 0;     // the bound in id when a client draws it flat (holds no deep patch of it)
+    float applied_bound = 0;  // the bound in id once this patch is applied and none finer
+  };
+  std::vector<DeepEntry> deep;
+};
+
+// One deep patch as stored: views into the mapped file, valid while the store lives.
+struct DeepPatchView {
+  TriangleId id;
+  std::span<const uint8_t> mask, coefficients;
+  uint32_t coefficient_count = 0;
+  double stop_bound = 0, applied_bound = 0;
 };
 
 // Writes the forest atomically: a temporary `.NAME.XXXXXX` beside `path` (flock-ed while named;
@@ -137,9 +166,15 @@ class ForestStore {
   // of the faces it refines to. REQUIRES: as stop_bound, below L.
   double applied_bound(TriangleId id) const;
 
+  // Version 4: the deep patch of `id`, nullopt when there is none (id not subdivided below L, or
+  // not at a deep patch level L + k deep_band). Any id may be asked.
+  std::optional<DeepPatchView> deep_patch(TriangleId id) const;
+  size_t deep_patch_count() const { return deep_count_; }
+
  private:
   ForestStore() = default;
   bool parse(std::string* error);
+  bool parse_deep(std::span<const uint8_t> index, std::span<const uint8_t> data, std::string* error);
 
   ForestHeader header_;
   std::string digest_;
@@ -150,6 +185,7 @@ class ForestStore {
   std::vector<size_t> index_offset_;  // per level 0..L: byte offset of its index entries, or 0
   size_t index_entry_ = 20;           // bytes per index entry: 20, from version 3 24
   size_t data_offset_ = 0;
+  size_t deep_index_offset_ = 0, deep_count_ = 0, deep_data_offset_ = 0;
   void* mapping_ = nullptr;
 };
 
