@@ -29,8 +29,46 @@ struct BuildCommand {
   std::string shape = "icosahedron", basis = "lifted-butterfly", lifting = "local";
   int level = 10, band = 3;
   double quantum = 1;
+  // Refinement below the base level (source_refinement.h): as typed, checked by depth_options.
+  std::string tolerance, max_level;
   bool timings = false;
 };
+
+// The max level when only a tolerance is given: level 20's triangles are about 7 m across on the
+// icosahedron, finer than any raster spherelet reads needs (ETOPO5 at T = 20 m goes to 17).
+constexpr int kDefaultMaxLevel = 20;
+
+// --tolerance T and --max-level M into the build's options, refusing what cannot be built: T not
+// a number, negative, infinite or below the quantum; M not an integer, at or above the base
+// level, or beyond 29; M without T.
+void depth_options(const BuildCommand& o, BuildOptions& b) {
+  if (o.tolerance.empty()) {
+    if (!o.max_level.empty()) throw UsageError("--max-level needs --tolerance");
+    return;
+  }
+  char* end = nullptr;
+  const double t = std::strtod(o.tolerance.c_str(), &end);
+  if (end == o.tolerance.c_str() || *end != '\0' || !std::isfinite(t) || t < 0)
+    throw UsageError("--tolerance must be a number of the raster's units, not '" +
+                     o.tolerance + "'");
+  if (t < o.quantum) {
+    char q[32];
+    std::snprintf(q, sizeof q, "%g", o.quantum);
+    throw UsageError("--tolerance " + o.tolerance + " is below the quantum (" + q +
+                     "): the forest cannot hold the source closer");
+  }
+  int m = kDefaultMaxLevel;
+  if (!o.max_level.empty()) {
+    const long v = std::strtol(o.max_level.c_str(), &end, 10);
+    if (end == o.max_level.c_str() || *end != '\0' || v <= o.level || v > TriangleId::kMaxLevel)
+      throw UsageError("--max-level must be an integer in " + std::to_string(o.level + 1) +
+                       ".." + std::to_string(TriangleId::kMaxLevel) + " (above --level), not '" +
+                       o.max_level + "'");
+    m = static_cast<int>(v);
+  }
+  b.tolerance = t;
+  b.max_level = m;
+}
 
 // The progress line on a terminal, and with --timings each stage's wall and CPU seconds on stderr
 // at the end.
@@ -107,6 +145,7 @@ void run_build(BuildCommand o) {
   b.level = o.level;
   b.band = o.band;
   b.quantum = o.quantum;
+  depth_options(o, b);
   if (o.output.empty()) o.output = default_output(o);
   stage("reading the raster");
   std::string error;
@@ -138,6 +177,13 @@ void run_build(BuildCommand o) {
       static_cast<unsigned long long>(built.header.nonzero_count), store->file_size(), seconds,
       raster->width, raster->height, e.max, e.rms, e.relative_l1, built.header.units.c_str(),
       built.header.tolerance);
+  if (built.refinement) {
+    const SourceRefinementStats& r = *built.refinement;
+    std::printf("refined below level %d to %.3g: down to level %d, %zu deep patches, %zu deep "
+                "vertices, %d passes; the base alone: tolerance %.3g\n",
+                o.level, b.tolerance, built.header.deep_level, store->deep_patch_count(),
+                r.deep_vertices, r.passes, built.header.base_tolerance);
+  }
 }
 
 nlohmann::json info_json(const ForestStore& s) {
@@ -156,6 +202,10 @@ nlohmann::json info_json(const ForestStore& s) {
           {"value_range", {h.min_value, h.max_value}},
           {"bound_kind", h.bounds_against_source() ? "source" : "representation"},
           {"tolerance", h.tolerance},
+          {"base_tolerance", h.base_tolerance},
+          {"deep_level", h.has_deep_levels() ? h.deep_level : h.level},
+          {"deep_band", h.deep_band},
+          {"deep_patches", s.deep_patch_count()},
           {"source_samples", h.source_samples},
           {"representation_error",
            {{"max", h.representation_error.max},
@@ -199,6 +249,12 @@ void add_build_command(CLI::App& app) {
                   "raster's units")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--tolerance", o->tolerance,
+                  "Refine below --level where the forest misses the raster by more than T (its "
+                  "units) at a sample, down to --max-level: every sample within T");
+  cmd->add_option("--max-level", o->max_level,
+                  "Deepest level of that refinement (default " +
+                      std::to_string(kDefaultMaxLevel) + ")");
   cmd->add_flag("--timings", o->timings,
                 "Print each stage's wall and CPU seconds on stderr at the end");
   cmd->callback([o] { run_build(*o); });

@@ -1,8 +1,15 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <stdexcept>
 
 namespace spherelet::cli {
+
+// Bad input on the command line that the parser's own checks do not catch: main prints its one
+// line and exits with 2, before anything is read or written.
+struct UsageError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
 
 // `spherelet build`: a raster to a forest file (docs/design.md, "Commands").
 void add_build_command(CLI::App& app);

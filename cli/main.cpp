@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const spherelet::cli::UsageError& e) {
+    std::fprintf(stderr, "spherelet: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     // One clear line, never a stack trace.
     std::fprintf(stderr, "spherelet: %s\n", e.what());

@@ -1,3 +1,6 @@
+# GDAL: the tests read rasters through it as their independent reference (gdal_grid.h).
+find_package(GDAL 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 include(GoogleTest)
 # Helpers shared by the suites (param_names.h), included by their bare names.
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
@@ -19,13 +22,14 @@ gtest_discover_tests(spherelet_store_tests DISCOVERY_TIMEOUT 60)
 # tests/service/foo_test.cpp tests service/include/spherelet/service/foo.h.
 file(GLOB SPHERELET_SERVICE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*_test.cpp)
 add_executable(spherelet_service_tests ${SPHERELET_SERVICE_TESTS})
-target_link_libraries(spherelet_service_tests PRIVATE spherelet::service GTest::gtest
-                                                      GTest::gtest_main spherelet_warnings)
+# deep_surface_test.cpp builds etopo60 through ingest and reads it back through GDAL itself.
+target_link_libraries(spherelet_service_tests PRIVATE spherelet::service spherelet::ingest
+                                                      GDAL::GDAL GTest::gtest GTest::gtest_main
+                                                      spherelet_warnings)
 gtest_discover_tests(spherelet_service_tests DISCOVERY_TIMEOUT 60)
 
 # tests/ingest/foo_test.cpp tests ingest/include/spherelet/ingest/foo.h, on rasters it writes with
 # GDAL and on Debian's ETOPO files.
-find_package(GDAL 3 REQUIRED)
 file(GLOB SPHERELET_INGEST_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ingest/*_test.cpp)
 add_executable(spherelet_ingest_tests ${SPHERELET_INGEST_TESTS})
 target_link_libraries(spherelet_ingest_tests PRIVATE spherelet::ingest GDAL::GDAL GTest::gtest
@@ -42,6 +46,16 @@ target_link_libraries(spherelet_experiment_tests PRIVATE spherelet::experiments 
 add_dependencies(spherelet_experiment_tests spherelet)
 target_compile_definitions(spherelet_experiment_tests PRIVATE SPHERELET_CLI="$<TARGET_FILE:spherelet>")
 gtest_discover_tests(spherelet_experiment_tests DISCOVERY_TIMEOUT 60)
+
+# tests/cli/foo_test.cpp tests cli/foo.h by running the built `spherelet` itself.
+file(GLOB SPHERELET_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cpp)
+add_executable(spherelet_cli_tests ${SPHERELET_CLI_TESTS})
+target_include_directories(spherelet_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+target_link_libraries(spherelet_cli_tests PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
+                                                  GTest::gtest GTest::gtest_main spherelet_warnings)
+add_dependencies(spherelet_cli_tests spherelet)
+target_compile_definitions(spherelet_cli_tests PRIVATE SPHERELET_CLI="$<TARGET_FILE:spherelet>")
+gtest_discover_tests(spherelet_cli_tests DISCOVERY_TIMEOUT 60)
 
 # tests/server/: the HTTP server, unit and integration (the real server on loopback).
 add_subdirectory(server)

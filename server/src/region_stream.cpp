@@ -21,7 +21,9 @@ void RegionStream::prepare(Response& head) {
   head.set(http::field::trailer, "X-Spherelet-Patch-Count");
   // The bound the stream meets (docs/http.md): max_error, or the tolerance when it is larger.
   const ForestHeader& h = state_->service->header();
-  const double bound = h.bounds_against_source() ? std::max(max_error_, h.tolerance) : max_error_;
+  // The stream carries the base's patches: its tolerance, not the deep levels' (v1/info).
+  const double bound =
+      h.bounds_against_source() ? std::max(max_error_, h.base_tolerance) : max_error_;
   head.set("X-Spherelet-Bound", format_bound(bound));
   head.set("X-Spherelet-Bound-Kind", h.bounds_against_source() ? "source" : "representation");
 }

@@ -34,7 +34,7 @@ std::optional<spherelet::v1::Patch> patch_message(const ForestService& service, 
 }
 
 spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
-                              const std::string& digest) {
+                              const std::string& digest, uint64_t deep_patches) {
   spherelet::v1::Info info;
   info.set_api_version("spherelet.v1");
   info.set_forest_version(digest);
@@ -57,10 +57,12 @@ spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>
   // Against the source, a smaller bound than the tolerance cannot be met; against the
   // representation, every coefficient sent gives the representation itself.
   const bool source = header.bounds_against_source();
-  info.set_min_max_error(source ? header.tolerance : 0);
+  info.set_min_max_error(source ? header.base_tolerance : 0);
   info.set_bound_kind(source ? "source" : "representation");
   info.set_tolerance(source ? header.tolerance : 0);
-  info.set_max_level(header.level);
+  info.set_base_tolerance(source ? header.base_tolerance : 0);
+  info.set_max_level(header.has_deep_levels() ? header.deep_level : header.level);
+  info.set_deep_patches(deep_patches);
   info.set_source_samples(header.source_samples);
   info.set_coefficient_count(header.coefficient_count);
   info.set_nonzero_count(header.nonzero_count);

@@ -6,6 +6,7 @@
 #include <unordered_set>
 
 #include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/deep_patch.h"
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/id_geometry.h"
 #include "spherelet/core/patch_layout.h"
@@ -14,6 +15,7 @@
 #include "spherelet/core/point_synthesis.h"
 #include "spherelet/core/wavelet_transform.h"
 #include "spherelet/store/forest_builder.h"
+#include "spherelet/service/deep_surface.h"
 #include "spherelet/store/store_synthesis.h"
 
 namespace spherelet {
@@ -27,6 +29,7 @@ struct ForestService::Engine {
   std::unique_ptr<WaveletTransform> transform;
   FlatVector<double> coefficients;  // every dequantized coefficient, prefix layout
   std::unique_ptr<DenseCoefficients> source;
+  std::unique_ptr<DeepSurface> deep;  // version 4 files refined below the base level
 };
 
 ForestService::~ForestService() = default;
@@ -47,6 +50,16 @@ bool check_patches(const ForestStore& store, std::string* why) {
         *why = "patch " + TriangleId::from_index(a, f).to_string() + ": " + e;
         return false;
       }
+    }
+  }
+  for (size_t i = 0; i < store.deep_patch_count(); ++i) {
+    const DeepPatchView p = store.deep_patch_entry(i);
+    std::string e;
+    if (!decode_coefficients(p.coefficients, p.coefficient_count, q, &e) ||
+        !decode_deep_patch(base_shape(store.header().shape), p.id, store.header().deep_band,
+                           p.mask, q, &e)) {
+      *why = "deep patch " + p.id.to_string() + ": " + e;
+      return false;
     }
   }
   return true;
@@ -80,6 +93,7 @@ std::unique_ptr<ForestService> ForestService::open(const std::string& path, std:
     }
     e->source = std::make_unique<DenseCoefficients>(*e->transform, e->coefficients);
   }
+  if (h.has_deep_levels()) e->deep = std::make_unique<DeepSurface>(*s->store_);
   s->engine_ = std::move(e);
   return s;
 }
@@ -210,14 +224,17 @@ std::vector<TriangleId> ForestService::region(const LatLonBox& box, double max_e
 // t flat, between its corners' values synthesised with the gammas up to t's own level (a client
 // holding exactly the bands above t).
 double ForestService::drawn_in(TriangleId t, const Vec3& q) const {
+  const auto corners = *triangle_vertices(base_shape(header().shape), t);
+  const std::array<double, 3> v = corner_values(t);
+  return interpolate_gnomonic(q, corners[0], corners[1], corners[2], v[0], v[1], v[2]);
+}
+
+std::array<double, 3> ForestService::corner_values(TriangleId t) const {
   const Engine& e = *engine_;
   const ForestHeader& h = header();
-  const BaseShape& shape = base_shape(h.shape);
-  const auto corners = *triangle_vertices(shape, t);
-  const std::array<double, 3> v = e.points ? e.points->corner_values(t, t.level())
-                                           : PointSynthesis(h.shape, h.basis, h.lifting, h.level)
-                                                 .corner_values(*e.source, t, t.level());
-  return interpolate_gnomonic(q, corners[0], corners[1], corners[2], v[0], v[1], v[2]);
+  return e.points ? e.points->corner_values(t, t.level())
+                  : PointSynthesis(h.shape, h.basis, h.lifting, h.level)
+                        .corner_values(*e.source, t, t.level());
 }
 
 std::optional<Elevation> ForestService::elevation(LatLon p, double max_error) const {
@@ -238,7 +255,13 @@ std::optional<Elevation> ForestService::elevation(LatLon p, double max_error) co
     }
     const auto t = locate(shape, p, h.level);
     if (!t) return std::nullopt;
-    return Elevation{drawn_in(*t, to_unit_vector(p)), store_->stop_bound(*t), h.level};
+    const double b = store_->stop_bound(*t);
+    if (e.deep && b > max_error) {
+      // Below the base level (deep_surface.h): from the base's full-resolution corners.
+      const DeepSurface::Drawn d = e.deep->drawn(*t, corner_values(*t), to_unit_vector(p), max_error);
+      return Elevation{d.value, d.bound, d.level};
+    }
+    return Elevation{drawn_in(*t, to_unit_vector(p)), b, h.level};
   }
   // Before version 3 (bounds against the representation at its vertices): the coarsest patch
   // level along the point's path whose stop bound meets the error; synthesis from the levels up

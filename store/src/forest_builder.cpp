@@ -6,10 +6,13 @@
 #include <stdexcept>
 
 #include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/deep_patch.h"
 #include "spherelet/core/error_bound.h"
 #include "spherelet/core/parallel.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/source_bound.h"
+#include "spherelet/core/source_refinement.h"
+#include "spherelet/core/subdivision.h"
 #include "spherelet/core/vertex_transform.h"
 
 namespace spherelet {
@@ -101,6 +104,78 @@ FlatVector<double> sample_concurrently(const GeodesicForest& forest, const Spher
   return out;
 }
 
+// The refinement below L (source_refinement.h) cut into deep patches (deep_patch.h) with their
+// bounds: a face's bound is the larger of its flat bound and the vertex error it can see (the
+// deep vertices' rounding, its base corners' error), folded over its subtree, since a client that
+// holds some of its deep patches draws those instead. A patch's stop bound is its face's; once
+// applied, the largest of the faces its band refines to.
+void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSamples& samples,
+                  const SourceErrors& against, BuiltForest& b) {
+  const SourceRefinement r(*b.forest, b.representation, f, samples,
+                           {.tolerance = o.tolerance,
+                            .max_level = o.max_level,
+                            .quantum = o.quantum,
+                            .basis = Basis::kLinear});
+  const SparseForest& g = r.forest();
+  const int L = o.level;
+  const uint32_t n = g.triangle_count();
+  const std::vector<float>& base_vertex = against.vertex.back();
+  // Children are numbered after their parents: one sweep from the end folds every subtree.
+  std::vector<float> below(n, 0);
+  for (uint32_t t = n; t-- > 0;) {
+    const TriangleId id = g.id(t);
+    if (id.level() < L) continue;
+    const double vertex = std::max(r.stats().max_vertex_error,
+                                   static_cast<double>(base_vertex[id.parent(L).index()]));
+    below[t] = bound_to_float(std::max(r.flat_bound(t), vertex));
+    if (!g.subdivided(t)) continue;
+    for (int c = 0; c < 4; ++c) below[t] = std::max(below[t], below[g.child(t, c)]);
+  }
+  // What a client holding everything draws is fixed, so its error is measured, not bounded: the
+  // last pass's largest at every sample, and at every vertex (the deep ones' rounding, the base's).
+  double tolerance = std::max(r.stats().max_error, r.stats().max_vertex_error);
+  for (float v : base_vertex) tolerance = std::max(tolerance, static_cast<double>(v));
+  auto gamma = [&](IdEdge e) {
+    const auto t = g.find(e.id);
+    if (!t) throw std::logic_error("a deep midpoint's owner is missing");
+    const auto& c = g.corners(*t);
+    const auto v = g.find_vertex(
+        edge_midpoint(g.position(c[(e.edge + 1) % 3]), g.position(c[(e.edge + 2) % 3])));
+    if (!v) throw std::logic_error("a deep midpoint is missing");
+    return r.gamma(*v);
+  };
+  auto applied = [&](auto& self, uint32_t t, int last) -> float {
+    float worst = 0;
+    for (int c = 0; c < 4; ++c) {
+      const uint32_t k = g.child(t, c);
+      const bool inside = g.id(k).level() < last && g.subdivided(k);
+      worst = std::max(worst, inside ? self(self, k, last) : below[k]);
+    }
+    return worst;
+  };
+  std::vector<int64_t> q;
+  for (uint32_t t = 0; t < n; ++t) {
+    const TriangleId id = g.id(t);
+    if (id.level() < L || (id.level() - L) % o.deep_band != 0 || !g.subdivided(t)) continue;
+    ForestPatches::DeepEntry& e = b.patches.deep.emplace_back();
+    e.id = id;
+    encode_deep_patch(
+        g.shape(), id, o.deep_band, [&](TriangleId x) { return r.subdivided(x); }, gamma, e.mask,
+        q);
+    encode_coefficients(q, e.coefficients);
+    e.coefficient_count = static_cast<uint32_t>(q.size());
+    e.stop_bound = below[t];
+    e.applied_bound = applied(applied, t, id.level() + o.deep_band);
+  }
+  std::sort(b.patches.deep.begin(), b.patches.deep.end(),
+            [](const auto& x, const auto& y) { return x.id.raw() < y.id.raw(); });
+  ForestHeader& h = b.header;
+  h.deep_level = r.level();
+  h.tolerance = tolerance;
+  h.representation_error = {r.stats().max_error, r.stats().rms, r.stats().relative_l1};
+  b.refinement = r.stats();
+}
+
 }  // namespace
 
 BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
@@ -120,6 +195,20 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   if (o.format_version < 2 || o.format_version > ForestHeader::kVersion) {
     throw std::invalid_argument("format version must lie in 2.." +
                                 std::to_string(ForestHeader::kVersion));
+  }
+  if (o.tolerance != 0) {
+    // Deep values are the source within half a quantum and base vertices within a few quanta.
+    if (!std::isfinite(o.tolerance) || !(o.tolerance >= o.quantum))
+      throw std::invalid_argument("tolerance must be a number of at least the quantum");
+    if (o.max_level <= o.level || o.max_level > TriangleId::kMaxLevel)
+      throw std::invalid_argument("max level must lie in " + std::to_string(o.level + 1) + ".." +
+                                  std::to_string(TriangleId::kMaxLevel));
+    if (o.deep_band < 1 || o.deep_band > 6)
+      throw std::invalid_argument("deep band must lie in 1..6");
+    if (samples == nullptr)
+      throw std::invalid_argument("a tolerance needs the source's samples (a raster)");
+    if (o.format_version < 4)
+      throw std::invalid_argument("a tolerance needs format version 4");
   }
   BuiltForest b;
   tell(progress, "subdividing");
@@ -188,6 +277,9 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   source = {};
   fill_stop_bounds(b.patches, stop, against);
   h.tolerance = against.tolerance;
+  h.base_tolerance = against.tolerance;
+  h.deep_band = o.deep_band;
+  h.deep_level = o.level;
   h.source_samples = against.samples;
   if (samples != nullptr) {
     h.representation_error = {against.max, against.rms, against.relative_l1};
@@ -198,6 +290,10 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
     h.representation_error = {worst, 0, 0};
   }
   b.representation = std::move(c);
+  if (o.tolerance != 0) {
+    tell(progress, "refining below the base level");
+    refine_below(o, f, *samples, against, b);
+  }
   return b;
 }
 

@@ -504,11 +504,16 @@ std::optional<DeepPatchView> ForestStore::deep_patch(TriangleId id) const {
     }
   }
   if (lo == deep_count_ || raw_at(lo) != id.raw()) return std::nullopt;
-  ByteReader e({base + lo * kDeepEntry + 8, kDeepEntry - 8});
+  return deep_patch_entry(lo);
+}
+
+DeepPatchView ForestStore::deep_patch_entry(size_t i) const {
+  assert(i < deep_count_);
+  ByteReader e({data_ + deep_index_offset_ + i * kDeepEntry, kDeepEntry});
+  DeepPatchView v;
+  v.id = TriangleId::from_raw(e.u64());
   const uint64_t off = e.u64();
   const uint32_t mask = e.u32(), len = e.u32();
-  DeepPatchView v;
-  v.id = id;
   v.coefficient_count = e.u32();
   v.stop_bound = e.f32();
   v.applied_bound = e.f32();

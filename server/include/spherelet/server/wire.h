@@ -24,9 +24,10 @@ spherelet::v1::Patch to_proto(const PatchView& patch, double quantum);
 // a patch triangle. Both encodings of /v1/patch (protobuf through patch_body.h, JSON) start here.
 std::optional<spherelet::v1::Patch> patch_message(const ForestService& service, TriangleId id);
 
-// The Info message of a served forest (digest = ForestService::digest()).
+// The Info message of a served forest (digest = ForestService::digest(); deep_patches =
+// ForestStore::deep_patch_count()).
 spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
-                              const std::string& digest);
+                              const std::string& digest, uint64_t deep_patches = 0);
 
 // Appends one record of the region stream: a message already serialized (`message_bytes`, as the
 // patch cache holds it) behind its size as a varint, protobuf's length-delimited framing: the

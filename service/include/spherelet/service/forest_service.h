@@ -72,6 +72,8 @@ class ForestService {
   ForestService() = default;
   // What a client draws in the leaf t of its mesh at the unit vector q (see Elevation).
   double drawn_in(TriangleId t, const Vec3& q) const;
+  // The values at t's corners synthesised with the gammas up to t's level.
+  std::array<double, 3> corner_values(TriangleId t) const;
 
   std::unique_ptr<ForestStore> store_;
   std::unique_ptr<Engine> engine_;

@@ -12,12 +12,14 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/huge_page_allocator.h"
 #include "spherelet/core/quadrature.h"
 #include "spherelet/core/source_bound.h"
+#include "spherelet/core/source_refinement.h"
 #include "spherelet/store/forest_store.h"
 
 namespace spherelet {
@@ -37,6 +39,12 @@ struct BuildOptions {
   // 2 gives a file as spherelet wrote it before, with bounds against the representation at its
   // vertices (for tests of how older files are served).
   uint32_t format_version = ForestHeader::kVersion;
+  // Refinement below `level` to a tolerance against the source (source_refinement.h; format
+  // version 4, which needs the source's samples): 0 for none, else T (at least the quantum), down
+  // to max_level (level < max_level <= 29), in deep patches of deep_band levels.
+  double tolerance = 0;
+  int max_level = 0;
+  int deep_band = 3;
 };
 
 struct BuiltForest {
@@ -44,6 +52,8 @@ struct BuiltForest {
   ForestPatches patches;
   std::unique_ptr<GeodesicForest> forest;
   FlatVector<double> representation;  // finest scaling coefficients of the synthesis
+  // With a tolerance: what the refinement did (the faces per level, passes, time, memory).
+  std::optional<SourceRefinementStats> refinement;
 };
 
 // `progress(stage)` is told each stage as it starts. The stages split over the cores

@@ -170,6 +170,8 @@ class ForestStore {
   // not at a deep patch level L + k deep_band). Any id may be asked.
   std::optional<DeepPatchView> deep_patch(TriangleId id) const;
   size_t deep_patch_count() const { return deep_count_; }
+  // The i-th deep patch in the order of their ids' raw values. REQUIRES: i < deep_patch_count().
+  DeepPatchView deep_patch_entry(size_t i) const;
 
  private:
   ForestStore() = default;

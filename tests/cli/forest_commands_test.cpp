@@ -1,0 +1,104 @@
+// `spherelet build`, `info` (cli/forest_commands.cpp) run as commands. SPHERELET_CLI is the path of
+// the built `spherelet` (tests/CMakeLists.txt).
+#include "forest_commands.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kEtopo60 = "/usr/share/ferret-vis/data/etopo60.cdf";
+
+struct Outcome {
+  int status = -1;
+  std::string out, err;
+};
+
+Outcome run(const std::string& args, const fs::path& dir) {
+  const std::string command = std::string(SPHERELET_CLI) + " " + args + " > '" +
+                              (dir / "out").string() + "' 2> '" + (dir / "err").string() + "'";
+  const int raw = std::system(command.c_str());
+  Outcome r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  r.out = slurp(dir / "out");
+  r.err = slurp(dir / "err");
+  return r;
+}
+
+fs::path temp_dir() {
+  std::string pattern = (fs::temp_directory_path() / "spherelet-build-XXXXXX").string();
+  return mkdtemp(pattern.data());
+}
+
+// A tolerance or max level that cannot be built: one line on stderr naming the option, exit 2,
+// and no file (nor a temporary) left in the output's folder, an old forest there untouched.
+TEST(BuildCommand, RefusesABadToleranceOrMaxLevelWithOneLineAndWritesNothing) {
+  const fs::path dir = temp_dir();
+  const fs::path out = dir / "f.forest";
+  {
+    std::ofstream old(out);
+    old << "an older file";
+  }
+  const char* bad[] = {"--tolerance -1",     "--tolerance nan",         "--tolerance inf",
+                       "--tolerance 0.5",    "--tolerance 2 --quantum 4", "--tolerance x",
+                       "--tolerance 5 --max-level 7", "--tolerance 5 --max-level 6",
+                       "--tolerance 5 --max-level 30", "--tolerance 5 --max-level 12.5",
+                       "--max-level 12"};
+  for (const char* args : bad) {
+    const Outcome r = run(std::string("build --input ") + kEtopo60 + " --level 7 --output '" +
+                          out.string() + "' " + args,
+                      dir);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+    const bool names = r.err.find("--tolerance") != std::string::npos ||
+                       r.err.find("--max-level") != std::string::npos;
+    EXPECT_TRUE(names) << args << ": " << r.err;
+    size_t files = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++files;
+    EXPECT_EQ(files, 3u) << args;  // the old forest, out and err
+    std::ifstream old(out);
+    std::string text;
+    std::getline(old, text);
+    EXPECT_EQ(text, "an older file") << args;
+  }
+  fs::remove_all(dir);
+}
+
+// A good tolerance builds a forest deeper than its base whose info says so.
+TEST(BuildCommand, ToleranceBuildsDeepLevelsThatInfoReports) {
+  const fs::path dir = temp_dir();
+  const fs::path out = dir / "f.forest";
+  const Outcome b = run(std::string("build --input ") + kEtopo60 + " --level 6 --output '" +
+                        out.string() + "' --tolerance 100 --max-level 14",
+                    dir);
+  ASSERT_EQ(b.status, 0) << b.err;
+  const Outcome i = run("info '" + out.string() + "'", dir);
+  ASSERT_EQ(i.status, 0) << i.err;
+  const auto j = nlohmann::json::parse(i.out);
+  EXPECT_EQ(j["version"], 4);
+  EXPECT_GT(j["deep_level"].get<int>(), 6);
+  EXPECT_LE(j["deep_level"].get<int>(), 14);
+  EXPECT_GT(j["deep_patches"].get<int>(), 0);
+  EXPECT_LE(j["tolerance"].get<double>(), 100.0);
+  EXPECT_GT(j["base_tolerance"].get<double>(), 100.0);
+  EXPECT_LE(j["representation_error"]["max"].get<double>(), 100.0);
+  fs::remove_all(dir);
+}
+
+}  // namespace
