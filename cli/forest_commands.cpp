@@ -31,6 +31,7 @@ struct BuildCommand {
   double quantum = 1;
   // Refinement below the base level (source_refinement.h): as typed, checked by depth_options.
   std::string tolerance, max_level;
+  int deep_band = 3;
   bool timings = false;
 };
 
@@ -68,6 +69,7 @@ void depth_options(const BuildCommand& o, BuildOptions& b) {
   }
   b.tolerance = t;
   b.max_level = m;
+  b.deep_band = o.deep_band;
 }
 
 // The progress line on a terminal, and with --timings each stage's wall and CPU seconds on stderr
@@ -255,6 +257,9 @@ void add_build_command(CLI::App& app) {
   cmd->add_option("--max-level", o->max_level,
                   "Deepest level of that refinement (default " +
                       std::to_string(kDefaultMaxLevel) + ")");
+  cmd->add_option("--deep-band", o->deep_band, "Levels per deep patch below --level")
+      ->check(CLI::Range(1, 6))
+      ->capture_default_str();
   cmd->add_flag("--timings", o->timings,
                 "Print each stage's wall and CPU seconds on stderr at the end");
   cmd->callback([o] { run_build(*o); });
