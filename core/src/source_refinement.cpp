@@ -100,22 +100,46 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
       1);
 
   stats_.seconds_locate = seconds_since(clock);
-  for (bool every = true;; every = false) {
-    const Pass p = measure(samples, faces, every);
+  // After the first pass, only the samples of base faces whose drawing changed are measured again:
+  // a base face holding a new vertex below L, inside it or on its edges (its owner's side and the
+  // side across).
+  std::vector<uint8_t> dirty(base.face_count(L), 0);
+  // The passes end with one over every sample that asks for nothing: its figures are the forest's.
+  Pass last;
+  for (bool every = true;;) {
+    Pass p = measure(samples, faces, every ? nullptr : &dirty);
     stats_.seconds_measure += seconds_since(clock);
-    if (p.ask.empty()) break;
+    if (p.ask.empty()) {
+      if (every) {
+        last = std::move(p);
+        break;
+      }
+      every = true;
+      continue;
+    }
+    every = false;
     ++stats_.passes;
+    const uint32_t first = forest_->vertex_count();
     for (const TriangleId id : p.ask) {
       ++stats_.asked[static_cast<size_t>(id.level() - L)];
       forest_->insert(id);
       forest_->refine(id);
     }
+    std::fill(dirty.begin(), dirty.end(), 0);
+    // A leaf whose three midpoints its neighbours had made draws the same once subdivided, but its
+    // samples now lie in deeper leaves, which the next pass may subdivide.
+    for (const TriangleId id : p.ask) dirty[id.parent(L).index()] = 1;
+    for (uint32_t v = first; v < forest_->vertex_count(); ++v) {
+      if (forest_->vertex_level(v) <= L) continue;
+      const IdEdge o = forest_->origin(v);
+      dirty[o.id.parent(L).index()] = 1;
+      if (const auto n = edge_neighbour(forest_->shape(), o.id, o.edge))
+        dirty[n->id.parent(L).index()] = 1;
+    }
     stats_.seconds_refine += seconds_since(clock);
     assign_values(source);
     stats_.seconds_values += seconds_since(clock);
   }
-  const Pass last = measure(samples, faces, true);
-  stats_.seconds_measure += seconds_since(clock);
   stats_.samples = last.samples;
   stats_.over_tolerance = last.over;
   stats_.max_error = last.max;
@@ -216,7 +240,7 @@ double SourceRefinement::predicted_from_sites(IdEdge o) const {
 
 SourceRefinement::Pass SourceRefinement::measure(const SourceSamples& samples,
                                                  const std::vector<std::vector<uint32_t>>& faces,
-                                                 bool every) const {
+                                                 const std::vector<uint8_t>* dirty) const {
   const int L = base_->level();
   const double T = options_.tolerance;
   Pass all;
@@ -227,12 +251,13 @@ SourceRefinement::Pass SourceRefinement::measure(const SourceSamples& samples,
         Pass mine;
         std::vector<SourceSample> row;
         for (size_t r = begin; r < end; ++r) {
+          auto wanted = [&](uint32_t f) { return f != kOutside && (!dirty || (*dirty)[f]); };
+          if (std::none_of(faces[r].begin(), faces[r].end(), wanted)) continue;
           double w = 0;
           samples.row(r, row, w);
           for (size_t k = 0; k < row.size(); ++k) {
-            if (faces[r][k] == kOutside) continue;
+            if (!wanted(faces[r][k])) continue;
             const auto present = forest_->find(TriangleId::from_index(L, faces[r][k]));
-            if (!every && !present) continue;
             const Vec3 q = to_unit_vector(row[k].at);
             const double d = std::abs(drawn_in(q, faces[r][k]) - row[k].value);
             ++mine.samples;

@@ -21,10 +21,10 @@
 //   (leaf_fan.h): what a client holding everything draws. Subdividing follows the basis'
 //   restriction (sparse_forest.h), so the prediction's sites are present and neighbouring leaves
 //   differ by at most one level: each fan has at most one vertex per edge and no crack.
-// - Passes: the first measures every sample, the next ones those whose drawn surface could have
-//   changed (their base face is in the refined forest: a face with a subdivided neighbour is,
-//   by the restriction), each subdividing the leaves that miss; they end when none misses or the
-//   misses are all at M. A last pass over every sample gives the figures the forest holds.
+// - Passes: the first measures every sample, the next ones those whose leaf or drawn surface
+//   changed (their base face was subdivided in, or a vertex below L appeared inside it or on its
+//   edges), each subdividing the leaves that miss; they end with a pass over every sample in
+//   which none misses but at M, whose figures are the forest's.
 //
 // Memory is the refined part alone: the sparse forest holds the subdivided faces of levels >= L and
 // their ancestors (with what the restriction adds), one value and gamma per vertex, and one face
@@ -118,7 +118,7 @@ class SourceRefinement {
   double predicted_from_sites(IdEdge o) const;
   std::vector<uint32_t> locate_samples(const SourceSamples& samples) const;
   Pass measure(const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces,
-               bool every) const;
+               const std::vector<uint8_t>* dirty) const;
   void measure_flat(const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces);
   double drawn_in(const Vec3& q, uint32_t base_face) const;
   uint32_t leaf_below(uint32_t t, const Vec3& q) const;
