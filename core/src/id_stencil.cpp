@@ -13,9 +13,16 @@ EdgeStencil edge_stencil(const BaseShape& shape, TriangleId face, int edge) {
 
 SitePrediction site_prediction(Predictor kind, const EdgeStencil& s,
                                const std::array<Vec3, 8>& position) {
+  unsigned present = 0;
+  for (int k = 0; k < 8; ++k) present |= s.site[k].valid() ? 1u << k : 0u;
+  return site_prediction(kind, present, position);
+}
+
+SitePrediction site_prediction(Predictor kind, unsigned present,
+                               const std::array<Vec3, 8>& position) {
   SitePrediction p;
   p.kind = kind;
-  auto has = [&](int k) { return s.site[k].valid(); };
+  auto has = [&](int k) { return (present >> k & 1) != 0; };
   switch (kind) {
     case Predictor::kLazy:
       break;

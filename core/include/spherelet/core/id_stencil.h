@@ -57,6 +57,10 @@ EdgeStencil edge_stencil_with(TriangleId face, int edge, Across across) {
 // boundary rules (section 4.2, as vertex_transform.cpp applies them).
 SitePrediction site_prediction(Predictor kind, const EdgeStencil& s,
                                const std::array<Vec3, 8>& position);
+// The same from which of the eight sites are present (bit k: site k), for callers that name
+// sites otherwise (lifting_integrals.cpp's virtual level, by vertex number).
+SitePrediction site_prediction(Predictor kind, unsigned present,
+                               const std::array<Vec3, 8>& position);
 
 // The face that owns the midpoint of edge `edge` of `face` (patch_layout.h's rule, also the dense
 // forest's numbering): the lower-numbered of the two faces sharing the edge, or `face` itself on
