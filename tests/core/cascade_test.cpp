@@ -4,6 +4,9 @@
 
 #include <cmath>
 
+#include "spherelet/core/quadrature.h"
+#include "spherelet/core/vertex_transform.h"
+
 namespace spherelet {
 namespace {
 
@@ -55,6 +58,59 @@ TEST(Cascade, LiftedVertexWaveletSubtractsCoarseScalingFunctions) {
   // At x_m the coarse hats are 1/2 each: psi(x_m) = 1 - (s_v1 + s_v2) / 2.
   EXPECT_NEAR(psi[s.first_vertex], 1.0 + 0.5 * (psi[s.v1[0]] + psi[s.v2[0]]), 1e-15);
   EXPECT_LT(psi[s.first_vertex], 1.0);
+}
+
+// The integrals of the scaling functions by coarsening are those of the cascaded functions.
+TEST(ScalingIntegrals, AreTheIntegralsOfTheCascadedScalingFunctions) {
+  const GeodesicForest forest(ShapeKind::kHemisphere, 5);
+  const VertexTransform t(forest, Basis::kButterfly);
+  const auto integral = scaling_integrals(t, 5);
+  const FlatVector<double> w = vertex_areas(forest, 5);
+  for (int j : {0, 2, 5}) {
+    ASSERT_EQ(integral[j].size(), forest.vertex_count(j));
+    for (size_t k = 0; k < forest.vertex_count(j); k += 7) {
+      const auto phi = cascade_scaling_function(t, j, k, 5);
+      double want = 0;
+      for (size_t v = 0; v < phi.size(); ++v) want += w[v] * phi[v];
+      EXPECT_NEAR(integral[j][k], want, 1e-14 * want) << "level " << j << " vertex " << k;
+    }
+  }
+}
+
+// The local cascade of WaveletIntegrals is the transform's own synthesis of the wavelet, and its
+// integrals are the flat-triangle ones: psi's equal to the one-point rule's and to the scaling
+// integrals' combination, |psi|'s no more than the one-point rule's and no less than |psi|'s.
+TEST(WaveletIntegrals, AreThoseOfTheTransformsOwnWavelet) {
+  const GeodesicForest forest(ShapeKind::kOctahedron, 6);
+  const FlatVector<double> w = vertex_areas(forest, 6);
+  for (Basis b : {Basis::kLiftedLinear, Basis::kLiftedQuadratic, Basis::kLiftedButterfly}) {
+    const VertexTransform t(forest, b, LiftingIntegrals::kLocal);
+    const auto phi = scaling_integrals(t, 6);
+    WaveletIntegrals integrals(t);
+    int strictly_less = 0;
+    for (int j : {0, 1, 3}) {
+      const PredictionStencil& p = t.prediction(j);
+      for (size_t i = 0; i < p.count; i += 5) {
+        const size_t m = p.first_vertex + i;
+        const auto r = integrals.of(j, m, 6);
+        const auto psi = cascade_wavelet(t, j, m, 6);
+        double one_point = 0, abs_one_point = 0;
+        for (size_t v = 0; v < psi.size(); ++v) {
+          ASSERT_NEAR(integrals.values()[v], psi[v], 1e-14) << basis_name(b) << " " << m;
+          one_point += w[v] * psi[v];
+          abs_one_point += w[v] * std::abs(psi[v]);
+        }
+        EXPECT_NEAR(r.integral, one_point, 1e-12 * abs_one_point);
+        const double combined = phi[j + 1][m] - t.lift_v1(j)[i] * phi[j][p.site[0][i]] -
+                                t.lift_v2(j)[i] * phi[j][p.site[1][i]];
+        EXPECT_NEAR(r.integral, combined, 1e-12 * abs_one_point);
+        EXPECT_LE(r.mass, abs_one_point * (1 + 1e-12));
+        EXPECT_GE(r.mass, std::abs(r.integral));
+        strictly_less += r.mass < abs_one_point * (1 - 1e-6);
+      }
+    }
+    EXPECT_GT(strictly_less, 0) << basis_name(b);  // psi changes sign inside faces
+  }
 }
 
 }  // namespace
