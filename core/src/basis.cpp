@@ -18,8 +18,11 @@ constexpr std::array kBases = {Basis::kLazy,
 constexpr std::array<std::string_view, 9> kNames = {
     "lazy",      "linear",           "lifted-linear", "quadratic",      "lifted-quadratic",
     "butterfly", "lifted-butterfly", "bio-haar",      "lifted-bio-haar"};
-constexpr std::array kLiftingIntegrals = {LiftingIntegrals::kFinest, LiftingIntegrals::kLocal};
-constexpr std::array<std::string_view, 2> kLiftingNames = {"finest", "local"};
+constexpr std::array kLiftingIntegrals = {LiftingIntegrals::kFinest, LiftingIntegrals::kLocal,
+                                          LiftingIntegrals::kLocalRefined};
+constexpr std::array<std::string_view, 3> kLiftingNames = {"finest", "local", "local-refined"};
+// The rules a forest file records (basis.h).
+constexpr size_t kRecordedLiftingIntegrals = 2;
 
 }  // namespace
 
@@ -67,7 +70,7 @@ std::optional<LiftingIntegrals> parse_lifting_integrals(std::string_view name) {
 }
 
 std::span<const LiftingIntegrals> all_lifting_integrals() {
-  return kLiftingIntegrals;
+  return std::span<const LiftingIntegrals>(kLiftingIntegrals).first(kRecordedLiftingIntegrals);
 }
 
 }  // namespace spherelet

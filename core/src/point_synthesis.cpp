@@ -11,6 +11,7 @@
 #include "spherelet/core/hashing.h"
 #include "spherelet/core/id_geometry.h"
 #include "spherelet/core/id_stencil.h"
+#include "spherelet/core/lifting_integrals.h"
 #include "spherelet/core/point_evaluation.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/vertex_transform.h"
@@ -67,6 +68,15 @@ IntegralCache& integrals(const BaseShape& shape) {
   return *c;
 }
 
+// I_{j,v} by the refined local rule (lifting_integrals.h), one engine per thread, shape and
+// predictor, made on first use; it memoises in caches of fixed size (about 4 MB).
+RefinedIntegrals& refined_integrals(const BaseShape& shape, Predictor kind) {
+  thread_local std::array<std::array<std::unique_ptr<RefinedIntegrals>, 4>, 4> engine;
+  auto& e = engine[static_cast<size_t>(shape.kind)][static_cast<size_t>(kind)];
+  if (!e) e = std::make_unique<RefinedIntegrals>(shape, kind);
+  return *e;
+}
+
 // The sets of one query, level by level: entries [begin, end) of a flat array.
 struct Range {
   size_t begin = 0, end = 0;
@@ -113,6 +123,7 @@ class VertexWalk {
   void merge(uint32_t base);
   void synthesise_level(int j);
   double lifted(const Node& n, double lambda);
+  double integral(Corner v, const Vec3& position);
   double gamma(const IdEdge& owner);
 
   const BaseShape& shape_;
@@ -290,13 +301,22 @@ double VertexWalk::lifted(const Node& n, double lambda) {
       throw std::logic_error(
           "point synthesis with the paper's lifting rule needs the source's lifting weights");
     } else {
-      if (twice_iu == 0) twice_iu = 2 * integrals_.at(g_, n.at, n.position);
+      if (twice_iu == 0) twice_iu = 2 * integral(n.at, n.position);
       const Corner m{edge[k].id.child(0), edge[k].edge};  // the central child's corner e
-      s = integrals_.at(g_, m, g_.corners(m.face)[static_cast<size_t>(m.slot)]) / twice_iu;
+      s = integral(m, g_.corners(m.face)[static_cast<size_t>(m.slot)]) / twice_iu;
     }
     lambda -= s * gamma(edge[k]);
   }
   return lambda;
+}
+
+// I_{j,v} by the source-free rule the walk was made with: kLocal's one-point rule or
+// kLocalRefined's (basis.h).
+double VertexWalk::integral(Corner v, const Vec3& position) {
+  if (lifting_ == LiftingIntegrals::kLocalRefined) {
+    return refined_integrals(shape_, kind_).at(v, position);
+  }
+  return integrals_.at(g_, v, position);
 }
 
 double VertexWalk::gamma(const IdEdge& owner) {

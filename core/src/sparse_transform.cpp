@@ -12,6 +12,7 @@
 #include "spherelet/core/hashing.h"
 #include "spherelet/core/id_geometry.h"
 #include "spherelet/core/id_stencil.h"
+#include "spherelet/core/lifting_integrals.h"
 #include "spherelet/core/moment_system.h"
 #include "spherelet/core/prediction.h"
 #include "spherelet/core/quadrature.h"
@@ -310,6 +311,10 @@ void SparseTransform::add_vertices(uint32_t first) {
     build_lifting_by_local_rule(from);
     return;
   }
+  if (lifting_ == LiftingIntegrals::kLocalRefined) {
+    build_lifting_by_refined_rule(from);
+    return;
+  }
   // The paper's rule: integrals at each vertex's finest present level, which new faces change.
   for (VertexLevel& level : vertex_levels_) level.lift.clear();
   if (quadrature_.level >= 0) {
@@ -436,6 +441,34 @@ void SparseTransform::build_lifting_by_local_rule(const std::vector<size_t>& fro
     for (size_t i = from[j]; i < level.vertex.size(); ++i) {
       const IdEdge o = f.origin(level.vertex[i]);
       const double im = stencils.one_point({o.id.child(0), o.edge});
+      const uint32_t* site = level.site.data() + sites_ * i;
+      level.lift.push_back(im / (2 * integral(site[0], {o.id, (o.edge + 1) % 3}, j)));
+      level.lift.push_back(im / (2 * integral(site[1], {o.id, (o.edge + 2) % 3}, j)));
+    }
+  }
+}
+
+// LiftingIntegrals::kLocalRefined: I_{j+1,m} and I_{j,v} by the refined local rule on ids
+// (lifting_integrals.h), present or not, as the dense transform and the walker take them. For
+// the vertices from[j].. of each level j, as the local rule.
+void SparseTransform::build_lifting_by_refined_rule(const std::vector<size_t>& from) {
+  const SparseForest& f = *forest_;
+  RefinedIntegrals integrals(f.shape(), predictor(basis_), 18);
+  std::vector<double> coarse(f.vertex_count(), 0.0);
+  std::vector<int8_t> stamp(f.vertex_count(), -1);
+  auto integral = [&](uint32_t v, Corner corner, int j) {
+    if (stamp[v] != j) {
+      coarse[v] = integrals.at(corner, f.position(v));
+      stamp[v] = static_cast<int8_t>(j);
+    }
+    return coarse[v];
+  };
+  for (int j = 0; j < f.level(); ++j) {
+    VertexLevel& level = vertex_levels_[j];
+    for (size_t i = from[j]; i < level.vertex.size(); ++i) {
+      const uint32_t m = level.vertex[i];
+      const IdEdge o = f.origin(m);
+      const double im = integrals.at({o.id.child(0), o.edge}, f.position(m));
       const uint32_t* site = level.site.data() + sites_ * i;
       level.lift.push_back(im / (2 * integral(site[0], {o.id, (o.edge + 1) % 3}, j)));
       level.lift.push_back(im / (2 * integral(site[1], {o.id, (o.edge + 2) % 3}, j)));

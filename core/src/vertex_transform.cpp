@@ -2,6 +2,7 @@
 
 #include <cassert>
 
+#include "spherelet/core/lifting_integrals.h"
 #include "spherelet/core/prediction.h"
 #include "spherelet/core/quadrature.h"
 
@@ -34,10 +35,16 @@ VertexTransform::VertexTransform(const GeodesicForest& forest, Basis basis,
   butterfly_rows_.resize(forest.level());
   for (int j = 0; j < forest.level(); ++j) build_prediction(j, layout);
   if (!is_lifted(basis)) return;
-  if (lifting == LiftingIntegrals::kLocal) {
-    build_lifting_local();
-  } else {
-    build_lifting_finest();
+  switch (lifting) {
+    case LiftingIntegrals::kFinest:
+      build_lifting_finest();
+      break;
+    case LiftingIntegrals::kLocal:
+      build_lifting_local();
+      break;
+    case LiftingIntegrals::kLocalRefined:
+      build_lifting_refined();
+      break;
   }
 }
 
@@ -147,6 +154,33 @@ void VertexTransform::build_lifting_local() {
     }
     coarse = std::move(fine);
   }
+}
+
+// The refined local rule (lifting_integrals.h): I_{j,k} from the refinement relation over virtual
+// vertices a few levels down, with the bits of the sparse transform's and the walker's (the rule
+// on ids). Each level's integrals arrive in turn; a level's weights need it and the one above.
+void VertexTransform::build_lifting_refined() {
+  const int top = forest().level();
+  lift_v1_.resize(top);
+  lift_v2_.resize(top);
+  FlatVector<double> coarse;
+  refined_integrals(forest(), predictor(basis()), prediction_,
+                    [&](int level, std::span<const double> fine) {
+                      if (level > 0) {
+                        const int j = level - 1;
+                        const PredictionStencil& p = prediction_[j];
+                        auto& s1 = lift_v1_[j];
+                        auto& s2 = lift_v2_[j];
+                        s1.resize(p.count);
+                        s2.resize(p.count);
+                        for (size_t i = 0; i < p.count; ++i) {
+                          const double im = fine[p.first_vertex + i];
+                          s1[i] = im / (2 * coarse[p.site[0][i]]);
+                          s2[i] = im / (2 * coarse[p.site[1][i]]);
+                        }
+                      }
+                      coarse.assign(fine.begin(), fine.end());
+                    });
 }
 
 // gamma_m = lambda_m - P(lambda) (sign -1, analysis) or lambda_m = gamma_m + P(lambda) (sign +1,

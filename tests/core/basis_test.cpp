@@ -41,5 +41,14 @@ TEST(Basis, LiftingIntegralRulesHaveNamesAndUnknownOnesAreRefused) {
   EXPECT_FALSE(parse_lifting_integrals(""));
 }
 
+// The refined local rule has its name, but is not yet among the rules a forest file records
+// (basis.h; docs/format.md's version 2 holds finest and local).
+TEST(Basis, TheRefinedLocalRuleIsNamedButNotRecordedByFilesYet) {
+  EXPECT_EQ(lifting_integrals_name(LiftingIntegrals::kLocalRefined), "local-refined");
+  EXPECT_EQ(parse_lifting_integrals("local-refined"), LiftingIntegrals::kLocalRefined);
+  EXPECT_FALSE(parse_lifting_integrals("local-3"));
+  for (LiftingIntegrals r : all_lifting_integrals()) EXPECT_NE(r, LiftingIntegrals::kLocalRefined);
+}
+
 }  // namespace
 }  // namespace spherelet

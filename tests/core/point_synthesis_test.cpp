@@ -282,6 +282,68 @@ TEST(SynthesiseAt, OtherCoefficientSourcesAreReadThroughTheInterface) {
   }
 }
 
+// A dense array without its transform's lifting weights: the walker takes them by its own rule.
+class WeightsFromIds final : public CoefficientSource {
+ public:
+  WeightsFromIds(const WaveletTransform& t, std::span<const double> c) : dense_(t, c) {}
+  double base_lambda(uint32_t k) const override { return dense_.base_lambda(k); }
+  double vertex_gamma(TriangleId owner, int edge) const override {
+    return dense_.vertex_gamma(owner, edge);
+  }
+
+ private:
+  DenseCoefficients dense_;
+};
+
+// The refined local rule (basis.h's kLocalRefined) in the walker: its weights from ids are the
+// dense transform's to the bit, so a walk with them gives the bits of a walk with the
+// transform's own weights, at every level's corners, and the dense synthesis's values.
+class RefinedWalkOn : public ::testing::TestWithParam<BasisOnShape> {};
+INSTANTIATE_TEST_SUITE_P(Lifted, RefinedWalkOn,
+                         ::testing::Combine(::testing::Values(Basis::kLiftedLinear,
+                                                              Basis::kLiftedQuadratic,
+                                                              Basis::kLiftedButterfly),
+                                            ::testing::ValuesIn(all_shapes())),
+                         basis_on_shape_name);
+
+TEST_P(RefinedWalkOn, WeightsFromIdsAreTheDenseTransformsToTheBit) {
+  const auto [basis, shape] = GetParam();
+  // Past the floor's reach (Linear 7, Butterfly 6, Quadratic 4): the walker folds on ids there.
+  const int level = basis == Basis::kLiftedLinear ? 7 : basis == Basis::kLiftedButterfly ? 6 : 4;
+  const GeodesicForest forest(shape, level);
+  const auto t = make_transform(forest, basis, LiftingIntegrals::kLocalRefined);
+  const FlatVector<double> c = random_values(t->coefficient_count(level), 22);
+  const DenseCoefficients with(*t, c);
+  const WeightsFromIds without(*t, c);
+  const PointSynthesis walk(shape, basis, LiftingIntegrals::kLocalRefined, level);
+  const uint64_t faces = forest.face_count(level);
+  int compared = 0;
+  for (uint64_t f = 0; f < faces; f += faces / 97 + 1, ++compared) {
+    const TriangleId id = TriangleId::from_index(level, f);
+    ASSERT_EQ(walk.corner_values(without, id, level), walk.corner_values(with, id, level)) << f;
+  }
+  EXPECT_GT(compared, 90);
+  const FlatVector<double> lambda = dense_synthesis(*t, c, level);
+  auto points = probe_points(forest, 23);
+  points.resize(60);
+  for (const LatLon& p : points) {
+    const auto expected = evaluate(forest, basis, lambda, p);
+    const auto got = walk.value_at(without, p, level);
+    ASSERT_EQ(got.has_value(), expected.has_value());
+    if (got) {
+      EXPECT_NEAR(*got, *expected, 1e-12 * std::max(1.0, max_abs(lambda)));
+    }
+  }
+  // The failure case: the walk with the local rule's weights is another synthesis.
+  const PointSynthesis local(shape, basis, LiftingIntegrals::kLocal, level);
+  double differs = 0;
+  for (const LatLon& p : points) {
+    const auto a = local.value_at(without, p, level), b = walk.value_at(without, p, level);
+    if (a && b) differs = std::max(differs, std::abs(*a - *b));
+  }
+  EXPECT_GT(differs, 1e-6);
+}
+
 // The O(level) claim: the (vertex, level) values per query grow by a bounded amount per level
 // (about 24 for Butterfly, whose stencil reaches two rings out; section 3.4).
 TEST(SynthesiseAt, WorkPerQueryGrowsLinearlyWithTheLevel) {

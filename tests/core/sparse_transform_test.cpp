@@ -263,6 +263,65 @@ TEST_P(SparseLocalRuleOn, WeightsOfAVertexAreTheSameInEveryForestHoldingIt) {
   EXPECT_GT(common, 10);
 }
 
+// The refined local rule (basis.h's kLocalRefined, lifting_integrals.h) takes its integrals from
+// ids a few levels below each vertex, present or not: on complete and on adaptive forests the
+// weights are the dense transform's with kLocalRefined to the bit, so the synthesis is the dense
+// one with the absent coefficients zero.
+class SparseRefinedRuleOn : public ::testing::TestWithParam<BasisShape> {};
+INSTANTIATE_TEST_SUITE_P(Lifted, SparseRefinedRuleOn,
+                         ::testing::Combine(::testing::Values(Basis::kLiftedLinear,
+                                                              Basis::kLiftedQuadratic,
+                                                              Basis::kLiftedButterfly),
+                                            ::testing::ValuesIn(all_shapes())),
+                         basis_shape_name);
+
+void expect_dense_refined(const SparseForest& sparse, Basis basis) {
+  const int level = sparse.level();
+  const GeodesicForest dense(sparse.shape_kind(), level);
+  const SparseQuadrature refined{.lifting = LiftingIntegrals::kLocalRefined};
+  const SparseTransform st(sparse, basis, refined);
+  EXPECT_EQ(st.lifting_integrals(), LiftingIntegrals::kLocalRefined);
+  const auto dt = make_transform(dense, basis, LiftingIntegrals::kLocalRefined);
+  const auto& vt = dynamic_cast<const VertexTransform&>(*dt);
+  const auto index = dense_vertex_index(dense);
+  for (uint32_t v = static_cast<uint32_t>(sparse.shape().vertices.size());
+       v < sparse.vertex_count(); ++v) {
+    const int j = sparse.vertex_level(v) - 1;
+    const size_t i = index.at(bits(sparse.position(v))) - dense.stencils(j).first_vertex;
+    ASSERT_EQ(st.lifting_weights(v)[0], vt.lift_v1(j)[i]) << "vertex " << v;
+    ASSERT_EQ(st.lifting_weights(v)[1], vt.lift_v2(j)[i]) << "vertex " << v;
+  }
+  const FlatVector<double> coefficients = random_coefficients(sparse, basis, 5);
+  FlatVector<double> c = coefficients;
+  st.synthesise(c);
+  FlatVector<double> d = zero_extended(sparse, basis, coefficients, dense);
+  dt->synthesise(d, 0, level);
+  double scale = 0;
+  for (double x : d) scale = std::max(scale, std::abs(x));
+  for (uint32_t v = 0; v < sparse.vertex_count(); ++v) {
+    ASSERT_NEAR(c[v], d[index.at(bits(sparse.position(v)))], 1e-12 * scale) << "vertex " << v;
+  }
+  st.analyse(c);
+  for (size_t i = 0; i < c.size(); ++i) ASSERT_NEAR(c[i], coefficients[i], 1e-12) << i;
+}
+
+TEST_P(SparseRefinedRuleOn, WeightsAreTheDenseOnesToTheBitOnCompleteAndAdaptiveForests) {
+  const auto [basis, shape] = GetParam();
+  // Past the floor's reach (Linear 7, Butterfly 6, Quadratic 4) somewhere: there the folds run on
+  // ids below the forest's leaves.
+  const int deep = basis == Basis::kLiftedLinear ? 7 : basis == Basis::kLiftedButterfly ? 6 : 4;
+  SparseForest adaptive(shape, restriction_for(basis));
+  refine_randomly(adaptive, deep - 1, 40, 7);
+  TriangleId path = TriangleId::root(0);
+  for (int j = 0; j < deep; ++j) path = path.child((j * 7 + 1) % 4);
+  ASSERT_TRUE(adaptive.insert(path));
+  ASSERT_EQ(adaptive.level(), deep);
+  expect_dense_refined(adaptive, basis);
+  SparseForest complete(shape, restriction_for(basis));
+  refine_completely(complete, 3);
+  expect_dense_refined(complete, basis);
+}
+
 TEST(SparseTransform, LocalRuleWeightsCostTheForestNotItsDepth) {
   // One path to level 22 under Butterfly's rule: the dense integrals at that level would need
   // 4^22 faces; the local rule reads a few rings per vertex present.
@@ -347,6 +406,11 @@ std::vector<ExtendCase> extend_cases() {
   for (Basis b : all_bases()) {
     out.push_back({b, LiftingIntegrals::kFinest});
     if (is_lifted(b) && is_vertex_basis(b)) out.push_back({b, LiftingIntegrals::kLocal});
+    // The refined rule takes extend()'s path of the local one (lifted Quadratic's depth 3 on ids
+    // makes its rebuilds slow, and its path is the same).
+    if (b == Basis::kLiftedLinear || b == Basis::kLiftedButterfly) {
+      out.push_back({b, LiftingIntegrals::kLocalRefined});
+    }
   }
   return out;
 }
@@ -358,6 +422,9 @@ INSTANTIATE_TEST_SUITE_P(All, SparseExtendOn,
                            std::string name(basis_name(c.basis));
                            for (char& ch : name) ch = ch == '-' ? '_' : ch;
                            if (c.lifting == LiftingIntegrals::kLocal) name += "_local";
+                           if (c.lifting == LiftingIntegrals::kLocalRefined) {
+                             name += "_local_refined";
+                           }
                            return name + "_" +
                                   std::string(shape_name(std::get<1>(param_info.param)));
                          });

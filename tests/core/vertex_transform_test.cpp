@@ -218,6 +218,90 @@ TEST_P(VertexBasisOnShape, LocalLiftingLeavesSmallWaveletIntegrals) {
   }
 }
 
+// The refined local rule (basis.h's kLocalRefined, lifting_integrals.h): the weights of each level
+// are those of any forest holding it, to the bit, as with the local rule.
+TEST_P(VertexBasisOnShape, RefinedLocalLiftingWeightsDoNotDependOnTheForestsDepth) {
+  const GeodesicForest shallow(GetParam(), 4), deep(GetParam(), 6);
+  for (Basis b : {Basis::kLiftedLinear, Basis::kLiftedQuadratic, Basis::kLiftedButterfly}) {
+    const VertexTransform a(shallow, b, LiftingIntegrals::kLocalRefined);
+    const VertexTransform c(deep, b, LiftingIntegrals::kLocalRefined);
+    EXPECT_EQ(c.lifting_integrals(), LiftingIntegrals::kLocalRefined);
+    for (int j = 0; j < 4; ++j) {
+      ASSERT_EQ(a.lift_v1(j).size(), c.lift_v1(j).size());
+      for (size_t i = 0; i < a.lift_v1(j).size(); ++i) {
+        ASSERT_EQ(a.lift_v1(j)[i], c.lift_v1(j)[i]) << basis_name(b) << " level " << j;
+        ASSERT_EQ(a.lift_v2(j)[i], c.lift_v2(j)[i]) << basis_name(b) << " level " << j;
+      }
+    }
+  }
+}
+
+TEST_P(VertexBasisOnShape, RefinedLocalLiftingReconstructsPerfectly) {
+  const int level = 5;
+  const GeodesicForest forest(GetParam(), level);
+  const auto f =
+      sample_vertices(forest, level, [](const Vec3& p) { return std::sin(4 * p.x) + p.y * p.z; });
+  for (Basis b : {Basis::kLiftedLinear, Basis::kLiftedQuadratic, Basis::kLiftedButterfly}) {
+    const VertexTransform t(forest, b, LiftingIntegrals::kLocalRefined);
+    auto c = f;
+    t.analyse(c, level);
+    t.synthesise(c, 0, level);
+    for (size_t k = 0; k < c.size(); ++k) ASSERT_NEAR(c[k], f[k], 1e-12) << basis_name(b);
+  }
+}
+
+// Issue 16: with the refined local rule every lifted wavelet's integral vanishes to 1 % of its
+// mass, |integral psi_{j,m}| / integral |psi_{j,m}|, for every wavelet of levels 0..J, measured on
+// finer levels than the weights rest on (cascade.h): integral psi by the one-point rule of level
+// N (the scaling functions' integrals there, coarsened: the same as synthesising psi to level N
+// and integrating it), N at least 3 levels below j + 1 and below any level the rule reads at j
+// (Quadratic's integrals converge slowly, about 4x per level: 5 levels below), and integral |psi|,
+// which only scales the share, over psi's support at level j + 3, flat triangles with spherical
+// areas (within about 1 % of its value deeper). The local rule fails the same measure. Levels up
+// to 6, every rule, |psi| at j + 4: bench/lifting_integrals_bench.cpp and docs/core.md.
+TEST_P(VertexBasisOnShape, RefinedLocalLiftingWaveletIntegralsVanishToOnePercent) {
+  const ShapeKind shape = GetParam();
+  struct Case {
+    Basis lifted, plain;
+    int levels;     // J
+    int numerator;  // N
+    double local;   // the local rule's worst share on levels 0..2 exceeds this
+  };
+  // The icosahedron has 4-5 times the other shapes' wavelets per level: one level fewer.
+  const int j = shape == ShapeKind::kIcosahedron ? 3 : 4;
+  for (const Case& c : {Case{Basis::kLiftedLinear, Basis::kLinear, j, j + 4, 5e-4},
+                        Case{Basis::kLiftedButterfly, Basis::kButterfly, j, j + 4, 3e-3},
+                        Case{Basis::kLiftedQuadratic, Basis::kQuadratic, 3, 9, 0.4}}) {
+    const GeodesicForest fine(shape, c.numerator), coarse(shape, c.levels + 1);
+    const VertexTransform stencils(fine, c.plain, LiftingIntegrals::kFinest,
+                                   StencilLayout::kShared);
+    const auto phi = scaling_integrals(stencils, c.numerator);
+    for (LiftingIntegrals rule : {LiftingIntegrals::kLocalRefined, LiftingIntegrals::kLocal}) {
+      const bool refined = rule == LiftingIntegrals::kLocalRefined;
+      const VertexTransform weights(coarse, c.lifted, rule);
+      WaveletIntegrals mass(stencils, &weights);
+      double worst = 0;
+      for (int level = 0; level <= (refined ? c.levels : 2); ++level) {
+        const PredictionStencil& p = stencils.prediction(level);
+        for (size_t i = 0; i < p.count; ++i) {
+          const size_t m = p.first_vertex + i;
+          const double integral = phi[level + 1][m] -
+                                  weights.lift_v1(level)[i] * phi[level][p.site[0][i]] -
+                                  weights.lift_v2(level)[i] * phi[level][p.site[1][i]];
+          const double share = std::abs(integral) / mass.of(level, m, level + 3).mass;
+          worst = std::max(worst, share);
+          if (refined) {
+            ASSERT_LT(share, 0.01) << basis_name(c.lifted) << " level " << level << " vertex " << m;
+          }
+        }
+      }
+      if (!refined) {
+        EXPECT_GT(worst, c.local) << basis_name(c.lifted);
+      }
+    }
+  }
+}
+
 TEST(VertexTransform, HemisphereBoundaryStencilsUseOnlyExistingVertices) {
   const GeodesicForest forest(ShapeKind::kHemisphere, 4);
   for (Basis b : {Basis::kQuadratic, Basis::kButterfly}) {

@@ -57,10 +57,17 @@ enum class LiftingIntegrals : uint8_t {
   // the areas of the level's faces around the vertex. Local: any client computes it from the
   // triangle ids around a vertex, whatever else it holds.
   kLocal,
+  // The local rule refined (lifting_integrals.h): I_{j,k} by the refinement relation over the
+  // virtual vertices of a few levels below j (Linear 0, Butterfly 1, Quadratic 3; the coarse
+  // levels down to level 6), from the one-point rule there, extrapolated (Richardson) in that
+  // depth. Local as kLocal is, and its wavelets' integrals vanish to 1 % or better (docs/core.md).
+  kLocalRefined,
 };
-// "finest", "local".
+// "finest", "local", "local-refined".
 std::string_view lifting_integrals_name(LiftingIntegrals r);
 std::optional<LiftingIntegrals> parse_lifting_integrals(std::string_view name);
+// The rules a forest file records (docs/format.md, version 2): kFinest and kLocal. kLocalRefined
+// is not among them until the format records it.
 std::span<const LiftingIntegrals> all_lifting_integrals();
 
 }  // namespace spherelet

@@ -22,7 +22,8 @@
 // s_{j,u,m} gamma_{j,m} of the new vertices m on its edges (SynthesisI); a new vertex m gets
 // gamma_{j,m} plus its prediction (SynthesisII). The lifting weights come from the source when it
 // holds them (the paper's rule needs the whole forest), otherwise from the local rule's integrals
-// of the rings of ids around each vertex (id_geometry.h). Geometry comes from IdGeometryCache,
+// of the rings of ids around each vertex (id_geometry.h), or the refined local rule's from ids a
+// few levels below it (lifting_integrals.h). Geometry comes from IdGeometryCache,
 // bit-identical to the dense forest's, so the walker agrees with the dense transform to rounding.
 //
 // Face bases (section 3.6) are walked on a dense forest: the path of triangles from the root down,
@@ -57,7 +58,8 @@ class CoefficientSource {
   virtual std::array<double, 3> face_gammas(TriangleId face) const;
   // The lifted vertex bases' weights {s_{j,v1,m}, s_{j,v2,m}} of that same vertex m (v1, v2 the
   // corners (edge + 1) % 3 and (edge + 2) % 3 of `owner`), when the source holds them; nullopt
-  // (the default) lets the walker take them by the local rule from ids (basis.h's kLocal).
+  // (the default) lets the walker take them by the local rules from ids (basis.h's kLocal and
+  // kLocalRefined).
   virtual std::optional<std::array<double, 2>> lifting_weights(TriangleId owner, int edge) const;
 };
 

@@ -29,7 +29,9 @@ struct SparseQuadrature {
   //     near coarse vertices: for tests and small levels.
   // For the lifted vertex bases with lifting == kLocal, `level` does not matter: I_{j,k} is the
   // one-point rule at level j, computed from the ids around the vertex whether or not those faces
-  // are present, so the weights equal the dense transform's with kLocal on any forest.
+  // are present, so the weights equal the dense transform's with kLocal on any forest. The same
+  // holds for kLocalRefined (lifting_integrals.h), whose I_{j,k} come from ids a few levels
+  // below j.
   int level = -1;
   LiftingIntegrals lifting = LiftingIntegrals::kFinest;
 };
@@ -44,7 +46,8 @@ struct SparseQuadrature {
 //   hold lambda_0, child m = 1..3 of a subdivided face holds gamma_{j,m} (section 3.6 stores them
 //   "with the children") and every central child holds 0.
 // Given the same filters (SparseQuadrature{L}, or for the vertex bases SparseQuadrature{.lifting =
-// kLocal} against the dense transform with kLocal), synthesis gives the values of the dense
+// kLocal} against the dense transform with kLocal, and likewise kLocalRefined), synthesis gives
+// the values of the dense
 // synthesis at level L of the same coefficients with every absent one zero, and analysis inverts
 // it.
 class SparseTransform {
@@ -59,8 +62,8 @@ class SparseTransform {
   // new vertex is numbered after every old one, so each level's lists are extended in place:
   // - vertex bases: only the new vertices' stencils are made (an old vertex's sites were present
   //   when it was made, section 4.1, and do not move);
-  // - lifted vertex bases with the local rule: only the new vertices' weights, since I_{j,k}
-  //   comes from ids alone (section 3.5's one-point rule at level j), so no old weight changes;
+  // - lifted vertex bases with the local rules (kLocal, kLocalRefined): only the new vertices'
+  //   weights, since I_{j,k} comes from ids alone, so no old weight changes;
   //   with the paper's rule (integrals at the finest present level) every weight is made again;
   // - face bases: everything is made again (areas of refined leaves change).
   // Throws as the constructor does (a quadrature level now below the forest's).
@@ -111,6 +114,7 @@ class SparseTransform {
   void build_lifting_at_level(int stop);
   void build_lifting_locally();
   void build_lifting_by_local_rule(const std::vector<size_t>& from);
+  void build_lifting_by_refined_rule(const std::vector<size_t>& from);
   void build_face(SparseQuadrature q);
   std::vector<std::array<double, 3>> face_quadrature(
       const std::vector<std::vector<uint32_t>>& by_level, SparseQuadrature q);

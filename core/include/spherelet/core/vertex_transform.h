@@ -9,7 +9,8 @@
 //   SynthesisI/II:  the same steps undone in reverse order,
 //
 // with s_{j,k,m} = I_{j+1,m} / (2 I_{j,k}) and I_{j,k} the integral of phi_{j,k} (section 3.5),
-// taken by the paper's rule (LiftingIntegrals::kFinest) or the local one (kLocal, basis.h).
+// taken by the paper's rule (LiftingIntegrals::kFinest), the local one (kLocal, basis.h) or the
+// refined local one (kLocalRefined, lifting_integrals.h).
 
 #include <array>
 #include <cstdint>
@@ -54,6 +55,8 @@ class VertexTransform final : public WaveletTransform {
 
   // The stencil predicting the vertices new at level j+1.
   const PredictionStencil& prediction(int j) const { return prediction_[j]; }
+  // prediction(j) for every j < forest().level().
+  std::span<const PredictionStencil> predictions() const { return prediction_; }
   // The primal lifting weights s_{j,v1,m} and s_{j,v2,m} of the vertices new at level j+1, in
   // stencil order; empty for the unlifted bases.
   std::span<const double> lift_v1(int j) const {
@@ -72,6 +75,7 @@ class VertexTransform final : public WaveletTransform {
   void build_prediction(int j, StencilLayout layout);
   void build_lifting_finest();
   void build_lifting_local();
+  void build_lifting_refined();
   void predict(std::span<double> c, int j, double sign) const;
   void update(std::span<double> c, int j, double sign) const;
 
