@@ -33,3 +33,8 @@ foreach(probe structured_probe update_probe)
   target_link_libraries(spherelet_${probe} PRIVATE spherelet::core spherelet_warnings)
   target_compile_options(spherelet_${probe} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-falign-loops=64>)
 endforeach()
+
+# Issue 16's measurement: how nearly each lifting rule's wavelet integrals vanish, level by level,
+# measured on finer levels than the rules' own quadrature (docs/core.md, "The lifting rules").
+add_executable(spherelet_lifting_integrals_bench lifting_integrals_bench.cpp)
+target_link_libraries(spherelet_lifting_integrals_bench PRIVATE spherelet::core spherelet_warnings)
