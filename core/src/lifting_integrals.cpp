@@ -422,7 +422,7 @@ struct RefinedIntegrals::Impl {
         fold_bits(bits),
         folds(size_t{1} << bits),
         estimates(size_t{1} << (bits - 2)),
-        reverses(size_t{1} << (bits - 5)),
+        reverses(size_t{1} << (bits - 8)),
         predictions(size_t{1} << (bits - 3)) {}
 
   struct FoldEntry {

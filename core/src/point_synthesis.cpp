@@ -69,7 +69,7 @@ IntegralCache& integrals(const BaseShape& shape) {
 }
 
 // I_{j,v} by the refined local rule (lifting_integrals.h), one engine per thread, shape and
-// predictor, made on first use; it memoises in caches of fixed size (about 4 MB).
+// predictor, made on first use; it memoises in caches of fixed size (5.3 MB).
 RefinedIntegrals& refined_integrals(const BaseShape& shape, Predictor kind) {
   thread_local std::array<std::array<std::unique_ptr<RefinedIntegrals>, 4>, 4> engine;
   auto& e = engine[static_cast<size_t>(shape.kind)][static_cast<size_t>(kind)];

@@ -453,7 +453,7 @@ void SparseTransform::build_lifting_by_local_rule(const std::vector<size_t>& fro
 // the vertices from[j].. of each level j, as the local rule.
 void SparseTransform::build_lifting_by_refined_rule(const std::vector<size_t>& from) {
   const SparseForest& f = *forest_;
-  RefinedIntegrals integrals(f.shape(), predictor(basis_), 18);
+  RefinedIntegrals integrals(f.shape(), predictor(basis_), 16);
   std::vector<double> coarse(f.vertex_count(), 0.0);
   std::vector<int8_t> stamp(f.vertex_count(), -1);
   auto integral = [&](uint32_t v, Corner corner, int j) {
