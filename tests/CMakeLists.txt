@@ -32,12 +32,15 @@ target_link_libraries(spherelet_ingest_tests PRIVATE spherelet::ingest GDAL::GDA
                                                      GTest::gtest_main spherelet_warnings)
 gtest_discover_tests(spherelet_ingest_tests DISCOVERY_TIMEOUT 60)
 
-# tests/experiments/foo_test.cpp tests experiments/include/spherelet/experiments/foo.h.
+# tests/experiments/foo_test.cpp tests experiments/include/spherelet/experiments/foo.h;
+# experiment_command_test.cpp runs `spherelet experiment` (cli/experiment.cpp) itself.
 file(GLOB SPHERELET_EXPERIMENT_TESTS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/experiments/*_test.cpp)
 add_executable(spherelet_experiment_tests ${SPHERELET_EXPERIMENT_TESTS})
 target_link_libraries(spherelet_experiment_tests PRIVATE spherelet::experiments GTest::gtest
                                                          GTest::gtest_main spherelet_warnings)
+add_dependencies(spherelet_experiment_tests spherelet)
+target_compile_definitions(spherelet_experiment_tests PRIVATE SPHERELET_CLI="$<TARGET_FILE:spherelet>")
 gtest_discover_tests(spherelet_experiment_tests DISCOVERY_TIMEOUT 60)
 
 # tests/server/: the HTTP server, unit and integration (the real server on loopback).
@@ -49,8 +52,12 @@ add_subdirectory(docker)
 # tests/web-client/: the web client's synthesis core (web-client/wasm/), native; then the Node
 # test (web-client/tests/synthesis/) that checks the WebAssembly build of the same core against the native
 # tool on a real server's region stream.
-add_executable(spherelet_client_tests web-client/client_core_test.cpp)
-target_link_libraries(spherelet_client_tests PRIVATE spherelet::client spherelet::store GTest::gtest
+# web-client/source_promise_test.cpp: the promise against the source end to end (a raster read by
+# GDAL, the service's regions, what the client core draws).
+add_executable(spherelet_client_tests web-client/client_core_test.cpp
+                                      web-client/source_promise_test.cpp)
+target_link_libraries(spherelet_client_tests PRIVATE spherelet::client spherelet::service
+                                                     spherelet::ingest GDAL::GDAL GTest::gtest
                                                      GTest::gtest_main spherelet_warnings)
 gtest_discover_tests(spherelet_client_tests DISCOVERY_TIMEOUT 60)
 if(SPHERELET_CLIENT_WASM)

@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace spherelet::experiments {
 namespace {
@@ -236,6 +239,71 @@ TEST(Brdf, PicturesShowTheLobeAtTheMirrorDirection) {
   }
   EXPECT_GT(r.pictures[1].point.coefficients, r.pictures[0].point.coefficients);
   EXPECT_LT(r.pictures[1].point.error.relative_l1, r.pictures[0].point.error.relative_l1);
+}
+
+// The regions split the lifted Butterfly's points: their errors add up to the point's relative
+// l1, their wavelets and the roots to its count, and the point is the curve's at that threshold.
+TEST(Brdf, RegionsSplitTheLiftedButterflysErrorAndCoefficients) {
+  const BrdfResult& r = small_experiment();
+  const auto curves = curves_of(r);
+  const auto& lifted = curves.at(Basis::kLiftedButterfly);
+  ASSERT_EQ(r.regions.size(), 4u);  // 2^-3, 2^-6, 2^-9, 2^-12
+  for (const auto& row : r.regions) {
+    const CurvePoint& on_curve = lifted[static_cast<size_t>(row.point.exponent)];
+    EXPECT_EQ(row.point.coefficients, on_curve.coefficients) << row.point.exponent;
+    EXPECT_DOUBLE_EQ(row.point.error.relative_l1, on_curve.error.relative_l1);
+    double l1 = 0;
+    size_t wavelets = row.roots;
+    for (const auto& part : row.part) l1 += part.relative_l1, wavelets += part.wavelets;
+    EXPECT_NEAR(l1, row.point.error.relative_l1, 1e-12) << row.point.exponent;
+    EXPECT_EQ(wavelets, row.point.coefficients) << row.point.exponent;
+    EXPECT_EQ(row.roots, 5u);  // the hemisphere's base vertices: the pole and four on the equator
+  }
+}
+
+// Figure 13 as the paper made it: the deep-refinement oracle to the expansion's level follows the
+// dense lifted Butterfly curve (within 0.8-1.25 of its count for 20 % and 10 % error), keeps no
+// more coefficients than its forest has vertices, and visits every triangle at every threshold.
+TEST(Brdf, DeepRefinementFollowsTheDenseLiftedButterfly) {
+  BrdfOptions o;
+  o.level = 5;
+  o.max_exponent = 10;
+  o.bases = {Basis::kLiftedButterfly};
+  o.picture_exponents = {};
+  o.region_exponents = {};
+  o.picture_width = 8;
+  o.deep_refinement = true;
+  o.deep_max_exponent = 10;
+  const BrdfResult r = run_brdf(o);
+  ASSERT_EQ(r.deep.size(), 11u);
+  std::vector<CurvePoint> deep;
+  for (const auto& d : r.deep) {
+    EXPECT_LE(d.point.coefficients, d.vertices) << d.point.exponent;
+    EXPECT_EQ(d.stats.visited, r.deep.front().stats.visited) << d.point.exponent;
+    deep.push_back(d.point);
+  }
+  for (double e : {0.2, 0.1}) {
+    const double dense = coefficients_for_error(r.points, e),
+                 oracle = coefficients_for_error(deep, e);
+    ASSERT_GT(dense, 0) << e;
+    ASSERT_GT(oracle, 0) << e;
+    EXPECT_LT(oracle, 1.25 * dense) << e;
+    EXPECT_GT(oracle, 0.8 * dense) << e;
+  }
+  const std::string csv = brdf_deep_refinement_csv(r, o);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 11 + 11);
+  EXPECT_NE(csv.find("lifted-butterfly oracle to level 5 (lifting depth 2),lifted-butterfly,3,"),
+            std::string::npos);
+  EXPECT_NE(csv.find("lifted-butterfly dense to level 5 from level-6 samples,lifted-butterfly,3,"),
+            std::string::npos);
+  // Every line has the header's fields: no name carries a comma.
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  const auto fields = std::count(line.begin(), line.end(), ',');
+  while (std::getline(lines, line)) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), fields) << line;
+  }
 }
 
 TEST(Brdf, RefusesAGrazingIncidenceWithOneClearError) {

@@ -25,6 +25,7 @@
 
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_sampler.h"
+#include "spherelet/ingest/raster_samples.h"
 #include "spherelet/server/server.h"
 #include "spherelet/service/forest_service.h"
 #include "spherelet/store/forest_builder.h"
@@ -38,6 +39,7 @@ using tcp = net::ip::tcp;
 
 inline constexpr const char* kEtopo60 = "NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE";
 inline constexpr int kLevel = 7;
+inline constexpr unsigned kHttp11 = 11;  // HTTP/1.1 in Beast's numbering (10 * major + minor)
 
 // A folder under /tmp, removed at exit.
 class TempDir {
@@ -58,8 +60,8 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-// The test forest: built at the first call, shared by every test of the binary.
-inline const std::shared_ptr<const ForestService>& test_forest() {
+// The test forest, served: built and opened at the first call, shared by every test of the binary.
+inline const std::shared_ptr<const ForestService>& test_service() {
   static TempDir dir;
   static const std::shared_ptr<const ForestService> service = [] {
     std::string error;
@@ -72,7 +74,8 @@ inline const std::shared_ptr<const ForestService>& test_forest() {
     o.quantum = 0.5;
     o.source = raster->description;
     const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
-    const BuiltForest built = build_forest(o, f);
+    const ingest::RasterSamples samples(*raster);  // the bounds hold against these
+    const BuiltForest built = build_forest(o, f, {}, &samples);
     const std::string path = (dir.path() / "etopo60.forest").string();
     if (!write_forest(path, built.header, built.patches, &error)) throw std::runtime_error(error);
     std::shared_ptr<const ForestService> s = ForestService::open(path, &error);
@@ -98,7 +101,7 @@ inline ServerOptions test_options() {
 class RunningServer {
  public:
   explicit RunningServer(ServerOptions options = test_options())
-      : server_(std::make_unique<Server>(test_forest(), options)) {
+      : server_(std::make_unique<Server>(test_service(), options)) {
     server_->start();
   }
   ~RunningServer() {
@@ -144,7 +147,7 @@ class Client {
   }
   void send(http::verb method, const std::string& target,
             const std::map<std::string, std::string>& headers = {}) {
-    http::request<http::string_body> req{method, target, 11};
+    http::request<http::string_body> req{method, target, kHttp11};
     req.set(http::field::host, "127.0.0.1");
     for (const auto& [k, v] : headers) req.set(k, v);
     stream_.expires_after(std::chrono::seconds(10));

@@ -1,5 +1,6 @@
 // The page: a three.js globe drawn from the meshes the worker posts, the controls, the panel.
-// The view is kept in the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..) so it can be shared.
+// The view is kept in the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..[&shade=0]) so it can
+// be shared.
 
 import * as THREE from 'three';
 import { GlobeControls, readHashText } from './controls.js';
@@ -8,8 +9,8 @@ import {
   deepestVisibleLevel,
   toUnitVector,
   visibleRegion,
-  maxErrorFor,
 } from './geo.js';
+import { viewMaxError } from './forest.js';
 import { Panel } from './panel.js';
 import { globeMaterial } from './material.js';
 import './style.css';
@@ -38,7 +39,7 @@ const panel = new Panel(document.getElementById('panel'));
 // Started by boot.js before three.js was even parsed, so the core and the first stream load
 // while the renderer starts.
 const worker = window.sphereletWorker;
-const settings = { tolerance: 2, exaggeration: 10 };
+const settings = { tolerance: 2, exaggeration: 10, shading: true };
 const app = { firstGlobeMs: null, meshes: 0, stats: {}, info: null, errors: [], picks: [], viewSeq: 0 };
 app.marks = marks;
 let drawn = null; // the mesh on screen: positions and per-vertex levels
@@ -76,15 +77,10 @@ function placeCamera() {
   camera.lookAt(0, 0, 0);
   camera.updateProjectionMatrix();
   camera.updateMatrixWorld();
-  // Light from over the viewer's left shoulder, so relief reads the same wherever one looks.
-  const right = new THREE.Vector3().setFromMatrixColumn(camera.matrixWorld, 0);
-  const up = new THREE.Vector3().setFromMatrixColumn(camera.matrixWorld, 1);
-  const toward = camera.position.clone().normalize();
-  material.uniforms.lightDirection.value
-    .copy(toward)
-    .addScaledVector(right, -0.6)
-    .addScaledVector(up, 0.8)
-    .normalize();
+  // The hillshade's light is in each point's own frame (shaders.js); the camera's side of the
+  // globe sets only the limb's darkening.
+  material.uniforms.eye.value.copy(camera.position);
+  material.uniforms.shading.value = settings.shading ? 1 : 0;
   requestRender();
 }
 
@@ -111,14 +107,15 @@ function sendView() {
   const region = visibleRegion(eye, rayDir, project);
   if (!region) return;
   askGround();
-  const { maxError, metresPerPixel } = maxErrorFor({
+  // Pixels x tolerance / exaggeration, never below the forest's tolerance T (forest.js): no
+  // level is capped here, the server brings whatever levels (to max_level) that max_error needs.
+  const { maxError, metresPerPixel } = viewMaxError(app.info, {
     // The nearest point of the sphere, but no nearer than the relief under the camera.
     nearest: Math.max(controls.view.altitude, region.nearest - Math.max(lift(), 0)),
     fovY: controls.fovY,
     heightPx: canvas.clientHeight,
-    tolerance: settings.tolerance,
+    tolerancePx: settings.tolerance,
     exaggeration: settings.exaggeration,
-    floor: Number(app.info.min_max_error) || 0,
   });
   app.view = { box: region.box, maxError, metresPerPixel, ...controls.view };
   panel.setView(app.view);
@@ -272,9 +269,14 @@ new ResizeObserver(resize).observe(canvas);
 
 // Settings and the view from the hash; the panel's sliders write them back.
 function readHash() {
-  const { tolerance, exaggeration, ...view } = readHashText(location.hash);
+  const { tolerance, exaggeration, shading, ...view } = readHashText(location.hash);
   if (tolerance !== undefined) settings.tolerance = tolerance;
-  if (exaggeration !== undefined) settings.exaggeration = exaggeration;
+  if (exaggeration !== undefined && exaggeration !== settings.exaggeration) {
+    settings.exaggeration = exaggeration;
+    // The worker lifts the mesh by it (and the normals follow): a new hash's exaggeration too.
+    worker.postMessage({ type: 'exaggeration', value: settings.exaggeration });
+  }
+  if (shading !== undefined) settings.shading = shading;
   panel.setSettings(settings);
   controls.setView(view);
 }
@@ -284,7 +286,7 @@ function writeHash() {
   if (writing) return;
   const { lat, lon, altitude } = controls.view;
   const hash = `#lat=${lat.toFixed(4)}&lon=${lon.toFixed(4)}&alt=${altitude.toPrecision(4)}` +
-    `&tol=${settings.tolerance}&exag=${settings.exaggeration}`;
+    `&tol=${settings.tolerance}&exag=${settings.exaggeration}${settings.shading ? '' : '&shade=0'}`;
   writing = true;
   history.replaceState(null, '', hash);
   writing = false;
@@ -293,11 +295,12 @@ window.addEventListener('hashchange', readHash);
 
 panel.onSettings((s) => {
   const exaggerationChanged = s.exaggeration !== settings.exaggeration;
+  const shadingChanged = s.shading !== settings.shading;
   Object.assign(settings, s);
   if (exaggerationChanged) {
     worker.postMessage({ type: 'exaggeration', value: settings.exaggeration });
-    placeCamera();
   }
+  if (exaggerationChanged || shadingChanged) placeCamera();
   writeHash();
   scheduleView();
 });

@@ -5,6 +5,9 @@
 // the JSON bodies (protobuf's canonical JSON mapping with the proto field names; errors as
 // {"error":{"code":"...","message":"..."}}).
 
+#include <google/protobuf/message_lite.h>
+
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -17,20 +20,31 @@ namespace spherelet::server {
 
 // The Patch message of one stored patch: its coefficient bytes and bound codes copied verbatim.
 spherelet::v1::Patch to_proto(const PatchView& patch, double quantum);
+// The Patch message of patch `id` of `service`, with the forest's quantum; nullopt if `id` is not
+// a patch triangle. Both encodings of /v1/patch (protobuf through patch_body.h, JSON) start here.
+std::optional<spherelet::v1::Patch> patch_message(const ForestService& service, TriangleId id);
 
-// The Info message of a served forest (digest = ForestStore::digest()).
+// The Info message of a served forest (digest = ForestService::digest()).
 spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
                               const std::string& digest);
 
-// Appends the message's size as a base-128 varint and then its bytes: one record of the region
-// stream (protobuf's standard length-delimited framing).
+// Appends one record of the region stream: a message already serialized (`message_bytes`, as the
+// patch cache holds it) behind its size as a varint, protobuf's length-delimited framing: the
+// bytes util::SerializeDelimitedToZeroCopyStream writes for the message itself (and Java's
+// writeDelimitedTo), without serializing it again. REQUIRES: message_bytes.size() <= INT_MAX.
 void append_delimited(std::string_view message_bytes, std::string& out);
-// Reads one record from the front of `stream`: false (stream untouched) when it holds no whole
-// record; on true, `record` views its bytes and `stream` starts after it. For tests and clients.
-bool read_delimited(std::string_view& stream, std::string_view& record);
+// Parses one record from the front of `stream` into `message` (cleared first), with protobuf's
+// util::ParseDelimitedFromZeroCopyStream: on true `stream` starts after the record; false, with
+// `stream` untouched and `message` unspecified, when the front of `stream` is not one whole record
+// whose bytes parse as `message`. For tests and clients.
+bool read_delimited(std::string_view& stream, google::protobuf::MessageLite& message);
 
 // The canonical JSON mapping of `message`, field names as in the .proto, defaults included.
 std::string to_json(const google::protobuf::Message& message);
+
+// A bound in a header field (X-Spherelet-Bound): the shortest text that reads back as the same
+// double.
+std::string format_bound(double bound);
 
 // {"error":{"code":"...","message":"..."}}
 std::string error_json(std::string_view code, std::string_view message);
