@@ -21,8 +21,9 @@ constexpr std::array<std::string_view, 9> kNames = {
 constexpr std::array kLiftingIntegrals = {LiftingIntegrals::kFinest, LiftingIntegrals::kLocal,
                                           LiftingIntegrals::kLocalRefined};
 constexpr std::array<std::string_view, 3> kLiftingNames = {"finest", "local", "local-refined"};
-// The rules a forest file records (basis.h).
-constexpr size_t kRecordedLiftingIntegrals = 2;
+// The rules a forest file records (basis.h): all three since format version 3 records
+// kLocalRefined (docs/format.md).
+constexpr size_t kRecordedLiftingIntegrals = 3;
 
 }  // namespace
 

@@ -45,6 +45,12 @@ uint32_t crc(std::span<const uint8_t> b) {
   return static_cast<uint32_t>(c);
 }
 
+// The last rule a version records (docs/format.md): version 2 knew finest and local, version 3
+// adds local-refined; a version-2 file with byte 2 is damaged, not new.
+LiftingIntegrals max_lifting(uint32_t version) {
+  return version >= 3 ? LiftingIntegrals::kLocalRefined : LiftingIntegrals::kLocal;
+}
+
 std::vector<uint8_t> encode_header(const ForestHeader& h) {
   ByteWriter w;
   w.u8(static_cast<uint8_t>(h.shape));
@@ -103,7 +109,7 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
     why = "its shape is unknown";
   else if (basis > static_cast<uint8_t>(Basis::kLiftedBioHaar))
     why = "its basis is unknown";
-  else if (lifting > static_cast<uint8_t>(LiftingIntegrals::kLocal))
+  else if (lifting > static_cast<uint8_t>(max_lifting(version)))
     why = "its lifting rule is unknown";
   else if (level < 1 || level > 16 || band < 1 || band > level)
     why = "its levels are invalid";
@@ -215,10 +221,12 @@ double decode_bound(uint8_t code) {
 bool write_forest(const std::string& path, const ForestHeader& header, const ForestPatches& patches,
                   std::string* error) {
   if (header.version < 1 || header.version > ForestHeader::kVersion ||
-      (header.version == 1 && header.lifting != LiftingIntegrals::kFinest)) {
+      (header.version == 1 && header.lifting != LiftingIntegrals::kFinest) ||
+      (header.version >= 2 && header.lifting > max_lifting(header.version))) {
     return fail(error, "format version " + std::to_string(header.version) +
                            " cannot record this forest (version 1 holds the finest lifting rule "
-                           "only; this spherelet writes versions 1 to " +
+                           "only, version 2 finest and local, version 3 local-refined too; this "
+                           "spherelet writes versions 1 to " +
                            std::to_string(ForestHeader::kVersion) + ")");
   }
   const std::vector<uint8_t> head = encode_header(header);

@@ -31,7 +31,7 @@ TEST(Basis, FamiliesAndLifting) {
 }
 
 TEST(Basis, LiftingIntegralRulesHaveNamesAndUnknownOnesAreRefused) {
-  EXPECT_EQ(all_lifting_integrals().size(), 2u);
+  EXPECT_EQ(all_lifting_integrals().size(), 3u);
   for (LiftingIntegrals r : all_lifting_integrals()) {
     EXPECT_EQ(parse_lifting_integrals(lifting_integrals_name(r)), r);
   }
@@ -41,13 +41,17 @@ TEST(Basis, LiftingIntegralRulesHaveNamesAndUnknownOnesAreRefused) {
   EXPECT_FALSE(parse_lifting_integrals(""));
 }
 
-// The refined local rule has its name, but is not yet among the rules a forest file records
-// (basis.h; docs/format.md's version 2 holds finest and local).
-TEST(Basis, TheRefinedLocalRuleIsNamedButNotRecordedByFilesYet) {
+// The refined local rule has its name and is the third rule a forest file records, after the two
+// of format version 2, in the order of the header's byte (docs/format.md, version 3).
+TEST(Basis, TheRefinedLocalRuleIsNamedAndRecordedThird) {
   EXPECT_EQ(lifting_integrals_name(LiftingIntegrals::kLocalRefined), "local-refined");
   EXPECT_EQ(parse_lifting_integrals("local-refined"), LiftingIntegrals::kLocalRefined);
   EXPECT_FALSE(parse_lifting_integrals("local-3"));
-  for (LiftingIntegrals r : all_lifting_integrals()) EXPECT_NE(r, LiftingIntegrals::kLocalRefined);
+  ASSERT_EQ(all_lifting_integrals().size(), 3u);
+  EXPECT_EQ(all_lifting_integrals()[0], LiftingIntegrals::kFinest);
+  EXPECT_EQ(all_lifting_integrals()[1], LiftingIntegrals::kLocal);
+  EXPECT_EQ(all_lifting_integrals()[2], LiftingIntegrals::kLocalRefined);
+  EXPECT_EQ(static_cast<int>(LiftingIntegrals::kLocalRefined), 2);  // the header's byte
 }
 
 }  // namespace

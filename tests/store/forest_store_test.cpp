@@ -212,6 +212,54 @@ TEST_F(ForestStoreFile, WriteFailsForAVersionThatCannotRecordTheRule) {
   EXPECT_EQ(bytes(), before);
 }
 
+// Version 2 records finest and local only: the refined rule's byte (2) is version 3's. Writing it
+// as version 2 fails, and a version-2 file carrying it is refused as unknown, not read as another
+// rule (docs/format.md, "Evolving").
+TEST_F(ForestStoreFile, VersionTwoCannotRecordTheRefinedRule) {
+  const std::vector<char> before = bytes();
+  ForestHeader h = built_.header;
+  h.version = 2;
+  h.lifting = LiftingIntegrals::kLocalRefined;
+  std::string error;
+  EXPECT_FALSE(write_forest(path_, h, built_.patches, &error));
+  EXPECT_NE(error.find("version 2"), std::string::npos) << error;
+  EXPECT_EQ(bytes(), before);
+
+  h.lifting = LiftingIntegrals::kLocal;
+  ASSERT_TRUE(write_forest(path_, h, built_.patches, &error)) << error;
+  std::vector<char> b = bytes();
+  // The header section follows the 92-byte preamble; its fifth byte is the rule.
+  constexpr size_t kRule = 92 + 4;
+  ASSERT_EQ(b[kRule], 1);
+  b[kRule] = 2;
+  // Its checksum (section table entry 0: kind at 16, CRC at 20, offset 24, size 32) and the
+  // table's (at 88), by the CRC-32 of zlib written out here, so only the rule is wrong.
+  const auto crc32 = [](const char* p, size_t n) {
+    uint32_t c = 0xFFFFFFFFu;
+    for (size_t i = 0; i < n; ++i) {
+      c ^= static_cast<uint8_t>(p[i]);
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+    }
+    return ~c;
+  };
+  const auto put = [&](size_t at, uint32_t v) {
+    for (int k = 0; k < 4; ++k) b[at + k] = static_cast<char>(v >> (8 * k));
+  };
+  uint64_t offset = 0, size = 0;
+  for (int k = 7; k >= 0; --k) {
+    offset = offset << 8 | static_cast<uint8_t>(b[24 + k]);
+    size = size << 8 | static_cast<uint8_t>(b[32 + k]);
+  }
+  ASSERT_EQ(offset, 92u);
+  put(20, crc32(b.data() + offset, size));
+  put(88, crc32(b.data(), 88));
+  overwrite(b);
+  EXPECT_NE(refusal().find("lifting rule is unknown"), std::string::npos) << refusal();
+  // The same byte in a version-3 file is the refined rule.
+  ASSERT_TRUE(write_forest(path_, built_.header, built_.patches, &error)) << error;
+  EXPECT_EQ(bytes()[kRule], 2);
+}
+
 TEST_F(ForestStoreFile, EachLiftingRuleIsReadBack) {
   for (LiftingIntegrals rule : all_lifting_integrals()) {
     ForestHeader h = built_.header;

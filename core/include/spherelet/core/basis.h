@@ -66,8 +66,8 @@ enum class LiftingIntegrals : uint8_t {
 // "finest", "local", "local-refined".
 std::string_view lifting_integrals_name(LiftingIntegrals r);
 std::optional<LiftingIntegrals> parse_lifting_integrals(std::string_view name);
-// The rules a forest file records (docs/format.md, version 2): kFinest and kLocal. kLocalRefined
-// is not among them until the format records it.
+// The rules a forest file records (docs/format.md): kFinest and kLocal from version 2,
+// kLocalRefined from version 3.
 std::span<const LiftingIntegrals> all_lifting_integrals();
 
 }  // namespace spherelet

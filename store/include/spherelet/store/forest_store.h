@@ -32,7 +32,8 @@ struct ErrorSummary {
 
 struct ForestHeader {
   // 3: bounds against the source raster (source_bound.h), the tolerance, and each patch's bound
-  // once applied in its index entry. 2: the header records the lifting rule. Version 1 files are
+  // once applied in its index entry, and the lifting rule's third value, kLocalRefined (a version-2
+  // file holds kFinest or kLocal only). 2: the header records the lifting rule. Version 1 files are
   // read as kFinest, the rule every spherelet used before the choice existed (docs/format.md,
   // "Evolving"). Versions 1 and 2 are still read and written (their bounds are against the
   // representation itself).
