@@ -26,7 +26,7 @@ constexpr const char* kEtopo5 = "NETCDF:\"/usr/share/ferret-vis/data/etopo5.cdf\
 struct BuildCommand {
   std::string input = kEtopo5;
   std::string output;
-  std::string shape = "icosahedron", basis = "lifted-butterfly", lifting = "local";
+  std::string shape = "icosahedron", basis = "lifted-butterfly", lifting = "local-refined";
   int level = 10, band = 3;
   double quantum = 1;
   bool timings = false;
@@ -183,10 +183,12 @@ void add_build_command(CLI::App& app) {
                              "butterfly", "lifted-butterfly"}))
       ->capture_default_str();
   cmd->add_option("--lifting", o->lifting,
-                  "Lifted bases' integrals I_{j,k} (section 3.5): local (the one-point rule at "
-                  "each level, which sparse clients compute from triangle ids) or finest (the "
+                  "Lifted bases' integrals I_{j,k} (section 3.5): local-refined (from a few "
+                  "levels below each level, which sparse clients compute from triangle ids; the "
+                  "wavelets' integrals vanish to 1 %), local (the one-point rule at each level: "
+                  "cheaper, but lifted Quadratic's integrals stay up to 79 %) or finest (the "
                   "paper's, coarsened from level L)")
-      ->check(CLI::IsMember({"local", "finest"}))
+      ->check(CLI::IsMember({"local-refined", "local", "finest"}))
       ->capture_default_str();
   cmd->add_option("--level", o->level, "Finest level")
       ->check(CLI::Range(1, 11))

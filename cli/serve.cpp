@@ -60,8 +60,8 @@ void run_serve(const ServeCommand& o) {
     std::fprintf(
         stderr,
         "spherelet: %s records the finest lifting rule: /v1/elevation uses dense tables "
-        "(4^level entries: 1.4 GB resident at level 10); `spherelet build --lifting local` "
-        "makes a forest served from the file alone\n",
+        "(4^level entries: 1.4 GB resident at level 10); `spherelet build` (its default "
+        "--lifting local-refined, or local) makes a forest served from the file alone\n",
         path.c_str());
   }
   server::ServerOptions options;

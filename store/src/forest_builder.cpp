@@ -121,6 +121,19 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
     throw std::invalid_argument("format version must lie in 2.." +
                                 std::to_string(ForestHeader::kVersion));
   }
+  if (o.format_version < 3 && o.lifting == LiftingIntegrals::kLocalRefined) {
+    throw std::invalid_argument("format version 2 records the finest and local lifting rules only");
+  }
+  // The refined rule folds lifted Quadratic's integrals from 3 levels below each level
+  // (lifting_integrals.h); past a level-9 temporary forest that runs on ids: minutes at level 7,
+  // hours at 10 (docs/core.md). Refused rather than left to run.
+  if (o.basis == Basis::kLiftedQuadratic && o.lifting == LiftingIntegrals::kLocalRefined &&
+      o.level > kRefinedLiftedQuadraticLevels) {
+    throw std::invalid_argument(
+        "lifted Quadratic with the local-refined lifting rule is built to level " +
+        std::to_string(kRefinedLiftedQuadraticLevels) +
+        " at most (its integrals need 3 levels more); use --lifting local, or a lower level");
+  }
   BuiltForest b;
   tell(progress, "subdividing");
   b.forest = std::make_unique<GeodesicForest>(o.shape, o.level);

@@ -117,7 +117,9 @@ double StoreGammas::base_lambda(uint32_t k) const {
 // --- StoreSynthesis ----------------------------------------------------------------------------
 
 bool StoreSynthesis::supports(Basis basis, LiftingIntegrals lifting) {
-  return is_vertex_basis(basis) && (!is_lifted(basis) || lifting == LiftingIntegrals::kLocal);
+  // Both local rules take their integrals from triangle ids alone (basis.h); the paper's needs the
+  // whole forest down to level L (section 3.5).
+  return is_vertex_basis(basis) && (!is_lifted(basis) || lifting != LiftingIntegrals::kFinest);
 }
 
 namespace {
@@ -126,7 +128,7 @@ PointSynthesis walker_of(const ForestStore& store) {
   const ForestHeader& h = store.header();
   if (!StoreSynthesis::supports(h.basis, h.lifting)) {
     throw std::invalid_argument(
-        "store synthesis serves the vertex bases, lifted ones with the local rule, not " +
+        "store synthesis serves the vertex bases, lifted ones with a local rule, not " +
         std::string(basis_name(h.basis)) + " with the " +
         std::string(lifting_integrals_name(h.lifting)) + " rule");
   }

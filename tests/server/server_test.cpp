@@ -103,7 +103,7 @@ TEST(ServerTest, InfoDescribesTheForestAsJsonInTheSchemaMapping) {
   EXPECT_EQ(info["forest_version"], test_service()->digest());
   EXPECT_EQ(info["shape"], "icosahedron");
   EXPECT_EQ(info["basis"], "lifted-butterfly");
-  EXPECT_EQ(info["lifting_integrals"], "local");  // what build_forest writes by default
+  EXPECT_EQ(info["lifting_integrals"], "local-refined");  // what build_forest writes by default
   EXPECT_EQ(info["level"], kLevel);
   EXPECT_EQ(info["units"], "m");
   EXPECT_EQ(info["patch_levels"], json(test_service()->patch_levels()));
@@ -351,7 +351,7 @@ TEST(ServerTest, ElevationOfALiftedForestIsTheDrawnDenseSynthesisOfItsFile) {
   const ForestService& service = *test_service();
   const ForestHeader& h = service.header();
   ASSERT_EQ(h.basis, Basis::kLiftedButterfly);
-  ASSERT_EQ(h.lifting, LiftingIntegrals::kLocal);
+  ASSERT_EQ(h.lifting, LiftingIntegrals::kLocalRefined);
   ASSERT_TRUE(service.sparse_elevation());
   ASSERT_TRUE(h.bounds_against_source());
   const GeodesicForest forest(h.shape, h.level);

@@ -71,6 +71,7 @@ Fixture& fixture(Basis basis, ShapeKind shape = ShapeKind::kIcosahedron,
   o.band = 2;
   o.quantum = 0.25;
   o.format_version = version;
+  if (version < 3) o.lifting = LiftingIntegrals::kLocal;  // what version 2 files were built with
   const GridSamples samples;
   const BuiltForest built = build_forest(o, relief, {}, version >= 3 ? &samples : nullptr);
   f.path = (fs::temp_directory_path() /
@@ -135,6 +136,7 @@ TEST(ForestService, AFileWithTheEarlierMagnitudeBoundsMeetsTheBoundAndSendsMore)
   o.band = 2;
   o.quantum = 0.25;
   o.format_version = 2;
+  o.lifting = LiftingIntegrals::kLocal;  // version 2 records finest and local only
   BuiltForest built = build_forest(o, relief);
   FlatVector<double> c;
   std::string error;
@@ -452,10 +454,10 @@ TEST_P(ForestServiceBases, RegionWalkGivesOneLevelPerStep) {
   }
 }
 
-// The fixtures are built with the local lifting rule (BuildOptions' default), so every vertex
-// basis, lifted or not, is synthesised from the store alone.
+// The fixtures are built with the refined local lifting rule (BuildOptions' default), so every
+// vertex basis, lifted or not, is synthesised from the store alone.
 TEST_P(ForestServiceBases, ElevationNeedsNoDenseTablesWithTheLocalRule) {
-  ASSERT_EQ(fixture(GetParam()).service->header().lifting, LiftingIntegrals::kLocal);
+  ASSERT_EQ(fixture(GetParam()).service->header().lifting, LiftingIntegrals::kLocalRefined);
   EXPECT_TRUE(fixture(GetParam()).service->sparse_elevation());
 }
 
@@ -481,14 +483,14 @@ TEST(ForestService, ElevationUsesTheLiftingRuleTheFileRecords) {
     ASSERT_TRUE(service) << error;
     EXPECT_EQ(service->header().lifting, rule);
     // The paper's rule rests on integrals down to level L: dense tables (store_synthesis.h).
-    EXPECT_EQ(service->sparse_elevation(), rule == LiftingIntegrals::kLocal);
+    EXPECT_EQ(service->sparse_elevation(), rule != LiftingIntegrals::kFinest);
     const GeodesicForest forest(o.shape, o.level);
     FlatVector<double> same, other;
     ASSERT_TRUE(load_coefficients(service->store(), forest, same, &error)) << error;
     other = same;
     make_transform(forest, o.basis, rule)->synthesise(same, 0, o.level);
     const LiftingIntegrals wrong =
-        rule == LiftingIntegrals::kLocal ? LiftingIntegrals::kFinest : LiftingIntegrals::kLocal;
+        rule == LiftingIntegrals::kLocal ? LiftingIntegrals::kLocalRefined : LiftingIntegrals::kLocal;
     make_transform(forest, o.basis, wrong)->synthesise(other, 0, o.level);
     double differs = 0;
     const auto pos = forest.positions();

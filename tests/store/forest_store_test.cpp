@@ -70,7 +70,7 @@ TEST_F(ForestStoreFile, OpensWhatWasWritten) {
   EXPECT_EQ(h.shape, ShapeKind::kOctahedron);
   EXPECT_EQ(h.basis, Basis::kLiftedButterfly);
   EXPECT_EQ(h.version, ForestHeader::kVersion);
-  EXPECT_EQ(h.lifting, LiftingIntegrals::kLocal);  // build_forest's default
+  EXPECT_EQ(h.lifting, LiftingIntegrals::kLocalRefined);  // build_forest's default
   EXPECT_EQ(h.level, 4);
   EXPECT_EQ(h.band, 2);
   EXPECT_EQ(h.quantum, 0.001);

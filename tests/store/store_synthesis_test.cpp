@@ -29,8 +29,9 @@ double relief(const Vec3& p) {
          800 * std::cos(9 * p.x * p.z);
 }
 
+// With the rule spherelet build writes by default unless told otherwise.
 std::string forest_file(Basis basis, ShapeKind shape, int level, int band,
-                        LiftingIntegrals lifting = LiftingIntegrals::kLocal) {
+                        LiftingIntegrals lifting = BuildOptions{}.lifting) {
   BuildOptions o;
   o.shape = shape;
   o.basis = basis;
@@ -99,7 +100,8 @@ INSTANTIATE_TEST_SUITE_P(Unlifted, StoreSynthesisEveryBasis,
                                                               Basis::kButterfly),
                                             ::testing::ValuesIn(all_shapes())),
                          basis_on_shape_name);
-// The lifted ones with the local rule (the one spherelet build writes): SynthesisI from ids.
+// The lifted ones with the refined local rule (the one spherelet build writes): SynthesisI from
+// ids, the weights from lifting_integrals.h's engine on ids.
 INSTANTIATE_TEST_SUITE_P(Lifted, StoreSynthesisEveryBasis,
                          ::testing::Combine(::testing::Values(Basis::kLiftedLinear,
                                                               Basis::kLiftedQuadratic,
@@ -225,6 +227,7 @@ TEST(StoreSynthesis, ConstructionFailsForLiftedBasesWithTheFinestRule) {
   constexpr auto kLocal = LiftingIntegrals::kLocal;
   EXPECT_FALSE(StoreSynthesis::supports(Basis::kLiftedButterfly, kFinest));
   EXPECT_TRUE(StoreSynthesis::supports(Basis::kLiftedButterfly, kLocal));
+  EXPECT_TRUE(StoreSynthesis::supports(Basis::kLiftedQuadratic, LiftingIntegrals::kLocalRefined));
   EXPECT_FALSE(StoreSynthesis::supports(Basis::kBioHaar, kLocal));
   EXPECT_TRUE(StoreSynthesis::supports(Basis::kButterfly, kFinest));
   std::string error;

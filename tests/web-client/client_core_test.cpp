@@ -212,6 +212,13 @@ TEST_P(ClientCoreLifted, LocalRuleSynthesisIsTheDenseSynthesisOfWhatIsHeld) {
   expect_dense_synthesis(build_lifted(shape, basis, LiftingIntegrals::kLocal));
 }
 
+// The refined local rule, the one spherelet build writes: its weights from ids
+// (lifting_integrals.h) are the dense transform's to the bit, so again the dense synthesis.
+TEST_P(ClientCoreLifted, RefinedLocalRuleSynthesisIsTheDenseSynthesisOfWhatIsHeld) {
+  const auto [basis, shape] = GetParam();
+  expect_dense_synthesis(build_lifted(shape, basis, LiftingIntegrals::kLocalRefined));
+}
+
 INSTANTIATE_TEST_SUITE_P(
     LiftedBases, ClientCoreLifted,
     ::testing::Combine(::testing::Values(Basis::kLiftedLinear, Basis::kLiftedQuadratic,
@@ -368,6 +375,8 @@ TEST(ClientCore, ElevationIsTheDrawnMeshBetweenVertices) {
   expect_elevation_is_the_drawn_mesh(build(ShapeKind::kHemisphere, Basis::kQuadratic));
   expect_elevation_is_the_drawn_mesh(
       build_lifted(ShapeKind::kIcosahedron, Basis::kLiftedButterfly, LiftingIntegrals::kLocal));
+  expect_elevation_is_the_drawn_mesh(build_lifted(ShapeKind::kOctahedron, Basis::kLiftedButterfly,
+                                                  LiftingIntegrals::kLocalRefined));
   expect_elevation_is_the_drawn_mesh(
       build_lifted(ShapeKind::kTetrahedron, Basis::kLiftedQuadratic, LiftingIntegrals::kFinest));
 }

@@ -16,7 +16,8 @@ void sp_free(uint8_t* p);
 
 // Drops everything held and starts from /v1/info's fields: shape and basis by their names
 // (NUL-terminated), finest level, band, quantum, one root lambda per base vertex, and the lifting
-// rule by name ("finest", "local"; empty or null: "finest", what forests without the field use).
+// rule by name ("finest", "local", "local-refined"; empty or null: "finest", what forests without
+// the field use).
 int sp_reset(const char* shape, const char* basis, int level, int band, double quantum,
              const double* root_lambda, uint32_t root_count, const char* lifting);
 

@@ -305,10 +305,11 @@ class ClientCore::HeldCoefficients final : public CoefficientSource {
     const auto m = core_.midpoint(owner, edge);
     return m && *m < core_.gamma_.size() ? core_.gamma_[*m] : 0.0;
   }
-  // With the local rule the walker takes the weights from ids, as SparseTransform does; with the
-  // paper's rule, the transform's local approximation (client_core.h).
+  // With a local rule (kLocal, kLocalRefined) the walker takes the weights from ids, as
+  // SparseTransform does, to the bit; with the paper's rule, the transform's local approximation
+  // (client_core.h).
   std::optional<std::array<double, 2>> lifting_weights(TriangleId owner, int edge) const override {
-    if (core_.info_.lifting == LiftingIntegrals::kLocal) return std::nullopt;
+    if (core_.info_.lifting != LiftingIntegrals::kFinest) return std::nullopt;
     const auto m = core_.midpoint(owner, edge);
     if (!m) return std::array<double, 2>{0, 0};  // absent: its gamma is zero anyway
     return core_.transform_->lifting_weights(*m);
@@ -387,7 +388,7 @@ double ClientCore::elevation(LatLon p) {
   };
   const auto& c = f.corners(t);
   split_leaf(c[0], c[1], c[2], kAllEdges, consider);
-  if (info_.lifting != LiftingIntegrals::kLocal && is_lifted(info_.basis)) transform();
+  if (info_.lifting == LiftingIntegrals::kFinest && is_lifted(info_.basis)) transform();
   // Each corner's value, walked from the coefficients in O(level) (point_synthesis.h), without a
   // synthesis of the whole forest.
   const PointSynthesis walk(info_.shape, info_.basis, info_.lifting, info_.level);

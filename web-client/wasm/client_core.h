@@ -35,8 +35,9 @@ struct ClientInfo {
   double quantum = 1;
   std::vector<double> root_lambda;  // one per base vertex
   // Where the lifted bases take their integrals (basis.h, section 3.5): the rule the forest was
-  // built with. Only kLocal can be reproduced exactly by a sparse client; with kFinest the client
-  // lifts with SparseTransform's local approximation of the dense weights.
+  // built with. The local rules (kLocal, kLocalRefined) are reproduced exactly by a sparse client,
+  // from triangle ids; with kFinest the client lifts with SparseTransform's local approximation
+  // of the dense weights.
   LiftingIntegrals lifting = LiftingIntegrals::kFinest;
 };
 

@@ -120,8 +120,8 @@ export class Core {
     return this.withString(strings[done.length], (p) => this.withStrings(strings, f, [...done, p]));
   }
 
-  // info: the /v1/info JSON (lifting_integrals: "finest" or "local", the forest's rule; absent means
-  // "finest"). Drops everything held.
+  // info: the /v1/info JSON (lifting_integrals: "finest", "local" or "local-refined", the forest's
+  // rule; absent means "finest"). Drops everything held.
   reset(info) {
     if (!info || typeof info !== 'object') throw new TypeError('reset needs the /v1/info object');
     const roots = Float64Array.from(field(info, 'rootLambda', 'root_lambda') ?? []);

@@ -149,12 +149,13 @@ test('what the client synthesised keeps the error promise inside the box', async
 
 test('a lifted forest keeps the promise with the lifting rule its file records', async () => {
   // The default earth basis: its weights rest on integrals (section 3.5); the forest records the
-  // local rule, which the client computes from triangle ids exactly as the server's dense transform.
+  // refined local rule, which the client computes from triangle ids exactly as the server's dense
+  // transform.
   const forest = await buildForest(dir.path, { basis: 'lifted-butterfly' });
   const lifted = await serve(forest);
   try {
     const liftedInfo = await getJson(`${lifted.url}/v1/info`);
-    assert.equal(liftedInfo.lifting_integrals, 'local');
+    assert.equal(liftedInfo.lifting_integrals, 'local-refined');
     const bbox = [BOX.west, BOX.south, BOX.east, BOX.north].join(',');
     const stream = await getBytes(`${lifted.url}/v1/region?bbox=${bbox}&max_error=${MAX_ERROR}`);
     const worst = await promiseWorst(lifted.url, liftedInfo, stream);

@@ -10,8 +10,9 @@
 // the dense synthesis of the store's coefficients (load_coefficients) to rounding.
 //
 // Bases: the unlifted vertex bases (Lazy, Linear, Quadratic, Butterfly), and the lifted ones
-// (lifted Linear, Quadratic, Butterfly) when the store records the local lifting rule (basis.h's
-// LiftingIntegrals::kLocal), whose weights the walker takes from ids. The paper's rule (kFinest)
+// (lifted Linear, Quadratic, Butterfly) when the store records a local lifting rule (basis.h's
+// LiftingIntegrals::kLocal or kLocalRefined, the default of spherelet build), whose weights the
+// walker takes from ids (lifting_integrals.h for the refined one). The paper's rule (kFinest)
 // takes its integrals from the whole forest down to level L; supports() says false for it, and the
 // service keeps a dense synthesis for such a (version 1) file.
 
@@ -71,7 +72,7 @@ class StoreGammas final : public CoefficientSource {
 
 class StoreSynthesis {
  public:
-  // True for what this class synthesises: the vertex bases, lifted ones with the local rule.
+  // True for what this class synthesises: the vertex bases, lifted ones with a local rule.
   static bool supports(Basis basis, LiftingIntegrals lifting);
 
   // The store outlives this. Throws std::invalid_argument unless supports() its header's basis
