@@ -34,6 +34,11 @@ foreach(probe structured_probe update_probe)
   target_compile_options(spherelet_${probe} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-falign-loops=64>)
 endforeach()
 
+# Issue 16's measurement: how nearly each lifting rule's wavelet integrals vanish, level by level,
+# measured on finer levels than the rules' own quadrature (docs/core.md, "The lifting rules").
+add_executable(spherelet_lifting_integrals_bench lifting_integrals_bench.cpp)
+target_link_libraries(spherelet_lifting_integrals_bench PRIVATE spherelet::core spherelet_warnings)
+
 # How deep a forest must go for the source: flat triangles at each level against the raster's
 # samples (docs/benchmarks.md, "How deep the source needs").
 add_executable(spherelet_source_depth source_depth.cpp)
