@@ -83,21 +83,13 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
   assign_values(source);
 
   std::vector<std::vector<uint32_t>> faces(samples.row_count());
-  parallel_for(
-      faces.size(),
-      [&](size_t begin, size_t end) {
-        std::vector<SourceSample> row;
-        for (size_t r = begin; r < end; ++r) {
-          double w = 0;
-          samples.row(r, row, w);
-          faces[r].resize(row.size());
-          for (size_t k = 0; k < row.size(); ++k) {
-            const auto id = locate(base.shape(), to_unit_vector(row[k].at), L);
-            faces[r][k] = id ? static_cast<uint32_t>(id->index()) : kOutside;
-          }
-        }
-      },
-      1);
+  for_each_row(samples, [&](size_t r, std::span<const SourceSample> row, double) {
+    faces[r].resize(row.size());
+    for (size_t k = 0; k < row.size(); ++k) {
+      const auto id = locate(base.shape(), to_unit_vector(row[k].at), L);
+      faces[r][k] = id ? static_cast<uint32_t>(id->index()) : kOutside;
+    }
+  });
 
   stats_.seconds_locate = seconds_since(clock);
   // After the first pass, only the samples of base faces whose drawing changed are measured again:
@@ -327,30 +319,22 @@ void SourceRefinement::measure_flat(const SourceSamples& samples,
     return interpolate_gnomonic(q, f.position(c[0]), f.position(c[1]), f.position(c[2]),
                                 value_[c[0]], value_[c[1]], value_[c[2]]);
   };
-  parallel_for(
-      faces.size(),
-      [&](size_t begin, size_t end) {
-        std::vector<SourceSample> row;
-        for (size_t r = begin; r < end; ++r) {
-          double w = 0;
-          samples.row(r, row, w);
-          for (size_t k = 0; k < row.size(); ++k) {
-            if (faces[r][k] == kOutside) continue;
-            auto t = f.find(TriangleId::from_index(L, faces[r][k]));
-            if (!t) continue;
-            const Vec3 q = to_unit_vector(row[k].at);
-            for (;;) {
-              atomic_max_bound(slots[*t], std::abs(flat(*t, q) - row[k].value));
-              credit_across_edges(f, *t, q, [&](uint32_t u) {
-                atomic_max_bound(slots[u], std::abs(flat(u, q) - row[k].value));
-              });
-              if (!f.subdivided(*t)) break;
-              t = leaf_child(*t, q);
-            }
-          }
-        }
-      },
-      1);
+  for_each_row(samples, [&](size_t r, std::span<const SourceSample> row, double) {
+    for (size_t k = 0; k < row.size(); ++k) {
+      if (faces[r][k] == kOutside) continue;
+      auto t = f.find(TriangleId::from_index(L, faces[r][k]));
+      if (!t) continue;
+      const Vec3 q = to_unit_vector(row[k].at);
+      for (;;) {
+        atomic_max_bound(slots[*t], std::abs(flat(*t, q) - row[k].value));
+        credit_across_edges(f, *t, q, [&](uint32_t u) {
+          atomic_max_bound(slots[u], std::abs(flat(u, q) - row[k].value));
+        });
+        if (!f.subdivided(*t)) break;
+        t = leaf_child(*t, q);
+      }
+    }
+  });
   // A vertex new on edge e of face X lies strictly inside that edge, and inside edge e of X's
   // parent while X is a corner child whose edge e halves the parent's (child c >= 1 keeps corner
   // c - 1; its edge c - 1 is inside the parent), and so on up; the same from the face across.

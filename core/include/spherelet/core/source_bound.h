@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "spherelet/core/geodesic_forest.h"
+#include "spherelet/core/parallel.h"
 #include "spherelet/core/sphere.h"
 
 namespace spherelet {
@@ -47,6 +48,23 @@ class SourceSamples {
   virtual size_t row_count() const = 0;
   virtual void row(size_t r, std::vector<SourceSample>& out, double& weight) const = 0;
 };
+
+// Calls visit(r, row, weight) for every row r of the samples, the rows split over the cores
+// (parallel.h; one row buffer per worker), so visit must allow being called from several threads.
+template <typename Visit>
+void for_each_row(const SourceSamples& samples, const Visit& visit) {
+  parallel_for(
+      samples.row_count(),
+      [&](size_t begin, size_t end) {
+        std::vector<SourceSample> row;
+        for (size_t r = begin; r < end; ++r) {
+          double weight = 0;
+          samples.row(r, row, weight);
+          visit(r, std::span<const SourceSample>(row), weight);
+        }
+      },
+      1);
+}
 
 // The full-resolution representation against its source. Per level of `levels` (ascending, the
 // last one L), per face of that level in quadtree order: flat() with the finer levels' maxima
