@@ -40,7 +40,7 @@ struct BuildCommand {
 constexpr int kDefaultMaxLevel = 20;
 
 // --tolerance T and --max-level M into the build's options, refusing what cannot be built: T not
-// a number, negative, infinite or below the quantum; M not an integer, at or above the base
+// a number, negative, infinite or below the quantum; M not an integer, at or below the base
 // level, or beyond 29; M without T.
 void depth_options(const BuildCommand& o, BuildOptions& b) {
   if (o.tolerance.empty()) {
@@ -215,7 +215,7 @@ nlohmann::json info_json(const ForestStore& s) {
             {"relative_l1", h.representation_error.relative_l1}}},
           {"coefficients", h.coefficient_count},
           {"nonzero_coefficients", h.nonzero_count},
-          {"min_max_error", h.tolerance},
+          {"min_max_error", h.base_tolerance},
           {"root_lambda", h.root_lambda},
           {"bytes", s.file_size()}};
 }

@@ -2,24 +2,23 @@
 
 #include <algorithm>
 #include <cassert>
+#include <set>
+#include <utility>
 
 #include "spherelet/core/id_stencil.h"
 
 namespace spherelet {
 namespace {
 
-// The midpoints of the subdivided faces in order, each once (edge_owner's names). A patch has at
-// most 3 (4^band - 1) / 3 faces, so a scan of what is already there is enough.
+// The midpoints of the subdivided faces in order, each once (edge_owner's names).
 std::vector<IdEdge> midpoints_in_order(const BaseShape& shape,
                                        std::span<const TriangleId> subdivided) {
   std::vector<IdEdge> out;
+  std::set<std::pair<uint64_t, int>> seen;
   for (const TriangleId f : subdivided) {
     for (int e = 0; e < 3; ++e) {
       const IdEdge o = edge_owner(shape, f, e);
-      const bool there = std::any_of(out.begin(), out.end(), [&](IdEdge x) {
-        return x.id == o.id && x.edge == o.edge;
-      });
-      if (!there) out.push_back(o);
+      if (seen.insert({o.id.raw(), o.edge}).second) out.push_back(o);
     }
   }
   return out;
@@ -47,7 +46,8 @@ void encode_deep_patch(const BaseShape& shape, TriangleId id, int band,
                        const std::function<int64_t(IdEdge)>& gamma, std::vector<uint8_t>& mask,
                        std::vector<int64_t>& gammas) {
   assert(band >= 1 && subdivided(id));
-  const int last = id.level() + band - 1;  // the deepest level whose subdivision is here
+  // The deepest level whose subdivision is here; no face of level 29 has children.
+  const int last = std::min(id.level() + band - 1, TriangleId::kMaxLevel - 1);
   std::vector<TriangleId> order;
   std::vector<bool> bits;
   auto visit = [&](auto& self, TriangleId f) -> void {
@@ -77,7 +77,7 @@ std::optional<DeepPatch> decode_deep_patch(const BaseShape& shape, TriangleId id
   DeepPatch p;
   p.id = id;
   p.band = band;
-  const int last = id.level() + band - 1;
+  const int last = std::min(id.level() + band - 1, TriangleId::kMaxLevel - 1);
   size_t bit = 0;
   bool short_mask = false;
   auto read = [&]() {

@@ -289,17 +289,18 @@ SourceRefinement::Pass SourceRefinement::measure(const SourceSamples& samples,
 
 namespace {
 
-// A sample on an edge lies in the faces on both sides, and a client may draw either: the walk
-// down takes one, so the faces across the edges q lies on (to rounding) are credited too.
+// Calls credit(u) for face t and every face below it that holds q, its edges included (to
+// rounding): a sample on an edge lies in the faces on both sides, at every level, and a client may
+// draw either.
 template <typename Credit>
-void credit_across_edges(const SparseForest& f, uint32_t t, const Vec3& q, const Credit& credit) {
-  const auto& c = f.corners(t);
-  for (int e = 0; e < 3; ++e) {
-    if (std::abs(triple(q, f.position(c[(e + 1) % 3]), f.position(c[(e + 2) % 3]))) > 1e-12)
-      continue;
-    if (const auto n = edge_neighbour(f.shape(), f.id(t), e)) {
-      if (const auto u = f.find(n->id)) credit(*u);
-    }
+void credit_down(const SparseForest& f, uint32_t t, const Vec3& q, const Credit& credit) {
+  credit(t);
+  if (!f.subdivided(t)) return;
+  for (int c = 0; c < 4; ++c) {
+    const uint32_t k = f.child(t, c);
+    const auto& v = f.corners(k);
+    if (inside_weight(q, f.position(v[0]), f.position(v[1]), f.position(v[2])) >= -1e-12)
+      credit_down(f, k, q, credit);
   }
 }
 
@@ -322,16 +323,19 @@ void SourceRefinement::measure_flat(const SourceSamples& samples,
   for_each_row(samples, [&](size_t r, std::span<const SourceSample> row, double) {
     for (size_t k = 0; k < row.size(); ++k) {
       if (faces[r][k] == kOutside) continue;
-      auto t = f.find(TriangleId::from_index(L, faces[r][k]));
-      if (!t) continue;
+      const TriangleId base_face = TriangleId::from_index(L, faces[r][k]);
       const Vec3 q = to_unit_vector(row[k].at);
-      for (;;) {
-        atomic_max_bound(slots[*t], std::abs(flat(*t, q) - row[k].value));
-        credit_across_edges(f, *t, q, [&](uint32_t u) {
-          atomic_max_bound(slots[u], std::abs(flat(u, q) - row[k].value));
-        });
-        if (!f.subdivided(*t)) break;
-        t = leaf_child(*t, q);
+      auto credit = [&](uint32_t u) {
+        atomic_max_bound(slots[u], std::abs(flat(u, q) - row[k].value));
+      };
+      if (const auto t = f.find(base_face)) credit_down(f, *t, q, credit);
+      // On the base face's edge: the faces across, and theirs below, hold it too.
+      const auto c = triangle_vertices(f.shape(), base_face);
+      for (int e = 0; e < 3; ++e) {
+        if (std::abs(triple(q, (*c)[(e + 1) % 3], (*c)[(e + 2) % 3])) > 1e-12) continue;
+        if (const auto across = edge_neighbour(f.shape(), base_face, e)) {
+          if (const auto u = f.find(across->id)) credit_down(f, *u, q, credit);
+        }
       }
     }
   });
@@ -351,8 +355,9 @@ void SourceRefinement::measure_flat(const SourceSamples& samples,
           const double d = std::abs(value_[v] - flat(*t, f.position(v)));
           edge[*t] = std::max(edge[*t], bound_to_float(d));
         }
+        if (x.level() == L) break;
         const int c = x.child_position(x.level());
-        if (x.level() == L || c == 0 || c - 1 == s->edge) break;
+        if (c == 0 || c - 1 == s->edge) break;
         x = x.parent();
       }
     }

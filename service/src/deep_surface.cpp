@@ -1,6 +1,7 @@
 #include "spherelet/service/deep_surface.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <limits>
 #include <stdexcept>
@@ -24,7 +25,10 @@ double inside_weight(const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c)
 }  // namespace
 
 DeepSurface::DeepSurface(const ForestStore& store)
-    : store_(&store), shape_(&base_shape(store.header().shape)) {
+    : store_(&store), shape_(&base_shape(store.header().shape)), serial_([] {
+        static std::atomic<uint64_t> next{1};
+        return next.fetch_add(1);
+      }()) {
   assert(store.header().has_deep_levels());
 }
 
@@ -32,15 +36,15 @@ std::optional<DeepPatch> DeepSurface::patch(TriangleId id) const {
   // Neighbouring queries walk the same patches: a few decoded ones are kept per thread (direct
   // mapped by id, and by store, so that two services never share an entry).
   struct Slot {
-    const ForestStore* store = nullptr;
+    uint64_t surface = 0;  // serial_: a store freed and another made at its address differ
     uint64_t raw = 0;
     std::optional<DeepPatch> patch;
   };
   thread_local std::array<Slot, 64> cache;
   Slot& slot = cache[mix64(id.raw()) % cache.size()];
-  if (slot.store == store_ && slot.raw == id.raw()) return slot.patch;
+  if (slot.surface == serial_ && slot.raw == id.raw()) return slot.patch;
   std::optional<DeepPatch> p = decode(id);
-  slot = {store_, id.raw(), p};
+  slot = {serial_, id.raw(), p};
   return p;
 }
 
@@ -87,7 +91,7 @@ DeepSurface::Drawn DeepSurface::drawn(TriangleId f, const std::array<double, 3>&
       held = patch(at);
       applied = std::min(view->applied_bound, h.tolerance);
     }
-    if (!held || !held->is_subdivided(at)) break;
+    if (!held || !held->is_subdivided(at) || at.level() >= TriangleId::kMaxLevel) break;
     std::array<double, 3> mv;
     for (int e = 0; e < 3; ++e) {
       const auto g = held->gamma_of(edge_owner(*shape_, at, e));

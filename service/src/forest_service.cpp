@@ -52,6 +52,12 @@ bool check_patches(const ForestStore& store, std::string* why) {
       }
     }
   }
+  return true;
+}
+
+// The same for every deep patch (format version 4), whichever engine serves the base.
+bool check_deep_patches(const ForestStore& store, std::string* why) {
+  std::vector<int64_t> q;
   for (size_t i = 0; i < store.deep_patch_count(); ++i) {
     const DeepPatchView p = store.deep_patch_entry(i);
     std::string e;
@@ -92,6 +98,10 @@ std::unique_ptr<ForestService> ForestService::open(const std::string& path, std:
       return nullptr;
     }
     e->source = std::make_unique<DenseCoefficients>(*e->transform, e->coefficients);
+  }
+  if (!check_deep_patches(*s->store_, &why)) {
+    if (error) *error = path + " is refused: " + why;
+    return nullptr;
   }
   if (h.has_deep_levels()) e->deep = std::make_unique<DeepSurface>(*s->store_);
   s->engine_ = std::move(e);

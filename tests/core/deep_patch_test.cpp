@@ -105,6 +105,14 @@ TEST(DeepPatch, RefusesBytesThatDoNotDescribeATree) {
   // A band of one level has no mask at all.
   EXPECT_TRUE(decode_deep_patch(shape, tree.root, 1, {}, std::vector<int64_t>(3, 0), &error));
   EXPECT_FALSE(decode_deep_patch(shape, tree.root, 1, std::vector<uint8_t>{1}, std::vector<int64_t>(3, 0), &error));
+  // Near level 29 (which has no children) no bits are read below it: a patch of level 28 has no
+  // mask whatever its band, and bits there are refused.
+  const TriangleId deep = TriangleId::from_index(28, 5);
+  const auto at28 = decode_deep_patch(shape, deep, 3, {}, std::vector<int64_t>(3, 0), &error);
+  ASSERT_TRUE(at28) << error;
+  EXPECT_EQ(at28->subdivided.size(), 1u);
+  EXPECT_FALSE(decode_deep_patch(shape, deep, 3, std::vector<uint8_t>{0x0f},
+                                 std::vector<int64_t>(3, 0), &error));
   // Every one-byte mask: decoded or refused, never a crash.
   for (int b = 0; b < 256; ++b) {
     const std::vector<uint8_t> one = {static_cast<uint8_t>(b)};

@@ -243,6 +243,48 @@ TEST_P(SourceRefinementBy, FlatBoundsAreTheirDefinition) {
   EXPECT_GT(with_edges, 10u);
 }
 
+// Samples on the icosahedron's edges (its edges from the poles lie on meridians, where the grid
+// has a column): a cliff on the 0 meridian, and every face whose edge holds a sample credited with
+// it, whichever side the walk down went: the bound of each face from the base level on is checked
+// against every sample on its edges and inside it (those on its corners, and the grid's pole row,
+// whose samples all sit on one vertex, are the vertex term's).
+TEST_P(SourceRefinementBy, SamplesOnEdgesCountOnBothSides) {
+  CliffSource s;
+  s.grid = Grid(1.0, [](double lat, double lon) { return lat > 40 && lon > -5 && lon < 0 ? 900.0 : 0.0; });
+  const auto p = s.base.positions();
+  for (uint32_t v = 0; v < s.base.vertex_count(4); ++v) s.base_values[v] = s.source(p[v]);
+  const SourceRefinement r(s.base, s.base_values, s.source, s.grid,
+                           {.tolerance = 20, .max_level = 11, .basis = GetParam()});
+  const SparseForest& f = r.forest();
+  std::vector<SourceSample> all, row;
+  for (size_t i = 0; i < s.grid.row_count(); ++i) {
+    double w = 0;
+    s.grid.row(i, row, w);
+    for (const SourceSample& x : row)
+      if (x.at.lat > 35 && x.at.lat < 90 && std::abs(x.at.lon) < 10) all.push_back(x);
+  }
+  size_t on_edges = 0;
+  for (uint32_t t = 0; t < f.triangle_count(); ++t) {
+    if (f.id(t).level() < 4) continue;
+    const auto& c = f.corners(t);
+    const Vec3 &a = f.position(c[0]), &b = f.position(c[1]), &d = f.position(c[2]);
+    double sampled = 0;
+    for (const SourceSample& x : all) {
+      const Vec3 q = to_unit_vector(x.at);
+      const double wa = triple(q, b, d), wb = triple(q, d, a), wc = triple(q, a, b);
+      if (wa < -1e-13 || wb < -1e-13 || wc < -1e-13) continue;
+      // A sample on a corner is the vertex term's (flat_bound's caller takes the larger).
+      const int zeros = (std::abs(wa) < 1e-13) + (std::abs(wb) < 1e-13) + (std::abs(wc) < 1e-13);
+      if (zeros >= 2) continue;
+      on_edges += zeros == 1;
+      const double h = (wa * r.value(c[0]) + wb * r.value(c[1]) + wc * r.value(c[2])) / (wa + wb + wc);
+      sampled = std::max(sampled, std::abs(h - x.value));
+    }
+    ASSERT_GE(r.flat_bound(t), sampled - 1e-6) << f.id(t).to_string();
+  }
+  EXPECT_GT(on_edges, 50u);
+}
+
 TEST_P(SourceRefinementBy, DeepVerticesAreTheSourceWithinHalfAQuantum) {
   const CliffSource s;
   const SourceRefinementOptions o{

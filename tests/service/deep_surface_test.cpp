@@ -80,6 +80,7 @@ TEST(DeepSurface, EverySampleWithinTheToleranceAtFullResolution) {
       const double miss = std::abs(e->value - d.grid.at(row, col));
       worst = std::max(worst, miss);
       ASSERT_LE(miss, h.tolerance + 1e-9) << p.lat << ", " << p.lon;
+      ASSERT_LE(miss, e->bound + 1e-9) << p.lat << ", " << p.lon;
       ASSERT_LE(e->bound, 20.0);
       deeper += e->level > h.level;
     }
@@ -93,7 +94,7 @@ TEST(DeepSurface, EverySampleWithinTheToleranceAtFullResolution) {
 TEST(DeepSurface, StopsWhereAPatchsBoundMeetsTheError) {
   const Deep& d = deep_forest(20);
   ASSERT_TRUE(d.service);
-  for (double max_error : {60.0}) {
+  for (double max_error : {30.0, 60.0, 200.0}) {
     int stopped_deep = 0;
     for (int row = 0; row < d.grid.height; row += 3) {
       for (int col = 0; col < d.grid.width; col += 3) {

@@ -265,6 +265,63 @@ TEST_F(ForestStoreFile, VersionTwoCannotRecordTheRefinedRule) {
   EXPECT_EQ(now[header_at + 4], 2);
 }
 
+// Version 4's deep patches: found by id, their bytes read back; entries a reader cannot trust
+// (ids out of order, a face off the deep patch levels or at the deep level, more than a patch
+// of the band can hold) refuse the file with a reason, checksums and all else being right.
+TEST_F(ForestStoreFile, DeepPatchesAreFoundAndUntrustedEntriesRefused) {
+  ForestHeader h = built_.header;
+  ASSERT_EQ(h.version, 4u);
+  h.deep_level = 10;
+  h.deep_band = 3;
+  auto entry = [](TriangleId id, std::vector<uint8_t> mask, std::vector<uint8_t> bytes,
+                  uint32_t count) {
+    ForestPatches::DeepEntry e;
+    e.id = id;
+    e.mask = std::move(mask);
+    e.coefficients = std::move(bytes);
+    e.coefficient_count = count;
+    e.stop_bound = 2.5f;
+    e.applied_bound = 1.25f;
+    return e;
+  };
+  const TriangleId a = TriangleId::from_index(4, 3), b = TriangleId::from_index(7, 3 * 64 + 5);
+  ForestPatches p = built_.patches;
+  // In the order of the ids' raw values: b lies inside a and sorts before it (its next digit is 0
+  // where a has its end marker).
+  ASSERT_LT(b.raw(), a.raw());
+  p.deep = {entry(b, {0x00, 0x00}, {4}, 1), entry(a, {0x01, 0x00}, {1, 2, 3}, 3)};
+  std::string error;
+  ASSERT_TRUE(write_forest(path_, h, p, &error)) << error;
+  {
+    const auto store = ForestStore::open(path_, &error);
+    ASSERT_TRUE(store) << error;
+    EXPECT_EQ(store->deep_patch_count(), 2u);
+    const auto v = store->deep_patch(b);
+    ASSERT_TRUE(v);
+    EXPECT_EQ(v->coefficients.size(), 1u);
+    EXPECT_EQ(v->coefficients[0], 4);
+    EXPECT_EQ(v->stop_bound, 2.5);
+    EXPECT_EQ(v->applied_bound, 1.25);
+    const auto u = store->deep_patch(a);
+    ASSERT_TRUE(u);
+    EXPECT_EQ(std::vector<uint8_t>(u->mask.begin(), u->mask.end()), (std::vector<uint8_t>{1, 0}));
+    EXPECT_FALSE(store->deep_patch(TriangleId::from_index(4, 2)));
+    EXPECT_FALSE(store->deep_patch(TriangleId::from_index(5, 3)));
+  }
+  const std::pair<std::vector<ForestPatches::DeepEntry>, const char*> bad[] = {
+      {{entry(a, {0, 0}, {4}, 1), entry(b, {0, 0}, {4}, 1)}, "cannot hold"},  // out of order
+      {{entry(TriangleId::from_index(5, 3), {0, 0}, {4}, 1)}, "cannot hold"},  // not L + 3k
+      {{entry(TriangleId::from_index(10, 3), {0, 0}, {4}, 1)}, "cannot hold"},  // at the deep level
+      {{entry(a, std::vector<uint8_t>(12, 0), {4}, 1)}, "too large"},
+      {{entry(a, {0, 0}, {4}, 1000)}, "too large"},
+  };
+  for (const auto& [deep, why] : bad) {
+    p.deep = deep;
+    ASSERT_TRUE(write_forest(path_, h, p, &error)) << error;
+    EXPECT_NE(refusal().find(why), std::string::npos) << why << ": " << refusal();
+  }
+}
+
 TEST_F(ForestStoreFile, EachLiftingRuleIsReadBack) {
   for (LiftingIntegrals rule : all_lifting_integrals()) {
     ForestHeader h = built_.header;

@@ -16,8 +16,9 @@
 //
 // Bytes (docs/format.md, "Deep patches"): the subdivision mask, then the gammas.
 // - The mask: P's subdivided descendants in preorder from P (a face, then its children 0..3 in
-//   turn): for each subdivided face of level < a + band - 1, one bit per child (bit c of a nibble,
-//   low nibble first in each byte), 1 when the child is subdivided.
+//   turn): for each subdivided face of level < min(a + band - 1, 28), one bit per child (bit c of
+//   a nibble, low nibble first in each byte), 1 when the child is subdivided (no face of level 29
+//   has children, so none below it has bits).
 // - The gammas: for each subdivided face in that preorder, its edges 0, 1, 2, each midpoint once
 //   per patch (the first face that has it), named by edge_owner (id_stencil.h): the gamma integers
 //   (coefficient_codec.h).

@@ -79,8 +79,7 @@ struct SourceRefinementStats {
 class SourceRefinement {
  public:
   // `base`: the dense forest of level L; `base_values`: the representation at its vertices;
-  // `source`: the source's continuous surface (the raster's bilinear one), called from several
-  // threads at once; `samples`: the source's own samples. `base` and `base_values` must outlive
+  // `source`: the source's continuous surface (the raster's bilinear one); `samples`: the source's own samples. `base` and `base_values` must outlive
   // the refinement (drawn_at reads them); the others need not. Throws std::invalid_argument for options out of
   // range (messages name the option) or base_values shorter than the base's vertices.
   SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,

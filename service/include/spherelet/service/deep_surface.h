@@ -7,6 +7,7 @@
 // the neighbours whose midpoints hang on its edges.
 
 #include <array>
+#include <cstdint>
 #include <optional>
 
 #include "spherelet/core/deep_patch.h"
@@ -41,6 +42,7 @@ class DeepSurface {
 
   const ForestStore* store_;
   const BaseShape* shape_;
+  uint64_t serial_;  // this surface's number in the process, for the per-thread patch cache
 };
 
 }  // namespace spherelet
