@@ -86,9 +86,10 @@ int main(int argc, char** argv) {
     if (r.forest().vertex_level(v) > b.level) gammas.push_back(r.gamma(v));
   std::vector<uint8_t> packed;
   encode_coefficients(gammas, packed);
-  std::printf("deep vertices %zu, packed gammas %.2f MB; samples %zu, over T %zu, max %.2f, "
-              "deep vertex max %.2f\n",
-              s.deep_vertices, static_cast<double>(packed.size()) / 1e6, s.samples,
-              s.over_tolerance, s.max_error, s.max_vertex_error);
+  std::printf(
+      "deep vertices %zu, packed gammas %.2f MB; samples %zu, over T %zu, max %.2f, "
+      "deep vertex max %.2f\n",
+      s.deep_vertices, static_cast<double>(packed.size()) / 1e6, s.samples, s.over_tolerance,
+      s.max_error, s.max_vertex_error);
   return 0;
 }

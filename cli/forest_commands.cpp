@@ -50,8 +50,8 @@ void depth_options(const BuildCommand& o, BuildOptions& b) {
   char* end = nullptr;
   const double t = std::strtod(o.tolerance.c_str(), &end);
   if (end == o.tolerance.c_str() || *end != '\0' || !std::isfinite(t) || t < 0)
-    throw UsageError("--tolerance must be a number of the raster's units, not '" +
-                     o.tolerance + "'");
+    throw UsageError("--tolerance must be a number of the raster's units, not '" + o.tolerance +
+                     "'");
   if (t < o.quantum) {
     char q[32];
     std::snprintf(q, sizeof q, "%g", o.quantum);
@@ -62,8 +62,8 @@ void depth_options(const BuildCommand& o, BuildOptions& b) {
   if (!o.max_level.empty()) {
     const long v = std::strtol(o.max_level.c_str(), &end, 10);
     if (end == o.max_level.c_str() || *end != '\0' || v <= o.level || v > TriangleId::kMaxLevel)
-      throw UsageError("--max-level must be an integer in " + std::to_string(o.level + 1) +
-                       ".." + std::to_string(TriangleId::kMaxLevel) + " (above --level), not '" +
+      throw UsageError("--max-level must be an integer in " + std::to_string(o.level + 1) + ".." +
+                       std::to_string(TriangleId::kMaxLevel) + " (above --level), not '" +
                        o.max_level + "'");
     m = static_cast<int>(v);
   }
@@ -181,10 +181,11 @@ void run_build(BuildCommand o) {
       built.header.tolerance);
   if (built.refinement) {
     const SourceRefinementStats& r = *built.refinement;
-    std::printf("refined below level %d to %.3g: down to level %d, %zu deep patches, %zu deep "
-                "vertices, %d passes; the base alone: tolerance %.3g\n",
-                o.level, b.tolerance, built.header.deep_level, store->deep_patch_count(),
-                r.deep_vertices, r.passes, built.header.base_tolerance);
+    std::printf(
+        "refined below level %d to %.3g: down to level %d, %zu deep patches, %zu deep "
+        "vertices, %d passes; the base alone: tolerance %.3g\n",
+        o.level, b.tolerance, built.header.deep_level, store->deep_patch_count(), r.deep_vertices,
+        r.passes, built.header.base_tolerance);
   }
 }
 
@@ -256,9 +257,9 @@ void add_build_command(CLI::App& app) {
   cmd->add_option("--tolerance", o->tolerance,
                   "Refine below --level where the forest misses the raster by more than T (its "
                   "units) at a sample, down to --max-level: every sample within T");
-  cmd->add_option("--max-level", o->max_level,
-                  "Deepest level of that refinement (default " +
-                      std::to_string(kDefaultMaxLevel) + ")");
+  cmd->add_option(
+      "--max-level", o->max_level,
+      "Deepest level of that refinement (default " + std::to_string(kDefaultMaxLevel) + ")");
   cmd->add_option("--deep-band", o->deep_band, "Levels per deep patch below --level")
       ->check(CLI::Range(1, 6))
       ->capture_default_str();

@@ -57,12 +57,11 @@ void run_serve(const ServeCommand& o) {
     // A lifted forest with the paper's rule (format version 1, or built with --lifting finest):
     // its lifting weights rest on integrals down to the finest level, so /v1/elevation needs the
     // dense forest, transform and coefficients in memory (store_synthesis.h).
-    std::fprintf(
-        stderr,
-        "spherelet: %s records the finest lifting rule: /v1/elevation uses dense tables "
-        "(4^level entries: 1.4 GB resident at level 10); `spherelet build` (its default "
-        "--lifting local-refined, or local) makes a forest served from the file alone\n",
-        path.c_str());
+    std::fprintf(stderr,
+                 "spherelet: %s records the finest lifting rule: /v1/elevation uses dense tables "
+                 "(4^level entries: 1.4 GB resident at level 10); `spherelet build` (its default "
+                 "--lifting local-refined, or local) makes a forest served from the file alone\n",
+                 path.c_str());
   }
   server::ServerOptions options;
   options.address = o.address;

@@ -42,8 +42,8 @@ void check(const GeodesicForest& base, std::span<const double> base_values,
   if (!std::isfinite(o.tolerance) || !(o.tolerance >= o.quantum))
     throw std::invalid_argument("tolerance must be a number of at least the quantum");
   if (o.max_level <= base.level() || o.max_level > TriangleId::kMaxLevel)
-    throw std::invalid_argument("max level must lie in " + std::to_string(base.level() + 1) +
-                                ".." + std::to_string(TriangleId::kMaxLevel));
+    throw std::invalid_argument("max level must lie in " + std::to_string(base.level() + 1) + ".." +
+                                std::to_string(TriangleId::kMaxLevel));
   if (base_values.size() < base.vertex_count(base.level()))
     throw std::invalid_argument("base values shorter than the base forest's vertices");
 }
@@ -374,8 +374,8 @@ void SourceRefinement::measure_flat(const SourceSamples& samples,
       hi = std::max(hi, value_[c[k]]);
     }
     const double sampled = std::bit_cast<float>(slots[t].load(std::memory_order_relaxed));
-    flat_[t] = bound_to_float(sampled + static_cast<double>(edge[t]) +
-                              0.375 * theta * theta * (hi - lo));
+    flat_[t] =
+        bound_to_float(sampled + static_cast<double>(edge[t]) + 0.375 * theta * theta * (hi - lo));
   }
 }
 
@@ -394,8 +394,8 @@ double SourceRefinement::drawn_in(const Vec3& q, uint32_t f) const {
     return fanned_at(q, leaf_below(*t, q));
   const Triangle& c = base_->faces(L)[f];
   const auto p = base_->positions();
-  return interpolate_gnomonic(q, p[c[0]], p[c[1]], p[c[2]], base_values_[c[0]],
-                              base_values_[c[1]], base_values_[c[2]]);
+  return interpolate_gnomonic(q, p[c[0]], p[c[1]], p[c[2]], base_values_[c[0]], base_values_[c[1]],
+                              base_values_[c[2]]);
 }
 
 // Down the subdivided faces from t to the leaf holding q: at each level the child in which q's

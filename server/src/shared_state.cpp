@@ -23,7 +23,7 @@ SharedState::SharedState(std::shared_ptr<const ForestService> service_in,
   }
   digest = service->digest();
   const spherelet::v1::Info info = make_info(service->header(), service->patch_levels(), digest,
-                                                 service->store().deep_patch_count());
+                                             service->store().deep_patch_count());
   info_json = to_json(info);
   info_proto = info.SerializeAsString();
 }

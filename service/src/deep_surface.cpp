@@ -121,7 +121,8 @@ DeepSurface::Drawn DeepSurface::drawn(TriangleId f, const std::array<double, 3>&
     if (const auto g = hanging_gamma(at, e)) {
       has[e] = true;
       pos[3 + e] = edge_midpoint(p[(e + 1) % 3], p[(e + 2) % 3]);
-      val[3 + e] = linear_prediction(v[(e + 1) % 3], v[(e + 2) % 3]) + static_cast<double>(*g) * quantum;
+      val[3 + e] =
+          linear_prediction(v[(e + 1) % 3], v[(e + 2) % 3]) + static_cast<double>(*g) * quantum;
     }
   }
   auto midpoint = [&](uint32_t x, uint32_t y) -> std::optional<uint32_t> {

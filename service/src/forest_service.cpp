@@ -14,8 +14,8 @@
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/point_synthesis.h"
 #include "spherelet/core/wavelet_transform.h"
-#include "spherelet/store/forest_builder.h"
 #include "spherelet/service/deep_surface.h"
+#include "spherelet/store/forest_builder.h"
 #include "spherelet/store/store_synthesis.h"
 
 namespace spherelet {
@@ -62,8 +62,8 @@ bool check_deep_patches(const ForestStore& store, std::string* why) {
     const DeepPatchView p = store.deep_patch_entry(i);
     std::string e;
     if (!decode_coefficients(p.coefficients, p.coefficient_count, q, &e) ||
-        !decode_deep_patch(base_shape(store.header().shape), p.id, store.header().deep_band,
-                           p.mask, q, &e)) {
+        !decode_deep_patch(base_shape(store.header().shape), p.id, store.header().deep_band, p.mask,
+                           q, &e)) {
       *why = "deep patch " + p.id.to_string() + ": " + e;
       return false;
     }
@@ -268,7 +268,8 @@ std::optional<Elevation> ForestService::elevation(LatLon p, double max_error) co
     const double b = store_->stop_bound(*t);
     if (e.deep && b > max_error) {
       // Below the base level (deep_surface.h): from the base's full-resolution corners.
-      const DeepSurface::Drawn d = e.deep->drawn(*t, corner_values(*t), to_unit_vector(p), max_error);
+      const DeepSurface::Drawn d =
+          e.deep->drawn(*t, corner_values(*t), to_unit_vector(p), max_error);
       return Elevation{d.value, d.bound, d.level};
     }
     return Elevation{drawn_in(*t, to_unit_vector(p)), b, h.level};

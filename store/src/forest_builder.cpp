@@ -207,8 +207,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
       throw std::invalid_argument("deep band must lie in 1..6");
     if (samples == nullptr)
       throw std::invalid_argument("a tolerance needs the source's samples (a raster)");
-    if (o.format_version < 4)
-      throw std::invalid_argument("a tolerance needs format version 4");
+    if (o.format_version < 4) throw std::invalid_argument("a tolerance needs format version 4");
   }
   if (o.format_version < 3 && o.lifting == LiftingIntegrals::kLocalRefined) {
     throw std::invalid_argument("format version 2 records the finest and local lifting rules only");

@@ -299,10 +299,11 @@ bool write_forest(const std::string& path, const ForestHeader& header, const For
   pre.u32(header.version);
   pre.u32(count);
   uint64_t offset = kPreamble + kTableEntry * count + 4;
-  const std::pair<Section, const std::vector<uint8_t>*> all[] = {
-      {kHeaderSection, &head},          {kIndexSection, &index},
-      {kDataSection, &data},            {kDeepIndexSection, &deep_index},
-      {kDeepDataSection, &deep_data}};
+  const std::pair<Section, const std::vector<uint8_t>*> all[] = {{kHeaderSection, &head},
+                                                                 {kIndexSection, &index},
+                                                                 {kDataSection, &data},
+                                                                 {kDeepIndexSection, &deep_index},
+                                                                 {kDeepDataSection, &deep_data}};
   const std::span sections(all, count);
   for (const auto& [kind, bytes] : sections) {
     pre.u32(kind);
@@ -485,8 +486,8 @@ bool ForestStore::parse_deep(std::span<const uint8_t> index, std::span<const uin
     const float stop = r.f32(), applied = r.f32();
     const TriangleId id = TriangleId::from_raw(raw);
     const int a = id.valid() ? id.level() : -1;
-    if (!id.valid() || raw <= previous || a < L || a >= header_.deep_level ||
-        (a - L) % band != 0 || id.root_index() >= base_shape(header_.shape).root_count())
+    if (!id.valid() || raw <= previous || a < L || a >= header_.deep_level || (a - L) % band != 0 ||
+        id.root_index() >= base_shape(header_.shape).root_count())
       return fail(error, "its deep index names a face it cannot hold (corrupt)");
     if (off > data.size() || uint64_t{mask} + len > data.size() - off || !(stop >= 0) ||
         !(applied >= 0))

@@ -55,15 +55,21 @@ TEST(BuildCommand, RefusesABadToleranceOrMaxLevelWithOneLineAndWritesNothing) {
     std::ofstream old(out);
     old << "an older file";
   }
-  const char* bad[] = {"--tolerance -1",     "--tolerance nan",         "--tolerance inf",
-                       "--tolerance 0.5",    "--tolerance 2 --quantum 4", "--tolerance x",
-                       "--tolerance 5 --max-level 7", "--tolerance 5 --max-level 6",
-                       "--tolerance 5 --max-level 30", "--tolerance 5 --max-level 12.5",
+  const char* bad[] = {"--tolerance -1",
+                       "--tolerance nan",
+                       "--tolerance inf",
+                       "--tolerance 0.5",
+                       "--tolerance 2 --quantum 4",
+                       "--tolerance x",
+                       "--tolerance 5 --max-level 7",
+                       "--tolerance 5 --max-level 6",
+                       "--tolerance 5 --max-level 30",
+                       "--tolerance 5 --max-level 12.5",
                        "--max-level 12"};
   for (const char* args : bad) {
     const Outcome r = run(std::string("build --input ") + kEtopo60 + " --level 7 --output '" +
-                          out.string() + "' " + args,
-                      dir);
+                              out.string() + "' " + args,
+                          dir);
     EXPECT_EQ(r.status, 2) << args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
     const bool names = r.err.find("--tolerance") != std::string::npos ||
@@ -85,8 +91,8 @@ TEST(BuildCommand, ToleranceBuildsDeepLevelsThatInfoReports) {
   const fs::path dir = temp_dir();
   const fs::path out = dir / "f.forest";
   const Outcome b = run(std::string("build --input ") + kEtopo60 + " --level 6 --output '" +
-                        out.string() + "' --tolerance 100 --max-level 14",
-                    dir);
+                            out.string() + "' --tolerance 100 --max-level 14",
+                        dir);
   ASSERT_EQ(b.status, 0) << b.err;
   const Outcome i = run("info '" + out.string() + "'", dir);
   ASSERT_EQ(i.status, 0) << i.err;

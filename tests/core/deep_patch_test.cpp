@@ -43,8 +43,9 @@ TEST(DeepPatch, RoundTripsTheTreeAndEveryMidpointOnce) {
     const RandomTree tree(seed);
     std::vector<uint8_t> mask;
     std::vector<int64_t> q;
-    encode_deep_patch(shape, tree.root, 3, [&](TriangleId f) { return tree.subdivided(f); },
-                      RandomTree::gamma, mask, q);
+    encode_deep_patch(
+        shape, tree.root, 3, [&](TriangleId f) { return tree.subdivided(f); }, RandomTree::gamma,
+        mask, q);
     std::string error;
     const auto p = decode_deep_patch(shape, tree.root, 3, mask, q, &error);
     ASSERT_TRUE(p) << error;
@@ -65,7 +66,8 @@ TEST(DeepPatch, RoundTripsTheTreeAndEveryMidpointOnce) {
       if (!in_band) continue;
       // Reachable from the root through subdivided faces only.
       bool reachable = true;
-      for (int l = f.level() - 1; l >= 5; --l) reachable = reachable && tree.subdivided(f.parent(l));
+      for (int l = f.level() - 1; l >= 5; --l)
+        reachable = reachable && tree.subdivided(f.parent(l));
       if (!reachable) continue;
       ++expected;
       EXPECT_TRUE(p->is_subdivided(f));
@@ -78,10 +80,10 @@ TEST(DeepPatch, RoundTripsTheTreeAndEveryMidpointOnce) {
     EXPECT_EQ(p->subdivided.size(), expected);
     EXPECT_EQ(p->midpoint.size(), mids.size());
     EXPECT_EQ(mask.size(), deep_mask_bytes(p->subdivided.size() - [&] {
-      size_t at_last = 0;
-      for (const TriangleId f : p->subdivided) at_last += f.level() == 7;
-      return at_last;
-    }()));
+                size_t at_last = 0;
+                for (const TriangleId f : p->subdivided) at_last += f.level() == 7;
+                return at_last;
+              }()));
   }
 }
 
@@ -90,8 +92,9 @@ TEST(DeepPatch, RefusesBytesThatDoNotDescribeATree) {
   const RandomTree tree(7);
   std::vector<uint8_t> mask;
   std::vector<int64_t> q;
-  encode_deep_patch(shape, tree.root, 3, [&](TriangleId f) { return tree.subdivided(f); },
-                    RandomTree::gamma, mask, q);
+  encode_deep_patch(
+      shape, tree.root, 3, [&](TriangleId f) { return tree.subdivided(f); }, RandomTree::gamma,
+      mask, q);
   std::string error;
   std::vector<uint8_t> shorter(mask.begin(), mask.end() - 1);
   EXPECT_FALSE(decode_deep_patch(shape, tree.root, 3, shorter, q, &error));
@@ -104,7 +107,8 @@ TEST(DeepPatch, RefusesBytesThatDoNotDescribeATree) {
   EXPECT_NE(error.find("gamma count"), std::string::npos) << error;
   // A band of one level has no mask at all.
   EXPECT_TRUE(decode_deep_patch(shape, tree.root, 1, {}, std::vector<int64_t>(3, 0), &error));
-  EXPECT_FALSE(decode_deep_patch(shape, tree.root, 1, std::vector<uint8_t>{1}, std::vector<int64_t>(3, 0), &error));
+  EXPECT_FALSE(decode_deep_patch(shape, tree.root, 1, std::vector<uint8_t>{1},
+                                 std::vector<int64_t>(3, 0), &error));
   // Near level 29 (which has no children) no bits are read below it: a patch of level 28 has no
   // mask whatever its band, and bits there are refused.
   const TriangleId deep = TriangleId::from_index(28, 5);

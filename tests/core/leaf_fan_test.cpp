@@ -37,7 +37,9 @@ Leaf leaf() {
   return l;
 }
 
-double area(const Vec3& a, const Vec3& b, const Vec3& c) { return spherical_triangle_area(a, b, c); }
+double area(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return spherical_triangle_area(a, b, c);
+}
 
 // Every mask of split edges: the pieces are counter-clockwise, tile the leaf (their spherical
 // areas add up to its), and use every hanging vertex.
@@ -46,7 +48,8 @@ TEST(LeafFan, PiecesTileTheLeafThroughEveryHangingVertex) {
     for (bool deeper : {false, true}) {
       Leaf l = leaf();
       for (int e = 0; e < 3; ++e)
-        if (split & (1u << e)) l.add_mid(static_cast<uint32_t>((e + 1) % 3), static_cast<uint32_t>((e + 2) % 3));
+        if (split & (1u << e))
+          l.add_mid(static_cast<uint32_t>((e + 1) % 3), static_cast<uint32_t>((e + 2) % 3));
       if (deeper && (split & 1u)) {  // edge 0's halves split again
         const uint32_t m = *l.midpoint(1, 2);
         l.add_mid(1, m);
@@ -59,8 +62,8 @@ TEST(LeafFan, PiecesTileTheLeafThroughEveryHangingVertex) {
         sum += area(l.p[a], l.p[b], l.p[c]);
         used.insert({a, b, c});
       };
-      fan_leaf(0, 1, 2, kAllLeafEdges, [&](uint32_t a, uint32_t b) { return l.midpoint(a, b); },
-               emit);
+      fan_leaf(
+          0, 1, 2, kAllLeafEdges, [&](uint32_t a, uint32_t b) { return l.midpoint(a, b); }, emit);
       EXPECT_NEAR(sum, area(l.p[0], l.p[1], l.p[2]), 1e-12) << "split " << split;
       EXPECT_EQ(used.size(), l.p.size()) << "split " << split;
     }
@@ -73,7 +76,8 @@ TEST(LeafFan, OnlyTheMaskedEdgesAreSplit) {
   l.add_mid(1, 2);  // on edge 0
   int pieces = 0;
   auto emit = [&](uint32_t, uint32_t, uint32_t) { ++pieces; };
-  fan_leaf(0, 1, 2, 0b110, [&](uint32_t a, uint32_t b) { return l.midpoint(a, b); }, emit);
+  fan_leaf(
+      0, 1, 2, 0b110, [&](uint32_t a, uint32_t b) { return l.midpoint(a, b); }, emit);
   EXPECT_EQ(pieces, 1);
 }
 

@@ -8,10 +8,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "param_names.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/subdivision.h"
-#include "param_names.h"
 
 namespace spherelet {
 namespace {
@@ -250,7 +250,8 @@ TEST_P(SourceRefinementBy, FlatBoundsAreTheirDefinition) {
 // whose samples all sit on one vertex, are the vertex term's).
 TEST_P(SourceRefinementBy, SamplesOnEdgesCountOnBothSides) {
   CliffSource s;
-  s.grid = Grid(1.0, [](double lat, double lon) { return lat > 40 && lon > -5 && lon < 0 ? 900.0 : 0.0; });
+  s.grid = Grid(
+      1.0, [](double lat, double lon) { return lat > 40 && lon > -5 && lon < 0 ? 900.0 : 0.0; });
   const auto p = s.base.positions();
   for (uint32_t v = 0; v < s.base.vertex_count(4); ++v) s.base_values[v] = s.source(p[v]);
   const SourceRefinement r(s.base, s.base_values, s.source, s.grid,
@@ -277,7 +278,8 @@ TEST_P(SourceRefinementBy, SamplesOnEdgesCountOnBothSides) {
       const int zeros = (std::abs(wa) < 1e-13) + (std::abs(wb) < 1e-13) + (std::abs(wc) < 1e-13);
       if (zeros >= 2) continue;
       on_edges += zeros == 1;
-      const double h = (wa * r.value(c[0]) + wb * r.value(c[1]) + wc * r.value(c[2])) / (wa + wb + wc);
+      const double h =
+          (wa * r.value(c[0]) + wb * r.value(c[1]) + wc * r.value(c[2])) / (wa + wb + wc);
       sampled = std::max(sampled, std::abs(h - x.value));
     }
     ASSERT_GE(r.flat_bound(t), sampled - 1e-6) << f.id(t).to_string();

@@ -489,8 +489,9 @@ TEST(ForestService, ElevationUsesTheLiftingRuleTheFileRecords) {
     ASSERT_TRUE(load_coefficients(service->store(), forest, same, &error)) << error;
     other = same;
     make_transform(forest, o.basis, rule)->synthesise(same, 0, o.level);
-    const LiftingIntegrals wrong =
-        rule == LiftingIntegrals::kLocal ? LiftingIntegrals::kLocalRefined : LiftingIntegrals::kLocal;
+    const LiftingIntegrals wrong = rule == LiftingIntegrals::kLocal
+                                       ? LiftingIntegrals::kLocalRefined
+                                       : LiftingIntegrals::kLocal;
     make_transform(forest, o.basis, wrong)->synthesise(other, 0, o.level);
     double differs = 0;
     const auto pos = forest.positions();

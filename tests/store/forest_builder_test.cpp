@@ -45,17 +45,17 @@ struct Share {
 };
 
 // The largest |integral psi_{j,m}| / integral |psi_{j,m}| over every wavelet of levels 0..J of
-// `lifted` on the icosahedron with the weights of `rule` (those of a forest of level J + 1: with the
-// local rules a level's weights do not depend on the forest's depth, so they are the served ones,
-// vertex_transform_test.cpp), measured by a quadrature independent of the one the weights came
-// from (issue 16; section 3.5's vanishing moment). Integral psi: psi synthesised to level N and
-// integrated there by the one-point rule, computed for all wavelets at once as
-// I^N_{j+1,m} - s1 I^N_{j,v1} - s2 I^N_{j,v2} with I^N the scaling functions' integrals at level
-// N (cascade.h's scaling_integrals, the adjoint of that synthesis), N = `numerator`: at least 3
-// levels below j + 1 and past every level the refined rule folds from (level 6 for the coarse
-// levels, lifting_integrals.h) so that neither its one-point rule nor its Richardson steps are
-// the measure's. Integral |psi|, which only scales the share: psi synthesised over its support at
-// level j + 3, flat triangles with spherical areas (WaveletIntegrals).
+// `lifted` on the icosahedron with the weights of `rule` (those of a forest of level J + 1: with
+// the local rules a level's weights do not depend on the forest's depth, so they are the served
+// ones, vertex_transform_test.cpp), measured by a quadrature independent of the one the weights
+// came from (issue 16; section 3.5's vanishing moment). Integral psi: psi synthesised to level N
+// and integrated there by the one-point rule, computed for all wavelets at once as I^N_{j+1,m} - s1
+// I^N_{j,v1} - s2 I^N_{j,v2} with I^N the scaling functions' integrals at level N (cascade.h's
+// scaling_integrals, the adjoint of that synthesis), N = `numerator`: at least 3 levels below j + 1
+// and past every level the refined rule folds from (level 6 for the coarse levels,
+// lifting_integrals.h) so that neither its one-point rule nor its Richardson steps are the
+// measure's. Integral |psi|, which only scales the share: psi synthesised over its support at level
+// j + 3, flat triangles with spherical areas (WaveletIntegrals).
 Share worst_share(Basis lifted, Basis plain, LiftingIntegrals rule, int levels, int numerator) {
   const GeodesicForest fine(ShapeKind::kIcosahedron, numerator),
       coarse(ShapeKind::kIcosahedron, levels + 1);

@@ -309,8 +309,8 @@ TEST_F(ForestStoreFile, DeepPatchesAreFoundAndUntrustedEntriesRefused) {
     EXPECT_FALSE(store->deep_patch(TriangleId::from_index(5, 3)));
   }
   const std::pair<std::vector<ForestPatches::DeepEntry>, const char*> bad[] = {
-      {{entry(a, {0, 0}, {4}, 1), entry(b, {0, 0}, {4}, 1)}, "cannot hold"},  // out of order
-      {{entry(TriangleId::from_index(5, 3), {0, 0}, {4}, 1)}, "cannot hold"},  // not L + 3k
+      {{entry(a, {0, 0}, {4}, 1), entry(b, {0, 0}, {4}, 1)}, "cannot hold"},    // out of order
+      {{entry(TriangleId::from_index(5, 3), {0, 0}, {4}, 1)}, "cannot hold"},   // not L + 3k
       {{entry(TriangleId::from_index(10, 3), {0, 0}, {4}, 1)}, "cannot hold"},  // at the deep level
       {{entry(a, std::vector<uint8_t>(12, 0), {4}, 1)}, "too large"},
       {{entry(a, {0, 0}, {4}, 1000)}, "too large"},

@@ -12,7 +12,8 @@
 // - three midpoints: the leaf's own four children (base_shape.h's order);
 // - one, on edge e: two pieces from the opposite corner v[e];
 // - two, edge e unsplit: the corner v[e] that sees both split edges cuts off a corner piece and
-//   the remaining quadrilateral is split along its diagonal from the midpoint on edge (v[e], v[e+1]).
+//   the remaining quadrilateral is split along its diagonal from the midpoint on edge (v[e],
+//   v[e+1]).
 
 #include <array>
 #include <cstdint>
@@ -46,7 +47,8 @@ void fan_leaf(uint32_t a, uint32_t b, uint32_t c, unsigned edges, const Midpoint
     return;
   }
   if (count == 3) {
-    fan_leaf(v[0], m[2], m[1], 0b110, midpoint, emit);  // child 1: its edges 1 and 2 halve the leaf's
+    fan_leaf(v[0], m[2], m[1], 0b110, midpoint,
+             emit);  // child 1: its edges 1 and 2 halve the leaf's
     fan_leaf(m[2], v[1], m[0], 0b101, midpoint, emit);  // child 2
     fan_leaf(m[1], m[0], v[2], 0b011, midpoint, emit);  // child 3
     fan_leaf(m[0], m[1], m[2], 0, midpoint, emit);      // child 0, inside the leaf

@@ -64,11 +64,11 @@ struct SourceRefinementStats {
   size_t deep_vertices = 0;  // vertices below L
   int passes = 0;
   // At the samples, of the surface drawn at full resolution, after the last pass.
-  size_t samples = 0;          // inside the shape
-  size_t over_tolerance = 0;   // samples still more than T off (only where M stopped the oracle)
-  double max_error = 0;        // the largest |drawn - source| at the samples
+  size_t samples = 0;           // inside the shape
+  size_t over_tolerance = 0;    // samples still more than T off (only where M stopped the oracle)
+  double max_error = 0;         // the largest |drawn - source| at the samples
   double max_vertex_error = 0;  // the largest |value - source| at the deep vertices
-  size_t memory_bytes = 0;     // the sparse forest, values and gammas, the samples' faces
+  size_t memory_bytes = 0;      // the sparse forest, values and gammas, the samples' faces
   double rms = 0, relative_l1 = 0;  // at the samples, area-weighted (SourceSamples' weights)
   // Wall seconds: locating the samples, the passes' measures, subdividing, the new vertices'
   // values, the flat bounds.
@@ -79,9 +79,10 @@ struct SourceRefinementStats {
 class SourceRefinement {
  public:
   // `base`: the dense forest of level L; `base_values`: the representation at its vertices;
-  // `source`: the source's continuous surface (the raster's bilinear one); `samples`: the source's own samples. `base` and `base_values` must outlive
-  // the refinement (drawn_at reads them); the others need not. Throws std::invalid_argument for options out of
-  // range (messages name the option) or base_values shorter than the base's vertices.
+  // `source`: the source's continuous surface (the raster's bilinear one); `samples`: the source's
+  // own samples. `base` and `base_values` must outlive the refinement (drawn_at reads them); the
+  // others need not. Throws std::invalid_argument for options out of range (messages name the
+  // option) or base_values shorter than the base's vertices.
   SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
                    const SphereFunction& source, const SourceSamples& samples,
                    const SourceRefinementOptions& options);

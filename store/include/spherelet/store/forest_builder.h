@@ -32,9 +32,9 @@ struct BuildOptions {
   ShapeKind shape = ShapeKind::kIcosahedron;
   Basis basis = Basis::kLiftedButterfly;
   // Forest files use the refined local rule by default: a client holding only some patches
-  // computes the same lifting weights from triangle ids, as with kLocal, and the wavelets' integrals
-  // vanish to 1 % of their mass at every level, where kLocal leaves lifted Quadratic's at 65-79 %
-  // (issue 16; basis.h, docs/core.md). It needs format version 3.
+  // computes the same lifting weights from triangle ids, as with kLocal, and the wavelets'
+  // integrals vanish to 1 % of their mass at every level, where kLocal leaves lifted Quadratic's at
+  // 65-79 % (issue 16; basis.h, docs/core.md). It needs format version 3.
   LiftingIntegrals lifting = LiftingIntegrals::kLocalRefined;
   int level = 10;
   int band = 3;

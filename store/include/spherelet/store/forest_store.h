@@ -114,7 +114,8 @@ struct ForestPatches {
     std::vector<uint8_t> mask;
     std::vector<uint8_t> coefficients;  // coefficient_codec.h
     uint32_t coefficient_count = 0;
-    float stop_bound = 0;     // the bound in id when a client draws it flat (holds no deep patch of it)
+    float stop_bound =
+        0;  // the bound in id when a client draws it flat (holds no deep patch of it)
     float applied_bound = 0;  // the bound in id once this patch is applied and none finer
   };
   std::vector<DeepEntry> deep;
@@ -177,7 +178,8 @@ class ForestStore {
  private:
   ForestStore() = default;
   bool parse(std::string* error);
-  bool parse_deep(std::span<const uint8_t> index, std::span<const uint8_t> data, std::string* error);
+  bool parse_deep(std::span<const uint8_t> index, std::span<const uint8_t> data,
+                  std::string* error);
 
   ForestHeader header_;
   std::string digest_;
