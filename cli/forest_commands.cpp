@@ -286,6 +286,7 @@ void add_query_command(CLI::App& app) {
     std::vector<double> bbox{-180, -90, 180, 90};
     double max_error = 0;
     std::optional<double> have;
+    bool deep = false;
   };
   auto q = std::make_shared<Query>();
   CLI::App* cmd = app.add_subcommand("query", "The patches of a region, one JSON line each");
@@ -298,21 +299,29 @@ void add_query_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--have", q->have, "Bound the client already holds")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--deep", q->deep, "With the deep patches below the base level (format 4)");
   cmd->callback([q] {
     const LatLonBox box{q->bbox[0], q->bbox[1], q->bbox[2], q->bbox[3]};
     if (const auto why = check_box(box)) throw std::invalid_argument(*why);
     std::string error;
     const auto s = ForestService::open(q->file, &error);
     if (!s) throw std::runtime_error(error);
-    for (TriangleId t : s->region(box, q->max_error, q->have)) {
-      const auto p = s->patch(t);
-      std::printf("%s\n", nlohmann::json{{"name", t.to_string()},
-                                         {"levels", {p->first_level, p->last_level}},
-                                         {"coefficients", p->coefficient_count},
-                                         {"bytes", p->coefficients.size()},
-                                         {"bound", p->bound}}
-                              .dump()
-                              .c_str());
+    for (TriangleId t : s->region(box, q->max_error, q->have, q->deep)) {
+      nlohmann::json line{{"name", t.to_string()}};
+      if (const auto d = t.level() >= s->header().level ? s->deep_patch(t) : std::nullopt) {
+        line.update({{"levels", {t.level() + 1, t.level() + s->header().deep_band}},
+                     {"coefficients", d->coefficient_count},
+                     {"bytes", d->coefficients.size() + d->mask.size()},
+                     {"bound", d->applied_bound},
+                     {"deep", true}});
+      } else {
+        const auto p = s->patch(t);
+        line.update({{"levels", {p->first_level, p->last_level}},
+                     {"coefficients", p->coefficient_count},
+                     {"bytes", p->coefficients.size()},
+                     {"bound", p->bound}});
+      }
+      std::printf("%s\n", line.dump().c_str());
     }
   });
 }

@@ -138,6 +138,11 @@ double parse_max_error(std::string_view text, std::string_view what) {
   return value;
 }
 
+bool parse_flag(std::string_view text, std::string_view what) {
+  if (text == "0" || text == "1") return text == "1";
+  throw bad_parameter(what, "must be 0 or 1, got " + quoted(text));
+}
+
 double parse_latitude(std::string_view text) {
   const double lat = parse_finite(text, "lat");
   if (lat < -kMaxLatitude || lat > kMaxLatitude) {

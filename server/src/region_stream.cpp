@@ -9,22 +9,20 @@
 namespace spherelet::server {
 
 RegionStream::RegionStream(std::shared_ptr<SharedState> state, LatLonBox box, double max_error,
-                           std::optional<double> have, bool gzip)
-    : state_(std::move(state)), box_(box), max_error_(max_error), have_(have) {
+                           std::optional<double> have, bool deep, bool gzip)
+    : state_(std::move(state)), box_(box), max_error_(max_error), have_(have), deep_(deep) {
   if (gzip) gzip_ = std::make_unique<GzipStream>(kGzipLevel);
 }
 
 void RegionStream::prepare(Response& head) {
   // A client holding the stream of a bound no larger than max_error lacks nothing (a smaller bound
   // selects a superset, byte for byte); RegionWalk is then empty at once.
-  walk_ = std::make_unique<RegionWalk>(*state_->service, box_, max_error_, have_);
+  walk_ = std::make_unique<RegionWalk>(*state_->service, box_, max_error_, have_, deep_);
   head.set(http::field::trailer, "X-Spherelet-Patch-Count");
-  // The bound the stream meets (docs/http.md): max_error, or the tolerance when it is larger.
+  // The bound the stream meets (docs/http.md): max_error, or the tolerance when it is larger (the
+  // base's, or with the deep patches the whole forest's).
   const ForestHeader& h = state_->service->header();
-  // The stream carries the base's patches: its tolerance, not the deep levels' (v1/info).
-  const double bound =
-      h.bounds_against_source() ? std::max(max_error_, h.base_tolerance) : max_error_;
-  head.set("X-Spherelet-Bound", format_bound(bound));
+  head.set("X-Spherelet-Bound", format_bound(state_->service->region_bound(max_error_, deep_)));
   head.set("X-Spherelet-Bound-Kind", h.bounds_against_source() ? "source" : "representation");
 }
 

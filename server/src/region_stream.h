@@ -22,7 +22,7 @@ namespace spherelet::server {
 class RegionStream : public ChunkSource {
  public:
   RegionStream(std::shared_ptr<SharedState> state, LatLonBox box, double max_error,
-               std::optional<double> have, bool gzip);
+               std::optional<double> have, bool deep, bool gzip);
 
   void prepare(Response& head) override;
   bool next(std::string& chunk) override;
@@ -33,6 +33,7 @@ class RegionStream : public ChunkSource {
   LatLonBox box_;
   double max_error_;
   std::optional<double> have_;
+  bool deep_;  // with the deep patches below the base level (ForestService::region)
   // zlib's fastest level: a region stream is compressed as it is sent, for every request.
   static constexpr int kGzipLevel = 1;
   // The first chunk's share of region_chunk_bytes: 1/kFirstChunkDivisor.

@@ -128,17 +128,19 @@ TriangleId parse_patch_name(SharedState& state, std::string_view encoded) {
   const auto id = TriangleId::parse(*name, &why);
   if (!id) throw bad_request("bad_name", "bad triangle name: " + why);
   const ForestHeader& h = state.service->header();
-  if (id->level() > h.level) {
+  const int deepest = h.has_deep_levels() ? h.deep_level : h.level;
+  if (id->level() > deepest) {
     throw bad_request("bad_name", "level " + std::to_string(id->level()) +
                                       " is finer than the forest's finest level " +
-                                      std::to_string(h.level));
+                                      std::to_string(deepest));
   }
   return *id;
 }
 
 ApiError no_patch(TriangleId id) {
-  return ApiError(404, "not_found",
-                  "no patch for triangle " + id.to_string() + " (see patch_levels in /v1/info)");
+  return ApiError(
+      404, "not_found",
+      "no patch for triangle " + id.to_string() + " (see patch_levels and deep_band in /v1/info)");
 }
 
 Reply patch(SharedState& state, const Request& req, const QueryParams& params,
@@ -177,10 +179,10 @@ Reply patch(SharedState& state, const Request& req, const QueryParams& params,
 
 // The region's validator: the forest's digest and the query's numbers, exactly.
 std::string region_tag(SharedState& state, const LatLonBox& box, double e,
-                       std::optional<double> have, bool gzip) {
+                       std::optional<double> have, bool deep, bool gzip) {
   char text[256];
-  std::snprintf(text, sizeof text, "%.17g,%.17g,%.17g,%.17g;%.17g;%.17g;%d", box.west, box.south,
-                box.east, box.north, e, have.value_or(-1), gzip ? 1 : 0);
+  std::snprintf(text, sizeof text, "%.17g,%.17g,%.17g,%.17g;%.17g;%.17g;%d;%d", box.west, box.south,
+                box.east, box.north, e, have.value_or(-1), deep ? 1 : 0, gzip ? 1 : 0);
   uint64_t h = kFnvOffset;
   for (const char* p = text; *p != '\0'; ++p) h = (h ^ static_cast<uint8_t>(*p)) * kFnvPrime;
   char hex[32];
@@ -190,14 +192,16 @@ std::string region_tag(SharedState& state, const LatLonBox& box, double e,
 
 Reply region(const std::shared_ptr<SharedState>& state, const Request& req,
              const QueryParams& params) {
-  params.allow_only({"bbox", "max_error", "have"});
+  params.allow_only({"bbox", "max_error", "have", "deep"});
   const LatLonBox box = parse_bbox(params.require("bbox"));
   const double e = parse_max_error(params.require("max_error"), "max_error");
   std::optional<double> have;
   if (const std::string* h = params.find("have")) have = parse_max_error(*h, "have");
+  bool deep = false;
+  if (const std::string* d = params.find("deep")) deep = parse_flag(*d, "deep");
   if (const auto why = check_box(box)) throw bad_request("bad_parameter", "bbox: " + *why);
   const bool gzip = accepts_gzip(header(req, http::field::accept_encoding));
-  const std::string tag = region_tag(*state, box, e, have, gzip);
+  const std::string tag = region_tag(*state, box, e, have, deep, gzip);
   if (none_match(req, tag)) return not_modified(req, Endpoint::kRegion, tag, kCacheADay);
   Reply reply = make_reply(req, Endpoint::kRegion, http::status::ok);
   reply.response.set(http::field::content_type, bsv(kProtobufStream));
@@ -206,7 +210,9 @@ Reply region(const std::shared_ptr<SharedState>& state, const Request& req,
   reply.response.set(http::field::vary, "Accept-Encoding");
   if (gzip) reply.response.set(http::field::content_encoding, "gzip");
   reply.response.chunked(true);
-  if (!reply.head_only) reply.stream = std::make_shared<RegionStream>(state, box, e, have, gzip);
+  if (!reply.head_only) {
+    reply.stream = std::make_shared<RegionStream>(state, box, e, have, deep, gzip);
+  }
   return reply;
 }
 
@@ -257,7 +263,7 @@ constexpr std::string_view kHomePage = R"(<!doctype html>
 The HTTP API (docs/http.md):</p>
 <ul><li><a href="/v1/info">/v1/info</a></li>
 <li>/v1/patch/{name}?max_error=E</li>
-<li>/v1/region?bbox=west,south,east,north&amp;max_error=E[&amp;have=E0]</li>
+<li>/v1/region?bbox=west,south,east,north&amp;max_error=E[&amp;have=E0][&amp;deep=1]</li>
 <li><a href="/v1/elevation?lat=27.988&amp;lon=86.925">/v1/elevation?lat=..&amp;lon=..</a></li>
 <li><a href="/healthz">/healthz</a>, <a href="/metrics">/metrics</a></li></ul></body></html>
 )";

@@ -27,10 +27,30 @@ spherelet::v1::Patch to_proto(const PatchView& patch, double quantum) {
   return p;
 }
 
+spherelet::v1::Patch to_proto(const DeepPatchView& patch, int deep_band, double quantum) {
+  spherelet::v1::Patch p;
+  p.set_id(patch.id.raw());
+  p.set_name(patch.id.to_string());
+  p.set_first_level(patch.id.level() + 1);
+  p.set_last_level(patch.id.level() + deep_band);
+  p.set_coefficient_count(patch.coefficient_count);
+  p.set_quantum(quantum);
+  p.set_bound(patch.applied_bound);
+  p.set_coefficients(patch.coefficients.data(), patch.coefficients.size());
+  p.set_mask(patch.mask.data(), patch.mask.size());
+  return p;
+}
+
 std::optional<spherelet::v1::Patch> patch_message(const ForestService& service, TriangleId id) {
+  const ForestHeader& h = service.header();
+  if (id.valid() && id.level() >= h.level) {
+    const std::optional<DeepPatchView> deep = service.deep_patch(id);
+    if (!deep) return std::nullopt;
+    return to_proto(*deep, h.deep_band, h.quantum);
+  }
   const std::optional<PatchView> view = service.patch(id);
   if (!view) return std::nullopt;
-  return to_proto(*view, service.header().quantum);
+  return to_proto(*view, h.quantum);
 }
 
 spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
@@ -63,6 +83,7 @@ spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>
   info.set_base_tolerance(source ? header.base_tolerance : 0);
   info.set_max_level(header.has_deep_levels() ? header.deep_level : header.level);
   info.set_deep_patches(deep_patches);
+  info.set_deep_band(header.has_deep_levels() ? header.deep_band : 0);
   info.set_source_samples(header.source_samples);
   info.set_coefficient_count(header.coefficient_count);
   info.set_nonzero_count(header.nonzero_count);

@@ -113,8 +113,15 @@ bool ForestService::sparse_elevation() const {
 }
 
 bool ForestService::has_patch(TriangleId id) const {
-  return id.valid() && store_->is_patch_level(id.level()) &&
-         id.root_index() < base_shape(header().shape).root_count();
+  if (!id.valid() || id.root_index() >= base_shape(header().shape).root_count()) return false;
+  return store_->is_patch_level(id.level()) ||
+         (id.level() >= header().level && store_->deep_patch(id).has_value());
+}
+
+double ForestService::region_bound(double max_error, bool deep) const {
+  const ForestHeader& h = header();
+  if (!h.bounds_against_source()) return max_error;
+  return std::max(max_error, deep && h.has_deep_levels() ? h.tolerance : h.base_tolerance);
 }
 
 // --- the region rule ---------------------------------------------------------------------------
@@ -124,20 +131,26 @@ bool ForestService::has_patch(TriangleId id) const {
 // of its band); one whose stop bound meets the error needs nothing finer. Then the closure: the
 // triangles of the same level within closure_rings() steps across edges of a chosen one, whose
 // wavelets reach into it (a multi-source breadth-first walk: the union of every seed's own ring).
+// With deep levels, below L: the faces of level L under the finest band's chosen patches, then
+// the deep patch faces under each chosen deep patch, by the same depth-first rule on the deep
+// patches' stop bounds; no closure (deep_patch.h: Linear below L, each patch self-contained).
 struct RegionWalk::Selection {
-  Selection(const ForestService& s, const LatLonBox& b, double e)
+  Selection(const ForestService& s, const LatLonBox& b, double e, bool d)
       : store(s.store()),
         shape(base_shape(s.header().shape)),
         geometry(shape),
         box(b),
         max_error(e),
-        depth(closure_rings(s.header().basis, s.header().shape)) {
+        depth(closure_rings(s.header().basis, s.header().shape)),
+        deep(d && s.header().has_deep_levels()) {
     for (uint32_t r = 0; r < shape.root_count(); ++r) frontier.push_back(TriangleId::root(r));
   }
 
   // The next patch level's choice, sorted; false once no level is left.
   bool level(std::vector<TriangleId>& chosen);
+  bool deep_level(std::vector<TriangleId>& chosen);
   int band_end(int a) const;
+  void add_closure(std::vector<TriangleId>& chosen);
 
   const ForestStore& store;
   const BaseShape& shape;
@@ -145,6 +158,8 @@ struct RegionWalk::Selection {
   LatLonBox box;
   double max_error;
   int depth;
+  bool deep;                         // walk on below L
+  bool below = false;                // the frontier is of deep patch faces
   std::vector<TriangleId> frontier;  // the current patch level's candidates
 };
 
@@ -158,6 +173,7 @@ int RegionWalk::Selection::band_end(int a) const {
 bool RegionWalk::Selection::level(std::vector<TriangleId>& chosen) {
   chosen.clear();
   if (frontier.empty()) return false;
+  if (below) return deep_level(chosen);
   const int a = frontier.front().level();
   const int b = band_end(a);
   const int L = store.header().level;
@@ -167,12 +183,40 @@ bool RegionWalk::Selection::level(std::vector<TriangleId>& chosen) {
     if (!box.may_intersect(c[0], c[1], c[2])) continue;
     if (store.stop_bound(t) <= max_error) continue;
     chosen.push_back(t);
-    if (b >= L || a == L) continue;
+    if (a == L || (b >= L && !deep)) continue;
+    // At the finest band with deep levels, its faces of level L are the deep candidates.
     const uint64_t per = uint64_t{1} << (2 * (b - a));
     for (uint64_t k = 0; k < per; ++k)
       next.push_back(TriangleId::from_index(b, t.index() * per + k));
   }
   frontier.swap(next);
+  below = b >= L;
+  add_closure(chosen);
+  return true;
+}
+
+// A deep patch face that meets the box and whose stop bound exceeds the error needs its patch and
+// its band's faces' verdicts; a face without a deep patch is a leaf of the full forest.
+bool RegionWalk::Selection::deep_level(std::vector<TriangleId>& chosen) {
+  const int band = store.header().deep_band;
+  std::vector<TriangleId> next;
+  for (TriangleId t : frontier) {
+    const auto p = store.deep_patch(t);
+    if (!p || p->stop_bound <= max_error) continue;
+    const auto c = geometry->corners(t);
+    if (!box.may_intersect(c[0], c[1], c[2])) continue;
+    chosen.push_back(t);
+    if (t.level() + band > TriangleId::kMaxLevel) continue;
+    const TriangleId first = t.range_min(t.level() + band), last = t.range_max(t.level() + band);
+    for (uint64_t i = first.index(); i <= last.index(); ++i)
+      next.push_back(TriangleId::from_index(first.level(), i));
+  }
+  frontier.swap(next);
+  std::sort(chosen.begin(), chosen.end());
+  return true;
+}
+
+void RegionWalk::Selection::add_closure(std::vector<TriangleId>& chosen) {
   std::unordered_set<uint64_t> seen;
   seen.reserve(8 * chosen.size());
   for (TriangleId t : chosen) seen.insert(t.raw());
@@ -189,15 +233,14 @@ bool RegionWalk::Selection::level(std::vector<TriangleId>& chosen) {
     ring.swap(grown);
   }
   std::sort(chosen.begin(), chosen.end());
-  return true;
 }
 
 RegionWalk::RegionWalk(const ForestService& service, const LatLonBox& box, double max_error,
-                       std::optional<double> have) {
+                       std::optional<double> have, bool deep) {
   assert(!check_box(box) && max_error >= 0);
   if (have && *have <= max_error) return;  // the client already holds all of it
-  want_ = std::make_unique<Selection>(service, box, max_error);
-  if (have) held_ = std::make_unique<Selection>(service, box, *have);
+  want_ = std::make_unique<Selection>(service, box, max_error, deep);
+  if (have) held_ = std::make_unique<Selection>(service, box, *have, deep);
 }
 
 RegionWalk::~RegionWalk() = default;
@@ -223,8 +266,8 @@ bool RegionWalk::next(std::vector<TriangleId>& out) {
 }
 
 std::vector<TriangleId> ForestService::region(const LatLonBox& box, double max_error,
-                                              std::optional<double> have) const {
-  RegionWalk walk(*this, box, max_error, have);
+                                              std::optional<double> have, bool deep) const {
+  RegionWalk walk(*this, box, max_error, have, deep);
   std::vector<TriangleId> chosen;
   while (walk.next(chosen)) {
   }

@@ -85,6 +85,34 @@ inline const std::shared_ptr<const ForestService>& test_service() {
   return service;
 }
 
+// A forest refined below its base level (format version 4): etopo60 at level 5, patches of two
+// levels, refined to 20 m down to level 12 in deep patches of two levels.
+inline const std::shared_ptr<const ForestService>& deep_test_service() {
+  static TempDir dir;
+  static const std::shared_ptr<const ForestService> service = [] {
+    std::string error;
+    const auto raster = ingest::load_raster(kEtopo60, &error);
+    if (!raster) throw std::runtime_error(error);
+    const ingest::RasterSampler sampler(*raster);
+    BuildOptions o;
+    o.level = 5;
+    o.band = 2;
+    o.tolerance = 20;
+    o.max_level = 12;
+    o.deep_band = 2;
+    o.source = raster->description;
+    const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
+    const ingest::RasterSamples samples(*raster);
+    const BuiltForest built = build_forest(o, f, {}, &samples);
+    const std::string path = (dir.path() / "etopo60-deep.forest").string();
+    if (!write_forest(path, built.header, built.patches, &error)) throw std::runtime_error(error);
+    std::shared_ptr<const ForestService> s = ForestService::open(path, &error);
+    if (!s) throw std::runtime_error(error);
+    return s;
+  }();
+  return service;
+}
+
 // Quiet, ephemeral-port options for tests: no signal handling, short grace.
 inline ServerOptions test_options() {
   ServerOptions o;
@@ -100,8 +128,9 @@ inline ServerOptions test_options() {
 // A started server, stopped and joined when it goes.
 class RunningServer {
  public:
-  explicit RunningServer(ServerOptions options = test_options())
-      : server_(std::make_unique<Server>(test_service(), options)) {
+  explicit RunningServer(ServerOptions options = test_options(),
+                         std::shared_ptr<const ForestService> service = test_service())
+      : server_(std::make_unique<Server>(std::move(service), options)) {
     server_->start();
   }
   ~RunningServer() {

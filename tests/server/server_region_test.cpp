@@ -13,6 +13,7 @@
 
 #include "server_fixture.h"
 #include "spherelet/core/coefficient_codec.h"
+#include "spherelet/core/deep_patch.h"
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/wavelet_transform.h"
@@ -301,6 +302,93 @@ TEST(ServerRegionTest, RegionEtagGivesNotModified) {
   EXPECT_EQ(again.status, 304);
   EXPECT_TRUE(again.body.empty());
   EXPECT_EQ(c.get(query(kBoxes[2].box, 10), {{"If-None-Match", r.header("etag")}}).status, 200);
+}
+
+}  // namespace
+}  // namespace spherelet::server::testing
+
+namespace spherelet::server::testing {
+namespace {
+
+// With deep=1, a forest refined below its base level streams its deep patches after the base's,
+// each one the /v1/patch body of its name, decodable into a subdivision and its gammas, and the
+// stream's bound reaches the forest's tolerance; without it, nothing below the base level comes.
+TEST(ServerDeepRegionTest, DeepStreamsCarryThePatchesBelowTheBaseLevel) {
+  const auto& service = deep_test_service();
+  const ForestHeader& h = service->header();
+  ASSERT_TRUE(h.has_deep_levels());
+  RunningServer server(test_options(), service);
+  Client c(server.port());
+  const LatLonBox himalaya{80, 25, 95, 35};
+  const Reply r = c.get(query(himalaya, 0) + "&deep=1");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(std::stod(r.header("x-spherelet-bound")), h.tolerance);
+  const auto patches = parse_stream(r.body);
+  size_t deep = 0;
+  int last_level = 0;
+  for (const auto& p : patches) {
+    const TriangleId id = TriangleId::from_raw(p.id());
+    EXPECT_GE(id.level(), last_level) << "coarse to fine";
+    last_level = id.level();
+    if (id.level() < h.level) {
+      EXPECT_TRUE(p.mask().empty());
+      continue;
+    }
+    ++deep;
+    EXPECT_EQ(p.first_level(), id.level() + 1);
+    EXPECT_EQ(p.last_level(), id.level() + h.deep_band);
+    std::vector<int64_t> q;
+    std::string error;
+    ASSERT_TRUE(decode_coefficients(
+        {reinterpret_cast<const uint8_t*>(p.coefficients().data()), p.coefficients().size()},
+        p.coefficient_count(), q, &error))
+        << error;
+    const auto decoded = decode_deep_patch(
+        base_shape(h.shape), id, h.deep_band,
+        {reinterpret_cast<const uint8_t*>(p.mask().data()), p.mask().size()}, q, &error);
+    ASSERT_TRUE(decoded) << p.name() << ": " << error;
+    EXPECT_EQ(decoded->subdivided.front(), id);
+    const Reply body = c.get("/v1/patch/" + p.name());
+    ASSERT_EQ(body.status, 200) << p.name();
+    EXPECT_EQ(body.body, p.SerializeAsString()) << p.name();
+  }
+  EXPECT_GT(deep, 10u);
+  EXPECT_GT(last_level, h.level);
+  // Without deep=1: the base alone, whose bound is the base's tolerance.
+  const Reply base = c.get(query(himalaya, 0));
+  ASSERT_EQ(base.status, 200);
+  EXPECT_EQ(std::stod(base.header("x-spherelet-bound")), h.base_tolerance);
+  for (const auto& p : parse_stream(base.body))
+    EXPECT_LT(TriangleId::from_raw(p.id()).level(), h.level) << p.name();
+  // have= works below the base level too: the holder of a coarser deep stream gets the rest.
+  std::set<uint64_t> all, held;
+  for (const auto& p : fetch(c, query(himalaya, 40) + "&deep=1")) all.insert(p.id());
+  for (const auto& p : fetch(c, query(himalaya, 400) + "&deep=1")) held.insert(p.id());
+  size_t rest = 0;
+  for (const auto& p : fetch(c, query(himalaya, 40, 400) + "&deep=1")) {
+    EXPECT_FALSE(held.count(p.id())) << p.name();
+    EXPECT_TRUE(all.count(p.id())) << p.name();
+    ++rest;
+  }
+  EXPECT_EQ(held.size() + rest, all.size());
+  // /v1/info says how the deep patches are cut.
+  const auto info = nlohmann::json::parse(c.get("/v1/info").body);
+  EXPECT_EQ(info["deep_band"].get<int>(), h.deep_band);
+  EXPECT_EQ(info["max_level"].get<int>(), h.deep_level);
+}
+
+TEST(ServerDeepRegionTest, DeepTakesZeroOrOneAndDeepNamesFinerThanTheForestAreRefused) {
+  RunningServer server(test_options(), deep_test_service());
+  Client c(server.port());
+  for (const char* bad : {"2", "yes", "", "-1"}) {
+    const Reply r = c.get(query({0, 0, 10, 10}, 100) + "&deep=" + bad);
+    EXPECT_EQ(r.status, 400) << bad;
+    EXPECT_NE(r.body.find("deep"), std::string::npos) << r.body;
+  }
+  const Reply fine = c.get("/v1/patch/00-" + std::string(13, '0'));
+  EXPECT_EQ(fine.status, 400) << fine.body;
+  const Reply absent = c.get("/v1/patch/00-" + std::string(7, '0'));  // level 7, no deep patch
+  EXPECT_EQ(absent.status, 404) << absent.body;
 }
 
 }  // namespace

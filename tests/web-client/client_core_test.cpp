@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <numbers>
 #include <random>
@@ -14,6 +15,10 @@
 #include "spherelet/core/coefficient_codec.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/vertex_transform.h"
+#include "spherelet/ingest/raster.h"
+#include "spherelet/ingest/raster_sampler.h"
+#include "spherelet/ingest/raster_samples.h"
+#include "spherelet/service/forest_service.h"
 #include "spherelet/store/forest_builder.h"
 
 namespace spherelet::client {
@@ -89,7 +94,8 @@ PatchInput input(const Built& b, size_t level_index, uint64_t face) {
           end,
           e.coefficient_count,
           b.info.quantum,
-          e.coefficients};
+          e.coefficients,
+          {}};
 }
 
 // The patches of every level over root face `root`, and all of the coarsest level: what a
@@ -400,6 +406,148 @@ TEST(ClientCore, CheckInfoRefusesWhatItCannotSynthesise) {
   bad = info;
   bad.level = 30;
   EXPECT_TRUE(check_info(bad).has_value());
+}
+
+// Below the base level (format version 4): etopo60 at level 4 refined to 50 m in deep patches of
+// two levels, served, so that the client's deep mesh can be checked against the service's own
+// walk down the deep patches (service/deep_surface.h), a different code path.
+class ClientCoreDeep : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string error;
+    const auto r =
+        ingest::load_raster("NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE", &error);
+    ASSERT_TRUE(r) << error;
+    const ingest::RasterSampler sampler(*r);
+    const ingest::RasterSamples samples(*r);
+    BuildOptions o;
+    o.level = 4;
+    o.band = 2;
+    o.tolerance = 50;
+    o.max_level = 10;
+    o.deep_band = 2;
+    const BuiltForest built = build_forest(
+        o, [&](const Vec3& p) { return *sampler.at(to_lat_lon(p)); }, {}, &samples);
+    const std::string path =
+        (std::filesystem::temp_directory_path() / "spherelet-client-deep.forest").string();
+    ASSERT_TRUE(write_forest(path, built.header, built.patches, &error)) << error;
+    service_ = ForestService::open(path, &error).release();
+    std::filesystem::remove(path);
+    ASSERT_TRUE(service_) << error;
+  }
+  static void TearDownTestSuite() { delete service_; }
+
+  static ClientInfo info(int deep_band) {
+    const ForestHeader& h = service_->header();
+    return {h.shape, h.basis, h.level, h.band, h.quantum, h.root_lambda, h.lifting, deep_band};
+  }
+  static PatchInput input(TriangleId t) {
+    const ForestHeader& h = service_->header();
+    if (t.level() >= h.level) {
+      const auto d = *service_->deep_patch(t);
+      return {t,
+              t.level() + 1,
+              t.level() + h.deep_band,
+              d.coefficient_count,
+              h.quantum,
+              d.coefficients,
+              d.mask};
+    }
+    const auto p = *service_->patch(t);
+    return {t, p.first_level, p.last_level, p.coefficient_count, h.quantum, p.coefficients, {}};
+  }
+  // Everything of the region (base and deep patches) applied to `core`.
+  static void apply_region(ClientCore& core, const LatLonBox& box, double e) {
+    std::string error;
+    for (TriangleId t : service_->region(box, e, std::nullopt, true))
+      ASSERT_TRUE(core.apply_patch(input(t), &error)) << t.to_string() << ": " << error;
+  }
+  static TriangleId some_deep_patch(int level) {
+    for (size_t i = 0; i < service_->store().deep_patch_count(); ++i) {
+      const TriangleId id = service_->store().deep_patch_entry(i).id;
+      if (id.level() == level) return id;
+    }
+    return {};
+  }
+
+  static inline const ForestService* service_ = nullptr;
+};
+
+TEST_F(ClientCoreDeep, DeepVerticesAreTheServicesWalkDownTheDeepPatches) {
+  ClientCore core(info(service_->header().deep_band));
+  apply_region(core, {-180, -90, 180, 90}, 0);
+  const Mesh& mesh = core.synthesise();
+  EXPECT_EQ(mesh.deepest_level, service_->header().deep_level);
+  const uint32_t first = core.forest().vertex_count();
+  ASSERT_GT(mesh.values.size(), first + 1000u);
+  // At max_error 0 the service draws the full forest; at a vertex every piece gives its value.
+  double worst = 0;
+  for (uint32_t v = first; v < mesh.values.size(); v += 17) {
+    const auto e = service_->elevation(to_lat_lon(core.position(v)), 0);
+    ASSERT_TRUE(e);
+    worst = std::max(worst, std::abs(e->value - mesh.values[v]));
+    EXPECT_NEAR(core.elevation(to_lat_lon(core.position(v))), mesh.values[v], 1e-6);
+  }
+  EXPECT_LT(worst, 1e-6);
+  for (size_t k = 0; k < mesh.indices.size(); ++k) ASSERT_LT(mesh.indices[k], mesh.values.size());
+}
+
+TEST_F(ClientCoreDeep, DeepPatchesDrawOnlyBelowHeldBandsAndGoWithTheirAncestor) {
+  ClientCore core(info(service_->header().deep_band));
+  const TriangleId deep = some_deep_patch(service_->header().level);
+  ASSERT_TRUE(deep.valid());
+  std::string error;
+  // Held without the bands above it: kept, not drawn (its face's corners are not synthesised).
+  ASSERT_TRUE(core.apply_patch(input(deep), &error)) << error;
+  EXPECT_EQ(core.synthesise().deepest_level, 0);
+  for (TriangleId t : service_->region({-180, -90, 180, 90}, 0))
+    ASSERT_TRUE(core.apply_patch(input(t), &error)) << error;
+  EXPECT_GT(core.synthesise().deepest_level, service_->header().level);
+  // Removing the base patch above it drops it too.
+  const TriangleId above = deep.parent(service_->header().level - service_->header().band);
+  EXPECT_GE(core.remove_patch(above), 2u);
+  EXPECT_LE(core.synthesise().deepest_level, service_->header().level);
+}
+
+TEST_F(ClientCoreDeep, MalformedDeepPatchesAreRefusedAndChangeNothing) {
+  const ForestHeader& h = service_->header();
+  const TriangleId deep = some_deep_patch(h.level);
+  ASSERT_TRUE(deep.valid());
+  std::string error;
+  ClientCore without(info(0));
+  EXPECT_FALSE(without.apply_patch(input(deep), &error));
+  EXPECT_NE(error.find("deep_band"), std::string::npos) << error;
+  ClientCore core(info(h.deep_band));
+  const Stats before = core.stats();
+  auto refused = [&](PatchInput p, const std::string& says) {
+    error.clear();
+    EXPECT_FALSE(core.apply_patch(p, &error)) << says;
+    EXPECT_NE(error.find(says), std::string::npos) << error;
+    EXPECT_EQ(core.stats().patches, before.patches);
+  };
+  PatchInput p = input(deep);
+  p.last_level += 1;
+  refused(p, "levels");
+  p = input(deep);
+  p.quantum *= 2;
+  refused(p, "quantum");
+  p = input(deep.child(1));  // level L + 1: between two deep patch levels
+  p.first_level = deep.level() + 2;
+  p.last_level = deep.level() + 1 + h.deep_band;
+  refused(p, "deep level");
+  p = input(deep);
+  const std::vector<uint8_t> no_mask;
+  p.mask = no_mask;
+  if (h.deep_band > 1) refused(p, deep.to_string());
+  std::vector<uint8_t> extra(input(deep).mask.begin(), input(deep).mask.end());
+  extra.push_back(0xff);
+  p = input(deep);
+  p.mask = extra;
+  refused(p, deep.to_string());
+  p = input(deep);
+  p.coefficient_count += 1;
+  refused(p, deep.to_string());
+  EXPECT_TRUE(core.apply_patch(input(deep), &error)) << error;
 }
 
 }  // namespace

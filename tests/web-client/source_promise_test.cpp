@@ -37,8 +37,10 @@ struct Served {
   Grid grid;
 };
 
-// The forest spherelet build makes of `raster` (its bounds measured at the raster's samples).
-Served serve(const std::string& raster, int level, int band, const std::string& file) {
+// The forest spherelet build makes of `raster` (its bounds measured at the raster's samples);
+// with a tolerance, refined below `level` to it (deep patches).
+Served serve(const std::string& raster, int level, int band, const std::string& file,
+             double tolerance = 0) {
   std::string error;
   const auto r = ingest::load_raster(raster, &error);
   EXPECT_TRUE(r) << error;
@@ -48,6 +50,8 @@ Served serve(const std::string& raster, int level, int band, const std::string& 
   o.level = level;
   o.band = band;
   o.source = r->description;
+  o.tolerance = tolerance;
+  o.max_level = tolerance > 0 ? 14 : 0;
   const BuiltForest built = build_forest(
       o, [&](const Vec3& p) { return *sampler.at(to_lat_lon(p)); }, {}, &samples);
   const std::string path = (fs::temp_directory_path() / file).string();
@@ -59,7 +63,8 @@ Served serve(const std::string& raster, int level, int band, const std::string& 
 }
 
 ClientInfo info_of(const ForestHeader& h) {
-  return {h.shape, h.basis, h.level, h.band, h.quantum, h.root_lambda, h.lifting};
+  return {h.shape,   h.basis,       h.level,   h.band,
+          h.quantum, h.root_lambda, h.lifting, h.has_deep_levels() ? h.deep_band : 0};
 }
 
 // The mesh's triangles by one-degree latitude/longitude cells, each in every cell its corners'
@@ -68,7 +73,7 @@ ClientInfo info_of(const ForestHeader& h) {
 // location in what the client draws.
 class MeshIndex {
  public:
-  MeshIndex(const Mesh& mesh, const SparseForest& forest) : mesh_(mesh), forest_(forest) {
+  explicit MeshIndex(const Mesh& mesh) : mesh_(mesh) {
     cells_.resize(360 * 180);
     for (uint32_t i = 0; i < mesh.indices.size(); i += 3) {
       std::array<LatLon, 3> c;
@@ -134,7 +139,10 @@ class MeshIndex {
   static int cell_row(double lat) {
     return std::clamp(static_cast<int>(std::floor(lat + 90)), 0, 179);
   }
-  Vec3 corner(uint32_t i, int k) const { return forest_.position(mesh_.indices[i + k]); }
+  Vec3 corner(uint32_t i, int k) const {
+    const uint32_t v = mesh_.indices[i + k];
+    return {mesh_.points[3 * v], mesh_.points[3 * v + 1], mesh_.points[3 * v + 2]};
+  }
   bool contains(uint32_t i, const Vec3& q) const {
     const Vec3 a = corner(i, 0), b = corner(i, 1), c = corner(i, 2);
     const double wa = triple(q, b, c), wb = triple(q, c, a), wc = triple(q, a, b);
@@ -143,30 +151,45 @@ class MeshIndex {
   }
 
   const Mesh& mesh_;
-  const SparseForest& forest_;
   std::vector<std::vector<uint32_t>> cells_;
 };
 
 struct Worst {
   double sample = 0, vertex = 0;
   size_t samples = 0, vertices = 0;
+  size_t deep_patches = 0;  // applied
+  int deepest = 0;          // the mesh's deepest drawn level
 };
 
-// What a client holding region(box, E) draws, against the source in the box.
-Worst drawn_against_source(const Served& s, const LatLonBox& box, double e) {
-  ClientCore core(info_of(s.service->header()));
+// What a client holding region(box, E) draws (with `deep`, the deep patches too), against the
+// source in the box.
+Worst drawn_against_source(const Served& s, const LatLonBox& box, double e, bool deep = false) {
+  const ForestHeader& h = s.service->header();
+  ClientCore core(info_of(h));
   std::string error;
-  for (TriangleId t : s.service->region(box, e)) {
+  Worst w;
+  for (TriangleId t : s.service->region(box, e, std::nullopt, deep)) {
+    if (t.level() >= h.level) {
+      const auto d = s.service->deep_patch(t);
+      EXPECT_TRUE(d) << t.to_string();
+      if (!d) continue;
+      EXPECT_TRUE(core.apply_patch({t, t.level() + 1, t.level() + h.deep_band, d->coefficient_count,
+                                    h.quantum, d->coefficients, d->mask},
+                                   &error))
+          << error;
+      ++w.deep_patches;
+      continue;
+    }
     const auto p = s.service->patch(t);
     EXPECT_TRUE(p);
-    EXPECT_TRUE(core.apply_patch({t, p->first_level, p->last_level, p->coefficient_count,
-                                  s.service->header().quantum, p->coefficients},
-                                 &error))
+    EXPECT_TRUE(core.apply_patch(
+        {t, p->first_level, p->last_level, p->coefficient_count, h.quantum, p->coefficients, {}},
+        &error))
         << error;
   }
   const Mesh& mesh = core.synthesise();
-  const MeshIndex index(mesh, core.forest());
-  Worst w;
+  w.deepest = mesh.deepest_level;
+  const MeshIndex index(mesh);
   for (int row = 0; row < s.grid.height; ++row) {
     for (int col = 0; col < s.grid.width; ++col) {
       const LatLon p{s.grid.lat(row), std::remainder(s.grid.lon(col), 360.0)};
@@ -181,7 +204,7 @@ Worst drawn_against_source(const Served& s, const LatLonBox& box, double e) {
   std::vector<bool> drawn(mesh.values.size(), false);
   for (uint32_t v : mesh.indices) drawn[v] = true;
   for (uint32_t v = 0; v < drawn.size(); ++v) {
-    const LatLon p = to_lat_lon(core.forest().position(v));
+    const LatLon p = to_lat_lon(core.position(v));
     if (!drawn[v] || !box.contains(p)) continue;
     if (const auto b = s.grid.bilinear(p)) {
       w.vertex = std::max(w.vertex, std::abs(mesh.values[v] - *b));
@@ -199,14 +222,15 @@ const LatLonBox kBoxes[] = {
     {-75, -30, -65, -15},   // the Andes
 };
 
-void expect_promise(const Served& s, std::initializer_list<double> bounds) {
-  const double t = s.service->header().tolerance;
+void expect_promise(const Served& s, std::initializer_list<double> bounds, bool deep = false) {
+  const double t = deep ? s.service->header().tolerance : s.service->header().base_tolerance;
   ASSERT_TRUE(s.service->header().bounds_against_source());
   ASSERT_GT(t, 0);
   for (const LatLonBox& box : kBoxes) {
     for (double e : bounds) {
       const double promised = std::max(e, t);
-      const Worst w = drawn_against_source(s, box, promised);
+      EXPECT_EQ(s.service->region_bound(e, deep), promised);
+      const Worst w = drawn_against_source(s, box, promised, deep);
       EXPECT_GT(w.samples, 0u);
       EXPECT_GT(w.vertices, 0u);
       EXPECT_LE(w.sample, promised)
@@ -216,7 +240,7 @@ void expect_promise(const Served& s, std::initializer_list<double> bounds) {
     }
   }
   // The whole globe at a coarse bound.
-  const Worst w = drawn_against_source(s, {-180, -90, 180, 90}, std::max(20000.0, t));
+  const Worst w = drawn_against_source(s, {-180, -90, 180, 90}, std::max(20000.0, t), deep);
   EXPECT_LE(w.sample, std::max(20000.0, t));
   EXPECT_EQ(w.samples, s.grid.value.size());
 }
@@ -226,6 +250,29 @@ TEST(SourcePromise, Etopo60AtLevel7HoldsAtEverySampleAndVertexInTheBox) {
   const Served s = serve("NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE", 7, 2,
                          "spherelet-promise-etopo60.forest");
   expect_promise(s, {0, 200, 1000, 5000});
+}
+
+// Refined below its base level to a tolerance (format version 4): the deep patches in the stream,
+// applied by the client below level 5, hold the promise down to the forest's tolerance T, while
+// the base alone stops at its own, far coarser, tolerance.
+TEST(SourcePromise, DeepPatchesHoldThePromiseDownToTheTolerance) {
+  const Served s = serve("NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE", 5, 2,
+                         "spherelet-promise-deep.forest", 20);
+  const ForestHeader& h = s.service->header();
+  ASSERT_TRUE(h.has_deep_levels());
+  EXPECT_LE(h.tolerance, 20.5);  // T plus the deep vertices' rounding
+  EXPECT_GT(h.base_tolerance, 5 * h.tolerance);
+  expect_promise(s, {0, 60, 400, 3000}, true);
+  // Below the base's tolerance the stream reaches below the base level and no coarser bound does.
+  const LatLonBox himalaya = kBoxes[0];
+  const Worst fine = drawn_against_source(s, himalaya, h.tolerance, true);
+  EXPECT_GT(fine.deep_patches, 0u);
+  EXPECT_GT(fine.deepest, h.level);
+  EXPECT_LE(fine.sample, h.tolerance);
+  const Worst coarse = drawn_against_source(s, himalaya, 4 * h.base_tolerance, true);
+  EXPECT_EQ(coarse.deep_patches, 0u);
+  // Without deep=1 nothing below the base level comes, whatever the bound.
+  EXPECT_EQ(drawn_against_source(s, himalaya, 0, false).deep_patches, 0u);
 }
 
 // The served configuration: level 10, band 3 (patch levels 0, 1, 4, 7), on etopo20 (20').

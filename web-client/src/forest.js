@@ -11,6 +11,9 @@
 //   asking for less than T brings nothing more: T is the floor of max_error. Absent or 0: none.
 // - max_level: the deepest level present (>= level, the base level); the forest is refined below
 //   `level` where the source needs it. Absent or less than level: level.
+// - deep_patches, deep_band: how many deep patches refine the forest below `level`, in bands of
+//   deep_band levels. With deep patches the worker asks its regions with deep=1 (docs/http.md):
+//   the stream then carries them and honours the tolerance T, not only min_max_error (the base's).
 
 import { maxErrorFor } from './geo.js';
 
@@ -34,14 +37,23 @@ export function forestTerms(info) {
     maxLevel: Math.max(level, deepest),
     minMaxError: nonNegative(field(info, 'min_max_error', 'minMaxError')),
     units: String(field(info, 'units', 'units') || 'm'),
+    deep:
+      nonNegative(field(info, 'deep_patches', 'deepPatches')) > 0 &&
+      (Number(field(info, 'deep_band', 'deepBand')) | 0) > 0,
   };
 }
 
 // The least max_error worth asking for: the forest's tolerance T (below it the server sends
-// everything and its bound is T), or the smallest max_error it honours, whichever is larger.
+// everything and its bound is T), or the smallest max_error a stream without deep patches
+// honours, whichever is larger (with deep patches, asked for with deep=1: T).
 export function maxErrorFloor(info) {
   const t = forestTerms(info);
-  return Math.max(t.tolerance, t.minMaxError);
+  return t.deep ? t.tolerance : Math.max(t.tolerance, t.minMaxError);
+}
+
+// The query a region request adds for a forest with deep patches (the worker's fetchRegion).
+export function regionQuery(info) {
+  return forestTerms(info).deep ? '&deep=1' : '';
 }
 
 // The max_error a view asks for: metres per pixel at its nearest visible point x the tolerance in

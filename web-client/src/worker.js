@@ -15,7 +15,7 @@ import { PatchStreamDecoder } from './synthesis/patch-stream.js';
 import { Holdings } from './holdings.js';
 import { buildMesh } from './mesh.js';
 import { EARTH_RADIUS_M, boxContains, growBox, raySphere, toLatLon } from './geo.js';
-import { boundFor, coreLevel } from './forest.js';
+import { boundFor, coreLevel, regionQuery } from './forest.js';
 
 // The core's module (web-client/wasm/build-wasm.sh writes it there; vite bundles it hashed).
 const wasmUrl = new URL('./synthesis/spherelet_client.wasm', import.meta.url);
@@ -241,6 +241,7 @@ function removePatch(id) {
 async function fetchRegion(box, maxError, pinned) {
   const basis = state.holdings.basisFor(box);
   let url = `${state.origin}/v1/region?bbox=${box.join(',')}&max_error=${maxError}`;
+  url += regionQuery(state.info);
   if (basis) url += `&have=${basis.maxError}`;
   const controller = new AbortController();
   const record = state.holdings.begin(box, maxError, { pinned });

@@ -41,7 +41,7 @@ void sp_free(uint8_t* p) {
 }
 
 int sp_reset(const char* shape, const char* basis, int level, int band, double quantum,
-             const double* root_lambda, uint32_t root_count, const char* lifting) {
+             const double* root_lambda, uint32_t root_count, const char* lifting, int deep_band) {
   core.reset();
   const auto s = spherelet::parse_shape(shape ? shape : "");
   if (!s) return fail(std::string("unknown shape '") + (shape ? shape : "") + "'");
@@ -56,6 +56,7 @@ int sp_reset(const char* shape, const char* basis, int level, int band, double q
   info.basis = *b;
   info.level = level;
   info.band = band;
+  info.deep_band = deep_band;
   info.quantum = quantum;
   if (root_count > 0 && root_lambda == nullptr) return fail("root_lambda missing");
   info.root_lambda.assign(root_lambda, root_lambda + root_count);
@@ -66,9 +67,10 @@ int sp_reset(const char* shape, const char* basis, int level, int band, double q
 
 int sp_apply_patch(uint32_t id_high, uint32_t id_low, int first_level, int last_level,
                    uint32_t coefficient_count, double quantum, const uint8_t* coefficients,
-                   uint32_t byte_count) {
+                   uint32_t byte_count, const uint8_t* mask, uint32_t mask_bytes) {
   if (!core) return fail("no forest: call reset with /v1/info first");
   if (byte_count > 0 && coefficients == nullptr) return fail("coefficient bytes missing");
+  if (mask_bytes > 0 && mask == nullptr) return fail("mask bytes missing");
   spherelet::client::PatchInput p;
   p.id = id_of(id_high, id_low);
   p.first_level = first_level;
@@ -76,6 +78,7 @@ int sp_apply_patch(uint32_t id_high, uint32_t id_low, int first_level, int last_
   p.coefficient_count = coefficient_count;
   p.quantum = quantum;
   p.coefficients = {coefficients, byte_count};
+  p.mask = {mask, mask_bytes};
   std::string why;
   if (!core->apply_patch(p, &why)) return fail(why);
   return 0;
@@ -105,10 +108,7 @@ const double* sp_values(void) {
   return core ? core->synthesise().values.data() : nullptr;
 }
 const double* sp_positions_f64(void) {
-  static_assert(sizeof(spherelet::Vec3) == 3 * sizeof(double), "Vec3 is three packed doubles");
-  if (!core) return nullptr;
-  core->synthesise();
-  return &core->forest().position(0).x;
+  return core ? core->synthesise().points.data() : nullptr;
 }
 uint32_t sp_index_count(void) {
   return core ? static_cast<uint32_t>(core->synthesise().indices.size()) : 0;

@@ -17,14 +17,14 @@ void sp_free(uint8_t* p);
 // Drops everything held and starts from /v1/info's fields: shape and basis by their names
 // (NUL-terminated), finest level, band, quantum, one root lambda per base vertex, and the lifting
 // rule by name ("finest", "local", "local-refined"; empty or null: "finest", what forests without
-// the field use).
+// the field use), and the levels per deep patch (Info.deep_band; 0 without deep levels).
 int sp_reset(const char* shape, const char* basis, int level, int band, double quantum,
-             const double* root_lambda, uint32_t root_count, const char* lifting);
+             const double* root_lambda, uint32_t root_count, const char* lifting, int deep_band);
 
-// One Patch message's fields; changes nothing on failure.
+// One Patch message's fields (mask: a deep patch's, empty otherwise); changes nothing on failure.
 int sp_apply_patch(uint32_t id_high, uint32_t id_low, int first_level, int last_level,
                    uint32_t coefficient_count, double quantum, const uint8_t* coefficients,
-                   uint32_t byte_count);
+                   uint32_t byte_count, const uint8_t* mask, uint32_t mask_bytes);
 // How many patches were dropped (the patch and those inside it), or -1 with no core.
 int sp_remove_patch(uint32_t id_high, uint32_t id_low);
 

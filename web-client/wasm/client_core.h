@@ -19,6 +19,7 @@
 
 #include "spherelet/core/base_shape.h"
 #include "spherelet/core/basis.h"
+#include "spherelet/core/deep_patch.h"
 #include "spherelet/core/id_geometry.h"
 #include "spherelet/core/sparse_transform.h"
 #include "spherelet/core/sphere.h"
@@ -39,6 +40,8 @@ struct ClientInfo {
   // from triangle ids; with kFinest the client lifts with SparseTransform's local approximation
   // of the dense weights.
   LiftingIntegrals lifting = LiftingIntegrals::kFinest;
+  // Levels per deep patch (Info.deep_band; 0: the forest has no levels below `level`).
+  int deep_band = 0;
 };
 
 // Nullopt when `info` is one a client can synthesise, else why not.
@@ -51,6 +54,8 @@ struct PatchInput {
   uint32_t coefficient_count = 0;
   double quantum = 0;
   std::span<const uint8_t> coefficients;
+  // A deep patch (id's level >= ClientInfo::level; deep_patch.h): its subdivision mask.
+  std::span<const uint8_t> mask;
 };
 
 // The synthesised surface: every vertex of the sparse forest, and the drawn leaves as triangles,
@@ -58,8 +63,11 @@ struct PatchInput {
 // drawn leaves are the held patches' bands: a triangle is drawn subdivided when the client holds
 // the patch of that subdivision's band (a triangle the restriction alone refined is drawn whole),
 // so every leaf is at a patch level or the finest, where the bounds the server sends hold.
+// Below the base level L the held deep patches refine the drawn leaves of level L with the Linear
+// prediction (deep_patch.h): their vertices follow the forest's in every array.
 struct Mesh {
   std::vector<float> positions;   // unit vectors, x y z per vertex
+  std::vector<double> points;     // the same unrounded (x y z per vertex)
   std::vector<float> heights;     // the forest's units, per vertex
   std::vector<double> values;     // the same heights unrounded (for tests against native runs)
   std::vector<uint32_t> indices;  // three per triangle, counter-clockwise from outside
@@ -90,7 +98,8 @@ class ClientCore {
   // Refines the forest so that the patch's vertices exist and stores its gammas. False with the
   // reason in *error, and nothing changed, when the patch is not one of this forest (a triangle
   // the shape lacks or not at a patch level, wrong levels, a coefficient count other than its
-  // triangle's, a bad quantum) or its bytes do not decode. A patch already held is replaced.
+  // triangle's, a bad quantum) or its bytes do not decode. A patch already held is replaced. A
+  // deep patch (level >= L) is kept and drawn once the patches above it are held.
   bool apply_patch(const PatchInput& patch, std::string* error);
   // Drops the patch of `id` and every held patch inside it, then rebuilds the forest from the
   // rest. Returns how many patches were dropped (0: nothing changes).
@@ -109,6 +118,9 @@ class ClientCore {
   size_t synthesise_values(std::vector<double>& lambda);
   Stats stats() const;
   const SparseForest& forest() const { return *forest_; }
+  // The unit vector of vertex v of the last mesh: the forest's, then those below L. REQUIRES: v <
+  // the last mesh's vertex count.
+  const Vec3& position(uint32_t v) const;
 
  private:
   struct HeldPatch {
@@ -118,7 +130,14 @@ class ClientCore {
     int last_level = 0;
   };
 
+  struct DeepMesh;
   bool validate(const PatchInput& p, std::vector<int64_t>& q, std::string* error);
+  bool apply_deep_patch(const PatchInput& p, std::string* error);
+  void build_deep(const std::vector<uint32_t>& base_leaves);
+  void collect_deep(TriangleId id, std::vector<std::array<uint32_t, 3>>& leaves);
+  std::optional<std::array<uint32_t, 3>> deep_leaf(TriangleId id, const Vec3& u) const;
+  uint32_t deep_midpoint(const DeepPatch& patch, TriangleId face, int edge, uint32_t x, uint32_t y);
+  std::optional<uint32_t> mesh_midpoint(uint32_t x, uint32_t y) const;
   void refine_band(TriangleId id, int last_level);
   void store_gammas(TriangleId id, int last_level, std::span<const int64_t> q, double quantum);
   void rebuild();
@@ -139,6 +158,8 @@ class ClientCore {
   std::unique_ptr<SparseTransform> transform_;
   std::vector<double> gamma_;  // per forest vertex: lambda_0 at base vertices, gammas elsewhere
   std::map<uint64_t, HeldPatch> patches_;
+  std::map<uint64_t, DeepPatch> deep_patches_;  // by id
+  std::unique_ptr<DeepMesh> deep_;              // the last mesh's vertices below L
   uint64_t held_coefficients_ = 0, held_bytes_ = 0;
   Mesh mesh_;
   std::vector<double> lambda_;      // the last synthesis

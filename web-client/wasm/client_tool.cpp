@@ -43,7 +43,8 @@ void reset_from(const nlohmann::json& info) {
   const std::string lifting = info.value("lifting_integrals", "");
   if (sp_reset(shape.c_str(), basis.c_str(), info.at("level").get<int>(),
                info.at("band").get<int>(), info.at("quantum").get<double>(), root.data(),
-               static_cast<uint32_t>(root.size()), lifting.c_str()) != 0) {
+               static_cast<uint32_t>(root.size()), lifting.c_str(),
+               info.value("deep_band", 0)) != 0) {
     throw std::runtime_error(std::string("info: ") + sp_error());
   }
 }
@@ -70,10 +71,12 @@ std::vector<spherelet::v1::Patch> parse_stream(const std::vector<uint8_t>& bytes
 
 void apply(const spherelet::v1::Patch& patch) {
   const std::string& c = patch.coefficients();
+  const std::string& m = patch.mask();
   if (sp_apply_patch(static_cast<uint32_t>(patch.id() >> 32), static_cast<uint32_t>(patch.id()),
                      patch.first_level(), patch.last_level(), patch.coefficient_count(),
                      patch.quantum(), reinterpret_cast<const uint8_t*>(c.data()),
-                     static_cast<uint32_t>(c.size())) != 0) {
+                     static_cast<uint32_t>(c.size()), reinterpret_cast<const uint8_t*>(m.data()),
+                     static_cast<uint32_t>(m.size())) != 0) {
     throw std::runtime_error("region: " + std::string(sp_error()));
   }
 }

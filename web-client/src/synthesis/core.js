@@ -130,8 +130,9 @@ export class Core {
     this.call(() =>
       this.withStrings(text, ([shape, basis, lifting]) =>
         this.withBytes(new Uint8Array(roots.buffer), (root) => {
+          const deepBand = Number(field(info, 'deepBand', 'deep_band') ?? 0) | 0;
           const rc = this.x.sp_reset(shape, basis, Number(info.level) | 0, Number(info.band) | 0,
-            Number(info.quantum), root, roots.length, lifting);
+            Number(info.quantum), root, roots.length, lifting, deepBand);
           this.held = rc === 0;
           if (rc !== 0) throw new Error(`reset: ${this.error()}`);
         }),
@@ -145,21 +146,27 @@ export class Core {
     if (!patch || typeof patch !== 'object') throw new TypeError('applyPatch needs a Patch');
     const id = idOf(patch.id ?? patch.name);
     const coefficients = patch.coefficients ?? new Uint8Array(0);
+    const mask = patch.mask ?? new Uint8Array(0);  // a deep patch's subdivision (patch.proto)
     if (!(coefficients instanceof Uint8Array)) throw new TypeError('coefficients must be bytes');
+    if (!(mask instanceof Uint8Array)) throw new TypeError('mask must be bytes');
     this.call(() =>
-      this.withBytes(coefficients, (ptr) => {
-        const rc = this.x.sp_apply_patch(
-          Number(id >> 32n),
-          Number(id & 0xffffffffn),
-          Number(field(patch, 'firstLevel', 'first_level')) | 0,
-          Number(field(patch, 'lastLevel', 'last_level')) | 0,
-          Number(field(patch, 'coefficientCount', 'coefficient_count')) >>> 0,
-          Number(patch.quantum),
-          ptr,
-          coefficients.length,
-        );
-        if (rc !== 0) throw new Error(this.error());
-      }),
+      this.withBytes(coefficients, (ptr) =>
+        this.withBytes(mask, (maskPtr) => {
+          const rc = this.x.sp_apply_patch(
+            Number(id >> 32n),
+            Number(id & 0xffffffffn),
+            Number(field(patch, 'firstLevel', 'first_level')) | 0,
+            Number(field(patch, 'lastLevel', 'last_level')) | 0,
+            Number(field(patch, 'coefficientCount', 'coefficient_count')) >>> 0,
+            Number(patch.quantum),
+            ptr,
+            coefficients.length,
+            maskPtr,
+            mask.length,
+          );
+          if (rc !== 0) throw new Error(this.error());
+        }),
+      ),
     );
   }
 

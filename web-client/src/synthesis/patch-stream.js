@@ -4,7 +4,8 @@
 // returned half-decoded.
 //
 // A decoded Patch: { id (BigInt, TriangleId::raw()), name, firstLevel, lastLevel,
-//   coefficientCount, quantum, bound, coefficients (Uint8Array), childBounds (Uint8Array) }.
+//   coefficientCount, quantum, bound, coefficients (Uint8Array), childBounds (Uint8Array),
+//   mask (Uint8Array: a deep patch's subdivision, empty for the others) }.
 
 import protobuf from 'protobufjs/minimal.js';
 
@@ -31,6 +32,7 @@ function decodeFields(reader, end) {
     bound: 0,
     coefficients: new Uint8Array(0),
     childBounds: new Uint8Array(0),
+    mask: new Uint8Array(0),
   };
   while (reader.pos < end) {
     const tag = reader.uint32();
@@ -76,6 +78,10 @@ function decodeFields(reader, end) {
       case 9:
         expect(field, wire, LENGTH);
         p.childBounds = reader.bytes();
+        break;
+      case 10:
+        expect(field, wire, LENGTH);
+        p.mask = reader.bytes();
         break;
       default:
         if (field === 0) throw new Error('patch has a field numbered 0');

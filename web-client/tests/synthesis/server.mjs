@@ -25,12 +25,15 @@ export function tempDir() {
 }
 
 // `spherelet build` into dir; returns the forest's path.
+// With `tolerance`, refined below `level` to it (deep patches of `deepBand` levels, to maxLevel).
 export async function buildForest(dir, { shape = 'icosahedron', basis = 'butterfly', level = 7,
-  band = 2, quantum = 0.5, input = ETOPO60 } = {}) {
-  const out = join(dir, `${shape}-${basis}-${level}.forest`);
+  band = 2, quantum = 0.5, input = ETOPO60, tolerance = 0, maxLevel = 20, deepBand = 3 } = {}) {
+  const out = join(dir, `${shape}-${basis}-${level}${tolerance ? `-t${tolerance}` : ''}.forest`);
+  const deep = tolerance ? ['--tolerance', String(tolerance), '--max-level', String(maxLevel),
+    '--deep-band', String(deepBand)] : [];
   await run(env('SPHERELET'), ['build', '--input', input, '--output', out, '--shape', shape,
     '--basis', basis, '--level', String(level), '--band', String(band),
-    '--quantum', String(quantum)], { maxBuffer: 1 << 24 });
+    '--quantum', String(quantum), ...deep], { maxBuffer: 1 << 24 });
   return out;
 }
 

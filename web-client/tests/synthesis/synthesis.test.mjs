@@ -262,3 +262,56 @@ test('reset refuses info it cannot synthesise, with a reason', async () => {
   assert.deepEqual(core.stats(), { coefficients: 0, patches: 0, vertices: 12, triangles: 0,
     bytesHeld: core.stats().bytesHeld });
 });
+
+// Below the base level (format version 4): a forest refined to 30 m, streamed with deep=1. The
+// WebAssembly core draws the deep patches as the native one does, below the base level, with no
+// crack where deep leaves meet coarser ones.
+test('deep patches: the WASM core draws below the base level as the native core does', async () => {
+  const deepDir = tempDir();
+  const forest = await buildForest(deepDir.path, { level: 5, tolerance: 30, maxLevel: 12,
+    deepBand: 2 });
+  const deepServer = await serve(forest);
+  try {
+    const deepInfo = await getJson(`${deepServer.url}/v1/info`);
+    assert.equal(deepInfo.deep_band, 2);
+    assert.ok(Number(deepInfo.deep_patches) > 0);
+    const bbox = [BOX.west, BOX.south, BOX.east, BOX.north].join(',');
+    const url = `${deepServer.url}/v1/region?bbox=${bbox}&max_error=30&deep=1`;
+    const stream = await getBytes(url);
+    const patches = decodePatchStream(stream);
+    const deep = patches.filter((p) => p.mask.length > 0);
+    assert.ok(deep.length > 10, `only ${deep.length} deep patches`);
+    const core = await loadCore(wasm);
+    core.reset(deepInfo);
+    for (const p of patches) core.applyPatch(p);
+    const mesh = core.synthesise({ values: true });
+    assert.ok(mesh.deepestLevel > deepInfo.level, `deepest ${mesh.deepestLevel}`);
+    const native = await nativeClient(deepDir.path, deepInfo, stream);
+    assert.equal(mesh.vertexCount, native.summary.vertices);
+    assert.deepEqual(mesh.indices, native.indices);
+    assert.deepEqual(mesh.positions, native.positions);
+    let worst = 0;
+    for (let v = 0; v < mesh.vertexCount; v++) {
+      worst = Math.max(worst, Math.abs(mesh.values[v] - native.values[v]));
+    }
+    assert.ok(worst <= 1e-6, `WASM and native differ by ${worst} m`);
+    // Crack-free: every directed edge once, and its reverse present.
+    const n = mesh.vertexCount;
+    const directed = new Set();
+    for (let i = 0; i < mesh.indices.length; i += 3) {
+      for (let k = 0; k < 3; k++) {
+        const e = mesh.indices[i + k] * n + mesh.indices[i + ((k + 1) % 3)];
+        assert.ok(!directed.has(e), 'a directed edge used twice');
+        directed.add(e);
+      }
+    }
+    for (const e of directed) {
+      const a = Math.floor(e / n);
+      const b = e % n;
+      assert.ok(directed.has(b * n + a), `edge ${a}-${b} has one triangle (a crack)`);
+    }
+  } finally {
+    await deepServer.stop();
+    deepDir.remove();
+  }
+});

@@ -6,6 +6,7 @@ import {
   forestTerms,
   maxErrorFloor,
   patchLevelsFor,
+  regionQuery,
   viewMaxError,
 } from '../../src/forest.js';
 import { EARTH_RADIUS_M } from '../../src/geo.js';
@@ -48,6 +49,34 @@ test('a source forest reads its kind, its tolerance and its deepest level', () =
   assert.equal(forestTerms({ ...DEEP, max_level: 7 }).maxLevel, 10);
   // min_max_error still counts where it is the larger.
   assert.equal(maxErrorFloor({ ...DEEP, min_max_error: 20 }), 20);
+});
+
+// A format-4 forest: the base to level 10 (its own tolerance 900 m, min_max_error), refined
+// below it to T = 20 m in deep patches of three levels.
+const REFINED = {
+  ...OLD,
+  bound_kind: 'source',
+  tolerance: 20,
+  base_tolerance: 900,
+  min_max_error: 900,
+  max_level: 18,
+  deep_patches: '25000',
+  deep_band: 3,
+};
+
+test('a forest with deep patches is asked with deep=1 and floored at T, not the base', () => {
+  assert.equal(forestTerms(REFINED).deep, true);
+  assert.equal(regionQuery(REFINED), '&deep=1');
+  assert.equal(maxErrorFloor(REFINED), 20);
+  // Without deep patches (or an older server that sends neither field): as before.
+  assert.equal(regionQuery(DEEP), '');
+  assert.equal(regionQuery(OLD), '');
+  assert.equal(maxErrorFloor({ ...REFINED, deep_patches: 0 }), 900);
+  assert.equal(forestTerms({ ...REFINED, deep_band: 0 }).deep, false);
+  // protobufjs's camelCase names too.
+  assert.equal(regionQuery({ ...OLD, deepPatches: 4, deepBand: 2 }), '&deep=1');
+  // The core is handed the base level: the deep patches are not bands of max_level.
+  assert.equal(coreLevel(REFINED), 10);
 });
 
 // The page's camera: 45 degrees vertical field of view, 720 px tall.

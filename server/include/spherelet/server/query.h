@@ -55,6 +55,8 @@ double parse_max_error(std::string_view text, std::string_view what);
 // "west,south,east,north" in degrees: four finite numbers, longitudes in [-180, 180], latitudes
 // in [-90, 90], south <= north; west > east crosses the antimeridian (core/region.h).
 LatLonBox parse_bbox(std::string_view text);
+// A flag: "0" or "1" (false, true), nothing else. Throws 400 bad_parameter.
+bool parse_flag(std::string_view text, std::string_view what);
 // A latitude in [-90, 90] / longitude in [-180, 180].
 double parse_latitude(std::string_view text);
 double parse_longitude(std::string_view text);

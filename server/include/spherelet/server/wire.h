@@ -20,8 +20,12 @@ namespace spherelet::server {
 
 // The Patch message of one stored patch: its coefficient bytes and bound codes copied verbatim.
 spherelet::v1::Patch to_proto(const PatchView& patch, double quantum);
-// The Patch message of patch `id` of `service`, with the forest's quantum; nullopt if `id` is not
-// a patch triangle. Both encodings of /v1/patch (protobuf through patch_body.h, JSON) start here.
+// The Patch message of one deep patch (format version 4): its mask and gamma bytes verbatim, the
+// bound once applied, levels id.level() + 1 .. + deep_band.
+spherelet::v1::Patch to_proto(const DeepPatchView& patch, int deep_band, double quantum);
+// The Patch message of patch `id` of `service` (a deep patch where id's level is L or finer),
+// with the forest's quantum; nullopt if `id` has no patch. Both encodings of /v1/patch (protobuf
+// through patch_body.h, JSON) start here.
 std::optional<spherelet::v1::Patch> patch_message(const ForestService& service, TriangleId id);
 
 // The Info message of a served forest (digest = ForestService::digest(); deep_patches =

@@ -44,19 +44,28 @@ class ForestService {
   // The patch levels, coarse to fine (ForestStore::patch_levels).
   const std::vector<int>& patch_levels() const { return store_->patch_levels(); }
 
-  // Whether patch(id) has a patch, without cutting it (so that a 304 costs nothing): `id` is a
-  // face of the shape at a patch level.
+  // Whether patch(id) or deep_patch(id) has a patch, without cutting it (so that a 304 costs
+  // nothing): `id` is a face of the shape at a patch level, or has a deep patch.
   bool has_patch(TriangleId id) const;
   // The patch of `id`, or nullopt if `id` is not a patch triangle of this forest.
   std::optional<PatchView> patch(TriangleId id) const { return store_->patch(id); }
+  // The deep patch of `id` (format version 4; deep_patch.h), or nullopt. Any id may be asked.
+  std::optional<DeepPatchView> deep_patch(TriangleId id) const { return store_->deep_patch(id); }
 
   // The patches a client must apply, coarse to fine (by level, then id), so that its synthesis
   // differs from the full-resolution representation by at most max_error at every vertex inside
   // `box` (docs/design.md, "The error bound"). With `have`, leaves out those the same query
-  // at max_error = *have selects (a client holding them still lacks only the rest).
+  // at max_error = *have selects (a client holding them still lacks only the rest). With `deep`
+  // (format version 4), then the deep patches below the base level, coarse to fine, so that the
+  // bound against the source reaches the forest's tolerance rather than the base's (Linear below
+  // L: a deep patch needs its ancestors' patches only, no closure).
   // REQUIRES: check_box(box) is nullopt; max_error >= 0; *have >= 0 (all finite).
   std::vector<TriangleId> region(const LatLonBox& box, double max_error,
-                                 std::optional<double> have = std::nullopt) const;
+                                 std::optional<double> have = std::nullopt,
+                                 bool deep = false) const;
+  // The bound a region stream honours: max_error, or the tolerance it cannot go below (the
+  // base's, or with `deep` the whole forest's; 0 against the representation).
+  double region_bound(double max_error, bool deep) const;
 
   // The value at `p` that a client holding region(max_error) around p draws (see Elevation), in
   // O(level).
@@ -87,7 +96,7 @@ class RegionWalk {
  public:
   // REQUIRES as region(). The service must outlive the walk.
   RegionWalk(const ForestService& service, const LatLonBox& box, double max_error,
-             std::optional<double> have = std::nullopt);
+             std::optional<double> have = std::nullopt, bool deep = false);
   ~RegionWalk();
   RegionWalk(const RegionWalk&) = delete;
   RegionWalk& operator=(const RegionWalk&) = delete;
