@@ -516,6 +516,55 @@ test('a forest with bounds against the source: the panel says so and max_error s
   }
 });
 
+// A forest refined below its base level to a tolerance (format version 4, deep patches): zoomed
+// in over the Himalaya the globe keeps sharpening below the base level, the worker asks its
+// regions with deep=1, and the panel's bound reaches the forest's tolerance.
+test('a forest refined below its base level: zooming sharpens below it, down to T', {
+  timeout: 180_000,
+}, async () => {
+  const forest = path.join(work, 'etopo60-deep.forest');
+  execFileSync(bin, ['build', '--input', ETOPO60, '--output', forest, '--level', '6',
+    '--tolerance', '50', '--max-level', '12', '--deep-band', '2'], {
+    stdio: ['ignore', 'ignore', 'inherit'],
+    timeout: 120_000,
+  });
+  const deep = await startServer(forest);
+  const context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT } });
+  try {
+    const info = await (await fetch(`${deep.base}/v1/info`)).json();
+    assert.ok(info.max_level > info.level && Number(info.deep_patches) > 0);
+    const regions = [];
+    const p = await context.newPage();
+    p.on('request', (r) => {
+      if (r.url().includes('/v1/region')) regions.push(r.url());
+    });
+    await p.goto(`${deep.base}/#lat=28&lon=86&alt=0.02&tol=2&exag=10`);
+    await p.waitForFunction(() => window.spherelet && window.spherelet.idle(), null,
+      { timeout: 90_000, polling: 100 });
+    const s = await p.evaluate(() => ({
+      stats: window.spherelet.stats,
+      visible: window.spherelet.visibleDeepestLevel,
+      errors: window.spherelet.errors,
+      boundValue: Number(document.getElementById('stat-bound').dataset.value),
+      deepest: document.getElementById('stat-deepest-level').textContent,
+    }));
+    await p.screenshot({ path: path.join(out, '9-deep-levels.png') });
+    figures.deepLevels = { ...s, regions: regions.length, info: { level: info.level,
+      max_level: info.max_level, tolerance: info.tolerance, base_tolerance: info.base_tolerance } };
+    assert.deepEqual(s.errors, []);
+    assert.ok(regions.length > 0 && regions.every((u) => u.includes('deep=1')), regions.join(' '));
+    assert.ok(s.visible > info.level, `visible deepest ${s.visible}, base level ${info.level}`);
+    assert.equal(s.deepest, `${s.visible} (forest: ${info.max_level})`);
+    // The view asks for less than the base's tolerance; what it holds meets the forest's T.
+    assert.ok(info.base_tolerance > 2 * info.tolerance);
+    assert.equal(s.stats.maxError, info.tolerance);
+    assert.equal(s.boundValue, info.tolerance);
+  } finally {
+    await context.close();
+    deep.server.kill('SIGTERM');
+  }
+});
+
 // Issue 5: "works in current Chromium and Firefox". Debian's firefox-esr (scripts/setup.sh installs
 // it with xvfb) in a virtual X server, driven over WebDriver BiDi by tests/firefox/check.mjs:
 // the view settles with no error and the canvas shows ocean and land.
