@@ -9,7 +9,8 @@ Views: the globe, then boxes around (lat, lon) halving in width (360, 180, 90, .
 as wide as high) down to 1 x 1 degree. The error bound of a view is its width in metres over
 2,048 (one pixel of a 2,048-pixel-wide view): 19.5 km for the globe, 54 m for 1 degree.
 
-spherelet: GET /v1/region?bbox=view&max_error=E_k&have=E_(k-1), gzip accepted, bytes as received
+spherelet: GET /v1/region?bbox=view&max_error=E_k&have=E_(k-1) (and deep=1 when /v1/info lists
+deep patches: a forest refined below its base level), gzip accepted, bytes as received
 (the gzip stream of length-delimited Patch messages). Its error is measured at up to 400 of the
 grid's samples inside the view, with /v1/elevation at the same E (the value a client holding
 region(E) synthesises there, docs/design.md, "The error bound").
@@ -175,10 +176,12 @@ def main():
     pyramid = Pyramid(grid)
     fetched = set()
     have = None
+    info = json.loads(fetch(f"{args.url}/v1/info", False))
+    deep = "&deep=1" if int(info.get("deep_patches", 0) or 0) > 0 else ""
     for k, view in enumerate(views(args.lat, args.lon)):
         bound = (view[2] - view[0]) * METRES_PER_DEGREE / 2048
         bbox = ",".join(f"{c:g}" for c in view)
-        url = f"{args.url}/v1/region?bbox={bbox}&max_error={bound:g}"
+        url = f"{args.url}/v1/region?bbox={bbox}&max_error={bound:g}{deep}"
         if have is not None:
             url += f"&have={have:g}"
         sp_bytes = len(fetch(url))

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "spherelet/core/parallel.h"
+#include "spherelet/core/vec3.h"
 
 namespace spherelet {
 namespace {
@@ -237,10 +238,12 @@ std::vector<FlatVector<double>> coarse_patch_magnitudes(const VertexTransform& t
   return out;
 }
 
-std::vector<std::vector<float>> patch_stop_bounds(const VertexTransform& t,
-                                                  std::span<const int> patch_levels,
-                                                  std::span<const double> coefficients,
-                                                  std::span<const FlatVector<double>> coarse) {
+namespace {
+
+// B_k at every finest vertex, channel k (see patch_stop_bounds).
+Channels patch_channels(const VertexTransform& t, std::span<const int> patch_levels,
+                        std::span<const double> coefficients,
+                        std::span<const FlatVector<double>> coarse) {
   const GeodesicForest& forest = t.forest();
   assert(!patch_levels.empty() && coarse.size() == patch_levels.size() - 1);
   const int an = patch_levels.back();
@@ -253,9 +256,88 @@ std::vector<std::vector<float>> patch_stop_bounds(const VertexTransform& t,
     for (size_t u = 0; u < nc; ++u) ch.at(u)[k] = coarse[k][u];
   }
   synthesise_magnitudes(t, ch, cuts);
+  return ch;
+}
+
+// The level a vertex is new at: the first j with v < vertex_count(j).
+int vertex_level(const GeodesicForest& forest, uint32_t v) {
+  int j = 0;
+  while (v >= forest.vertex_count(j)) ++j;
+  return j;
+}
+
+// Whether unit vector v lies on the great-circle arc through a and b (a subdivision's vertices on
+// an edge are its midpoints, on the arc to rounding; any other vertex of the face's subdivision is
+// at least a finest edge's angle, about 2^-L radians, away from it).
+bool on_arc(const Vec3& v, const Vec3& a, const Vec3& b) {
+  const Vec3 n = cross(a, b);
+  return std::abs(dot(v, n)) <= 1e-9 * std::sqrt(dot(n, n));
+}
+
+}  // namespace
+
+std::vector<std::vector<float>> patch_stop_bounds(const VertexTransform& t,
+                                                  std::span<const int> patch_levels,
+                                                  std::span<const double> coefficients,
+                                                  std::span<const FlatVector<double>> coarse) {
+  const Channels ch = patch_channels(t, patch_levels, coefficients, coarse);
   std::vector<std::vector<float>> out;
   for (size_t k = 0; k < patch_levels.size(); ++k) {
-    out.push_back(channel_face_maxima(forest, ch.u.data(), ch.count, k, patch_levels[k]));
+    out.push_back(channel_face_maxima(t.forest(), ch.u.data(), ch.count, k, patch_levels[k]));
+  }
+  return out;
+}
+
+std::vector<std::vector<float>> patch_drawn_bounds(const VertexTransform& t,
+                                                   std::span<const int> patch_levels,
+                                                   std::span<const double> coefficients,
+                                                   std::span<const FlatVector<double>> coarse) {
+  const GeodesicForest& forest = t.forest();
+  const Channels ch = patch_channels(t, patch_levels, coefficients, coarse);
+  const int L = forest.level();
+  // Per level of a vertex, the channel that bounds it as a corner of a finer drawn leaf: the first
+  // patch level at or above its own; none (nothing lacking) beyond the last patch level.
+  std::vector<int> channel_of(L + 1, -1);
+  for (int j = 0; j <= L; ++j) {
+    for (size_t k = patch_levels.size(); k-- > 0;) {
+      if (patch_levels[k] >= j) channel_of[j] = static_cast<int>(k);
+    }
+  }
+  const auto faces = forest.faces(L);
+  const auto position = forest.positions();
+  std::vector<std::vector<float>> out;
+  for (size_t k = 0; k < patch_levels.size(); ++k) {
+    const int a = patch_levels[k];
+    const int shift = 2 * (L - a);
+    std::vector<float> bound(forest.face_count(a));
+    parallel_for(
+        bound.size(),
+        [&](size_t begin, size_t end) {
+          for (size_t f = begin; f < end; ++f) {
+            const auto& corner = forest.faces(a)[f];
+            const Vec3 &p0 = position[corner[0]], &p1 = position[corner[1]],
+                       &p2 = position[corner[2]];
+            double m = 0;
+            for (size_t g = f << shift; g < (f + 1) << shift; ++g) {
+              for (uint32_t v : faces[g]) {
+                const int j = vertex_level(forest, v);
+                if (j <= a) {  // a corner of f, lacking the patches from a on
+                  m = std::max(m, ch.u[ch.count * v + k]);
+                  continue;
+                }
+                const Vec3& q = position[v];
+                if (channel_of[j] < 0 ||
+                    !(on_arc(q, p1, p2) || on_arc(q, p2, p0) || on_arc(q, p0, p1))) {
+                  continue;
+                }
+                m = std::max(m, ch.u[ch.count * v + static_cast<size_t>(channel_of[j])]);
+              }
+            }
+            bound[f] = bound_to_float(m);
+          }
+        },
+        1);
+    out.push_back(std::move(bound));
   }
   return out;
 }

@@ -81,6 +81,16 @@ void fill_stop_bounds(ForestPatches& patches, const std::vector<std::vector<floa
       bound[i][f] = bound_to_float(b);
     }
   }
+  // A client holding some of a face's finer patches draws its descendants instead, whose drawn
+  // vertices (inside the face) its own vertex term does not see: a face's bound is the largest of
+  // its own and its descendants' at the next patch level, folded from the finest up.
+  for (size_t i = n; i-- > 0;) {
+    const int shift = 2 * (source.levels[i + 1] - source.levels[i]);
+    for (size_t f = 0; f < bound[i].size(); ++f) {
+      for (size_t c = f << shift; c < (f + 1) << shift; ++c)
+        bound[i][f] = std::max(bound[i][f], bound[i + 1][c]);
+    }
+  }
   for (size_t i = 0; i < n; ++i) {
     auto& entries = patches.entries[i];
     const int shift = 2 * (source.levels[i + 1] - source.levels[i]);
@@ -253,7 +263,10 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
     // The coarse patches' signed syntheses (error_bound.h), while the layout is at hand.
     coarse = coarse_patch_magnitudes(t, layout, c, closure_rings(o.basis, o.shape));
   }  // the integers and the layout's tables go before the bounds' channels come
-  stop = patch_stop_bounds(t, patch_levels, c, coarse);
+  // Against the source a client stopping at a face draws it flat: only the vertices it draws
+  // there count (error_bound.h, patch_drawn_bounds); against the representation, all of them.
+  stop = o.format_version >= 3 ? patch_drawn_bounds(t, patch_levels, c, coarse)
+                               : patch_stop_bounds(t, patch_levels, c, coarse);
   coarse.clear();
 
   ForestHeader& h = b.header;

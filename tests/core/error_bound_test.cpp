@@ -268,6 +268,82 @@ TEST_P(PatchStopBoundsOn, AreTheMagnitudeBoundAtTheFinestPatchLevelAndTighterAbo
   }
 }
 
+// The bounds at the vertices a client draws when it stops at a face T of level a_k (against the
+// source, format version 3): at T's corners whatever whole patches of levels >= a_k it lacks, and
+// at each vertex inside T's edges (found here as the vertices T shares with another face of its
+// level) whatever it lacks from the first patch level at or above that vertex's own, as a client
+// drawing it as a corner of a finer leaf does. Never above patch_stop_bounds, which also counts
+// T's inside, and well below it on the whole at the coarse levels.
+TEST_P(PatchStopBoundsOn, DrawnBoundsHoldAtTheVerticesAClientDrawsWhenItStops) {
+  make(6, 7);
+  const std::vector<int>& levels = layout->patch_levels();
+  const int L = forest->level();
+  const auto coarse = coarse_patch_magnitudes(vt(), *layout, c, reach());
+  const auto drawn = patch_drawn_bounds(vt(), levels, c, coarse);
+  const auto stop = patch_stop_bounds(vt(), levels, c, coarse);
+  ASSERT_EQ(drawn.size(), levels.size());
+  FlatVector<double> full = c;
+  t->synthesise(full, 0, L);
+  auto level_of = [&](uint32_t v) {
+    int j = 0;
+    while (v >= forest->vertex_count(j)) ++j;
+    return j;
+  };
+  // part[q]: lacking every patch of levels >= levels[q] (each with probability 1/2 in trial 1).
+  std::mt19937_64 rng(23);
+  const auto faces = forest->faces(L);
+  for (int trial = 0; trial < 2; ++trial) {
+    std::vector<FlatVector<double>> part(levels.size(), c);
+    for (size_t q = 0; q < levels.size(); ++q) {
+      for (size_t r = q; r < levels.size(); ++r) {
+        for (uint64_t f = 0; f < forest->face_count(levels[r]); ++f) {
+          if (trial > 0 && rng() % 2) continue;
+          for (uint32_t v : layout->patch_vertices(TriangleId::from_index(levels[r], f)))
+            part[q][v] = 0;
+        }
+      }
+      t->synthesise(part[q], 0, L);
+    }
+    for (size_t k = 0; k < levels.size(); ++k) {
+      const int a = levels[k];
+      const int shift = 2 * (L - a);
+      // The faces of level a each finest vertex belongs to.
+      std::vector<std::vector<uint64_t>> owners(full.size());
+      for (size_t g = 0; g < faces.size(); ++g) {
+        for (uint32_t v : faces[g]) {
+          auto& o = owners[v];
+          if (std::find(o.begin(), o.end(), g >> shift) == o.end()) o.push_back(g >> shift);
+        }
+      }
+      for (uint32_t v = 0; v < full.size(); ++v) {
+        const int j = level_of(v);
+        if (owners[v].size() < 2 || (j > a && j > levels.back())) continue;  // inside, or finest
+        size_t q = k;
+        if (j > a) {
+          q = 0;
+          while (levels[q] < j) ++q;
+        }
+        const double err = std::abs(part[q][v] - full[v]);
+        for (uint64_t f : owners[v]) {
+          ASSERT_LE(err, drawn[k][f] * (1 + 1e-12) + 1e-12)
+              << "level " << a << " face " << f << " vertex " << v << " of level " << j;
+        }
+      }
+    }
+  }
+  for (size_t k = 0; k < levels.size(); ++k) {
+    double ours = 0, theirs = 0;
+    for (size_t f = 0; f < drawn[k].size(); ++f) {
+      ASSERT_LE(drawn[k][f], stop[k][f]) << "level " << levels[k] << " " << f;
+      ours += drawn[k][f];
+      theirs += stop[k][f];
+    }
+    if (k + 1 < levels.size()) {
+      EXPECT_LT(ours, 0.8 * theirs) << "level " << levels[k];
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Bases, PatchStopBoundsOn,
     ::testing::Combine(::testing::Values(Basis::kLinear, Basis::kLiftedLinear, Basis::kQuadratic,

@@ -63,6 +63,18 @@ std::vector<std::vector<float>> patch_stop_bounds(const VertexTransform& t,
                                                   std::span<const double> coefficients,
                                                   std::span<const FlatVector<double>> coarse);
 
+// The same channels B_k, kept at the vertices a client draws when it stops at a face T of level
+// a_k and draws it flat (bounds against the source, format version 3; source_bound.h): T's
+// corners, where it may lack the patches from a_k on (B_k), and the vertices inside T's edges,
+// which finer neighbours hang there and which a client draws only when it holds the bands down to
+// their own level (B at the first patch level at or above the vertex's level; 0 for vertices new
+// in the finest band). The vertices inside T are not drawn when T is, so their B_k (the detail
+// lacked, up to the whole relief) does not count. REQUIRES: as patch_stop_bounds.
+std::vector<std::vector<float>> patch_drawn_bounds(const VertexTransform& t,
+                                                   std::span<const int> patch_levels,
+                                                   std::span<const double> coefficients,
+                                                   std::span<const FlatVector<double>> coarse);
+
 // The faces of level j coloured greedily in quadtree order so that two faces of one colour are
 // more than `separation` steps apart across edges of level j (the hemisphere's walk does not
 // cross its missing faces). Colours are 0, 1, ... REQUIRES: 0 <= j <= L, separation >= 0.

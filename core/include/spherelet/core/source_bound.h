@@ -10,8 +10,10 @@
 // put on F's edges. At a source sample s in F,
 //   drawn(s) - S(s) = [drawn(s) - drawn_full(s)] + [drawn_full(s) - S(s)],
 // where drawn_full is the same pieces with the full-resolution values at their corners. The
-// first term is a convex combination of the corners' errors against the full representation,
-// bounded by the vertex stop bound (error_bound.h). The second is measured here, per face:
+// first term is a convex combination of the pieces' corners' errors against the full
+// representation (F's corners and the hanging vertices on its edges), bounded by the vertex stop
+// bound at those vertices (error_bound.h, patch_drawn_bounds). The second is measured here, per
+// face:
 //   flat(F) = max over samples s in F of |P_F(s) - S(s)|              (P_F: F drawn flat)
 //           + max over finest vertices c on F's edges of |full(c) - P_F(c)|  (any fan)
 //           + (3/8) theta_F^2 (max - min of full at F's corners)       (the pieces' own gnomonic
