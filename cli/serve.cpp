@@ -84,7 +84,7 @@ std::string default_forest_path() {
   const char* data = std::getenv("SPHERELET_DATA");
   const std::filesystem::path folder =
       data != nullptr && *data != '\0' ? data : "/var/lib/spherelet";
-  return (folder / "etopo5-icosahedron-10.forest").string();
+  return (folder / "etopo5-icosahedron-10-t50.forest").string();
 }
 
 void ensure_default_forest(const std::string& path) {
@@ -96,13 +96,18 @@ void ensure_default_forest(const std::string& path) {
     throw std::runtime_error("cannot create " + folder.string() + " for the default forest: " +
                              ec.message() + " (set SPHERELET_DATA or pass --forest)");
   }
-  std::fprintf(stderr, "spherelet: %s is missing; building it from ETOPO5 (a few minutes)\n",
+  std::fprintf(stderr,
+               "spherelet: %s is missing; building it from ETOPO5 to 50 m (about a minute and a "
+               "half, under 3 GB)\n",
                path.c_str());
   // The build is this same program's `build` command; running it as a child keeps its memory
   // (the level-10 forest's tables) out of the server's.
-  std::vector<std::string> args = {"spherelet", "build",       "--output", path,
-                                   "--shape",   "icosahedron", "--basis",  "lifted-butterfly",
-                                   "--level",   "10"};
+  // Refined below level 10 to T = 50 m (docs/benchmarks.md, "Refined to a tolerance"): of the
+  // tolerances measured (100, 50, 20 m) the smallest whose build stays under 3 GB here (20 m takes
+  // 4.2 GB; 5 m would need some 60-70 million deep vertices).
+  std::vector<std::string> args = {"spherelet", "build",       "--output",    path,
+                                   "--shape",   "icosahedron", "--basis",     "lifted-butterfly",
+                                   "--level",   "10",          "--tolerance", "50"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -124,7 +129,7 @@ void add_serve_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("serve", "Serve a forest over HTTP (docs/http.md)");
   cmd->add_option("--forest", o->forest,
                   "Forest file (default: $SPHERELET_DATA or /var/lib/spherelet, "
-                  "etopo5-icosahedron-10.forest, built if missing)");
+                  "etopo5-icosahedron-10-t50.forest, built if missing)");
   cmd->add_option("--port", o->port, "TCP port; 0 picks a free one")->capture_default_str();
   cmd->add_option("--address", o->address, "Address to listen on")->capture_default_str();
   cmd->add_option("--web", o->web, "Folder of the web client's files, served at /")

@@ -9,8 +9,8 @@ namespace spherelet::cli {
 // [--quiet]`: the v1 HTTP API (docs/http.md; docs/design.md, "HTTP API") until SIGINT or SIGTERM.
 void add_serve_command(CLI::App& app);
 
-// The default earth forest: $SPHERELET_DATA/etopo5-icosahedron-10.forest, or
-// /var/lib/spherelet/etopo5-icosahedron-10.forest when SPHERELET_DATA is not set.
+// The default earth forest: $SPHERELET_DATA/etopo5-icosahedron-10-t50.forest, or
+// /var/lib/spherelet/etopo5-icosahedron-10-t50.forest when SPHERELET_DATA is not set.
 std::string default_forest_path();
 
 // Makes sure the default forest exists: if it is missing, builds it by running this program's

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Set-up, build and the main job: the ETOPO5 earth served at http://localhost:8080, with the
 # browser globe at / (web-client/, built here). The first run
-# builds the default forest (ETOPO5, icosahedron, lifted Butterfly, level 10) into
-# $SPHERELET_DATA (default /var/lib/spherelet), which takes well under a minute.
+# builds the default forest (ETOPO5, icosahedron, lifted Butterfly, level 10, refined below it to
+# 50 m) into $SPHERELET_DATA (default /var/lib/spherelet), which takes about a minute and a half.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
