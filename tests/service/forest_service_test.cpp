@@ -186,8 +186,13 @@ TEST(ForestService, AFileWithTheEarlierMagnitudeBoundsMeetsTheBoundAndSendsMore)
 
 class ForestServiceBases : public ::testing::TestWithParam<Basis> {};
 
+// The promise of version-2 forests: the client's synthesis of what it holds, to the finest level,
+// within E of the representation at every finest vertex in the box. From version 3 a client draws
+// flat triangles and the promise is against the source at the samples and the vertices it draws
+// (its stop bounds count only those: error_bound.h, patch_drawn_bounds), checked for every basis
+// by SourcePromiseBases in tests/web-client/source_promise_test.cpp.
 TEST_P(ForestServiceBases, RegionMeetsTheErrorBoundAtEveryVertexInTheBox) {
-  const Fixture& f = fixture(GetParam());
+  const Fixture& f = fixture(GetParam(), ShapeKind::kIcosahedron, 2);
   for (const LatLonBox& box : kBoxes) {
     for (double e : {1.0, 10.0, 100.0, 1000.0}) {
       const auto patches = f.service->region(box, e);

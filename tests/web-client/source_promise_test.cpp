@@ -40,7 +40,7 @@ struct Served {
 // The forest spherelet build makes of `raster` (its bounds measured at the raster's samples);
 // with a tolerance, refined below `level` to it (deep patches).
 Served serve(const std::string& raster, int level, int band, const std::string& file,
-             double tolerance = 0) {
+             double tolerance = 0, Basis basis = BuildOptions{}.basis) {
   std::string error;
   const auto r = ingest::load_raster(raster, &error);
   EXPECT_TRUE(r) << error;
@@ -51,6 +51,7 @@ Served serve(const std::string& raster, int level, int band, const std::string& 
   o.band = band;
   o.source = r->description;
   o.tolerance = tolerance;
+  o.basis = basis;
   o.max_level = tolerance > 0 ? 14 : 0;
   const BuiltForest built = build_forest(
       o, [&](const Vec3& p) { return *sampler.at(to_lat_lon(p)); }, {}, &samples);
@@ -274,6 +275,28 @@ TEST(SourcePromise, DeepPatchesHoldThePromiseDownToTheTolerance) {
   // Without deep=1 nothing below the base level comes, whatever the bound.
   EXPECT_EQ(drawn_against_source(s, himalaya, 0, false).deep_patches, 0u);
 }
+
+// Every vertex basis a forest serves, on etopo60 at level 6: the stop bounds count the vertices a
+// client draws (error_bound.h, patch_drawn_bounds), and the promise holds for each prediction and
+// lifting rule.
+class SourcePromiseBases : public ::testing::TestWithParam<Basis> {};
+
+TEST_P(SourcePromiseBases, RegionHoldsAtEverySampleAndDrawnVertexInTheBox) {
+  const Served s =
+      serve("NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE", 6, 2,
+            std::string("spherelet-promise-") + std::string(basis_name(GetParam())) + ".forest", 0,
+            GetParam());
+  expect_promise(s, {300, 2000});
+}
+
+INSTANTIATE_TEST_SUITE_P(Bases, SourcePromiseBases,
+                         ::testing::Values(Basis::kLinear, Basis::kLiftedLinear, Basis::kQuadratic,
+                                           Basis::kLiftedQuadratic, Basis::kButterfly),
+                         [](const ::testing::TestParamInfo<Basis>& i) {
+                           std::string n(basis_name(i.param));
+                           for (char& c : n) c = c == '-' ? '_' : c;
+                           return n;
+                         });
 
 // The served configuration: level 10, band 3 (patch levels 0, 1, 4, 7), on etopo20 (20').
 TEST(SourcePromise, Etopo20AtTheServedConfigurationHoldsAtEverySampleAndVertexInTheBox) {
