@@ -60,27 +60,34 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+// etopo60 built with `o` (its source and the samples its bounds hold against filled in here),
+// written to dir/name and opened.
+inline std::shared_ptr<const ForestService> build_etopo60(BuildOptions o, const TempDir& dir,
+                                                          const std::string& name) {
+  std::string error;
+  const auto raster = ingest::load_raster(kEtopo60, &error);
+  if (!raster) throw std::runtime_error(error);
+  const ingest::RasterSampler sampler(*raster);
+  o.source = raster->description;
+  const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
+  const ingest::RasterSamples samples(*raster);
+  const BuiltForest built = build_forest(o, f, {}, &samples);
+  const std::string path = (dir.path() / name).string();
+  if (!write_forest(path, built.header, built.patches, &error)) throw std::runtime_error(error);
+  std::shared_ptr<const ForestService> s = ForestService::open(path, &error);
+  if (!s) throw std::runtime_error(error);
+  return s;
+}
+
 // The test forest, served: built and opened at the first call, shared by every test of the binary.
 inline const std::shared_ptr<const ForestService>& test_service() {
   static TempDir dir;
   static const std::shared_ptr<const ForestService> service = [] {
-    std::string error;
-    const auto raster = ingest::load_raster(kEtopo60, &error);
-    if (!raster) throw std::runtime_error(error);
-    const ingest::RasterSampler sampler(*raster);
     BuildOptions o;
     o.level = kLevel;
     o.band = 2;
     o.quantum = 0.5;
-    o.source = raster->description;
-    const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
-    const ingest::RasterSamples samples(*raster);  // the bounds hold against these
-    const BuiltForest built = build_forest(o, f, {}, &samples);
-    const std::string path = (dir.path() / "etopo60.forest").string();
-    if (!write_forest(path, built.header, built.patches, &error)) throw std::runtime_error(error);
-    std::shared_ptr<const ForestService> s = ForestService::open(path, &error);
-    if (!s) throw std::runtime_error(error);
-    return s;
+    return build_etopo60(o, dir, "etopo60.forest");
   }();
   return service;
 }
@@ -90,25 +97,13 @@ inline const std::shared_ptr<const ForestService>& test_service() {
 inline const std::shared_ptr<const ForestService>& deep_test_service() {
   static TempDir dir;
   static const std::shared_ptr<const ForestService> service = [] {
-    std::string error;
-    const auto raster = ingest::load_raster(kEtopo60, &error);
-    if (!raster) throw std::runtime_error(error);
-    const ingest::RasterSampler sampler(*raster);
     BuildOptions o;
     o.level = 5;
     o.band = 2;
     o.tolerance = 20;
     o.max_level = 12;
     o.deep_band = 2;
-    o.source = raster->description;
-    const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
-    const ingest::RasterSamples samples(*raster);
-    const BuiltForest built = build_forest(o, f, {}, &samples);
-    const std::string path = (dir.path() / "etopo60-deep.forest").string();
-    if (!write_forest(path, built.header, built.patches, &error)) throw std::runtime_error(error);
-    std::shared_ptr<const ForestService> s = ForestService::open(path, &error);
-    if (!s) throw std::runtime_error(error);
-    return s;
+    return build_etopo60(o, dir, "etopo60-deep.forest");
   }();
   return service;
 }
