@@ -37,7 +37,10 @@ void edge_vertices(const GeodesicForest& g, int j, uint32_t f, int e, Visit& vis
 }
 
 // The fans' and the pieces' terms of face f of level j < L (source_bound.h).
-double edge_terms(const GeodesicForest& g, std::span<const double> full, int j, uint32_t f) {
+struct EdgeTerms {
+  double fans = 0, pieces = 0;
+};
+EdgeTerms edge_terms(const GeodesicForest& g, std::span<const double> full, int j, uint32_t f) {
   const auto p = g.positions();
   const Triangle& t = g.faces(j)[f];
   double worst = 0;
@@ -52,7 +55,7 @@ double edge_terms(const GeodesicForest& g, std::span<const double> full, int j, 
   }
   const double range = std::max({full[t[0]], full[t[1]], full[t[2]]}) -
                        std::min({full[t[0]], full[t[1]], full[t[2]]});
-  return worst + 0.375 * theta * theta * range;
+  return {worst, 0.375 * theta * theta * range};
 }
 
 // The face of level L holding the unit vector q, walked from face f across the edge q lies
@@ -75,6 +78,20 @@ std::optional<uint64_t> walk_to(const GeodesicForest& g, uint64_t f, const Vec3&
   const auto id = locate(g.shape(), q, L);
   if (!id) return std::nullopt;
   return id->index();
+}
+
+// A client holding some of F's finer patches draws F's descendants: fold their maxima in, from
+// the finest level up.
+void fold_flat(SourceErrors& e) {
+  for (size_t i = e.levels.size() - 1; i-- > 0;) {
+    const int shift = 2 * (e.levels[i + 1] - e.levels[i]);
+    auto& coarse = e.flat[i];
+    const auto& fine = e.flat[i + 1];
+    for (size_t f = 0; f < coarse.size(); ++f) {
+      for (size_t c = f << shift; c < (f + 1) << shift; ++c)
+        coarse[f] = std::max(coarse[f], fine[c]);
+    }
+  }
 }
 
 struct RowSums {
@@ -178,37 +195,71 @@ SourceErrors source_errors(const GeodesicForest& forest, std::span<const double>
 
   // flat(F) = samples' term + (below L) the fans' and the pieces' terms.
   out.flat.resize(count);
+  out.own.resize(count - 1);
+  out.own_edge.resize(count - 1);
+  out.own_rest.resize(count - 1);
   for (size_t i = 0; i < count; ++i) {
     const int j = levels[i];
     auto& flat = out.flat[i];
     flat.resize(forest.face_count(j));
+    if (j < L) {
+      out.own[i].resize(flat.size());
+      out.own_edge[i].resize(flat.size());
+      out.own_rest[i].resize(flat.size());
+    }
     parallel_for(
         flat.size(),
         [&](size_t begin, size_t end) {
           for (size_t f = begin; f < end; ++f) {
             const double sampled = std::bit_cast<float>(at[i][f].load(std::memory_order_relaxed));
-            flat[f] = bound_to_float(
-                j < L ? sampled + edge_terms(forest, full, j, static_cast<uint32_t>(f)) : sampled);
+            if (j == L) {
+              flat[f] = bound_to_float(sampled);
+              continue;
+            }
+            const EdgeTerms t = edge_terms(forest, full, j, static_cast<uint32_t>(f));
+            flat[f] = bound_to_float(sampled + (t.fans + t.pieces));
+            out.own[i][f] = flat[f];
+            out.own_edge[i][f] = bound_to_float(t.fans);
+            out.own_rest[i][f] = bound_to_float(sampled + t.pieces);
           }
         },
         1);
     at[i].reset();
   }
-  // A client holding some of F's finer patches draws F's descendants: fold their maxima in.
-  for (size_t i = count - 1; i-- > 0;) {
-    const int shift = 2 * (levels[i + 1] - levels[i]);
-    auto& coarse = out.flat[i];
-    const auto& fine = out.flat[i + 1];
-    for (size_t f = 0; f < coarse.size(); ++f) {
-      for (size_t c = f << shift; c < (f + 1) << shift; ++c)
-        coarse[f] = std::max(coarse[f], fine[c]);
-    }
-  }
+  fold_flat(out);
   for (size_t f = 0; f < out.flat.back().size(); ++f) {
     out.tolerance = std::max(
         out.tolerance, static_cast<double>(std::max(out.flat.back()[f], out.vertex.back()[f])));
   }
   return out;
+}
+
+void add_deep_terms(SourceErrors& errors, std::span<const std::vector<float>> edge,
+                    std::span<const std::pair<uint64_t, float>> below) {
+  const size_t n = errors.levels.size() - 1;  // the levels below L
+  assert(edge.size() == n && errors.own.size() == n && errors.own_edge.size() == n &&
+         errors.own_rest.size() == n);
+  for (size_t i = 0; i < n; ++i) {
+    auto& flat = errors.flat[i];
+    auto& own = errors.own[i];
+    assert(edge[i].size() == flat.size());
+    for (size_t f = 0; f < flat.size(); ++f) {
+      // Faces with no deep vertex on their edges keep their bits.
+      if (edge[i][f] > 0) {
+        const float fans = std::max(errors.own_edge[i][f], edge[i][f]);
+        errors.own_edge[i][f] = fans;
+        own[f] = std::max(own[f], bound_to_float(static_cast<double>(errors.own_rest[i][f]) +
+                                                 static_cast<double>(fans)));
+      }
+      flat[f] = own[f];
+    }
+  }
+  auto& finest = errors.flat.back();
+  for (const auto& [face, bound] : below) {
+    assert(face < finest.size());
+    finest[face] = std::max(finest[face], bound);
+  }
+  fold_flat(errors);
 }
 
 }  // namespace spherelet

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -146,8 +147,9 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
   size_t faces_bytes = 0;
   for (const auto& r : faces) faces_bytes += r.capacity() * sizeof(uint32_t);
   stats_.memory_bytes = forest_->memory_bytes() + value_.capacity() * sizeof(double) +
-                        gamma_.capacity() * sizeof(int64_t) + flat_.capacity() * sizeof(float) +
-                        faces_bytes;
+                        gamma_.capacity() * sizeof(int64_t) +
+                        (flat_.capacity() + leaf_.capacity()) * sizeof(float) +
+                        hanging_.capacity() + faces_bytes;
 }
 
 SourceRefinement::~SourceRefinement() = default;
@@ -342,18 +344,34 @@ void SourceRefinement::measure_flat(const SourceSamples& samples,
   // A vertex new on edge e of face X lies strictly inside that edge, and inside edge e of X's
   // parent while X is a corner child whose edge e halves the parent's (child c >= 1 keeps corner
   // c - 1; its edge c - 1 is inside the parent), and so on up; the same from the face across.
+  // A leaf's fans count a vertex only when the face across, which made it, is subdivided: leaf_
+  // holds that edge term until the bounds below.
   std::vector<float> edge(n, 0);
+  leaf_.assign(n, 0);
+  hanging_.assign(n, 0);
   for (uint32_t v = 0; v < f.vertex_count(); ++v) {
     if (f.vertex_level(v) <= L) continue;
     const IdEdge o = f.origin(v);
     std::array<std::optional<IdEdge>, 2> side = {o, edge_neighbour(f.shape(), o.id, o.edge)};
-    for (const auto& s : side) {
+    // Each side's own face (the walk's first) says whether it made v.
+    std::array<std::optional<uint32_t>, 2> own{};
+    for (int k = 0; k < 2; ++k) {
+      if (side[k]) own[k] = f.find(side[k]->id);
+    }
+    for (int k = 0; k < 2; ++k) {
+      const auto& s = side[k];
       if (!s) continue;
+      const auto& across = own[1 - k];
+      const bool made_across = across && f.subdivided(*across);
       TriangleId x = s->id;
-      while (x.level() >= L) {
-        if (const auto t = f.find(x)) {
-          const double d = std::abs(value_[v] - flat(*t, f.position(v)));
-          edge[*t] = std::max(edge[*t], bound_to_float(d));
+      for (std::optional<uint32_t> t = own[k]; x.level() >= L; t = f.find(x)) {
+        if (t) {
+          const float d = bound_to_float(std::abs(value_[v] - flat(*t, f.position(v))));
+          edge[*t] = std::max(edge[*t], d);
+          if (made_across) {
+            leaf_[*t] = std::max(leaf_[*t], d);
+            hanging_[*t] = 1;
+          }
         }
         if (x.level() == L) break;
         const int c = x.child_position(x.level());
@@ -374,9 +392,87 @@ void SourceRefinement::measure_flat(const SourceSamples& samples,
       hi = std::max(hi, value_[c[k]]);
     }
     const double sampled = std::bit_cast<float>(slots[t].load(std::memory_order_relaxed));
-    flat_[t] =
-        bound_to_float(sampled + static_cast<double>(edge[t]) + 0.375 * theta * theta * (hi - lo));
+    const double pieces = 0.375 * theta * theta * (hi - lo);
+    flat_[t] = bound_to_float(sampled + static_cast<double>(edge[t]) + pieces);
+    leaf_[t] = bound_to_float(sampled + static_cast<double>(leaf_[t]) + pieces);
   }
+}
+
+std::vector<std::vector<float>> SourceRefinement::edge_errors(std::span<const int> levels) const {
+  if (levels.empty()) return {};
+  const SparseForest& f = *forest_;
+  const int L = base_->level();
+  // slot[a]: where level a is in `levels`, or -1.
+  std::vector<int> slot(static_cast<size_t>(L) + 1, -1);
+  std::vector<std::unique_ptr<std::atomic<uint32_t>[]>> worst(levels.size());
+  int coarsest = L;
+  for (size_t i = 0; i < levels.size(); ++i) {
+    if (levels[i] < 0 || levels[i] > L) throw std::invalid_argument("levels must lie in 0..L");
+    const size_t faces = base_->face_count(levels[i]);
+    worst[i] = std::make_unique<std::atomic<uint32_t>[]>(faces);
+    for (size_t k = 0; k < faces; ++k) worst[i][k].store(0, std::memory_order_relaxed);
+    slot[static_cast<size_t>(levels[i])] = static_cast<int>(i);
+    coarsest = std::min(coarsest, levels[i]);
+  }
+  const auto p = base_->positions();
+  const int finest = *std::max_element(levels.begin(), levels.end());
+  // The level of the coarsest face on side s whose edge holds the midpoint of s's edge (or the
+  // coarsest level asked).
+  auto top = [&](IdEdge s) {
+    for (TriangleId x = s.id;;) {
+      const int j = x.level();
+      if (j <= coarsest) return j;
+      const int c = x.child_position(j);
+      if (c == 0 || c - 1 == s.edge) return j;  // the parent holds it inside
+      x = x.parent();
+    }
+  };
+  auto made_by = [&](const std::optional<IdEdge>& face) {
+    if (!face) return false;
+    const auto t = f.find(face->id);
+    return t && f.subdivided(*t);
+  };
+  parallel_for(f.vertex_count(), [&](size_t begin, size_t end) {
+    for (auto v = static_cast<uint32_t>(begin); v < end; ++v) {
+      if (f.vertex_level(v) <= L) continue;
+      // v halves edge o.edge of its origin, and of the face across: up each side while the
+      // face's parent keeps v on its edge of the same number (measure_flat's walk), to L and on.
+      // Both sides stop at the same level; most vertices, inside their level-L face, stop below
+      // every level asked, and cost no search.
+      const IdEdge o = f.origin(v);
+      if (top(o) > finest) continue;
+      const std::array<std::optional<IdEdge>, 2> side = {o,
+                                                         edge_neighbour(f.shape(), o.id, o.edge)};
+      for (int k = 0; k < 2; ++k) {
+        const auto& s = side[static_cast<size_t>(k)];
+        // The faces on this side draw v as a leaf only when the face across made it.
+        if (!s || !made_by(side[static_cast<size_t>(1 - k)])) continue;
+        for (TriangleId x = s->id;;) {
+          const int j = x.level();
+          if (j <= L && slot[static_cast<size_t>(j)] >= 0) {
+            const uint64_t face = x.index();
+            const Triangle& c = base_->faces(j)[face];
+            const double flat =
+                interpolate_gnomonic(f.position(v), p[c[0]], p[c[1]], p[c[2]], base_values_[c[0]],
+                                     base_values_[c[1]], base_values_[c[2]]);
+            atomic_max_bound(worst[static_cast<size_t>(slot[static_cast<size_t>(j)])][face],
+                             std::abs(value_[v] - flat));
+          }
+          if (j <= coarsest) break;
+          const int c = x.child_position(j);
+          if (c == 0 || c - 1 == s->edge) break;  // the parent holds v inside it
+          x = x.parent();
+        }
+      }
+    }
+  });
+  std::vector<std::vector<float>> out(levels.size());
+  for (size_t i = 0; i < levels.size(); ++i) {
+    out[i].resize(base_->face_count(levels[i]));
+    for (size_t k = 0; k < out[i].size(); ++k)
+      out[i][k] = std::bit_cast<float>(worst[i][k].load(std::memory_order_relaxed));
+  }
+  return out;
 }
 
 std::optional<double> SourceRefinement::drawn_at(const Vec3& q) const {

@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
+#include <span>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "spherelet/core/coefficient_codec.h"
 #include "spherelet/core/deep_patch.h"
@@ -108,9 +112,13 @@ FlatVector<double> sample_concurrently(const GeodesicForest& forest, const Spher
 // bounds: a face's bound is the larger of its flat bound and the vertex error it can see (the
 // deep vertices' rounding, its base corners' error), folded over its subtree, since a client that
 // holds some of its deep patches draws those instead. A patch's stop bound is its face's; once
-// applied, the largest of the faces its band refines to.
+// applied, the largest of the faces its band refines to. The base's bounds against the source
+// (`against`, before fill_stop_bounds) take in what the deep patches do to the base faces a client
+// draws (add_deep_terms): the fans of the coarser faces through the deep vertices their refined
+// neighbours put on their edges, and at level L each face drawn otherwise than flat.
 void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSamples& samples,
-                  const SourceErrors& against, BuiltForest& b) {
+                  SourceErrors& against, BuiltForest& b,
+                  const std::function<void(const char*)>& progress) {
   const SourceRefinement r(*b.forest, b.representation, f, samples,
                            {.tolerance = o.tolerance,
                             .max_level = o.max_level,
@@ -130,6 +138,32 @@ void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSa
     below[t] = bound_to_float(std::max(r.flat_bound(t), vertex));
     if (!g.subdivided(t)) continue;
     for (int c = 0; c < 4; ++c) below[t] = std::max(below[t], below[g.child(t, c)]);
+  }
+  {
+    tell(progress, "bounding the base's faces against the deep levels");
+    // The level-L faces a client may draw otherwise than flat: fanned, those on whose edges a
+    // finer neighbour puts vertices, with their leaf bound and the deep vertices' own error; from
+    // their deep patches, the subdivided ones, with their children's subtrees. The others are
+    // drawn as before.
+    std::vector<std::pair<uint64_t, float>> finest;
+    for (uint32_t t = 0; t < n; ++t) {
+      const TriangleId id = g.id(t);
+      if (id.level() != L) continue;
+      const bool fanned = r.has_hanging_vertex(t), subdivided = g.subdivided(t);
+      if (!fanned && !subdivided) continue;
+      float bound = 0;
+      if (fanned) {
+        const double vertex =
+            std::max(r.stats().max_vertex_error, static_cast<double>(base_vertex[id.index()]));
+        bound = bound_to_float(std::max(r.leaf_bound(t), vertex));
+      }
+      if (subdivided) {
+        for (int c = 0; c < 4; ++c) bound = std::max(bound, below[g.child(t, c)]);
+      }
+      finest.emplace_back(id.index(), bound);
+    }
+    const std::span<const int> coarser(against.levels.data(), against.levels.size() - 1);
+    add_deep_terms(against, r.edge_errors(coarser), finest);
   }
   // What a client holding everything draws is fixed, so its error is measured, not bounded: the
   // last pass's largest at every sample, and at every vertex (the deep ones' rounding, the base's).
@@ -153,6 +187,7 @@ void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSa
     }
     return worst;
   };
+  tell(progress, "cutting deep patches");
   std::vector<int64_t> q;
   for (uint32_t t = 0; t < n; ++t) {
     const TriangleId id = g.id(t);
@@ -285,9 +320,8 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   tell(progress, "measuring against the source");
   std::vector<int> levels = patch_levels;
   levels.push_back(o.level);
-  const SourceErrors against = source_errors(forest, c, source, samples, levels);
+  SourceErrors against = source_errors(forest, c, source, samples, levels);
   source = {};
-  fill_stop_bounds(b.patches, stop, against);
   h.tolerance = against.tolerance;
   h.base_tolerance = against.tolerance;
   h.deep_band = o.deep_band;
@@ -304,8 +338,9 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   b.representation = std::move(c);
   if (o.tolerance != 0) {
     tell(progress, "refining below the base level");
-    refine_below(o, f, *samples, against, b);
+    refine_below(o, f, *samples, against, b, progress);
   }
+  fill_stop_bounds(b.patches, stop, against);
   return b;
 }
 

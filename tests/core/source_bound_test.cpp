@@ -6,11 +6,13 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "spherelet/core/error_bound.h"
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/point_evaluation.h"
+#include "spherelet/core/subdivision.h"
 
 namespace spherelet {
 namespace {
@@ -219,6 +221,135 @@ TEST(SourceErrors, CoarseFacesCoverTheirDescendants) {
       }
     }
   }
+}
+
+// Points off the forest's vertices with values (a refinement's deep vertices), and where they lie
+// strictly inside a face's edges.
+struct DeepPoint {
+  Vec3 at;
+  double value = 0;
+};
+
+// The largest |value - P_F| over the points strictly inside F's edges, per face of level j; -1
+// where there are none.
+std::vector<double> deep_edge_reference(const GeodesicForest& g, const std::vector<double>& full,
+                                        int j, const std::vector<DeepPoint>& deep) {
+  const auto pos = g.positions();
+  const auto faces = g.faces(j);
+  std::vector<double> out(faces.size(), -1);
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const Vec3 &a = pos[faces[f][0]], &b = pos[faces[f][1]], &c = pos[faces[f][2]];
+    for (const DeepPoint& d : deep) {
+      if (!on_edge(d.at, a, b) && !on_edge(d.at, b, c) && !on_edge(d.at, c, a)) continue;
+      out[f] = std::max(
+          out[f], std::abs(d.value - interpolate_gnomonic(d.at, a, b, c, full[faces[f][0]],
+                                                          full[faces[f][1]], full[faces[f][2]])));
+    }
+  }
+  return out;
+}
+
+// add_deep_terms against source_bound.h's definitions with the deep vertices among the fans' by
+// brute force: each coarse face's own edge term is the larger of the finest vertices' and the
+// deep points' on its edges (not their sum), each raised finest face's flat() is at least its
+// bound, the maxima are folded again, and the tolerance stays the base's. Faces no deep point or
+// raised face reaches keep their bits.
+TEST(AddDeepTerms, TakeTheLargerEdgeTermAndTheDeepSubtrees) {
+  const Relief s = relief(11);
+  const RandomSamples samples(30, 40, 12);
+  const int L = s.forest.level();
+  SourceErrors got = source_errors(s.forest, s.full, s.source, &samples, s.levels);
+  const SourceErrors before = got;
+  // Deep points: the midpoints of the edges of every 5th face of level L, far off the flat at
+  // some and on it at others, so that either edge term may be the larger.
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> off(-4000, 4000);
+  const auto pos = s.forest.positions();
+  const auto finest = s.forest.faces(L);
+  std::vector<DeepPoint> deep;
+  for (size_t f = 0; f < finest.size(); f += 5) {
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t u = finest[f][(e + 1) % 3], v = finest[f][(e + 2) % 3];
+      const double mean = (s.full[u] + s.full[v]) / 2;
+      deep.push_back({edge_midpoint(pos[u], pos[v]), f % 2 ? mean + off(rng) : mean});
+    }
+  }
+  std::vector<std::vector<float>> edge;
+  for (size_t i = 0; i + 1 < s.levels.size(); ++i) {
+    const auto d = deep_edge_reference(s.forest, s.full, s.levels[i], deep);
+    edge.emplace_back(d.size());
+    for (size_t f = 0; f < d.size(); ++f) edge.back()[f] = bound_to_float(std::max(d[f], 0.0));
+  }
+  std::vector<std::pair<uint64_t, float>> below;
+  for (uint64_t f = 3; f < finest.size(); f += 17)
+    below.emplace_back(f, 700.0f + static_cast<float>(f % 7));
+  add_deep_terms(got, edge, below);
+
+  // The reference: source_bound.h's flat() with the deep points among the fans' vertices.
+  Reference want = reference(s.forest, s.full, s.source, &samples, s.levels);
+  {
+    // The reference folded; unfold by recomputing each level's own terms (the brute force again,
+    // with the deep points).
+    const Reference own = reference(s.forest, s.full, s.source, &samples, {s.levels.back()});
+    std::vector<std::vector<double>> flat(s.levels.size());
+    flat.back() = own.flat[0];
+    for (const auto& [f, b] : below) flat.back()[f] = std::max(flat.back()[f], double{b});
+    for (size_t i = 0; i + 1 < s.levels.size(); ++i) {
+      const int j = s.levels[i];
+      const auto d = deep_edge_reference(s.forest, s.full, j, deep);
+      const auto faces = s.forest.faces(j);
+      flat[i].resize(faces.size());
+      for (size_t f = 0; f < faces.size(); ++f) {
+        const Vec3 &a = pos[faces[f][0]], &b = pos[faces[f][1]], &c = pos[faces[f][2]];
+        const double va = s.full[faces[f][0]], vb = s.full[faces[f][1]], vc = s.full[faces[f][2]];
+        double sampled = 0;
+        for (const auto& row : samples.rows()) {
+          for (const SourceSample& x : row) {
+            const Vec3 q = to_unit_vector(x.at);
+            if (inside(q, a, b, c, 0))
+              sampled = std::max(sampled,
+                                 std::abs(interpolate_gnomonic(q, a, b, c, va, vb, vc) - x.value));
+          }
+        }
+        double fans = std::max(d[f], 0.0);
+        for (uint32_t v = 0; v < s.forest.vertex_count(L); ++v) {
+          if (on_edge(pos[v], a, b) || on_edge(pos[v], b, c) || on_edge(pos[v], c, a))
+            fans = std::max(
+                fans, std::abs(s.full[v] - interpolate_gnomonic(pos[v], a, b, c, va, vb, vc)));
+        }
+        double theta = 0;
+        for (const auto& [p, q] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}})
+          theta = std::max(theta, std::acos(std::clamp(dot(p, q), -1.0, 1.0)));
+        flat[i][f] = sampled + fans +
+                     0.375 * theta * theta * (std::max({va, vb, vc}) - std::min({va, vb, vc}));
+      }
+    }
+    for (size_t i = s.levels.size() - 1; i-- > 0;) {
+      const int shift = 2 * (s.levels[i + 1] - s.levels[i]);
+      for (size_t f = 0; f < flat[i].size(); ++f)
+        for (size_t c = f << shift; c < (f + 1) << shift; ++c)
+          flat[i][f] = std::max(flat[i][f], flat[i + 1][c]);
+    }
+    want.flat = flat;
+  }
+  expect_matches(got, want);
+  EXPECT_EQ(got.tolerance, before.tolerance);
+  size_t grew = 0, kept = 0;
+  for (size_t i = 0; i < s.levels.size(); ++i) {
+    for (size_t f = 0; f < got.flat[i].size(); ++f) {
+      EXPECT_GE(got.flat[i][f], before.flat[i][f]);
+      grew += got.flat[i][f] > before.flat[i][f];
+      kept += got.flat[i][f] == before.flat[i][f];
+    }
+  }
+  EXPECT_GT(grew, 0u);
+  EXPECT_GT(kept, 0u);
+  // Untouched faces keep their bits: nothing deep in the forest gives every face its own bound.
+  SourceErrors same = before;
+  std::vector<std::vector<float>> none;
+  for (size_t i = 0; i + 1 < s.levels.size(); ++i) none.emplace_back(edge[i].size(), 0.0f);
+  add_deep_terms(same, none, {});
+  EXPECT_EQ(same.flat, before.flat);
 }
 
 TEST(BoundToFloat, IsTheNearestFloatAtOrAbove) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -285,6 +286,163 @@ TEST_P(SourceRefinementBy, SamplesOnEdgesCountOnBothSides) {
     ASSERT_GE(r.flat_bound(t), sampled - 1e-6) << f.id(t).to_string();
   }
   EXPECT_GT(on_edges, 50u);
+}
+
+// The faces of level j - 1 whose edge vertex v of level j halves and that are subdivided (those
+// that made it), found by position: point location's face at v and the faces across its edges.
+std::vector<TriangleId> made_by(const SourceRefinement& r, const BaseShape& shape, const Vec3& p,
+                                int j) {
+  std::vector<TriangleId> out;
+  const auto at = locate(shape, p, j - 1);
+  if (!at) return out;
+  std::vector<TriangleId> near = {*at};
+  for (int e = 0; e < 3; ++e) {
+    if (const auto n = edge_neighbour(shape, *at, e)) near.push_back(n->id);
+  }
+  for (const TriangleId id : near) {
+    const auto c = *triangle_vertices(shape, id);
+    if ((on_edge(p, c[0], c[1]) || on_edge(p, c[1], c[2]) || on_edge(p, c[2], c[0])) &&
+        r.subdivided(id))
+      out.push_back(id);
+  }
+  return out;
+}
+
+// edge_errors against its definition found by position: for every vertex below the base level and
+// every face F of levels 0..4 whose edge holds it (the test's own on_edge, tried on the face point
+// location gives at the vertex and on the faces across its edges) and that a face outside F made
+// (a client drawing F as a leaf draws no other), |value - P_F| with P_F from the base values at F's
+// corners; 0 on the faces whose edges hold none. On the icosahedron and on the hemisphere, whose
+// rim (the equator) crosses the cliff: vertices on it have no face across, and count for none.
+TEST_P(SourceRefinementBy, EdgeErrorsAreTheirDefinitionByPosition) {
+  for (ShapeKind kind : {ShapeKind::kIcosahedron, ShapeKind::kHemisphere}) {
+    const Grid grid(1.0, cliff);
+    const GeodesicForest base(kind, 4);
+    const SphereFunction source = [&](const Vec3& p) { return grid.bilinear(to_lat_lon(p)); };
+    const auto pos = base.positions();
+    std::vector<double> values;
+    for (uint32_t v = 0; v < base.vertex_count(4); ++v) values.push_back(source(pos[v]));
+    const SourceRefinement r(base, values, source, grid,
+                             {.tolerance = 20, .max_level = 10, .basis = GetParam()});
+    const std::vector<int> levels = {0, 1, 2, 3, 4};
+    const auto got = r.edge_errors(levels);
+    ASSERT_EQ(got.size(), levels.size());
+    std::vector<std::vector<double>> want(levels.size());
+    for (size_t i = 0; i < levels.size(); ++i) want[i].assign(base.face_count(levels[i]), -1);
+    const SparseForest& f = r.forest();
+    const BaseShape& shape = base.shape();
+    size_t on_rim = 0, inside_only = 0;
+    for (uint32_t v = 0; v < f.vertex_count(); ++v) {
+      if (f.vertex_level(v) <= 4) continue;
+      const Vec3& p = f.position(v);
+      on_rim += kind == ShapeKind::kHemisphere && p.z == 0;
+      const std::vector<TriangleId> makers = made_by(r, shape, p, f.vertex_level(v));
+      ASSERT_FALSE(makers.empty());
+      for (size_t i = 0; i < levels.size(); ++i) {
+        const auto at = locate(shape, p, levels[i]);
+        ASSERT_TRUE(at.has_value());
+        std::vector<TriangleId> near = {*at};
+        for (int e = 0; e < 3; ++e) {
+          if (const auto n = edge_neighbour(shape, *at, e)) near.push_back(n->id);
+        }
+        for (const TriangleId id : near) {
+          const Triangle& c = base.faces(levels[i])[id.index()];
+          const Vec3 &a = pos[c[0]], &b = pos[c[1]], &d = pos[c[2]];
+          if (!on_edge(p, a, b) && !on_edge(p, b, d) && !on_edge(p, d, a)) continue;
+          if (std::all_of(makers.begin(), makers.end(),
+                          [&](TriangleId m) { return id.contains(m); })) {
+            ++inside_only;
+            continue;
+          }
+          const double wa = triple(p, b, d), wb = triple(p, d, a), wc = triple(p, a, b);
+          const double flat =
+              (wa * values[c[0]] + wb * values[c[1]] + wc * values[c[2]]) / (wa + wb + wc);
+          double& w = want[i][id.index()];
+          w = std::max(w, std::abs(r.value(v) - flat));
+        }
+      }
+    }
+    for (size_t i = 0; i < levels.size(); ++i) {
+      ASSERT_EQ(got[i].size(), want[i].size());
+      size_t with = 0;
+      for (size_t k = 0; k < want[i].size(); ++k) {
+        const double w = std::max(want[i][k], 0.0);
+        with += want[i][k] >= 0;
+        // To rounding: the test's interpolation is its own.
+        EXPECT_GE(static_cast<double>(got[i][k]), w - 1e-9) << shape_name(kind) << " " << levels[i];
+        EXPECT_NEAR(got[i][k], w, 1e-6 * (1 + w)) << shape_name(kind) << " " << levels[i];
+      }
+      EXPECT_GT(with, 0u) << shape_name(kind) << " level " << levels[i];
+    }
+    EXPECT_GT(inside_only, 0u) << shape_name(kind);  // the rule is exercised
+    if (kind == ShapeKind::kHemisphere) {
+      EXPECT_GT(on_rim, 0u);
+    }
+  }
+}
+
+// leaf_bound against its definition by brute force, on every 37th face from the base level: as
+// flat_bound, with only the vertices on the face's edges that a face outside it made; and
+// has_hanging_vertex, whether there is one.
+TEST_P(SourceRefinementBy, LeafBoundsCountTheVerticesOfFinerNeighboursAlone) {
+  const CliffSource s;
+  const SourceRefinement r(s.base, s.base_values, s.source, s.grid,
+                           {.tolerance = 20, .max_level = 12, .basis = GetParam()});
+  const SparseForest& f = r.forest();
+  std::vector<SourceSample> all, row;
+  for (size_t i = 0; i < s.grid.row_count(); ++i) {
+    double w = 0;
+    s.grid.row(i, row, w);
+    all.insert(all.end(), row.begin(), row.end());
+  }
+  size_t checked = 0, tighter = 0, hanging = 0;
+  for (uint32_t t = 0; t < f.triangle_count(); t += 37) {
+    const TriangleId id = f.id(t);
+    if (id.level() < 4) continue;
+    const auto& c = f.corners(t);
+    const Vec3 &a = f.position(c[0]), &b = f.position(c[1]), &d = f.position(c[2]);
+    auto flat = [&](const Vec3& q) {
+      const double wa = triple(q, b, d), wb = triple(q, d, a), wc = triple(q, a, b);
+      return (wa * r.value(c[0]) + wb * r.value(c[1]) + wc * r.value(c[2])) / (wa + wb + wc);
+    };
+    double edge = 0;
+    bool hangs = false;
+    for (uint32_t v = 0; v < f.vertex_count(); ++v) {
+      const Vec3& p = f.position(v);
+      if (!on_edge(p, b, d) && !on_edge(p, d, a) && !on_edge(p, a, b)) continue;
+      const auto makers = made_by(r, f.shape(), p, f.vertex_level(v));
+      if (std::any_of(makers.begin(), makers.end(),
+                      [&](TriangleId m) { return !id.contains(m); })) {
+        edge = std::max(edge, std::abs(r.value(v) - flat(p)));
+        hangs = true;
+      }
+    }
+    EXPECT_EQ(r.has_hanging_vertex(t), hangs) << id.to_string();
+    hanging += hangs;
+    EXPECT_LE(r.leaf_bound(t), r.flat_bound(t));
+    if (!f.subdivided(t)) {
+      EXPECT_EQ(r.leaf_bound(t), r.flat_bound(t)) << id.to_string();
+      continue;
+    }
+    double sampled = 0;
+    for (const SourceSample& x : all) {
+      const Vec3 q = to_unit_vector(x.at);
+      if (triple(q, b, d) >= -1e-13 && triple(q, d, a) >= -1e-13 && triple(q, a, b) >= -1e-13)
+        sampled = std::max(sampled, std::abs(flat(q) - x.value));
+    }
+    const double range = std::max({r.value(c[0]), r.value(c[1]), r.value(c[2])}) -
+                         std::min({r.value(c[0]), r.value(c[1]), r.value(c[2])});
+    double theta = 0;
+    for (const Vec3& e : {a - b, b - d, d - a}) theta = std::max(theta, 2 * std::asin(norm(e) / 2));
+    ASSERT_GE(r.leaf_bound(t), sampled + edge - 1e-6) << id.to_string();
+    ASSERT_LE(r.leaf_bound(t), sampled + edge + 0.375 * theta * theta * range + 1e-3)
+        << id.to_string();
+    tighter += r.leaf_bound(t) < r.flat_bound(t);
+    ++checked;
+  }
+  EXPECT_GT(checked, 50u);
+  EXPECT_GT(tighter, 10u);
+  EXPECT_GT(hanging, 50u);
 }
 
 TEST_P(SourceRefinementBy, DeepVerticesAreTheSourceWithinHalfAQuantum) {

@@ -22,9 +22,14 @@
 // over F's finest vertices. The stop bound against the source of F is then
 //   vertex stop bound(F) + max(flat(F), vertex(F)),
 // and at the finest level, where a client holds everything, max(flat, vertex).
+// A forest refined below L (source_refinement.h) adds the deep vertices that refined neighbours
+// put on F's edges to the fans' term (the larger of theirs and the finest vertices', not the sum),
+// and at L each face's bound drawn from its deep side; add_deep_terms folds them in before the stop
+// bounds are cut, so that the base's bounds hold whatever deep patches a client holds.
 
 #include <cstddef>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "spherelet/core/geodesic_forest.h"
@@ -73,6 +78,10 @@ void for_each_row(const SourceSamples& samples, const Visit& visit) {
 struct SourceErrors {
   std::vector<int> levels;
   std::vector<std::vector<float>> flat, vertex;
+  // At each level below L, before the finer levels' maxima are folded in: flat() itself, and its
+  // terms, the finest vertices' edge term and the samples' and the pieces' together, each rounded
+  // up, kept apart so that add_deep_terms takes the larger of two edge terms rather than their sum.
+  std::vector<std::vector<float>> own, own_edge, own_rest;
   double max = 0, rms = 0, relative_l1 = 0;  // at the samples; relative l1 area-weighted
   size_t samples = 0;                        // samples inside the shape
   // max over the faces of level L of max(flat, vertex): the forest's tolerance T.
@@ -87,5 +96,21 @@ struct SourceErrors {
 SourceErrors source_errors(const GeodesicForest& forest, std::span<const double> full,
                            std::span<const double> source, const SourceSamples* samples,
                            std::span<const int> levels);
+
+// A forest refined below L (source_refinement.h) has deep vertices on the edges of its base faces,
+// which a client fans a leaf through once it holds the deep patches of the faces beyond, and draws
+// a face of level L from its deep patches instead of flat. `edge`: per level of errors.levels below
+// L, per face, the largest |value(c) - P_F(c)| over the deep vertices c strictly inside F's edges
+// that finer neighbours put there (SourceRefinement::edge_errors; 0 where there are none): F's own
+// edge term becomes the larger of it and the finest vertices' (any fan through some of either).
+// `below`: the faces of level L a client may draw otherwise than flat (their quadtree index), each
+// with its bound so drawn, fanned or from its deep patches: the face's flat() becomes at least
+// that. The coarser levels' maxima are then folded again. `tolerance` stays the base's: a client
+// that holds no deep patch draws no deep vertex. A face with no deep vertex on its edges, none in
+// `below` and none of either below it keeps its bits. REQUIRES: errors from source_errors;
+// edge.size() + 1 == errors.levels.size(), each vector one entry a face; below's faces < the face
+// count of level L.
+void add_deep_terms(SourceErrors& errors, std::span<const std::vector<float>> edge,
+                    std::span<const std::pair<uint64_t, float>> below);
 
 }  // namespace spherelet

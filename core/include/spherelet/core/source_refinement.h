@@ -109,6 +109,24 @@ class SourceRefinement {
   // plus (3/8) theta^2 (the corners' range) for the pieces' own gnomonic weights. 0 above L.
   // REQUIRES: t < forest().triangle_count().
   double flat_bound(uint32_t t) const { return flat_[t]; }
+  // flat_bound(t) for t drawn as a leaf of a client's mesh, fanned through the vertices that its
+  // finer neighbours put on its edges alone (leaf_fan.h): a vertex c strictly inside t's edges
+  // counts when the face outside t of the two whose shared edge c halves is subdivided (a client
+  // holding no deep patch of t draws no other). At most flat_bound(t), and equal to it for a face
+  // not subdivided. REQUIRES: as flat_bound.
+  double leaf_bound(uint32_t t) const { return leaf_[t]; }
+  // Whether a finer neighbour puts a vertex on t's edges (one that leaf_bound counts), so that a
+  // client may draw t fanned. REQUIRES: as flat_bound.
+  bool has_hanging_vertex(uint32_t t) const { return hanging_[t] != 0; }
+  // What the vertices below L add to the base's faces drawn as leaves (source_bound.h's
+  // add_deep_terms): per level of `levels`, per face F of that level in quadtree order, the largest
+  // |value(c) - P_F(c)| over the vertices c below L strictly inside F's edges that a finer
+  // neighbour puts there (as leaf_bound: the face outside F whose edge c halves is subdivided), P_F
+  // the gnomonic interpolation of base_values at F's corners; 0 where there are none. Only a vertex
+  // on the boundary of its level-L ancestor can be on a coarser face's edge: each is found from its
+  // origin (the edge it halves), walking up the faces on either side whose edge still holds it,
+  // never by position. Rounded up to float. REQUIRES: levels each in 0..L.
+  std::vector<std::vector<float>> edge_errors(std::span<const int> levels) const;
 
   const SourceRefinementStats& stats() const { return stats_; }
 
@@ -131,7 +149,8 @@ class SourceRefinement {
   std::unique_ptr<SparseForest> forest_;
   std::vector<double> value_;
   std::vector<int64_t> gamma_;
-  std::vector<float> flat_;  // per triangle of forest_
+  std::vector<float> flat_, leaf_;  // per triangle of forest_
+  std::vector<uint8_t> hanging_;    // per triangle of forest_
   SourceRefinementStats stats_;
 };
 

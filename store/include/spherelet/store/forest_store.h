@@ -61,8 +61,10 @@ struct ForestHeader {
   uint64_t source_samples = 0;
   // Version 4: below L the forest is refined to the tolerance where the source needs it, in deep
   // patches of `deep_band` levels from L, down to `deep_level` (L when nothing is refined; level
-  // stays the base level L). `base_tolerance`: the largest bound at level L, what a client that
-  // holds no deep patch draws; `tolerance` is then the whole forest's, with every deep patch.
+  // stays the base level L). `base_tolerance`: what a client that holds no deep patch draws, the
+  // largest bound at level L before the deep vertices are counted (the stored base bounds hold with
+  // any deep patches held, and can be larger); `tolerance` is then the whole forest's, with every
+  // deep patch.
   int deep_band = 3;
   int deep_level = 0;
   double base_tolerance = 0;
