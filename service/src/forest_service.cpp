@@ -196,15 +196,29 @@ bool RegionWalk::Selection::level(std::vector<TriangleId>& chosen) {
 }
 
 // A deep patch face that meets the box and whose stop bound exceeds the error needs its patch and
-// its band's faces' verdicts; a face without a deep patch is a leaf of the full forest.
+// its band's faces' verdicts; a face without a deep patch is a leaf of the full forest. Such a
+// leaf of level L is drawn fanned through the midpoints its refined neighbours put on its edges
+// (one an edge: the restriction), and its stored bound covers any of those fans; where that bound
+// exceeds the error, the neighbours' deep patches are sent too, so that it is drawn as the full
+// forest draws it, within the measured tolerance T (a neighbour's patch once applied is within its
+// stop bound, as its stop bound folds its whole subtree).
 bool RegionWalk::Selection::deep_level(std::vector<TriangleId>& chosen) {
   const int band = store.header().deep_band;
-  std::vector<TriangleId> next;
+  const int L = store.header().level;
+  std::vector<TriangleId> next, fans;
   for (TriangleId t : frontier) {
     const auto p = store.deep_patch(t);
-    if (!p || p->stop_bound <= max_error) continue;
+    if (p && p->stop_bound <= max_error) continue;
+    if (!p && (t.level() != L || store.stop_bound(t) <= max_error)) continue;
     const auto c = geometry->corners(t);
     if (!box.may_intersect(c[0], c[1], c[2])) continue;
+    if (!p) {
+      for (int e = 0; e < 3; ++e) {
+        const auto n = geometry->across(t, e);
+        if (n && store.deep_patch(n->id)) fans.push_back(n->id);
+      }
+      continue;
+    }
     chosen.push_back(t);
     if (t.level() + band > TriangleId::kMaxLevel) continue;
     const TriangleId first = t.range_min(t.level() + band), last = t.range_max(t.level() + band);
@@ -212,7 +226,9 @@ bool RegionWalk::Selection::deep_level(std::vector<TriangleId>& chosen) {
       next.push_back(TriangleId::from_index(first.level(), i));
   }
   frontier.swap(next);
+  chosen.insert(chosen.end(), fans.begin(), fans.end());
   std::sort(chosen.begin(), chosen.end());
+  chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
   return true;
 }
 
