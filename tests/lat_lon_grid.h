@@ -30,6 +30,16 @@ class Grid final : public SourceSamples {
       for (size_t k = 0; k < cols_; ++k) value_[i * cols_ + k] = height(lat(i), lon(k));
   }
   size_t row_count() const override { return rows_; }
+  // Every sample, row after row.
+  std::vector<SourceSample> all() const {
+    std::vector<SourceSample> out, one;
+    for (size_t r = 0; r < rows_; ++r) {
+      double w = 0;
+      row(r, one, w);
+      out.insert(out.end(), one.begin(), one.end());
+    }
+    return out;
+  }
   void row(size_t r, std::vector<SourceSample>& out, double& weight) const override {
     out.clear();
     for (size_t k = 0; k < cols_; ++k) out.push_back({{lat(r), lon(k)}, value_[r * cols_ + k]});

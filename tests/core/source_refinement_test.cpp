@@ -159,12 +159,7 @@ TEST_P(SourceRefinementBy, FlatBoundsAreTheirDefinition) {
   const SourceRefinement r(s.base, s.base_values, s.source, s.grid,
                            {.tolerance = 20, .max_level = 12, .basis = GetParam()});
   const SparseForest& f = r.forest();
-  std::vector<SourceSample> all, row;
-  for (size_t i = 0; i < s.grid.row_count(); ++i) {
-    double w = 0;
-    s.grid.row(i, row, w);
-    all.insert(all.end(), row.begin(), row.end());
-  }
+  const std::vector<SourceSample> all = s.grid.all();
   size_t checked = 0, with_edges = 0;
   for (uint32_t t = 0; t < f.triangle_count(); t += 61) {
     if (f.id(t).level() < 4) {
@@ -347,12 +342,7 @@ TEST_P(SourceRefinementBy, LeafBoundsCountTheVerticesOfFinerNeighboursAlone) {
   const SourceRefinement r(s.base, s.base_values, s.source, s.grid,
                            {.tolerance = 20, .max_level = 12, .basis = GetParam()});
   const SparseForest& f = r.forest();
-  std::vector<SourceSample> all, row;
-  for (size_t i = 0; i < s.grid.row_count(); ++i) {
-    double w = 0;
-    s.grid.row(i, row, w);
-    all.insert(all.end(), row.begin(), row.end());
-  }
+  const std::vector<SourceSample> all = s.grid.all();
   size_t checked = 0, tighter = 0, hanging = 0;
   for (uint32_t t = 0; t < f.triangle_count(); t += 37) {
     const TriangleId id = f.id(t);

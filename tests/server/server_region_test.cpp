@@ -10,6 +10,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <span>
 
 #include "server_fixture.h"
 #include "spherelet/core/coefficient_codec.h"
@@ -76,6 +77,11 @@ World& world() {
   return w;
 }
 
+// A bytes field of a message as the core's decoders take it.
+std::span<const uint8_t> bytes_of(const std::string& field) {
+  return {reinterpret_cast<const uint8_t*>(field.data()), field.size()};
+}
+
 // The stream's Patch messages, in order; fails the test on a malformed stream.
 std::vector<spherelet::v1::Patch> parse_stream(std::string_view body) {
   std::vector<spherelet::v1::Patch> patches;
@@ -104,9 +110,7 @@ void apply(const World& w, const std::vector<spherelet::v1::Patch>& patches,
     const std::vector<uint32_t> vertices = w.layout->patch_vertices(id);
     std::vector<int64_t> q;
     std::string error;
-    ASSERT_TRUE(decode_coefficients(
-        {reinterpret_cast<const uint8_t*>(p.coefficients().data()), p.coefficients().size()},
-        p.coefficient_count(), q, &error))
+    ASSERT_TRUE(decode_coefficients(bytes_of(p.coefficients()), p.coefficient_count(), q, &error))
         << error;
     ASSERT_EQ(q.size(), vertices.size()) << p.name();
     for (size_t i = 0; i < q.size(); ++i) c[vertices[i]] = static_cast<double>(q[i]) * p.quantum();
@@ -339,13 +343,10 @@ TEST(ServerDeepRegionTest, DeepStreamsCarryThePatchesBelowTheBaseLevel) {
     EXPECT_EQ(p.last_level(), id.level() + h.deep_band);
     std::vector<int64_t> q;
     std::string error;
-    ASSERT_TRUE(decode_coefficients(
-        {reinterpret_cast<const uint8_t*>(p.coefficients().data()), p.coefficients().size()},
-        p.coefficient_count(), q, &error))
+    ASSERT_TRUE(decode_coefficients(bytes_of(p.coefficients()), p.coefficient_count(), q, &error))
         << error;
-    const auto decoded = decode_deep_patch(
-        base_shape(h.shape), id, h.deep_band,
-        {reinterpret_cast<const uint8_t*>(p.mask().data()), p.mask().size()}, q, &error);
+    const auto decoded =
+        decode_deep_patch(base_shape(h.shape), id, h.deep_band, bytes_of(p.mask()), q, &error);
     ASSERT_TRUE(decoded) << p.name() << ": " << error;
     EXPECT_EQ(decoded->subdivided.front(), id);
     const Reply body = c.get("/v1/patch/" + p.name());

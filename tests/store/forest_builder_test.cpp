@@ -340,12 +340,7 @@ TEST(BuildForest, BaseBoundsHoldForFansThroughDeepVertices) {
   }
   // The samples' term of each of those faces, by brute force over the samples near it.
   std::vector<std::pair<Vec3, double>> samples;
-  for (size_t r = 0; r < d.grid.row_count(); ++r) {
-    std::vector<SourceSample> row;
-    double w = 0;
-    d.grid.row(r, row, w);
-    for (const SourceSample& x : row) samples.emplace_back(to_unit_vector(x.at), x.value);
-  }
+  for (const SourceSample& x : d.grid.all()) samples.emplace_back(to_unit_vector(x.at), x.value);
   std::map<int, size_t> faces, faces_failed;
   for (const auto& [face, miss] : edge) {
     const auto [j, f] = face;
