@@ -104,6 +104,30 @@ TEST(BuildCommand, ToleranceBuildsDeepLevelsThatInfoReports) {
   EXPECT_LE(j["tolerance"].get<double>(), 100.0);
   EXPECT_GT(j["base_tolerance"].get<double>(), 100.0);
   EXPECT_LE(j["representation_error"]["max"].get<double>(), 100.0);
+  // query --deep lists the deep patches after the base's; without it none below the base level.
+  auto query = [&](const std::string& flag) {
+    const Outcome q =
+        run("query '" + out.string() + "' --bbox=80,25,95,35 --max-error 100" + flag, dir);
+    EXPECT_EQ(q.status, 0) << q.err;
+    size_t deep = 0, lines = 0;
+    bool after_deep = false;
+    std::stringstream in(q.out);
+    for (std::string line; std::getline(in, line); ++lines) {
+      const auto p = nlohmann::json::parse(line);
+      const bool is_deep = p.value("deep", false);
+      EXPECT_TRUE(is_deep || !after_deep) << "a base patch after a deep one: " << line;
+      after_deep = after_deep || is_deep;
+      if (is_deep) {
+        ++deep;
+        EXPECT_GT(p["bytes"].get<int>(), 0);
+        EXPECT_LE(p["bound"].get<double>(), j["base_tolerance"].get<double>());
+      }
+    }
+    EXPECT_GT(lines, 0u);
+    return deep;
+  };
+  EXPECT_GT(query(" --deep"), 0u);
+  EXPECT_EQ(query(""), 0u);
   fs::remove_all(dir);
 }
 
