@@ -1,6 +1,7 @@
 #include "spherelet/service/forest_service.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,6 +19,9 @@
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/wavelet_transform.h"
+#include "spherelet/ingest/raster.h"
+#include "spherelet/ingest/raster_sampler.h"
+#include "spherelet/ingest/raster_samples.h"
 #include "spherelet/store/forest_builder.h"
 
 namespace spherelet {
@@ -565,6 +569,63 @@ TEST(ForestService, OpenFailsWithMissingFile) {
   std::string error;
   EXPECT_FALSE(ForestService::open("/nonexistent/x.forest", &error));
   EXPECT_NE(error.find("cannot open"), std::string::npos);
+}
+
+// Below the base level (format version 4): etopo60 at level 5 refined to 30 m. A level-L face
+// without a deep patch of its own whose stored bound exceeds E (it is fanned through its refined
+// neighbours' deep midpoints) gets those neighbours' deep patches in a deep region over it, so
+// that it is drawn as the full forest draws it; a region without deep gets none below L.
+TEST(ForestServiceDeep, RegionSendsTheDeepNeighboursOfAFannedLeaf) {
+  std::string error;
+  const auto r =
+      ingest::load_raster("NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE", &error);
+  ASSERT_TRUE(r) << error;
+  const ingest::RasterSampler sampler(*r);
+  const ingest::RasterSamples samples(*r);
+  BuildOptions o;
+  o.level = 5;
+  o.band = 2;
+  o.tolerance = 30;
+  o.max_level = 12;
+  o.deep_band = 2;
+  const BuiltForest built = build_forest(
+      o, [&](const Vec3& p) { return *sampler.at(to_lat_lon(p)); }, {}, &samples);
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("forest-service-deep-" + std::to_string(::getpid()) + ".forest"))
+                               .string();
+  ASSERT_TRUE(write_forest(path, built.header, built.patches, &error)) << error;
+  const auto service = ForestService::open(path, &error);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(service) << error;
+  const ForestStore& store = service->store();
+  const int L = service->header().level;
+  const BaseShape& shape = base_shape(service->header().shape);
+  size_t checked = 0;
+  for (uint64_t f = 0; f < shape.root_count() * (uint64_t{1} << (2 * L)) && checked < 20; ++f) {
+    const TriangleId t = TriangleId::from_index(L, f);
+    if (store.deep_patch(t)) continue;
+    std::vector<TriangleId> neighbours;
+    for (int e = 0; e < 3; ++e) {
+      const auto n = edge_neighbour(shape, t, e);
+      if (n && store.deep_patch(n->id)) neighbours.push_back(n->id);
+    }
+    const double bound = store.stop_bound(t);
+    if (neighbours.empty() || bound <= 2 * service->header().tolerance) continue;
+    // A box inside t (around its centre), at an error below t's bound: the walk reaches t.
+    const auto c = *triangle_vertices(shape, t);
+    const LatLon m = to_lat_lon(normalized(c[0] + c[1] + c[2]));
+    const LatLonBox box{m.lon - 0.01, m.lat - 0.01, m.lon + 0.01, m.lat + 0.01};
+    if (check_box(box)) continue;
+    const double e = bound / 2;
+    const auto deep = service->region(box, e, std::nullopt, true);
+    const std::set<TriangleId> sent(deep.begin(), deep.end());
+    for (TriangleId n : neighbours)
+      EXPECT_TRUE(sent.contains(n)) << t.to_string() << " " << n.to_string();
+    EXPECT_FALSE(sent.contains(t));
+    for (TriangleId x : service->region(box, e)) EXPECT_LT(x.level(), L) << x.to_string();
+    ++checked;
+  }
+  EXPECT_GT(checked, 0u);
 }
 
 }  // namespace
