@@ -2,8 +2,9 @@
 // level's stop bound is against the actual truncation error, and for the whole globe at 20 km,
 // 10 km, 3 km and 300 m and a 10 x 10 degree box over the Himalaya at 50 m, the patches and
 // coefficient bytes the rule sends with its closure of closure_rings() steps against other ring
-// counts (0: no closure), and the actual largest error of what it sends, against E. Exits 1 if that
-// error exceeds E.
+// counts (0: no closure) and against the closure at the finest band only, each with the actual
+// largest error in the box (at the finest vertices, against the full synthesis) of what it sends,
+// against E. Exits 1 if the rule's own error exceeds E.
 //
 //   spherelet_region_excess FOREST
 //
@@ -63,9 +64,14 @@ void stop_against_truncation(const ForestService& s, const Dense& d) {
 }
 
 // The region rule with a closure of `rings` steps (ForestService::region with rings =
-// closure_rings()): patches and coefficient bytes.
-std::pair<size_t, size_t> with_rings(const ForestService& s, const LatLonBox& box, double e,
-                                     int rings) {
+// closure_rings()), only from the finest band's patches if `finest_only`: patches, coefficient
+// bytes and the ids.
+struct Rings {
+  size_t patches, bytes;
+  std::vector<TriangleId> ids;
+};
+Rings with_rings(const ForestService& s, const LatLonBox& box, double e, int rings,
+                 bool finest_only = false) {
   const BaseShape& shape = base_shape(s.header().shape);
   std::vector<TriangleId> stack, chosen;
   for (uint32_t r = 0; r < shape.root_count(); ++r) stack.push_back(TriangleId::root(r));
@@ -89,6 +95,7 @@ std::pair<size_t, size_t> with_rings(const ForestService& s, const LatLonBox& bo
   for (int d = 0; d < rings; ++d) {
     next.clear();
     for (TriangleId t : ring) {
+      if (finest_only && s.patch(t)->last_level < s.header().level) continue;
       for (int k = 0; k < 3; ++k) {
         const auto nb = edge_neighbour(shape, t, k);
         if (nb && all.insert(nb->id).second) next.push_back(nb->id);
@@ -98,27 +105,23 @@ std::pair<size_t, size_t> with_rings(const ForestService& s, const LatLonBox& bo
   }
   size_t bytes = 0;
   for (TriangleId t : all) bytes += s.patch(t)->coefficients.size();
-  return {all.size(), bytes};
+  return {all.size(), bytes, std::vector<TriangleId>(all.begin(), all.end())};
 }
 
-// What the rule sends for one query, and the largest error inside the box of its synthesis.
-bool report_query(const ForestService& s, const Dense& d, const LatLonBox& box, double e) {
+// The largest error inside the box, against the full synthesis, of a client holding `patches`.
+double worst_in_box(const ForestService& s, const Dense& d, const LatLonBox& box,
+                    const std::vector<TriangleId>& patches) {
   const ForestHeader& h = s.header();
-  const auto patches = s.region(box, e);
   const PatchLayout layout(d.forest, h.band);
   FlatVector<double> c(d.forest.vertex_count(h.level), 0.0);
   std::copy(h.root_lambda.begin(), h.root_lambda.end(), c.begin());
-  std::map<int, size_t> per_level;
-  size_t bytes = 0;
   for (TriangleId t : patches) {
     const auto p = s.patch(t);
     std::string error;
     if (!apply_patch(layout, t, p->coefficients, p->coefficient_count, h.quantum, c, &error)) {
       std::fprintf(stderr, "%s\n", error.c_str());
-      return false;
+      return INFINITY;
     }
-    ++per_level[t.level()];
-    bytes += p->coefficients.size();
   }
   d.transform->synthesise(c, 0, h.level);
   double worst = 0;
@@ -126,18 +129,39 @@ bool report_query(const ForestService& s, const Dense& d, const LatLonBox& box, 
   for (size_t v = 0; v < c.size(); ++v) {
     if (box.contains(to_lat_lon(pos[v]))) worst = std::max(worst, std::abs(c[v] - d.full[v]));
   }
+  return worst;
+}
+
+// What the rule sends for one query, and the largest error inside the box of its synthesis.
+bool report_query(const ForestService& s, const Dense& d, const LatLonBox& box, double e) {
+  const auto patches = s.region(box, e);
+  std::map<int, size_t> per_level;
+  size_t bytes = 0;
+  for (TriangleId t : patches) {
+    ++per_level[t.level()];
+    bytes += s.patch(t)->coefficients.size();
+  }
+  const double worst = worst_in_box(s, d, box, patches);
   std::printf(
       "box %g,%g,%g,%g at E = %g: %zu patches, %zu coefficient bytes; largest error in "
       "the box %.1f (%.2f E); patches per level:",
       box.west, box.south, box.east, box.north, e, patches.size(), bytes, worst, worst / e);
   for (const auto& [level, n] : per_level) std::printf(" %d: %zu", level, n);
   std::printf("\n");
-  const int rings = closure_rings(h.basis, h.shape);
-  for (int r : {0, 1, 3, 4, 5, 7}) {
-    const auto [n, b] = with_rings(s, box, e, r);
-    std::printf("  closure of %d rings%s: %zu patches, %zu bytes\n", r,
-                r == rings ? " (the rule's)" : "", n, b);
+  const int rings = closure_rings(s.header().basis, s.header().shape);
+  for (int r : {0, 1, 2, 3, 5, 7}) {
+    const Rings w = with_rings(s, box, e, r, false);
+    const double err = worst_in_box(s, d, box, w.ids);
+    std::printf("  closure of %d rings%s: %zu patches, %zu bytes, largest error %.1f (%.2f E)\n", r,
+                r == rings ? " (the rule's)" : "", w.patches, w.bytes, err, err / e);
   }
+  // The coarse bands' closures left out, the finest band's kept: what they cost and what they buy.
+  const Rings f = with_rings(s, box, e, rings, true);
+  const double err = worst_in_box(s, d, box, f.ids);
+  std::printf(
+      "  closure of %d rings at the finest band only: %zu patches, %zu bytes, largest error %.1f "
+      "(%.2f E)\n",
+      rings, f.patches, f.bytes, err, err / e);
   return worst <= e;
 }
 

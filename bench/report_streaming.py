@@ -23,7 +23,8 @@ refined from level 0 while their error exceeds E (to level 10 at most); every ti
 visits is fetched, parents first as Cesium loads them, once: tiles fetched at an earlier step are
 cached. The Cesium surface is measured at the same sample points as spherelet's.
 
-Prints one JSON line per step.
+Prints one JSON line per step, with both sides' bytes so far (what a client has fetched once it
+shows the view).
 """
 import argparse
 import gzip
@@ -176,6 +177,7 @@ def main():
     pyramid = Pyramid(grid)
     fetched = set()
     have = None
+    sp_total = ce_total = 0
     info = json.loads(fetch(f"{args.url}/v1/info", False))
     deep = "&deep=1" if int(info.get("deep_patches", 0) or 0) > 0 else ""
     for k, view in enumerate(views(args.lat, args.lon)):
@@ -190,12 +192,15 @@ def main():
         new = [t for t in visited if t not in fetched]
         fetched.update(new)
         ce_bytes = sum(pyramid.info(t)[0] for t in new)
+        sp_total += sp_bytes
+        ce_total += ce_bytes
         lat, lon, truth = view_samples(grid, view)
         sp = spherelet_values(args.url, lat, lon, bound)
         ce = pyramid.surface_at(leaves, lat, lon)
         print(json.dumps({
             "step": k, "bbox": view, "max_error": bound,
             "spherelet_bytes": sp_bytes, "cesium_bytes": ce_bytes,
+            "spherelet_bytes_so_far": sp_total, "cesium_bytes_so_far": ce_total,
             "cesium_tiles": len(new), "cesium_levels": [min(t[0] for t in leaves),
                                                         max(t[0] for t in leaves)],
             "samples": int(truth.size),
