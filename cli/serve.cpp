@@ -84,7 +84,7 @@ std::string default_forest_path() {
   const char* data = std::getenv("SPHERELET_DATA");
   const std::filesystem::path folder =
       data != nullptr && *data != '\0' ? data : "/var/lib/spherelet";
-  return (folder / "etopo5-icosahedron-10-t50.forest").string();
+  return (folder / kDefaultForestName).string();
 }
 
 void ensure_default_forest(const std::string& path) {
@@ -104,10 +104,12 @@ void ensure_default_forest(const std::string& path) {
   // (the level-10 forest's tables) out of the server's.
   // Refined below level 10 to T = 50 m (docs/benchmarks.md, "Refined to a tolerance"): of the
   // tolerances measured (100, 50, 20 m) the smallest whose build stays under 3 GB here (20 m takes
-  // 4.2 GB; 5 m would need some 60-70 million deep vertices).
-  std::vector<std::string> args = {"spherelet", "build",       "--output",    path,
-                                   "--shape",   "icosahedron", "--basis",     "lifted-butterfly",
-                                   "--level",   "10",          "--tolerance", "50"};
+  // 4.2 GB; 5 m would need some 60-70 million deep vertices). Two levels per patch: of the bands
+  // measured on the report's zooms, the fewest bytes a stream within E (docs/benchmarks.md, "Bases
+  // and bands on the zoom"; 1.28x the pyramid at Everest where three levels cost 1.61x).
+  std::vector<std::string> args = {
+      "spherelet",        "build",   "--output", path,     "--shape", "icosahedron", "--basis",
+      "lifted-butterfly", "--level", "10",       "--band", "2",       "--tolerance", "50"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -128,8 +130,8 @@ void add_serve_command(CLI::App& app) {
   auto o = std::make_shared<ServeCommand>();
   CLI::App* cmd = app.add_subcommand("serve", "Serve a forest over HTTP (docs/http.md)");
   cmd->add_option("--forest", o->forest,
-                  "Forest file (default: $SPHERELET_DATA or /var/lib/spherelet, "
-                  "etopo5-icosahedron-10-t50.forest, built if missing)");
+                  std::string("Forest file (default: $SPHERELET_DATA or /var/lib/spherelet, ") +
+                      kDefaultForestName + ", built if missing)");
   cmd->add_option("--port", o->port, "TCP port; 0 picks a free one")->capture_default_str();
   cmd->add_option("--address", o->address, "Address to listen on")->capture_default_str();
   cmd->add_option("--web", o->web, "Folder of the web client's files, served at /")

@@ -9,14 +9,18 @@ namespace spherelet::cli {
 // [--quiet]`: the v1 HTTP API (docs/http.md; docs/design.md, "HTTP API") until SIGINT or SIGTERM.
 void add_serve_command(CLI::App& app);
 
-// The default earth forest: $SPHERELET_DATA/etopo5-icosahedron-10-t50.forest, or
-// /var/lib/spherelet/etopo5-icosahedron-10-t50.forest when SPHERELET_DATA is not set.
+// The default earth forest's file name, its configuration in the name so that a file built
+// with another one is not taken for it.
+inline constexpr const char* kDefaultForestName = "etopo5-icosahedron-10-b2-t50.forest";
+
+// The default earth forest: kDefaultForestName in $SPHERELET_DATA, or in /var/lib/spherelet when
+// SPHERELET_DATA is not set.
 std::string default_forest_path();
 
 // Makes sure the default forest exists: if it is missing, builds it by running this program's
 // own `build` command (ETOPO5, icosahedron, lifted Butterfly, level 10: the earth's defaults,
-// docs/design.md "Bases") into that path, creating its folder. Throws std::runtime_error with one
-// sentence if the build cannot run or fails.
+// docs/design.md "Bases"; two levels per patch, refined to 50 m) into that path, creating its
+// folder. Throws std::runtime_error with one sentence if the build cannot run or fails.
 void ensure_default_forest(const std::string& path);
 
 }  // namespace spherelet::cli

@@ -298,11 +298,12 @@ INSTANTIATE_TEST_SUITE_P(Bases, SourcePromiseBases,
                            return n;
                          });
 
-// The served configuration: level 10, band 3 (patch levels 0, 1, 4, 7), on etopo20 (20').
+// The served configuration (cli/serve.cpp): level 10, band 2 (patch levels 0, 2, 4, 6, 8), on
+// etopo20 (20').
 TEST(SourcePromise, Etopo20AtTheServedConfigurationHoldsAtEverySampleAndVertexInTheBox) {
-  const Served s = serve("NETCDF:\"/usr/share/ferret-vis/data/etopo20.cdf\":ROSE", 10, 3,
+  const Served s = serve("NETCDF:\"/usr/share/ferret-vis/data/etopo20.cdf\":ROSE", 10, 2,
                          "spherelet-promise-etopo20.forest");
-  EXPECT_EQ(s.service->patch_levels(), (std::vector<int>{0, 1, 4, 7}));
+  EXPECT_EQ(s.service->patch_levels(), (std::vector<int>{0, 2, 4, 6, 8}));
   expect_promise(s, {0, 100, 2000});
 }
 
