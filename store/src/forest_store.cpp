@@ -554,16 +554,23 @@ std::optional<PatchView> ForestStore::patch_coefficients(TriangleId id) const {
 std::optional<PatchView> ForestStore::patch(TriangleId id) const {
   std::optional<PatchView> p = patch_coefficients(id);
   if (!p) return p;
-  // Whether refining further lowers the error, and to what: the stop bounds of the faces it
-  // refines to. The finest band has none to offer from version 3 (nothing is finer).
+  // Whether refining further lowers the error, and to what, per child of the triangle: the
+  // largest stop bound of the faces at the band's end under it (the contract's "for each child";
+  // one byte a child, where one per face at the band's end cost a region stream a third of its
+  // bytes). The finest band has none to offer from version 3 (nothing is finer).
   const int a = id.level();
   const int b = p->last_level;
   p->bound = applied_bound(id);
   if (b == header_.level && header_.bounds_against_source()) return p;
-  const uint64_t per = uint64_t{1} << (2 * (b - a));
-  p->child_bounds.resize(per);
-  for (uint64_t c = 0; c < per; ++c) {
-    p->child_bounds[c] = encode_bound(stop_bound(TriangleId::from_index(b, id.index() * per + c)));
+  const uint64_t per = uint64_t{1} << (2 * (b - a - 1));  // faces at b under one child
+  p->child_bounds.resize(4);
+  for (uint64_t c = 0; c < 4; ++c) {
+    double worst = 0;
+    for (uint64_t k = 0; k < per; ++k) {
+      const uint64_t face = (id.index() * 4 + c) * per + k;
+      worst = std::max(worst, stop_bound(TriangleId::from_index(b, face)));
+    }
+    p->child_bounds[c] = encode_bound(worst);
   }
   return p;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -22,9 +23,10 @@ const ForestService& small_service() {
     BuildOptions o;
     o.level = 7;
     o.band = 3;
-    o.quantum = 0.5;
-    const auto built =
-        build_forest(o, [](const Vec3& p) { return 1000 * p.z + 300 * p.x * p.y + 40 * p.x; });
+    o.quantum = 0.01;
+    // Ripples, so that the finer patches hold many gammas of like size: packed bytes gzip shrinks.
+    const auto built = build_forest(
+        o, [](const Vec3& p) { return 1000 * p.z + 300 * std::sin(12 * p.x) * std::cos(9 * p.y); });
     const std::string path = (std::filesystem::temp_directory_path() /
                               ("spherelet-patch-body-" + std::to_string(getpid()) + ".forest"))
                                  .string();
@@ -66,7 +68,7 @@ TEST(PatchBodyTest, IdentityBodyIsThePatchMessageSerialized) {
     EXPECT_EQ(body->body, message->SerializeAsString());
     spherelet::v1::Patch back;
     ASSERT_TRUE(back.ParseFromString(body->body));
-    EXPECT_EQ(back.name(), id.to_string());
+    EXPECT_EQ(back.id(), id.raw());
     EXPECT_EQ(back.quantum(), s.header().quantum);
   }
 }

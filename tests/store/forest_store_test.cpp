@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -90,8 +91,21 @@ TEST_F(ForestStoreFile, OpensWhatWasWritten) {
       EXPECT_EQ(s->applied_bound(p->id), e.applied_bound);
       EXPECT_EQ(p->bound, e.applied_bound);
       const bool finest_band = p->last_level == h.level;
-      EXPECT_EQ(p->child_bounds.size(),
-                finest_band ? size_t{0} : size_t{1} << (2 * (p->last_level - a)));
+      ASSERT_EQ(p->child_bounds.size(), finest_band ? size_t{0} : size_t{4});
+      // Each child's code: the largest of the stop bounds at the band's end under it, as written.
+      const int b = p->last_level;
+      const auto& levels = built_.patches.patch_levels;
+      const size_t next =
+          static_cast<size_t>(std::find(levels.begin(), levels.end(), b) - levels.begin());
+      for (size_t c = 0; c < p->child_bounds.size(); ++c) {
+        ASSERT_LT(next, levels.size());
+        double worst = 0;
+        const TriangleId child = TriangleId::from_index(a + 1, p->id.index() * 4 + c);
+        for (uint64_t g = child.range_min(b).index(); g <= child.range_max(b).index(); ++g) {
+          worst = std::max(worst, static_cast<double>(built_.patches.entries[next][g].stop_bound));
+        }
+        EXPECT_EQ(p->child_bounds[c], encode_bound(worst)) << p->id.to_string() << " child " << c;
+      }
     }
   }
 }

@@ -85,8 +85,9 @@ struct PatchView {
   uint32_t coefficient_count = 0;       // n for decode_coefficients
   std::span<const uint8_t> coefficients;
   // The error bound in this triangle once the patch is applied (with all that the region rule
-  // sends with it), and the stop bound of each descendant at last_level in quadtree order
-  // (4^(last - level) of them), as bound codes (encode_bound below).
+  // sends with it), and for each of its four children in quadtree order the largest stop bound of
+  // the faces at last_level under it, as bound codes (encode_bound below); none at the finest
+  // band of a forest with bounds against the source.
   double bound = 0;
   std::vector<uint8_t> child_bounds;
 };
