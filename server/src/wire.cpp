@@ -16,21 +16,19 @@ namespace spherelet::server {
 spherelet::v1::Patch to_proto(const PatchView& patch, double quantum) {
   spherelet::v1::Patch p;
   p.set_id(patch.id.raw());
-  p.set_name(patch.id.to_string());
   p.set_first_level(patch.first_level);
   p.set_last_level(patch.last_level);
   p.set_coefficient_count(patch.coefficient_count);
   p.set_quantum(quantum);
   p.set_bound(patch.bound);
   p.set_coefficients(patch.coefficients.data(), patch.coefficients.size());
-  p.set_child_bounds(patch.child_bounds.data(), patch.child_bounds.size());
+  p.set_children(patch.child_bounds.data(), patch.child_bounds.size());
   return p;
 }
 
 spherelet::v1::Patch to_proto(const DeepPatchView& patch, int deep_band, double quantum) {
   spherelet::v1::Patch p;
   p.set_id(patch.id.raw());
-  p.set_name(patch.id.to_string());
   p.set_first_level(patch.id.level() + 1);
   p.set_last_level(patch.id.level() + deep_band);
   p.set_coefficient_count(patch.coefficient_count);

@@ -106,13 +106,12 @@ void apply(const World& w, const std::vector<spherelet::v1::Patch>& patches,
   for (const auto& p : patches) {
     const TriangleId id = TriangleId::from_raw(p.id());
     ASSERT_TRUE(id.valid());
-    ASSERT_EQ(id.to_string(), p.name());
     const std::vector<uint32_t> vertices = w.layout->patch_vertices(id);
     std::vector<int64_t> q;
     std::string error;
     ASSERT_TRUE(decode_coefficients(bytes_of(p.coefficients()), p.coefficient_count(), q, &error))
         << error;
-    ASSERT_EQ(q.size(), vertices.size()) << p.name();
+    ASSERT_EQ(q.size(), vertices.size()) << TriangleId::from_raw(p.id()).to_string();
     for (size_t i = 0; i < q.size(); ++i) c[vertices[i]] = static_cast<double>(q[i]) * p.quantum();
   }
 }
@@ -188,12 +187,14 @@ TEST(ServerRegionTest, StreamIsCoarseToFineWithoutDuplicates) {
   ASSERT_GT(patches.size(), 100u);
   std::set<uint64_t> seen;
   for (size_t i = 0; i < patches.size(); ++i) {
-    EXPECT_TRUE(seen.insert(patches[i].id()).second) << patches[i].name();
+    EXPECT_TRUE(seen.insert(patches[i].id()).second)
+        << TriangleId::from_raw(patches[i].id()).to_string();
     if (i == 0) continue;
     const auto a = TriangleId::from_raw(patches[i - 1].id());
     const auto b = TriangleId::from_raw(patches[i].id());
     EXPECT_TRUE(a.level() < b.level() || (a.level() == b.level() && a < b))
-        << patches[i - 1].name() << " before " << patches[i].name();
+        << TriangleId::from_raw(patches[i - 1].id()).to_string() << " before "
+        << TriangleId::from_raw(patches[i].id()).to_string();
   }
 }
 
@@ -226,11 +227,13 @@ TEST(ServerRegionTest, HaveSendsOnlyWhatTheHolderOfTheCoarserStreamLacks) {
       std::set<uint64_t> held_ids;
       for (const auto& p : held) {
         held_ids.insert(p.id());
-        ASSERT_TRUE(fine_bytes.count(p.id())) << p.name();
-        EXPECT_EQ(fine_bytes[p.id()], p.SerializeAsString()) << p.name();
+        ASSERT_TRUE(fine_bytes.count(p.id())) << TriangleId::from_raw(p.id()).to_string();
+        EXPECT_EQ(fine_bytes[p.id()], p.SerializeAsString())
+            << TriangleId::from_raw(p.id()).to_string();
       }
       // The difference re-sends nothing held, and held + difference meets the smaller bound.
-      for (const auto& p : diff) EXPECT_FALSE(held_ids.count(p.id())) << p.name();
+      for (const auto& p : diff)
+        EXPECT_FALSE(held_ids.count(p.id())) << TriangleId::from_raw(p.id()).to_string();
       EXPECT_EQ(held.size() + diff.size(), all.size());
       std::vector<spherelet::v1::Patch> both = held;
       both.insert(both.end(), diff.begin(), diff.end());
@@ -263,9 +266,9 @@ TEST(ServerRegionTest, EachRecordIsThePatchBodyBehindItsSizeAsAVarint) {
     rest.remove_prefix(i + n);
     spherelet::v1::Patch p;
     ASSERT_TRUE(p.ParseFromString(record));
-    const Reply body = c.get("/v1/patch/" + p.name());
-    ASSERT_EQ(body.status, 200) << p.name();
-    EXPECT_EQ(body.body, record) << p.name();
+    const Reply body = c.get("/v1/patch/" + TriangleId::from_raw(p.id()).to_string());
+    ASSERT_EQ(body.status, 200) << TriangleId::from_raw(p.id()).to_string();
+    EXPECT_EQ(body.body, record) << TriangleId::from_raw(p.id()).to_string();
     ++records;
   }
   EXPECT_GT(records, 3u);
@@ -347,11 +350,11 @@ TEST(ServerDeepRegionTest, DeepStreamsCarryThePatchesBelowTheBaseLevel) {
         << error;
     const auto decoded =
         decode_deep_patch(base_shape(h.shape), id, h.deep_band, bytes_of(p.mask()), q, &error);
-    ASSERT_TRUE(decoded) << p.name() << ": " << error;
+    ASSERT_TRUE(decoded) << TriangleId::from_raw(p.id()).to_string() << ": " << error;
     EXPECT_EQ(decoded->subdivided.front(), id);
-    const Reply body = c.get("/v1/patch/" + p.name());
-    ASSERT_EQ(body.status, 200) << p.name();
-    EXPECT_EQ(body.body, p.SerializeAsString()) << p.name();
+    const Reply body = c.get("/v1/patch/" + TriangleId::from_raw(p.id()).to_string());
+    ASSERT_EQ(body.status, 200) << TriangleId::from_raw(p.id()).to_string();
+    EXPECT_EQ(body.body, p.SerializeAsString()) << TriangleId::from_raw(p.id()).to_string();
   }
   EXPECT_GT(deep, 10u);
   EXPECT_GT(last_level, h.level);
@@ -360,15 +363,16 @@ TEST(ServerDeepRegionTest, DeepStreamsCarryThePatchesBelowTheBaseLevel) {
   ASSERT_EQ(base.status, 200);
   EXPECT_EQ(std::stod(base.header("x-spherelet-bound")), h.base_tolerance);
   for (const auto& p : parse_stream(base.body))
-    EXPECT_LT(TriangleId::from_raw(p.id()).level(), h.level) << p.name();
+    EXPECT_LT(TriangleId::from_raw(p.id()).level(), h.level)
+        << TriangleId::from_raw(p.id()).to_string();
   // have= works below the base level too: the holder of a coarser deep stream gets the rest.
   std::set<uint64_t> all, held;
   for (const auto& p : fetch(c, query(himalaya, 40) + "&deep=1")) all.insert(p.id());
   for (const auto& p : fetch(c, query(himalaya, 400) + "&deep=1")) held.insert(p.id());
   size_t rest = 0;
   for (const auto& p : fetch(c, query(himalaya, 40, 400) + "&deep=1")) {
-    EXPECT_FALSE(held.count(p.id())) << p.name();
-    EXPECT_TRUE(all.count(p.id())) << p.name();
+    EXPECT_FALSE(held.count(p.id())) << TriangleId::from_raw(p.id()).to_string();
+    EXPECT_TRUE(all.count(p.id())) << TriangleId::from_raw(p.id()).to_string();
     ++rest;
   }
   EXPECT_EQ(held.size() + rest, all.size());

@@ -147,14 +147,13 @@ TEST(ServerTest, PatchIsTheStoredPatchVerbatimAsProtobuf) {
   const auto view = test_service()->patch(id);
   ASSERT_TRUE(view);
   EXPECT_EQ(p.id(), id.raw());
-  EXPECT_EQ(p.name(), name);
   EXPECT_EQ(p.first_level(), view->first_level);
   EXPECT_EQ(p.last_level(), view->last_level);
   EXPECT_EQ(p.coefficient_count(), view->coefficient_count);
   EXPECT_EQ(p.quantum(), test_service()->header().quantum);
   EXPECT_EQ(p.bound(), view->bound);
   EXPECT_EQ(p.coefficients(), std::string(view->coefficients.begin(), view->coefficients.end()));
-  EXPECT_EQ(p.child_bounds(), std::string(view->child_bounds.begin(), view->child_bounds.end()));
+  EXPECT_EQ(p.children(), std::string(view->child_bounds.begin(), view->child_bounds.end()));
   std::vector<int64_t> q;
   std::string error;
   EXPECT_TRUE(decode_coefficients(
@@ -172,7 +171,7 @@ TEST(ServerTest, PatchAsJsonIsTheCanonicalMappingOfTheSameMessage) {
   spherelet::v1::Patch p;
   ASSERT_TRUE(p.ParseFromString(pb.body));
   const json j = json::parse(js.body);
-  EXPECT_EQ(j["name"], "00");
+  EXPECT_FALSE(j.contains("name"));  // the id names it (patch.proto: no name since 2026-12-21)
   EXPECT_EQ(j["id"], std::to_string(p.id()));  // 64-bit integers are strings in the mapping
   EXPECT_EQ(j["coefficient_count"], p.coefficient_count());
   EXPECT_NE(js.header("etag"), pb.header("etag"));

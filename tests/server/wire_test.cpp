@@ -29,14 +29,13 @@ TEST(WireTest, PatchCarriesTheStoredBytesVerbatim) {
   const std::vector<uint8_t> bytes = {0x00, 0x03, 0x05, 0x81, 0x01};
   const spherelet::v1::Patch p = to_proto(sample_patch(bytes), 0.5);
   EXPECT_EQ(p.id(), TriangleId::parse("07-03")->raw());
-  EXPECT_EQ(p.name(), "07-03");
   EXPECT_EQ(p.first_level(), 3);
   EXPECT_EQ(p.last_level(), 4);
   EXPECT_EQ(p.coefficient_count(), 40u);
   EXPECT_EQ(p.quantum(), 0.5);
   EXPECT_EQ(p.bound(), 12.5);
   EXPECT_EQ(p.coefficients(), std::string("\x00\x03\x05\x81\x01", 5));
-  EXPECT_EQ(p.child_bounds(), std::string("\x00\x80\xff\x07", 4));
+  EXPECT_EQ(p.children(), std::string("\x00\x80\xff\x07", 4));
 }
 
 // The reference for the framing, written here rather than taken from wire.cpp or protobuf: a
@@ -145,9 +144,9 @@ TEST(WireTest, ReadDelimitedParsesEachRecordInTurn) {
   append_delimited(spherelet::v1::Patch().SerializeAsString(), two);
   rest = two;
   ASSERT_TRUE(read_delimited(rest, back));
-  EXPECT_EQ(back.name(), "07-03");
+  EXPECT_EQ(back.id(), TriangleId::parse("07-03")->raw());
   ASSERT_TRUE(read_delimited(rest, back));
-  EXPECT_EQ(back.name(), "");
+  EXPECT_EQ(back.id(), 0u);
 }
 
 TEST(WireTest, ReadDelimitedRefusesTruncatedOrMalformedRecordsAndLeavesThemUntouched) {
@@ -167,8 +166,8 @@ TEST(WireTest, ReadDelimitedRefusesTruncatedOrMalformedRecordsAndLeavesThemUntou
   std::string_view o = overlong;
   EXPECT_FALSE(read_delimited(o, back));
   EXPECT_EQ(o.size(), 11u);
-  // A whole record whose bytes are not a Patch: field 9 (child_bounds) says 5 bytes, has 1.
-  const std::string bad = "\x03\x4a\x05\x00";
+  // A whole record whose bytes are not a Patch: field 11 (children) says 5 bytes, has 1.
+  const std::string bad = "\x03\x5a\x05\x00";
   std::string_view b = bad;
   EXPECT_FALSE(read_delimited(b, back));
   EXPECT_EQ(b.size(), bad.size());

@@ -3,11 +3,14 @@
 // protobufjs' wire reader. Malformed bytes raise an Error saying what and where; nothing is
 // returned half-decoded.
 //
-// A decoded Patch: { id (BigInt, TriangleId::raw()), name, firstLevel, lastLevel,
+// A decoded Patch: { id (BigInt, TriangleId::raw()), name (the id's text, made here: servers
+//   since 2026-12-21 no longer send it), firstLevel, lastLevel,
 //   coefficientCount, quantum, bound, coefficients (Uint8Array), childBounds (Uint8Array),
 //   mask (Uint8Array: a deep patch's subdivision, empty for the others) }.
 
 import protobuf from 'protobufjs/minimal.js';
+
+import { triangleLevel, triangleName } from './triangle-name.js';
 
 const { Reader } = protobuf;
 
@@ -75,9 +78,9 @@ function decodeFields(reader, end) {
         expect(field, wire, LENGTH);
         p.coefficients = reader.bytes();
         break;
-      case 9:
+      case 11:
         expect(field, wire, LENGTH);
-        p.childBounds = reader.bytes();
+        p.childBounds = reader.bytes();  // `children`: one bound code per child
         break;
       case 10:
         expect(field, wire, LENGTH);
@@ -89,6 +92,7 @@ function decodeFields(reader, end) {
     }
   }
   if (reader.pos !== end) throw new Error('patch ends inside a field');
+  if (!p.name && triangleLevel(p.id) >= 0) p.name = triangleName(p.id);
   return p;
 }
 
