@@ -383,47 +383,73 @@ def serving(out, md):
 
 # ---------------------------------------------------------------- streaming
 
-def streaming(out, plots, md):
-    steps = [json.loads(line) for line in open(f"{out}/streaming.jsonl") if line.strip()]
-    md.append("## Streaming a zoom\n")
-    md.append("`bench/report_streaming.py`: a zoom from the whole globe to 1 x 1 degree around "
-              "Mount Everest (28 N, 86.9 E), each view half the width of the one before; the error "
-              "bound of a view is its width over 2,048 pixels. spherelet: one "
-              "`/v1/region?bbox=..&max_error=E_k&have=E_(k-1)` request per view, gzip accepted, "
-              "bytes as received. Cesium-style: the geographic tiling scheme, 65 x 65 int16 posts "
-              "per tile (bilinear from the grid, rounded to metres) gzipped, refined from level 0 "
-              "while a tile's own max error against the grid exceeds E, every visited tile fetched "
-              "once (parents first, later views reuse the cache). Both surfaces are then compared "
-              "with the grid at the same (up to 400) grid samples of the view: spherelet through "
-              "`/v1/elevation` at the same E.\n")
+PATHS = [("streaming.jsonl", "Mount Everest (28 N, 86.9 E)"),
+         ("streaming-trench.jsonl", "the Mariana trench (11.35 N, 142.2 E)"),
+         ("streaming-polar.jsonl", "northern Greenland (80 N, 40 W)")]
+
+
+def stream_table(steps, md):
     md.append("| step | view (W,S,E,N) | E m | spherelet bytes | Cesium bytes (tiles, levels) | "
-              "spherelet / Cesium | max err vs grid m: spherelet / Cesium | rms: spherelet / "
-              "Cesium |")
-    md.append("|---:|---|---:|---:|---:|---:|---:|---:|")
+              "spherelet / Cesium | so far: spherelet / Cesium | max err vs grid m: spherelet / "
+              "Cesium | rms: spherelet / Cesium |")
+    md.append("|---:|---|---:|---:|---:|---:|---:|---:|---:|")
     for s in steps:
         v = ",".join(f"{c:g}" for c in s["bbox"])
         ratio = f"{s['spherelet_bytes'] / s['cesium_bytes']:.2f}" if s["cesium_bytes"] else "-"
+        so_far = s["spherelet_bytes_so_far"] / s["cesium_bytes_so_far"]
         lv = s["cesium_levels"]
         md.append(f"| {s['step']} | {v} | {s['max_error']:.0f} | {s['spherelet_bytes']:,} | "
                   f"{s['cesium_bytes']:,} ({s['cesium_tiles']}, {lv[0]}-{lv[1]}) | {ratio} | "
+                  f"{so_far:.2f} | "
                   f"{s['spherelet_max_error_vs_grid']:.0f} / {s['cesium_max_error_vs_grid']:.0f} | "
                   f"{s['spherelet_rms_vs_grid']:.1f} / {s['cesium_rms_vs_grid']:.1f} |")
     tot_s = sum(s["spherelet_bytes"] for s in steps)
     tot_c = sum(s["cesium_bytes"] for s in steps)
+    md.append(f"| all | | | {tot_s:,} | {tot_c:,} | {tot_s / tot_c:.2f} | | | |\n")
+    return tot_s, tot_c
+
+
+def streaming(out, plots, md):
+    md.append("## Streaming a zoom\n")
+    md.append("`bench/report_streaming.py`: zooms from the whole globe to 1 x 1 degree, each view "
+              "half the width of the one before; the error bound of a view is its width over 2,048 "
+              "pixels. spherelet: one `/v1/region?bbox=..&max_error=E_k&have=E_(k-1)&deep=1` request "
+              "per view on the served earth (refined to 50 m), gzip accepted, bytes as received. "
+              "Cesium-style: the geographic tiling scheme, 65 x 65 int16 posts per tile (bilinear "
+              "from the grid, rounded to metres) gzipped, refined from level 0 while a tile's own "
+              "max error against the grid exceeds E, every visited tile fetched once (parents "
+              "first, later views reuse the cache). Both surfaces are then compared with the grid "
+              "at the same (up to 400) grid samples of the view: spherelet through "
+              "`/v1/elevation` at the same E. 'So far': bytes fetched up to and with the step.\n")
+    paths = []
+    for name, where in PATHS:
+        path = f"{out}/{name}"
+        if not os.path.exists(path):
+            continue
+        steps = [json.loads(line) for line in open(path) if line.strip()]
+        md.append(f"### Around {where}\n")
+        tot_s, tot_c = stream_table(steps, md)
+        paths.append((where, steps, tot_s, tot_c))
+    where, steps, tot_s, tot_c = paths[0]
     ratio = tot_s / tot_c
-    md.append(f"| all | | | {tot_s:,} | {tot_c:,} | {ratio:.2f} | | |\n")
-    met = ratio <= 0.5
+    worst = max(x["spherelet_bytes_so_far"] / x["cesium_bytes_so_far"] for _, st, _, _ in paths
+                for x in st)
+    met = all(ts <= 0.5 * tc for _, _, ts, tc in paths)
     SECTION["stream"] = (ratio, met, tot_s, tot_c)
+    SECTION["stream_paths"] = [(w, ts / tc) for w, _, ts, tc in paths]
+    SECTION["stream_worst_so_far"] = worst
     SECTION["stream_steps"] = steps
-    md.append(f"**Goal** (at most half the bytes over the whole zoom): {ratio:.2f} of Cesium's, "
-              f"**{'met' if met else 'not met'}**.\n")
+    md.append("**Goal** (at most half the bytes over each zoom): " +
+              ", ".join(f"{w}: {ts / tc:.2f}" for w, _, ts, tc in paths) +
+              f" of Cesium's, **{'met' if met else 'not met'}**; the bytes so far reach "
+              f"{worst:.2f}x Cesium's at worst.\n")
     fig, ax = plt.subplots(figsize=(9, 4))
     x = [s["step"] for s in steps]
     ax.bar([i - 0.2 for i in x], [s["spherelet_bytes"] for s in steps], 0.4, label="spherelet")
     ax.bar([i + 0.2 for i in x], [s["cesium_bytes"] for s in steps], 0.4,
            label="Cesium-style heightmap tiles")
     ax.set_yscale("log")
-    ax.set_xlabel("zoom step (0 = globe, last = 1 x 1 degree)")
+    ax.set_xlabel(f"zoom step around {where} (0 = globe, last = 1 x 1 degree)")
     ax.set_ylabel("bytes fetched at the step")
     ax.legend()
     fig.tight_layout()
@@ -487,8 +513,10 @@ def summary():
         lines.append(f"| serving patch requests/s against nginx (no numeric goal in issue 8) | "
                      f"{SECTION['serve_ratio']:.2f}x nginx | |")
     r, met, ts, tc = SECTION["stream"]
+    others = "; ".join(f"{w}: {q:.2f}" for w, q in SECTION["stream_paths"][1:])
     lines.append(f"| zoom globe -> 1 x 1 degree in at most half Cesium-style tiles' bytes | "
-                 f"{r:.2f} ({ts:,} B against {tc:,} B) | {'yes' if met else '**no**'} |")
+                 f"{r:.2f} at Everest ({ts:,} B against {tc:,} B)" +
+                 (f"; {others}" if others else "") + f" | {'yes' if met else '**no**'} |")
     return "\n".join(lines) + "\n"
 
 
@@ -538,26 +566,22 @@ def losses(env):
     if not met:
         any_loss = True
         out.append(
-            f"- **Streaming**: the zoom cost {ts:,} bytes against {tc:,} ({r:.2f} of Cesium's). "
-            f"The globe view alone took {first['spherelet_bytes']:,} bytes against "
-            f"{first['cesium_bytes']:,}; the surface it then "
-            f"synthesises is within {first['spherelet_max_error_vs_grid']:.0f} m of the grid at "
-            f"the view's samples where {first['max_error']:.0f} m were allowed (Cesium's two "
-            f"level-0 tiles: {first['cesium_max_error_vs_grid']:.0f} m). The region rule stops "
-            "refining a triangle when its stop bound (error_bound.h) is below E, and that bound "
-            "must hold for any set of whole patches a client lacks. At the coarse patch levels it "
-            "is the sum of each patch's own signed synthesis (`patch_stop_bounds`, 4-6x the "
-            "actual truncation error on this forest); at the finest patch level (7 of 10) it is "
-            "still the magnitude synthesis, sum |gamma| |psi| by the triangle inequality (about "
-            "4x), and every chosen triangle also pulls in the triangles of its level within the "
-            "wavelets' reach (`closure_rings`: 7 for lifted Butterfly), each with its whole band "
-            "of 3 levels. Most of the zoom's bytes are those finest-level patches. What would "
-            "change it: signed per-patch bounds at the finest patch level as well (one synthesis "
-            "of the whole forest per colour, about 230 of them: beyond the build's time budget "
-            "as the bounds are computed now); a closure that stops once what the rings it leaves "
-            "out can contribute is below a share of E (per-patch contributions by ring distance "
-            "in the file, a format version 3); and bands of fewer levels, so that a view does "
-            "not pull three levels at once.")
+            f"- **Streaming**: the Everest zoom cost {ts:,} bytes against {tc:,} ({r:.2f} of "
+            f"Cesium's); the bytes so far reach {SECTION['stream_worst_so_far']:.2f}x Cesium's at "
+            "the continental steps. The globe view took "
+            f"{first['spherelet_bytes']:,} bytes against {first['cesium_bytes']:,}. The region "
+            "rule sends a patch where its stop bound (against the source: the vertex term at the "
+            "vertices a client draws plus the flat triangles' error, error_bound.h, "
+            "source_bound.h) exceeds E, 2.7-3.3x the actual truncation error, and with each chosen "
+            "patch its closure, the patches of its level whose wavelets reach it (`closure_rings`: "
+            "7 for lifted Butterfly, 1 for Linear), ten times the chosen ones at E = 10 km. Linear "
+            "at two levels per patch costs a quarter to two fifths of the pyramid's bytes on "
+            "these zooms (docs/benchmarks.md, 'Bases and bands on the zoom'), and the contract "
+            "fixes lifted Butterfly for the earth. What would change it: a closure that a patch "
+            "may go without, with a bound on what the neighbours add that is tighter than their "
+            "magnitudes (a first try, docs/benchmarks.md, came out half the size of the stop "
+            "bounds and cost more than it saved), and a patch message that sends its id, bound "
+            "and levels once per run of siblings (a new package, spherelet.v2).")
     fine = [x for x in st if x["spherelet_max_error_vs_grid"] > x["max_error"]]
     if fine:
         any_loss = True
