@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "etopo60_forest.h"
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_sampler.h"
 #include "spherelet/ingest/raster_samples.h"
@@ -61,22 +62,10 @@ class TempDir {
 };
 
 // etopo60 built with `o` (its source and the samples its bounds hold against filled in here),
-// written to dir/name and opened.
+// written to dir/name and opened (etopo60_forest.h; the file goes once mapped).
 inline std::shared_ptr<const ForestService> build_etopo60(BuildOptions o, const TempDir& dir,
                                                           const std::string& name) {
-  std::string error;
-  const auto raster = ingest::load_raster(kEtopo60, &error);
-  if (!raster) throw std::runtime_error(error);
-  const ingest::RasterSampler sampler(*raster);
-  o.source = raster->description;
-  const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
-  const ingest::RasterSamples samples(*raster);
-  const BuiltForest built = build_forest(o, f, {}, &samples);
-  const std::string path = (dir.path() / name).string();
-  if (!write_forest(path, built.header, built.patches, &error)) throw std::runtime_error(error);
-  std::shared_ptr<const ForestService> s = ForestService::open(path, &error);
-  if (!s) throw std::runtime_error(error);
-  return s;
+  return open_etopo60_forest(o, dir.path() / name);
 }
 
 // The test forest, served: built and opened at the first call, shared by every test of the binary.

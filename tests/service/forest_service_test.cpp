@@ -12,6 +12,7 @@
 #include <tuple>
 #include <utility>
 
+#include "etopo60_forest.h"
 #include "param_names.h"
 #include "spherelet/core/error_bound.h"
 #include "spherelet/core/patch_layout.h"
@@ -19,9 +20,6 @@
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/wavelet_transform.h"
-#include "spherelet/ingest/raster.h"
-#include "spherelet/ingest/raster_sampler.h"
-#include "spherelet/ingest/raster_samples.h"
 #include "spherelet/store/forest_builder.h"
 
 namespace spherelet {
@@ -576,27 +574,15 @@ TEST(ForestService, OpenFailsWithMissingFile) {
 // neighbours' deep midpoints) gets those neighbours' deep patches in a deep region over it, so
 // that it is drawn as the full forest draws it; a region without deep gets none below L.
 TEST(ForestServiceDeep, RegionSendsTheDeepNeighboursOfAFannedLeaf) {
-  std::string error;
-  const auto r =
-      ingest::load_raster("NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE", &error);
-  ASSERT_TRUE(r) << error;
-  const ingest::RasterSampler sampler(*r);
-  const ingest::RasterSamples samples(*r);
   BuildOptions o;
   o.level = 5;
   o.band = 2;
   o.tolerance = 30;
   o.max_level = 12;
   o.deep_band = 2;
-  const BuiltForest built = build_forest(
-      o, [&](const Vec3& p) { return *sampler.at(to_lat_lon(p)); }, {}, &samples);
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("forest-service-deep-" + std::to_string(::getpid()) + ".forest"))
-                               .string();
-  ASSERT_TRUE(write_forest(path, built.header, built.patches, &error)) << error;
-  const auto service = ForestService::open(path, &error);
-  std::filesystem::remove(path);
-  ASSERT_TRUE(service) << error;
+  const auto service =
+      open_etopo60_forest(o, std::filesystem::temp_directory_path() /
+                                 ("forest-service-deep-" + std::to_string(::getpid()) + ".forest"));
   const ForestStore& store = service->store();
   const int L = service->header().level;
   const BaseShape& shape = base_shape(service->header().shape);

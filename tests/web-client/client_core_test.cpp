@@ -11,13 +11,11 @@
 #include <utility>
 #include <vector>
 
+#include "etopo60_forest.h"
 #include "param_names.h"
 #include "spherelet/core/coefficient_codec.h"
 #include "spherelet/core/patch_layout.h"
 #include "spherelet/core/vertex_transform.h"
-#include "spherelet/ingest/raster.h"
-#include "spherelet/ingest/raster_sampler.h"
-#include "spherelet/ingest/raster_samples.h"
 #include "spherelet/service/forest_service.h"
 #include "spherelet/store/forest_builder.h"
 
@@ -414,26 +412,15 @@ TEST(ClientCore, CheckInfoRefusesWhatItCannotSynthesise) {
 class ClientCoreDeep : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string error;
-    const auto r =
-        ingest::load_raster("NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE", &error);
-    ASSERT_TRUE(r) << error;
-    const ingest::RasterSampler sampler(*r);
-    const ingest::RasterSamples samples(*r);
     BuildOptions o;
     o.level = 4;
     o.band = 2;
     o.tolerance = 50;
     o.max_level = 10;
     o.deep_band = 2;
-    const BuiltForest built = build_forest(
-        o, [&](const Vec3& p) { return *sampler.at(to_lat_lon(p)); }, {}, &samples);
-    const std::string path =
-        (std::filesystem::temp_directory_path() / "spherelet-client-deep.forest").string();
-    ASSERT_TRUE(write_forest(path, built.header, built.patches, &error)) << error;
-    service_ = ForestService::open(path, &error).release();
-    std::filesystem::remove(path);
-    ASSERT_TRUE(service_) << error;
+    service_ = open_etopo60_forest(
+                   o, std::filesystem::temp_directory_path() / "spherelet-client-deep.forest")
+                   .release();
   }
   static void TearDownTestSuite() { delete service_; }
 

@@ -1,0 +1,45 @@
+#pragma once
+
+// A served forest of Debian's etopo60 (one degree), built with the given options, for the tests of
+// the service, the server and the web client's core: the raster read through the ingest layer,
+// the bounds measured at its own samples, the file written, opened and removed (the service maps
+// it, so it keeps the bytes).
+
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "spherelet/ingest/raster.h"
+#include "spherelet/ingest/raster_sampler.h"
+#include "spherelet/ingest/raster_samples.h"
+#include "spherelet/service/forest_service.h"
+#include "spherelet/store/forest_builder.h"
+
+namespace spherelet {
+
+inline constexpr const char* kEtopo60Raster =
+    "NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE";
+
+// etopo60 built with `o` (its source and the samples its bounds hold against filled in here),
+// written to `path`, opened and the file removed. Throws std::runtime_error with the reason.
+inline std::unique_ptr<ForestService> open_etopo60_forest(BuildOptions o,
+                                                          const std::filesystem::path& path) {
+  std::string error;
+  const auto raster = ingest::load_raster(kEtopo60Raster, &error);
+  if (!raster) throw std::runtime_error(error);
+  const ingest::RasterSampler sampler(*raster);
+  o.source = raster->description;
+  const ingest::RasterSamples samples(*raster);
+  const BuiltForest built = build_forest(
+      o, [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); }, {}, &samples);
+  if (!write_forest(path.string(), built.header, built.patches, &error)) {
+    throw std::runtime_error(error);
+  }
+  std::unique_ptr<ForestService> s = ForestService::open(path.string(), &error);
+  std::filesystem::remove(path);
+  if (!s) throw std::runtime_error(error);
+  return s;
+}
+
+}  // namespace spherelet
