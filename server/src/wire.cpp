@@ -20,7 +20,7 @@ spherelet::v1::Patch to_proto(const PatchView& patch, double quantum) {
   p.set_last_level(patch.last_level);
   p.set_coefficient_count(patch.coefficient_count);
   p.set_quantum(quantum);
-  p.set_bound(patch.bound);
+  p.set_bound_code(encode_bound(patch.bound));
   p.set_coefficients(patch.coefficients.data(), patch.coefficients.size());
   p.set_children(patch.child_bounds.data(), patch.child_bounds.size());
   return p;
@@ -33,7 +33,7 @@ spherelet::v1::Patch to_proto(const DeepPatchView& patch, int deep_band, double 
   p.set_last_level(patch.id.level() + deep_band);
   p.set_coefficient_count(patch.coefficient_count);
   p.set_quantum(quantum);
-  p.set_bound(patch.applied_bound);
+  p.set_bound_code(encode_bound(patch.applied_bound));
   p.set_coefficients(patch.coefficients.data(), patch.coefficients.size());
   p.set_mask(patch.mask.data(), patch.mask.size());
   return p;

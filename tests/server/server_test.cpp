@@ -151,7 +151,12 @@ TEST(ServerTest, PatchIsTheStoredPatchVerbatimAsProtobuf) {
   EXPECT_EQ(p.last_level(), view->last_level);
   EXPECT_EQ(p.coefficient_count(), view->coefficient_count);
   EXPECT_EQ(p.quantum(), test_service()->header().quantum);
-  EXPECT_EQ(p.bound(), view->bound);
+  ASSERT_LE(p.bound_code(), 255u);
+  const auto code = static_cast<uint8_t>(p.bound_code());
+  EXPECT_GE(decode_bound(code), view->bound);
+  if (code > 1 && code < 255) {
+    EXPECT_LT(decode_bound(static_cast<uint8_t>(code - 1)), view->bound);
+  }
   EXPECT_EQ(p.coefficients(), std::string(view->coefficients.begin(), view->coefficients.end()));
   EXPECT_EQ(p.children(), std::string(view->child_bounds.begin(), view->child_bounds.end()));
   std::vector<int64_t> q;

@@ -33,9 +33,31 @@ TEST(WireTest, PatchCarriesTheStoredBytesVerbatim) {
   EXPECT_EQ(p.last_level(), 4);
   EXPECT_EQ(p.coefficient_count(), 40u);
   EXPECT_EQ(p.quantum(), 0.5);
-  EXPECT_EQ(p.bound(), 12.5);
+  // 12.5 = 2^3.644: 8 x 3.644 = 29.2, rounded up to 30, so code 158 (2^(30 / 8) = 13.45; code
+  // 157 would be 12.34, below the bound).
+  EXPECT_EQ(p.bound_code(), 158u);
   EXPECT_EQ(p.coefficients(), std::string("\x00\x03\x05\x81\x01", 5));
   EXPECT_EQ(p.children(), std::string("\x00\x80\xff\x07", 4));
+}
+
+TEST(WireTest, DeepPatchCarriesItsBandAndTheAppliedBoundAsACode) {
+  const std::vector<uint8_t> mask = {0x0b}, bytes = {0x00, 0x04};
+  DeepPatchView d;
+  d.id = *TriangleId::parse("07-0312");
+  d.mask = mask;
+  d.coefficients = bytes;
+  d.coefficient_count = 3;
+  d.stop_bound = 80;
+  d.applied_bound = 0.75;  // 2^-0.415: 8 x -0.415 = -3.3, rounded up to -3: code 125
+  const spherelet::v1::Patch p = to_proto(d, 3, 0.5);
+  EXPECT_EQ(p.id(), d.id.raw());
+  EXPECT_EQ(p.first_level(), 5);
+  EXPECT_EQ(p.last_level(), 7);
+  EXPECT_EQ(p.coefficient_count(), 3u);
+  EXPECT_EQ(p.bound_code(), 125u);
+  EXPECT_EQ(p.mask(), std::string("\x0b", 1));
+  EXPECT_EQ(p.coefficients(), std::string("\x00\x04", 2));
+  EXPECT_TRUE(p.children().empty());
 }
 
 // The reference for the framing, written here rather than taken from wire.cpp or protobuf: a

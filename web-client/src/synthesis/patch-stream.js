@@ -5,7 +5,8 @@
 //
 // A decoded Patch: { id (BigInt, TriangleId::raw()), name (the id's text, made here: servers
 //   since 2026-12-21 no longer send it), firstLevel, lastLevel,
-//   coefficientCount, quantum, bound, coefficients (Uint8Array), childBounds (Uint8Array),
+//   coefficientCount, quantum, bound (decoded from `bound_code`, or an old server's double),
+//   coefficients (Uint8Array), childBounds (Uint8Array of bound codes, one per child),
 //   mask (Uint8Array: a deep patch's subdivision, empty for the others) }.
 
 import protobuf from 'protobufjs/minimal.js';
@@ -19,6 +20,14 @@ const VARINT = 0;
 const FIXED64 = 1;
 const LENGTH = 2;
 const FIXED32 = 5;
+
+// A bound code (patch.proto, `bound_code`): 0 is exactly 0, 1..254 are 2^((c - 128) / 8), 255 is
+// unbounded. Codes round up, so the value is never below the server's bound.
+export function boundFromCode(code) {
+  if (code === 0) return 0;
+  if (code >= 255) return Infinity;
+  return 2 ** ((code - 128) / 8);
+}
 
 function expect(field, wire, want) {
   if (wire !== want) throw new Error(`patch field ${field} has wire type ${wire}, not ${want}`);
@@ -70,9 +79,13 @@ function decodeFields(reader, end) {
         expect(field, wire, FIXED64);
         p.quantum = reader.double();
         break;
-      case 7:
+      case 7:  // `bound` as a double: servers before 2026-12-21
         expect(field, wire, FIXED64);
         p.bound = reader.double();
+        break;
+      case 12:
+        expect(field, wire, VARINT);
+        p.bound = boundFromCode(reader.uint32());
         break;
       case 8:
         expect(field, wire, LENGTH);

@@ -227,6 +227,24 @@ test('one /v1/patch body decodes to the same patch as in the stream', async () =
   assert.deepEqual(single.coefficients, p.coefficients);
   assert.equal(single.coefficientCount, p.coefficientCount);
   assert.equal(single.quantum, info.quantum);
+  assert.equal(single.bound, p.bound);
+});
+
+// Written here, byte by byte from the proto3 encoding guide: the id (field 1, fixed64), then the
+// bound as code 158 (field 12, varint: tag 0x60, 158 = 0x9e 0x01), or as an old server's double
+// (field 7, fixed64: tag 0x39).
+test('a patch bound decodes from its code, never below it, and from an old server\'s double', () => {
+  const id = [0x09, 1, 0, 0, 0, 0, 0, 0, 0x38];
+  const coded = decodePatch(Uint8Array.from([...id, 0x60, 0x9e, 0x01]));
+  assert.equal(coded.bound, 2 ** (30 / 8));
+  assert.ok(coded.bound >= 12.5 && 2 ** (29 / 8) < 12.5);
+  assert.equal(decodePatch(Uint8Array.from([...id, 0x60, 0x00])).bound, 0);
+  assert.equal(decodePatch(Uint8Array.from([...id, 0x60, 0xff, 0x01])).bound, Infinity);
+  const double = new Uint8Array(8);
+  new DataView(double.buffer).setFloat64(0, 12.5, true);
+  assert.equal(decodePatch(Uint8Array.from([...id, 0x39, ...double])).bound, 12.5);
+  assert.throws(() => decodePatch(Uint8Array.from([...id, 0x61, 0, 0, 0, 0, 0, 0, 0, 0])),
+    /field 12 has wire type 1/);
 });
 
 test('removing a patch drops its detail; applying it again restores the synthesis', async () => {
