@@ -352,14 +352,15 @@ def fidelity(out, plots, md, env):
 def serving(out, md):
     text = open(f"{out}/serve.txt").read()
     md.append("## Serving\n")
-    md.append("`bash bench/run-serve-vs-nginx.sh FOREST` on the default forest (ETOPO5, icosahedron "
-              "level 10, lifted Butterfly): spherelet serve and nginx (one worker each) serving "
-              "the same 1,000 level-7 patch bodies (nginx from static files), `wrk -t1 -c64 -d8s` "
-              "on loopback, then a 10 x 10 degree region stream at E = 50 m with curl. Its output, "
-              "verbatim:\n")
+    md.append("`bash bench/run-serve-vs-nginx.sh FOREST` on the served earth (ETOPO5, icosahedron "
+              "level 10, lifted Butterfly, two levels per patch, refined to 50 m): spherelet serve "
+              "and nginx (one worker each) serving the same 1,000 patch bodies of the deepest "
+              "patch level (nginx from static files), `wrk -t1 -c64 -d8s` on loopback, then a "
+              "10 x 10 degree region stream at E = 50 m with curl. Its output, verbatim:\n")
     md.append("```\n" + text.strip() + "\n```\n")
     if os.path.exists(f"{out}/build.txt"):
-        md.append("The forest was built in the same run by `spherelet build` (defaults):\n")
+        md.append("The forest was built in the same run by `spherelet build --band 2 "
+                  "--tolerance 50`:\n")
         md.append("```\n" + open(f"{out}/build.txt").read().strip() + "\n```\n")
     rows = []
     for who in ["nginx", "spherelet"]:

@@ -2,7 +2,7 @@
 # What one spherelet server holds, and what the cache of docker/compose.yaml adds (issue 6): one
 # `spherelet-serve` on the ETOPO5 level-10 forest, and Debian's nginx with docker/nginx/nginx.conf
 # in front of it, measured in the same run with wrk on loopback:
-#   1. patches straight from spherelet (1,000 level-7 patches, keep-alive);
+#   1. patches straight from spherelet (1,000 patches of the deepest patch level, keep-alive);
 #   2. the same URLs through nginx, every one a cache hit (the peer: nginx serving from its cache);
 #   3. through nginx with URLs never asked before (every request a miss, proxied to spherelet);
 # then the resident memory of spherelet and of nginx's processes.
@@ -39,13 +39,15 @@ nginx -e stderr -p "$WORK/nginx/" -c "$WORK/nginx/nginx.conf" -g 'daemon off;' \
 nginx_pid=$!
 for _ in $(seq 50); do curl -sf -o /dev/null "http://127.0.0.1:$NG/healthz" && break; sleep 0.1; done
 
-/usr/bin/python3 - "$WORK/names.txt" << 'PY'
-import random, sys
+/usr/bin/python3 - "$WORK/names.txt" "http://127.0.0.1:$SP/v1/info" << 'PY'
+import json, random, sys, urllib.request
+level = json.load(urllib.request.urlopen(sys.argv[2]))["patch_levels"][-1]
 r = random.Random(1)
 with open(sys.argv[1], "w") as f:
     for _ in range(1000):
-        f.write("%02d-%s\n" % (r.randrange(20), "".join(str(r.randrange(4)) for _ in range(7))))
+        f.write("%02d-%s\n" % (r.randrange(20), "".join(str(r.randrange(4)) for _ in range(level))))
 PY
+PATCH_LEVEL=$(head -1 "$WORK/names.txt" | cut -d- -f2 | tr -d '\n' | wc -c)
 # Warm nginx's cache with every URL of runs 1 and 2.
 while read -r n; do curl -sf -o /dev/null "http://127.0.0.1:$NG/v1/patch/$n"; done < "$WORK/names.txt"
 cat > "$WORK/patches.lua" << LUA
@@ -72,7 +74,7 @@ read -r hit_rps hit_p99 < <(run "$NG")
 read -r miss_rps miss_p99 < <(run "$NG" 1)
 ratio() { /usr/bin/python3 -c "print(round($1 / $2, 2))"; }
 rss_nginx=$(ps -o rss= --ppid "$nginx_pid" | awk '{s += $1} END {print s}')
-echo "patch requests, wrk -t1 -c64 -d$DURATION, 1,000 level-7 patches of $(basename "$FOREST"):"
+echo "patch requests, wrk -t1 -c64 -d$DURATION, 1,000 level-$PATCH_LEVEL patches of $(basename "$FOREST"):"
 echo "  spherelet alone:             $sp_rps req/s, p99 $sp_p99"
 echo "  nginx cache, every one a hit: $hit_rps req/s, p99 $hit_p99 ($(ratio "$hit_rps" "$sp_rps")x spherelet)"
 echo "  nginx cache, every one a miss: $miss_rps req/s, p99 $miss_p99 ($(ratio "$miss_rps" "$sp_rps")x spherelet)"

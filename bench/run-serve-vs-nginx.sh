@@ -33,14 +33,16 @@ for _ in $(seq 600); do grep -q serving "$WORK/serve.out" && break; sleep 0.1; d
 started=$(date +%s.%N)
 rss_start=$(ps -o rss= -p $serve_pid)
 
-# 1,000 random level-7 patches (a patch level of the default forest), fetched once as bodies.
-/usr/bin/python3 - "$WORK/names.txt" <<'PY'
-import random, sys
+# 1,000 random patches of the deepest patch level (/v1/info), fetched once as bodies.
+/usr/bin/python3 - "$WORK/names.txt" "http://127.0.0.1:$SP/v1/info" <<'PY'
+import json, random, sys, urllib.request
+level = json.load(urllib.request.urlopen(sys.argv[2]))["patch_levels"][-1]
 r = random.Random(1)
 with open(sys.argv[1], "w") as f:
     for _ in range(1000):
-        f.write("%02d-%s\n" % (r.randrange(20), "".join(str(r.randrange(4)) for _ in range(7))))
+        f.write("%02d-%s\n" % (r.randrange(20), "".join(str(r.randrange(4)) for _ in range(level))))
 PY
+PATCH_LEVEL=$(head -1 "$WORK/names.txt" | cut -d- -f2 | tr -d '\n' | wc -c)
 while read -r n; do curl -sf -o "$WORK/www/v1/patch/$n" "http://127.0.0.1:$SP/v1/patch/$n"; done < "$WORK/names.txt"
 REGION="/v1/region?bbox=80,20,90,30&max_error=50"
 curl -sf -o "$WORK/www/region.bin" "http://127.0.0.1:$SP$REGION"
@@ -115,7 +117,7 @@ read -r sp_rps sp_p99 sp_cpu sp_mean < <(run $SP $serve_pid "$WORK/patches.lua")
 histogram patch > "$WORK/hist-after.txt"
 ratio() { /usr/bin/python3 -c "print(round($1 / $2, 2))"; }
 little() { /usr/bin/python3 -c "print(round(64e3 / $1, 2))"; }  # 64 connections / throughput
-echo "patch requests (wrk -t1 -c64 -d8s, 1,000 level-7 patches$([[ $PIN == 1 ]] && echo "; servers on core 0, wrk on core 1"))"
+echo "patch requests (wrk -t1 -c64 -d8s, 1,000 level-$PATCH_LEVEL patches$([[ $PIN == 1 ]] && echo "; servers on core 0, wrk on core 1"))"
 echo "  nginx:     $ng_rps req/s, p99 $ng_p99, mean $ng_mean (64 / throughput = $(little "$ng_rps") ms), $ng_cpu us of CPU per request"
 echo "  spherelet: $sp_rps req/s, p99 $sp_p99, mean $sp_mean (64 / throughput = $(little "$sp_rps") ms), $sp_cpu us of CPU per request"
 echo "  spherelet's own latency (/metrics histogram): $(own_latency "$WORK/hist-before.txt" "$WORK/hist-after.txt")"
