@@ -353,14 +353,15 @@ def serving(out, md):
     text = open(f"{out}/serve.txt").read()
     md.append("## Serving\n")
     md.append("`bash bench/run-serve-vs-nginx.sh FOREST` on the served earth (ETOPO5, icosahedron "
-              "level 10, lifted Butterfly, two levels per patch, refined to 50 m): spherelet serve "
+              "level 10, lifted Butterfly, two levels per patch, gammas in steps of 16 m, refined "
+              "to 50 m): spherelet serve "
               "and nginx (one worker each) serving the same 1,000 patch bodies of the deepest "
               "patch level (nginx from static files), `wrk -t1 -c64 -d8s` on loopback, then a "
               "10 x 10 degree region stream at E = 50 m with curl. Its output, verbatim:\n")
     md.append("```\n" + text.strip() + "\n```\n")
     if os.path.exists(f"{out}/build.txt"):
         md.append("The forest was built in the same run by `spherelet build --band 2 "
-                  "--tolerance 50`:\n")
+                  "--tolerance 50 --quantum 16`:\n")
         md.append("```\n" + open(f"{out}/build.txt").read().strip() + "\n```\n")
     rows = []
     for who in ["nginx", "spherelet"]:

@@ -106,10 +106,14 @@ void ensure_default_forest(const std::string& path) {
   // tolerances measured (100, 50, 20 m) the smallest whose build stays under 3 GB here (20 m takes
   // 4.2 GB; 5 m would need some 60-70 million deep vertices). Two levels per patch: of the bands
   // measured on the report's zooms, the fewest bytes a stream within E (docs/benchmarks.md, "Bases
-  // and bands on the zoom"; 1.28x the pyramid at Everest where three levels cost 1.61x).
-  std::vector<std::string> args = {
-      "spherelet",        "build",   "--output", path,     "--shape", "icosahedron", "--basis",
-      "lifted-butterfly", "--level", "10",       "--band", "2",       "--tolerance", "50"};
+  // and bands on the zoom"; 1.28x the pyramid at Everest where three levels cost 1.61x). Gammas
+  // in steps of 16 m: the coarsest power of two that keeps the forest's tolerance at 50 m (32 m
+  // leaves it at 85.5 m), 0.65x the pyramid's bytes on that zoom where 1 m costs 0.86x
+  // (docs/benchmarks.md, "The quantum on the zoom").
+  std::vector<std::string> args = {"spherelet",   "build",       "--output",  path,
+                                   "--shape",     "icosahedron", "--basis",   "lifted-butterfly",
+                                   "--level",     "10",          "--band",    "2",
+                                   "--tolerance", "50",          "--quantum", "16"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

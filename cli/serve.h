@@ -11,7 +11,7 @@ void add_serve_command(CLI::App& app);
 
 // The default earth forest's file name, its configuration in the name so that a file built
 // with another one is not taken for it.
-inline constexpr const char* kDefaultForestName = "etopo5-icosahedron-10-b2-t50.forest";
+inline constexpr const char* kDefaultForestName = "etopo5-icosahedron-10-b2-t50-q16.forest";
 
 // The default earth forest: kDefaultForestName in $SPHERELET_DATA, or in /var/lib/spherelet when
 // SPHERELET_DATA is not set.
@@ -19,8 +19,9 @@ std::string default_forest_path();
 
 // Makes sure the default forest exists: if it is missing, builds it by running this program's
 // own `build` command (ETOPO5, icosahedron, lifted Butterfly, level 10: the earth's defaults,
-// docs/design.md "Bases"; two levels per patch, refined to 50 m) into that path, creating its
-// folder. Throws std::runtime_error with one sentence if the build cannot run or fails.
+// docs/design.md "Bases"; two levels per patch, gammas in steps of 16 m, refined to 50 m) into
+// that path, creating its folder. Throws std::runtime_error with one sentence if the build cannot
+// run or fails.
 void ensure_default_forest(const std::string& path);
 
 }  // namespace spherelet::cli

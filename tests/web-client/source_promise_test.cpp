@@ -40,7 +40,8 @@ struct Served {
 // The forest spherelet build makes of `raster` (its bounds measured at the raster's samples);
 // with a tolerance, refined below `level` to it (deep patches).
 Served serve(const std::string& raster, int level, int band, const std::string& file,
-             double tolerance = 0, Basis basis = BuildOptions{}.basis) {
+             double tolerance = 0, Basis basis = BuildOptions{}.basis,
+             double quantum = BuildOptions{}.quantum) {
   std::string error;
   const auto r = ingest::load_raster(raster, &error);
   EXPECT_TRUE(r) << error;
@@ -52,6 +53,7 @@ Served serve(const std::string& raster, int level, int band, const std::string& 
   o.source = r->description;
   o.tolerance = tolerance;
   o.basis = basis;
+  o.quantum = quantum;
   o.max_level = tolerance > 0 ? 14 : 0;
   const BuiltForest built = build_forest(
       o, [&](const Vec3& p) { return *sampler.at(to_lat_lon(p)); }, {}, &samples);
@@ -298,12 +300,13 @@ INSTANTIATE_TEST_SUITE_P(Bases, SourcePromiseBases,
                            return n;
                          });
 
-// The served configuration (cli/serve.cpp): level 10, band 2 (patch levels 0, 2, 4, 6, 8), on
-// etopo20 (20').
+// The served configuration (cli/serve.cpp): level 10, band 2 (patch levels 0, 2, 4, 6, 8), gammas
+// in steps of 16 m, on etopo20 (20').
 TEST(SourcePromise, Etopo20AtTheServedConfigurationHoldsAtEverySampleAndVertexInTheBox) {
   const Served s = serve("NETCDF:\"/usr/share/ferret-vis/data/etopo20.cdf\":ROSE", 10, 2,
-                         "spherelet-promise-etopo20.forest");
+                         "spherelet-promise-etopo20.forest", 0, BuildOptions{}.basis, 16);
   EXPECT_EQ(s.service->patch_levels(), (std::vector<int>{0, 2, 4, 6, 8}));
+  EXPECT_EQ(s.service->header().quantum, 16);
   expect_promise(s, {0, 100, 2000});
 }
 
