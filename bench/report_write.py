@@ -569,8 +569,9 @@ def losses(env):
         any_loss = True
         out.append(
             f"- **Streaming**: the Everest zoom cost {ts:,} bytes against {tc:,} ({r:.2f} of "
-            f"Cesium's); the bytes so far reach {SECTION['stream_worst_so_far']:.2f}x Cesium's at "
-            "the continental steps. The globe view took "
+            f"Cesium's); on the three paths the bytes so far reach "
+            f"{SECTION['stream_worst_so_far']:.2f}x Cesium's at worst, at the continental steps. "
+            "The globe view took "
             f"{first['spherelet_bytes']:,} bytes against {first['cesium_bytes']:,}. The region "
             "rule sends a patch where its stop bound (against the source: the vertex term at the "
             "vertices a client draws plus the flat triangles' error, error_bound.h, "
@@ -579,11 +580,13 @@ def losses(env):
             "7 for lifted Butterfly, 1 for Linear), ten times the chosen ones at E = 10 km. Linear "
             "at two levels per patch costs a quarter to two fifths of the pyramid's bytes on "
             "these zooms (docs/benchmarks.md, 'Bases and bands on the zoom'), and the contract "
-            "fixes lifted Butterfly for the earth. What would change it: a closure that a patch "
-            "may go without, with a bound on what the neighbours add that is tighter than their "
-            "magnitudes (a first try, docs/benchmarks.md, came out half the size of the stop "
-            "bounds and cost more than it saved), and a patch message that sends its id, bound "
-            "and levels once per run of siblings (a new package, spherelet.v2).")
+            "fixes lifted Butterfly for the earth. What would change it: stop bounds nearer the "
+            "actual error, or a closure that a patch may go without; the two tried, a bound on "
+            "what all the neighbours add and a near closure of 4-6 rings with a bound on what the "
+            "patches beyond it add (docs/benchmarks.md), cost more than they saved, as the margin "
+            "they take from the children's bounds forces a deeper descent. And a patch message "
+            "that sends its id, quantum and levels once per run of siblings (a new package, "
+            "spherelet.v2).")
     fine = [x for x in st if x["spherelet_max_error_vs_grid"] > x["max_error"]]
     if fine:
         any_loss = True
