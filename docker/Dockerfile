@@ -22,6 +22,8 @@ COPY core core
 COPY ingest ingest
 COPY experiments experiments
 COPY proto proto
+COPY store store
+COPY service service
 COPY server server
 COPY cli cli
 COPY web-client/wasm web-client/wasm

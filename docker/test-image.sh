@@ -102,15 +102,15 @@ field() { /usr/bin/python3 -c "import json,sys; print(json.load(sys.stdin)[sys.a
 check "/v1/info: the shape" "$(field shape)" icosahedron
 check "/v1/info: the basis" "$(field basis)" lifted-butterfly
 check "/v1/info: the level" "$(field level)" 10
-curl -sf -D "$WORK/patch.h" -o "$WORK/patch.bin" "$U/v1/patch/07-0120123" || fail "the patch failed"
+curl -sf -D "$WORK/patch.h" -o "$WORK/patch.bin" "$U/v1/patch/07-01201230" || fail "the patch failed"
 tr -d '\r' < "$WORK/patch.h" | grep -qi '^content-type: application/x-protobuf' ||
   fail "the patch is not protobuf"
 [[ -s $WORK/patch.bin ]] || fail "the patch is empty"
 etag=$(tr -d '\r' < "$WORK/patch.h" | awk -F': ' 'tolower($1) == "etag" { print $2 }')
-[[ $etag == \"$(field forest_version)-07-0120123\" ]] || fail "the patch's ETag is '$etag'"
-echo "ok: the patch 07-0120123 ($(stat -c %s "$WORK/patch.bin") bytes, ETag $etag)"
+[[ $etag == \"$(field forest_version)-07-01201230\" ]] || fail "the patch's ETag is '$etag'"
+echo "ok: the patch 07-01201230 ($(stat -c %s "$WORK/patch.bin") bytes, ETag $etag)"
 check "If-None-Match" "$(curl -s -o /dev/null -w '%{http_code}' -H "If-None-Match: $etag" \
-  "$U/v1/patch/07-0120123")" 304
+  "$U/v1/patch/07-01201230")" 304
 web=$(curl -s -o /dev/null -w '%{http_code} %{content_type}' "$U/")
 echo "web client at /: $web; files: $(run "$c" -- find /usr/share/spherelet/web -type f | wc -l)"
 health=$(jq '" ".join(c["Healthcheck"]["Test"][1:])')
