@@ -110,10 +110,10 @@ void ensure_default_forest(const std::string& path) {
   // in steps of 16 m: the coarsest power of two that keeps the forest's tolerance at 50 m (32 m
   // leaves it at 85.5 m), 0.65x the pyramid's bytes on that zoom where 1 m costs 0.86x
   // (docs/benchmarks.md, "The quantum on the zoom").
-  std::vector<std::string> args = {"spherelet",   "build",       "--output",  path,
-                                   "--shape",     "icosahedron", "--basis",   "lifted-butterfly",
-                                   "--level",     "10",          "--band",    "2",
-                                   "--tolerance", "50",          "--quantum", "16"};
+  std::vector<std::string> args = {"spherelet", "build",       "--output", path,
+                                   "--shape",   "icosahedron", "--basis",  "lifted-butterfly",
+                                   "--level",   "10"};
+  args.insert(args.end(), kDefaultForestFlags.begin(), kDefaultForestFlags.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <string>
 
 namespace spherelet::cli {
@@ -12,6 +13,13 @@ void add_serve_command(CLI::App& app);
 // The default earth forest's file name, its configuration in the name so that a file built
 // with another one is not taken for it.
 inline constexpr const char* kDefaultForestName = "etopo5-icosahedron-10-b2-t50-q16.forest";
+
+// What it is built with beyond `spherelet build`'s defaults (ETOPO5, icosahedron, lifted
+// Butterfly, level 10): two levels per patch, refined to 50 m, gammas in steps of 16 m (why: in
+// ensure_default_forest). The Docker image, bench/run-all, bench/run-wasm-vs-native.sh and
+// docs/http.md say the same (tests/cli/serve_test.cpp reads them).
+inline constexpr std::array<const char*, 6> kDefaultForestFlags = {
+    "--band", "2", "--tolerance", "50", "--quantum", "16"};
 
 // The default earth forest: kDefaultForestName in $SPHERELET_DATA, or in /var/lib/spherelet when
 // SPHERELET_DATA is not set.

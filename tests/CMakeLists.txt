@@ -54,7 +54,8 @@ target_include_directories(spherelet_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli
 target_link_libraries(spherelet_cli_tests PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
                                                   GTest::gtest GTest::gtest_main spherelet_warnings)
 add_dependencies(spherelet_cli_tests spherelet)
-target_compile_definitions(spherelet_cli_tests PRIVATE SPHERELET_CLI="$<TARGET_FILE:spherelet>")
+target_compile_definitions(spherelet_cli_tests PRIVATE SPHERELET_CLI="$<TARGET_FILE:spherelet>"
+                                                      SPHERELET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(spherelet_cli_tests DISCOVERY_TIMEOUT 60)
 
 # tests/server/: the HTTP server, unit and integration (the real server on loopback).
