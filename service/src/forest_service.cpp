@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <iterator>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "spherelet/core/coefficient_codec.h"
@@ -290,11 +291,26 @@ std::vector<TriangleId> ForestService::region(const LatLonBox& box, double max_e
   return chosen;
 }
 
+// The corner values already synthesised in one call of elevation() or elevations(), by triangle.
+class ForestService::CornerMemo {
+ public:
+  explicit CornerMemo(const ForestService& s) : service_(s) {}
+  const std::array<double, 3>& operator()(TriangleId t) {
+    const auto [it, inserted] = values_.try_emplace(t.raw());
+    if (inserted) it->second = service_.corner_values(t);
+    return it->second;
+  }
+
+ private:
+  const ForestService& service_;
+  std::unordered_map<uint64_t, std::array<double, 3>> values_;
+};
+
 // t flat, between its corners' values synthesised with the gammas up to t's own level (a client
 // holding exactly the bands above t).
-double ForestService::drawn_in(TriangleId t, const Vec3& q) const {
+double ForestService::drawn_in(TriangleId t, const Vec3& q, CornerMemo& memo) const {
   const auto corners = *triangle_vertices(base_shape(header().shape), t);
-  const std::array<double, 3> v = corner_values(t);
+  const std::array<double, 3>& v = memo(t);
   return interpolate_gnomonic(q, corners[0], corners[1], corners[2], v[0], v[1], v[2]);
 }
 
@@ -307,6 +323,22 @@ std::array<double, 3> ForestService::corner_values(TriangleId t) const {
 }
 
 std::optional<Elevation> ForestService::elevation(LatLon p, double max_error) const {
+  CornerMemo memo(*this);
+  return elevation(p, max_error, memo);
+}
+
+std::vector<std::optional<Elevation>> ForestService::elevations(std::span<const LatLon> points,
+                                                                double max_error) const {
+  assert(max_error >= 0);
+  CornerMemo memo(*this);
+  std::vector<std::optional<Elevation>> out;
+  out.reserve(points.size());
+  for (const LatLon& p : points) out.push_back(elevation(p, max_error, memo));
+  return out;
+}
+
+std::optional<Elevation> ForestService::elevation(LatLon p, double max_error,
+                                                  CornerMemo& memo) const {
   assert(max_error >= 0);
   const Engine& e = *engine_;
   const ForestHeader& h = header();
@@ -319,7 +351,7 @@ std::optional<Elevation> ForestService::elevation(LatLon p, double max_error) co
       const auto t = locate(shape, p, a);
       if (!t) return std::nullopt;
       if (const double b = store_->stop_bound(*t); b <= max_error) {
-        return Elevation{drawn_in(*t, to_unit_vector(p)), b, a};
+        return Elevation{drawn_in(*t, to_unit_vector(p), memo), b, a};
       }
     }
     const auto t = locate(shape, p, h.level);
@@ -327,11 +359,10 @@ std::optional<Elevation> ForestService::elevation(LatLon p, double max_error) co
     const double b = store_->stop_bound(*t);
     if (e.deep && b > max_error) {
       // Below the base level (deep_surface.h): from the base's full-resolution corners.
-      const DeepSurface::Drawn d =
-          e.deep->drawn(*t, corner_values(*t), to_unit_vector(p), max_error);
+      const DeepSurface::Drawn d = e.deep->drawn(*t, memo(*t), to_unit_vector(p), max_error);
       return Elevation{d.value, d.bound, d.level};
     }
-    return Elevation{drawn_in(*t, to_unit_vector(p)), b, h.level};
+    return Elevation{drawn_in(*t, to_unit_vector(p), memo), b, h.level};
   }
   // Before version 3 (bounds against the representation at its vertices): the coarsest patch
   // level along the point's path whose stop bound meets the error; synthesis from the levels up

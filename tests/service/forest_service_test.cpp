@@ -325,6 +325,27 @@ TEST_P(ForestServiceBases, ElevationMeetsItsBoundAgainstTheSourceAtItsSamples) {
   EXPECT_GT(checked, 3000u);
 }
 
+// elevations() in one walk is elevation() point by point, on every basis and format, at the
+// source's samples (whose values bound it, above) and between them.
+TEST_P(ForestServiceBases, ElevationsInOneWalkAreThePointsOneByOne) {
+  const Fixture& f = fixture(GetParam());
+  std::vector<LatLon> points;
+  for (int k = 0; k < 400; ++k) points.push_back({-89.0 + 0.44 * k, -179.0 + 0.9 * k});
+  points.push_back(points.front());  // a repeat reads the memo
+  for (double e : {0.0, 10.0, 300.0}) {
+    const auto all = f.service->elevations(points, e);
+    ASSERT_EQ(all.size(), points.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+      const auto one = f.service->elevation(points[i], e);
+      ASSERT_EQ(all[i].has_value(), one.has_value());
+      if (!one) continue;
+      EXPECT_EQ(all[i]->value, one->value) << i;
+      EXPECT_EQ(all[i]->bound, one->bound) << i;
+      EXPECT_EQ(all[i]->level, one->level) << i;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Bases, ForestServiceBases,
                          ::testing::Values(Basis::kLinear, Basis::kLiftedLinear, Basis::kQuadratic,
                                            Basis::kLiftedQuadratic, Basis::kButterfly,

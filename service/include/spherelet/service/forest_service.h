@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,11 @@ class ForestService {
   // Nullopt outside the shape (the hemisphere's south). REQUIRES: max_error >= 0. Throws
   // std::runtime_error for a patch on the point's path that does not decode.
   std::optional<Elevation> elevation(LatLon p, double max_error) const;
+  // elevation() at each of `points`, in order, in one walk: points in the same drawn triangle
+  // share the synthesis of its corners (a tile's 65,536 pixels fall in a few hundred triangles),
+  // so a batch costs far less than its points one by one. REQUIRES: max_error >= 0.
+  std::vector<std::optional<Elevation>> elevations(std::span<const LatLon> points,
+                                                   double max_error) const;
 
   // Whether elevation() reads the store alone (store_synthesis.h), without dense tables.
   bool sparse_elevation() const;
@@ -79,8 +85,10 @@ class ForestService {
  private:
   struct Engine;
   ForestService() = default;
+  class CornerMemo;
+  std::optional<Elevation> elevation(LatLon p, double max_error, CornerMemo& memo) const;
   // What a client draws in the leaf t of its mesh at the unit vector q (see Elevation).
-  double drawn_in(TriangleId t, const Vec3& q) const;
+  double drawn_in(TriangleId t, const Vec3& q, CornerMemo& memo) const;
   // The values at t's corners synthesised with the gammas up to t's level.
   std::array<double, 3> corner_values(TriangleId t) const;
 

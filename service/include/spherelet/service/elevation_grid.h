@@ -1,0 +1,46 @@
+#pragma once
+
+// Grids of elevations from a forest, for clients that do not speak wavelets (docs/http.md, "Tiles",
+// "Grids"): Web Mercator tiles and longitude/latitude grids, each value what a client holding the
+// region's patches at the grid's error draws at the point (ForestService::elevations), so that a
+// grid's stated bound is the region rule's own.
+
+#include <cstdint>
+#include <vector>
+
+#include "spherelet/core/region.h"
+#include "spherelet/service/forest_service.h"
+#include "spherelet/service/web_mercator.h"
+
+namespace spherelet {
+
+struct ElevationGrid {
+  int width = 0, height = 0;
+  // Row by row from the north edge, west to east; NaN where the forest has no data.
+  std::vector<double> values;
+  // The largest of the points' bounds against the source (ForestService::elevations); 0 if the
+  // forest covers none of them.
+  double bound = 0;
+  int level = 0;  // the finest level of coefficients any point used
+};
+
+// The error a tile is drawn at: half the ground width of a pixel at the tile's central latitude,
+// about what a screen shows of it.
+double tile_max_error(const TileAddress& t, int pixels);
+
+// The tile's pixels, `pixels` x `pixels`, sampled at their centres (Web Mercator), at max_error.
+// REQUIRES: check_tile(t, 30) is nullopt; pixels > 0; max_error >= 0.
+ElevationGrid tile_grid(const ForestService& service, const TileAddress& t, int pixels,
+                        double max_error);
+
+// `box` as width x height cells of equal longitude and latitude steps (west > east crosses the
+// antimeridian), sampled at their centres, at max_error.
+// REQUIRES: check_box(box) is nullopt; width, height > 0; max_error >= 0.
+ElevationGrid box_grid(const ForestService& service, const LatLonBox& box, int width, int height,
+                       double max_error);
+
+// The longitude step of box_grid's cells: (east - west) / width, going east across the
+// antimeridian when west > east.
+double box_width_degrees(const LatLonBox& box);
+
+}  // namespace spherelet
