@@ -13,7 +13,7 @@ FROM debian:bookworm AS build
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       build-essential cmake ninja-build \
-      libeigen3-dev libcli11-dev zlib1g-dev nlohmann-json3-dev libboost1.74-dev \
+      libeigen3-dev libcli11-dev zlib1g-dev libpng-dev nlohmann-json3-dev libboost1.74-dev \
       libprotobuf-dev protobuf-compiler libspdlog-dev libgdal-dev ferret-datasets \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
@@ -61,10 +61,11 @@ RUN npm ci --no-audit --no-fund \
     else echo "web-client/index.html missing: no browser client in the image" && mkdir -p dist; fi
 
 FROM debian:bookworm-slim
-# The server's shared libraries only (ldd of spherelet-serve): protobuf, spdlog and fmt, zlib.
+# The server's shared libraries only (ldd of spherelet-serve): protobuf, spdlog and fmt, zlib,
+# libpng (map tiles).
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-      libprotobuf32 libspdlog1.10 libfmt9 zlib1g \
+      libprotobuf32 libspdlog1.10 libfmt9 zlib1g libpng16-16 \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --home-dir /nonexistent --no-create-home \
       --shell /usr/sbin/nologin spherelet

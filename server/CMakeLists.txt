@@ -1,9 +1,10 @@
 # spherelet::server: the Boost.Beast HTTP server (docs/design.md, "HTTP API"; docs/http.md);
-# depends on spherelet::service, spherelet::proto and nlohmann/json, with zlib for gzip and spdlog
-# for the request log.
+# depends on spherelet::service, spherelet::proto and nlohmann/json, with zlib for gzip, libpng for
+# map tiles and spdlog for the request log.
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -14,7 +15,7 @@ target_include_directories(spherelet_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(spherelet_server
                       PUBLIC spherelet::service spherelet::proto
-                      PRIVATE Boost::headers nlohmann_json::nlohmann_json ZLIB::ZLIB
+                      PRIVATE Boost::headers nlohmann_json::nlohmann_json ZLIB::ZLIB PNG::PNG
                               spdlog::spdlog Threads::Threads spherelet_warnings)
 # Asio without its deprecated interfaces. (No BOOST_BEAST_USE_STD_STRING_VIEW: Beast tests only
 # whether it is defined, and every translation unit that includes Beast must agree on it.)

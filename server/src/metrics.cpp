@@ -26,6 +26,8 @@ std::string_view endpoint_name(Endpoint e) {
       return "region";
     case Endpoint::kElevation:
       return "elevation";
+    case Endpoint::kTile:
+      return "tile";
     case Endpoint::kHealthz:
       return "healthz";
     case Endpoint::kMetrics:

@@ -132,6 +132,23 @@ double parse_finite(std::string_view text, std::string_view what) {
   return value;
 }
 
+uint64_t parse_count(std::string_view text, std::string_view what, uint64_t min, uint64_t max) {
+  if (text.empty()) throw bad_parameter(what, "empty value");
+  uint64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec == std::errc::result_out_of_range || (ec == std::errc() && ptr == end && value > max)) {
+    throw bad_parameter(what, "at most " + std::to_string(max) + ", got " + quoted(text));
+  }
+  if (ec != std::errc() || ptr != end) {
+    throw bad_parameter(what, "not a whole number: " + quoted(text));
+  }
+  if (value < min) {
+    throw bad_parameter(what, "at least " + std::to_string(min) + ", got " + quoted(text));
+  }
+  return value;
+}
+
 double parse_max_error(std::string_view text, std::string_view what) {
   const double value = parse_finite(text, what);
   if (value < 0) throw bad_parameter(what, "must be >= 0, got " + quoted(text));

@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "region_stream.h"
+#include "reply.h"
+#include "services.h"
 #include "spherelet/server/api_error.h"
 #include "spherelet/server/gzip.h"
 #include "spherelet/server/patch_body.h"
@@ -16,88 +18,18 @@
 namespace spherelet::server {
 namespace {
 
-constexpr std::string_view kJson = "application/json";
 constexpr std::string_view kProtobuf = "application/x-protobuf; messageType=\"spherelet.v1.Patch\"";
 constexpr std::string_view kProtobufInfo =
     "application/x-protobuf; messageType=\"spherelet.v1.Info\"";
 constexpr std::string_view kProtobufStream =
     "application/x-protobuf; messageType=\"spherelet.v1.Patch\"; delimited=true";
-constexpr std::string_view kImmutable = "public, max-age=31536000, immutable";  // a year
-constexpr std::string_view kCacheADay = "public, max-age=86400";
 constexpr std::string_view kPreflightMaxAge = "86400";  // seconds: a day
 constexpr std::string_view kServerName = "spherelet/0.1";
 constexpr std::string_view kPatchPrefix = "/v1/patch/";  // then the triangle's name
+constexpr std::string_view kTilesPrefix = "/v1/tiles/";  // then {encoding}.json or a tile
 // FNV-1a, 64 bits: the offset basis and the prime.
 constexpr uint64_t kFnvOffset = 1469598103934665603ull;
 constexpr uint64_t kFnvPrime = 1099511628211ull;
-constexpr size_t kGzipMin = 1024;         // smaller bodies are not worth a gzip header
-constexpr size_t kGzipInline = 64 << 10;  // bigger ones are compressed on the CPU pool
-
-Reply make_reply(const Request& req, Endpoint endpoint, http::status status) {
-  Reply reply;
-  reply.endpoint = endpoint;
-  reply.response.result(status);
-  reply.response.version(req.version());
-  reply.response.keep_alive(req.keep_alive());
-  reply.head_only = req.method() == http::verb::head;
-  return reply;
-}
-
-std::string_view header(const Request& req, http::field f) {
-  const auto it = req.find(f);
-  return it == req.end() ? std::string_view{} : sv(it->value());
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
-// If-None-Match (RFC 9110 13.1.2): "*" or a list of entity tags, compared weakly.
-bool none_match(const Request& req, std::string_view etag) {
-  std::string_view list = header(req, http::field::if_none_match);
-  while (!list.empty()) {
-    const size_t comma = list.find(',');
-    std::string_view tag = trim(list.substr(0, comma));
-    list = comma == std::string_view::npos ? std::string_view{} : list.substr(comma + 1);
-    if (tag.starts_with("W/")) tag.remove_prefix(2);
-    if (tag == "*" || tag == etag) return true;
-  }
-  return false;
-}
-
-std::string etag(const SharedState& state, std::string_view what) {
-  return "\"" + state.digest + "-" + std::string(what) + "\"";
-}
-
-// 304 Not Modified with the validators a 200 would carry (RFC 9110 15.4.5).
-Reply not_modified(const Request& req, Endpoint endpoint, const std::string& tag,
-                   std::string_view cache_control) {
-  Reply reply = make_reply(req, endpoint, http::status::not_modified);
-  reply.response.set(http::field::etag, tag);
-  reply.response.set(http::field::cache_control, bsv(cache_control));
-  reply.response.set(http::field::vary, "Accept-Encoding");
-  return reply;
-}
-
-void set_body(Reply& reply, std::string_view content_type, std::string body) {
-  reply.response.set(http::field::content_type, bsv(content_type));
-  reply.response.body() = std::move(body);
-}
-
-// gzip for a body that may be large: inline when small, on the CPU pool when big.
-void maybe_gzip(Reply& reply, const Request& req) {
-  reply.response.set(http::field::vary, "Accept-Encoding");
-  if (reply.response.body().size() < kGzipMin) return;
-  if (!accepts_gzip(header(req, http::field::accept_encoding))) return;
-  reply.response.set(http::field::content_encoding, "gzip");
-  if (reply.response.body().size() <= kGzipInline) {
-    reply.response.body() = gzip_compress(reply.response.body());
-    return;
-  }
-  reply.finish = [](Reply& r) { r.response.body() = gzip_compress(r.response.body()); };
-}
 
 std::optional<std::string> format_of(const QueryParams& params) {
   const std::string* f = params.find("format");
@@ -264,7 +196,11 @@ The HTTP API (docs/http.md):</p>
 <ul><li><a href="/v1/info">/v1/info</a></li>
 <li>/v1/patch/{name}?max_error=E</li>
 <li>/v1/region?bbox=west,south,east,north&amp;max_error=E[&amp;have=E0][&amp;deep=1]</li>
-<li><a href="/v1/elevation?lat=27.988&amp;lon=86.925">/v1/elevation?lat=..&amp;lon=..</a></li>
+<li><a href="/v1/elevation?lat=27.988&amp;lon=86.925">/v1/elevation?lat=..&amp;lon=..</a>
+(and POST {"points": [[lat, lon], ...]})</li>
+<li>/v1/profile?path=lat,lon;lat,lon&amp;samples=N</li>
+<li><a href="/v1/tiles/terrarium.json">/v1/tiles/terrarium.json</a>,
+<a href="/v1/tiles/mapbox.json">/v1/tiles/mapbox.json</a>: raster-dem tiles</li>
 <li><a href="/healthz">/healthz</a>, <a href="/metrics">/metrics</a></li></ul></body></html>
 )";
 
@@ -312,7 +248,7 @@ Reply static_file(SharedState& state, const Request& req, std::string_view path)
 
 Reply options_reply(const Request& req) {
   Reply reply = make_reply(req, Endpoint::kOther, http::status::no_content);
-  reply.response.set(http::field::access_control_allow_methods, "GET, HEAD, OPTIONS");
+  reply.response.set(http::field::access_control_allow_methods, "GET, HEAD, POST, OPTIONS");
   reply.response.set(http::field::access_control_allow_headers,
                      "If-None-Match, Accept-Encoding, Content-Type");
   reply.response.set(http::field::access_control_max_age, bsv(kPreflightMaxAge));
@@ -323,7 +259,8 @@ Endpoint endpoint_of(std::string_view path) {
   if (path == "/v1/info") return Endpoint::kInfo;
   if (path.starts_with(kPatchPrefix)) return Endpoint::kPatch;
   if (path == "/v1/region") return Endpoint::kRegion;
-  if (path == "/v1/elevation") return Endpoint::kElevation;
+  if (path == "/v1/elevation" || path == "/v1/profile") return Endpoint::kElevation;
+  if (path.starts_with(kTilesPrefix)) return Endpoint::kTile;
   if (path == "/healthz") return Endpoint::kHealthz;
   if (path == "/metrics") return Endpoint::kMetrics;
   if (path == "/v1" || path.starts_with("/v1/")) return Endpoint::kOther;
@@ -334,11 +271,19 @@ Reply route(const std::shared_ptr<SharedState>& state, const Request& req) {
   const Target target = split_target(sv(req.target()));
   const Endpoint endpoint = endpoint_of(target.path);
   if (req.method() == http::verb::options) return options_reply(req);
+  if (req.method() == http::verb::post && target.path == "/v1/elevation") {
+    QueryParams::parse(target.query).allow_only({});
+    return elevation_batch(*state, req);
+  }
   if (req.method() != http::verb::get && req.method() != http::verb::head) {
-    Reply reply = error_reply(405, "method_not_allowed", "only GET, HEAD and OPTIONS are allowed",
+    const bool post = target.path == "/v1/elevation";
+    Reply reply = error_reply(405, "method_not_allowed",
+                              post ? "only GET, HEAD, POST and OPTIONS are allowed"
+                                   : "only GET, HEAD and OPTIONS are allowed",
                               req.version(), endpoint);
     reply.response.keep_alive(req.keep_alive());
-    reply.response.set(http::field::allow, "GET, HEAD, OPTIONS");
+    reply.response.set(http::field::allow,
+                       post ? "GET, HEAD, POST, OPTIONS" : "GET, HEAD, OPTIONS");
     return reply;
   }
   if (endpoint == Endpoint::kStatic) return static_file(*state, req, target.path);
@@ -351,7 +296,10 @@ Reply route(const std::shared_ptr<SharedState>& state, const Request& req) {
     case Endpoint::kRegion:
       return region(state, req, params);
     case Endpoint::kElevation:
+      if (target.path == "/v1/profile") return profile(*state, req, params);
       return elevation(*state, req, params);
+    case Endpoint::kTile:
+      return tiles(*state, req, params, target.path.substr(kTilesPrefix.size()));
     case Endpoint::kHealthz:
       return healthz(*state, req, params);
     case Endpoint::kMetrics:
@@ -444,7 +392,7 @@ void finalize(Reply& reply) {
   res.set(http::field::access_control_allow_origin, "*");
   res.set(http::field::access_control_expose_headers,
           "ETag, Content-Encoding, Content-Length, X-Spherelet-Patch-Count, X-Spherelet-Bound, "
-          "X-Spherelet-Bound-Kind");
+          "X-Spherelet-Bound-Kind, X-Spherelet-Level");
   if (!res.chunked()) {
     const http::status s = res.result();
     if (s != http::status::not_modified && s != http::status::no_content) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "spherelet/core/point_location.h"
+
 namespace spherelet {
 namespace {
 
@@ -28,6 +30,14 @@ ElevationGrid evaluate(const ForestService& service, int width, int height,
 
 double tile_max_error(const TileAddress& t, int pixels) {
   return pixel_ground_size(t.z, pixels, tile_point(t, 0.5, 0.5).lat) / 2;
+}
+
+int tile_max_zoom(const ForestService& service, int pixels) {
+  const ForestHeader& h = service.header();
+  const auto c = *triangle_vertices(base_shape(h.shape), TriangleId::root(0));
+  const double root_edge = std::atan2(norm(cross(c[0], c[1])), dot(c[0], c[1])) * kEarthRadius;
+  const int finest = h.has_deep_levels() ? h.deep_level : h.level;
+  return zoom_for_ground_size(std::ldexp(root_edge, -finest), pixels);
 }
 
 ElevationGrid tile_grid(const ForestService& service, const TileAddress& t, int pixels,

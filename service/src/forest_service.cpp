@@ -291,27 +291,51 @@ std::vector<TriangleId> ForestService::region(const LatLonBox& box, double max_e
   return chosen;
 }
 
-// The corner values already synthesised in one call of elevation() or elevations(), by triangle.
+// What one call of elevation() or elevations() has worked out already: the corner values
+// synthesised, by triangle, and the last point's leaf of level L (neighbouring points mostly
+// share one, so most are found by three orientation tests instead of a descent from the root).
 class ForestService::CornerMemo {
  public:
   explicit CornerMemo(const ForestService& s) : service_(s) {}
-  const std::array<double, 3>& operator()(TriangleId t) {
+  struct Flat {
+    std::array<Vec3, 3> corners;
+    std::array<double, 3> values;
+  };
+  const std::array<double, 3>& operator()(TriangleId t) { return flat(t).values; }
+  const Flat& flat(TriangleId t) {
     const auto [it, inserted] = values_.try_emplace(t.raw());
-    if (inserted) it->second = service_.corner_values(t);
+    if (inserted) {
+      it->second = {*triangle_vertices(base_shape(service_.header().shape), t),
+                    service_.corner_values(t)};
+    }
     return it->second;
+  }
+  // locate(shape, q, L), q a unit vector. A point strictly inside the last leaf is in it; one on
+  // an edge is located afresh, so that the answer is locate's own.
+  std::optional<TriangleId> leaf(const Vec3& q) {
+    if (last_ && triple(q, corners_[1], corners_[2]) > 0 &&
+        triple(q, corners_[2], corners_[0]) > 0 && triple(q, corners_[0], corners_[1]) > 0) {
+      return last_;
+    }
+    const BaseShape& shape = base_shape(service_.header().shape);
+    last_ = locate(shape, q, service_.header().level);
+    if (last_) corners_ = *triangle_vertices(shape, *last_);
+    return last_;
   }
 
  private:
   const ForestService& service_;
-  std::unordered_map<uint64_t, std::array<double, 3>> values_;
+  std::unordered_map<uint64_t, Flat> values_;
+  std::optional<TriangleId> last_;
+  std::array<Vec3, 3> corners_;
 };
 
 // t flat, between its corners' values synthesised with the gammas up to t's own level (a client
 // holding exactly the bands above t).
 double ForestService::drawn_in(TriangleId t, const Vec3& q, CornerMemo& memo) const {
-  const auto corners = *triangle_vertices(base_shape(header().shape), t);
-  const std::array<double, 3>& v = memo(t);
-  return interpolate_gnomonic(q, corners[0], corners[1], corners[2], v[0], v[1], v[2]);
+  const CornerMemo::Flat& f = memo.flat(t);
+  const auto& [c, v] = f;
+  return interpolate_gnomonic(q, c[0], c[1], c[2], v[0], v[1], v[2]);
 }
 
 std::array<double, 3> ForestService::corner_values(TriangleId t) const {
@@ -347,22 +371,23 @@ std::optional<Elevation> ForestService::elevation(LatLon p, double max_error,
     // The leaf the region rule leaves a client with at p (docs/http.md): the coarsest patch-level
     // triangle whose stop bound meets the error, or the finest level's; the value is what the
     // client draws there, and the bound holds against the source.
+    // One descent to level L: the patch levels' triangles are its ancestors (locate descends).
+    const Vec3 q = to_unit_vector(p);
+    const auto t = memo.leaf(q);
+    if (!t) return std::nullopt;
     for (int a : store_->patch_levels()) {
-      const auto t = locate(shape, p, a);
-      if (!t) return std::nullopt;
-      if (const double b = store_->stop_bound(*t); b <= max_error) {
-        return Elevation{drawn_in(*t, to_unit_vector(p), memo), b, a};
+      const TriangleId up = t->parent(a);
+      if (const double b = store_->stop_bound(up); b <= max_error) {
+        return Elevation{drawn_in(up, q, memo), b, a};
       }
     }
-    const auto t = locate(shape, p, h.level);
-    if (!t) return std::nullopt;
     const double b = store_->stop_bound(*t);
     if (e.deep && b > max_error) {
       // Below the base level (deep_surface.h): from the base's full-resolution corners.
-      const DeepSurface::Drawn d = e.deep->drawn(*t, memo(*t), to_unit_vector(p), max_error);
+      const DeepSurface::Drawn d = e.deep->drawn(*t, memo(*t), q, max_error);
       return Elevation{d.value, d.bound, d.level};
     }
-    return Elevation{drawn_in(*t, to_unit_vector(p), memo), b, h.level};
+    return Elevation{drawn_in(*t, q, memo), b, h.level};
   }
   // Before version 3 (bounds against the representation at its vertices): the coarsest patch
   // level along the point's path whose stop bound meets the error; synthesis from the levels up

@@ -6,10 +6,11 @@ find_package(GTest REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(GDAL 3 REQUIRED)
+find_package(PNG REQUIRED)
 file(GLOB SPHERELET_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(spherelet_server_tests ${SPHERELET_SERVER_TESTS})
 target_link_libraries(spherelet_server_tests PRIVATE spherelet::server spherelet::ingest
-                                                     Boost::headers nlohmann_json::nlohmann_json
+                                                     Boost::headers nlohmann_json::nlohmann_json PNG::PNG GDAL::GDAL
                                                      GTest::gtest GTest::gtest_main
                                                      spherelet_warnings)
 gtest_discover_tests(spherelet_server_tests DISCOVERY_TIMEOUT 60)

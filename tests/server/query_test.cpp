@@ -126,5 +126,28 @@ TEST(ParseBboxTest, RefusesEveryMalformedBox) {
   }
 }
 
+TEST(QueryTest, CountIsAWholeNumberWithinItsLimits) {
+  EXPECT_EQ(parse_count("12", "samples", 2, 100), 12u);
+  EXPECT_EQ(parse_count("2", "samples", 2, 100), 2u);
+  EXPECT_EQ(parse_count("100", "samples", 2, 100), 100u);
+  for (const char* bad :
+       {"", "1", "101", "+3", "-3", "3.0", "3 ", " 3", "0x10", "1e2", "99999999999999999999999"}) {
+    try {
+      parse_count(bad, "samples", 2, 100);
+      ADD_FAILURE() << "accepted \"" << bad << "\"";
+    } catch (const ApiError& e) {
+      EXPECT_EQ(e.status(), 400u);
+      EXPECT_EQ(e.code(), "bad_parameter");
+      EXPECT_NE(std::string(e.what()).find("samples"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    parse_count("500", "samples", 2, 100);
+    ADD_FAILURE() << "accepted 500";
+  } catch (const ApiError& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 100"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace spherelet::server

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -153,6 +154,18 @@ class Client {
   Reply get(const std::string& target, const std::map<std::string, std::string>& headers = {}) {
     return request(http::verb::get, target, headers);
   }
+  Reply post(const std::string& target, const std::string& body,
+             const std::map<std::string, std::string>& headers = {}) {
+    http::request<http::string_body> req{http::verb::post, target, kHttp11};
+    req.set(http::field::host, "127.0.0.1");
+    req.set(http::field::content_type, "application/json");
+    for (const auto& [k, v] : headers) req.set(k, v);
+    req.body() = body;
+    req.prepare_payload();
+    stream_.expires_after(std::chrono::seconds(10));
+    http::write(stream_, req);
+    return read();
+  }
   Reply request(http::verb method, const std::string& target,
                 const std::map<std::string, std::string>& headers = {}) {
     send(method, target, headers);
@@ -210,5 +223,16 @@ class Client {
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
 };
+
+// A JSON error reply (docs/http.md, "Errors"): the status, and the body's code and message.
+inline void expect_json_error(const Reply& r, unsigned status, const std::string& code) {
+  EXPECT_EQ(r.status, status);
+  EXPECT_EQ(r.header("content-type"), "application/json");
+  const nlohmann::json body = nlohmann::json::parse(r.body, nullptr, false);
+  ASSERT_TRUE(body.is_object()) << r.body;
+  EXPECT_EQ(body["error"]["code"], code) << r.body;
+  EXPECT_TRUE(body["error"]["message"].is_string());
+  EXPECT_FALSE(body["error"]["message"].get<std::string>().empty());
+}
 
 }  // namespace spherelet::server::testing

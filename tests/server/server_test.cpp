@@ -59,16 +59,6 @@ int non_patch_level() {
   }
 }
 
-void expect_json_error(const Reply& r, unsigned status, const std::string& code) {
-  EXPECT_EQ(r.status, status);
-  EXPECT_EQ(r.header("content-type"), "application/json");
-  const json body = json::parse(r.body, nullptr, false);
-  ASSERT_TRUE(body.is_object()) << r.body;
-  EXPECT_EQ(body["error"]["code"], code) << r.body;
-  EXPECT_TRUE(body["error"]["message"].is_string());
-  EXPECT_FALSE(body["error"]["message"].get<std::string>().empty());
-}
-
 TEST(ServerTest, PortZeroPicksAnEphemeralPortAndUrlNamesIt) {
   RunningServer s;
   EXPECT_NE(s.port(), 0);
@@ -259,6 +249,10 @@ TEST(ServerTest, OtherMethodsAre405WithAllow) {
     expect_json_error(r, 405, "method_not_allowed");
     EXPECT_EQ(r.header("allow"), "GET, HEAD, OPTIONS");
   }
+  // /v1/elevation also takes POST (a batch of points).
+  const Reply put = c.request(http::verb::put, "/v1/elevation");
+  expect_json_error(put, 405, "method_not_allowed");
+  EXPECT_EQ(put.header("allow"), "GET, HEAD, POST, OPTIONS");
 }
 
 TEST(ServerTest, UnknownPathsAre404) {
@@ -576,7 +570,7 @@ TEST(ServerTest, TransferEncodingOtherThanChunkedIs400AndClosedWithoutReadingThe
 
 TEST(ServerTest, OversizedBodyIs413AndClosed) {
   Client c = client();
-  const std::string body(100000, 'x');
+  const std::string body(ServerOptions{}.body_limit + 1000, 'x');
   c.send_raw("GET /v1/info HTTP/1.1\r\nHost: x\r\nContent-Length: " + std::to_string(body.size()) +
              "\r\n\r\n" + body);
   const Reply r = c.read();

@@ -130,5 +130,17 @@ TEST(ElevationGrid, TileErrorIsHalfAPixelAtItsCentre) {
       2 * std::numbers::pi * kEarthRadius * std::cos(lat * std::numbers::pi / 180) / 512 / 2, 1e-6);
 }
 
+// The icosahedron's root edge is 63.43 degrees (7,053 km), halved at each level: the max zoom is
+// the first whose equatorial pixels are no wider than the deepest level's edges.
+TEST(ElevationGrid, MaxZoomFollowsTheFinestLevel) {
+  const ForestHeader& h = served().service->header();
+  ASSERT_TRUE(h.has_deep_levels());
+  const double edge =
+      63.43494882 * std::numbers::pi / 180 * kEarthRadius / std::ldexp(1.0, h.deep_level);
+  const int z = tile_max_zoom(*served().service, 256);
+  EXPECT_LE(pixel_ground_size(z, 256, 0), edge);
+  EXPECT_GT(pixel_ground_size(z - 1, 256, 0), edge);
+}
+
 }  // namespace
 }  // namespace spherelet

@@ -17,13 +17,14 @@ enum class Endpoint : uint8_t {
   kInfo,
   kPatch,
   kRegion,
-  kElevation,
+  kElevation,  // one point, many (POST), or a profile
+  kTile,       // map tiles and their TileJSON
   kHealthz,
   kMetrics,
   kStatic,
   kOther,  // unknown paths, refused methods, unreadable requests
 };
-inline constexpr size_t kEndpointCount = 8;
+inline constexpr size_t kEndpointCount = 9;
 std::string_view endpoint_name(Endpoint e);
 
 class Metrics {

@@ -5,6 +5,7 @@
 // repeated parameters, empty values, NaN, infinities, hex floats, trailing garbage and
 // out-of-range coordinates are all refused with a message that names the parameter.
 
+#include <cstdint>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -55,6 +56,9 @@ double parse_max_error(std::string_view text, std::string_view what);
 // "west,south,east,north" in degrees: four finite numbers, longitudes in [-180, 180], latitudes
 // in [-90, 90], south <= north; west > east crosses the antimeridian (core/region.h).
 LatLonBox parse_bbox(std::string_view text);
+// A whole number in [min, max], decimal digits only ("12"; not "", "+1", "1.0", "012" is 12).
+// Throws 400 bad_parameter; beyond max, the message names the limit.
+uint64_t parse_count(std::string_view text, std::string_view what, uint64_t min, uint64_t max);
 // A flag: "0" or "1" (false, true), nothing else. Throws 400 bad_parameter.
 bool parse_flag(std::string_view text, std::string_view what);
 // A latitude in [-90, 90] / longitude in [-180, 180].

@@ -28,6 +28,10 @@ struct ElevationGrid {
 // about what a screen shows of it.
 double tile_max_error(const TileAddress& t, int pixels);
 
+// The finest zoom worth asking of the forest: the first whose pixels, `pixels` to a tile, are no
+// wider at the equator than an edge of its finest triangles (beyond it a map client overzooms).
+int tile_max_zoom(const ForestService& service, int pixels);
+
 // The tile's pixels, `pixels` x `pixels`, sampled at their centres (Web Mercator), at max_error.
 // REQUIRES: check_tile(t, 30) is nullopt; pixels > 0; max_error >= 0.
 ElevationGrid tile_grid(const ForestService& service, const TileAddress& t, int pixels,

@@ -1,0 +1,40 @@
+#pragma once
+
+// What every endpoint's reply is made of (docs/http.md, "Caching", "Compression"): the status
+// and framing from the request, validators (ETag from the forest's digest, If-None-Match, 304),
+// a body with its type, and gzip when the client accepts it.
+
+#include <string>
+#include <string_view>
+
+#include "router.h"
+
+namespace spherelet::server {
+
+inline constexpr std::string_view kJson = "application/json";
+inline constexpr std::string_view kImmutable = "public, max-age=31536000, immutable";  // a year
+inline constexpr std::string_view kCacheADay = "public, max-age=86400";
+inline constexpr size_t kGzipMin = 1024;  // smaller bodies are not worth a gzip header
+
+// A reply to `req` with `status`, its version, keep-alive and HEAD-ness.
+Reply make_reply(const Request& req, Endpoint endpoint, http::status status);
+
+// The request's field `f`, or empty.
+std::string_view header(const Request& req, http::field f);
+
+// If-None-Match (RFC 9110 13.1.2) names `etag` (weakly) or is "*".
+bool none_match(const Request& req, std::string_view etag);
+
+// The entity tag of `what` in the forest being served: "<digest>-<what>".
+std::string etag(const SharedState& state, std::string_view what);
+
+// 304 Not Modified with the validators a 200 would carry (RFC 9110 15.4.5).
+Reply not_modified(const Request& req, Endpoint endpoint, const std::string& tag,
+                   std::string_view cache_control);
+
+void set_body(Reply& reply, std::string_view content_type, std::string body);
+
+// gzip for a body that may be large: inline when small, on the CPU pool when big.
+void maybe_gzip(Reply& reply, const Request& req);
+
+}  // namespace spherelet::server

@@ -1,0 +1,23 @@
+#pragma once
+
+// The endpoints beyond the patch stream's own (the OSRM pattern: each parses, validates and calls
+// the service facade; errors leave as ApiError, caught once at the router's edge).
+
+#include <string_view>
+
+#include "router.h"
+#include "spherelet/server/query.h"
+
+namespace spherelet::server {
+
+// POST /v1/elevation: {"points": [[lat, lon], ...], "max_error": E} (point_service.cpp).
+Reply elevation_batch(SharedState& state, const Request& req);
+// GET /v1/profile?path=lat,lon;lat,lon;...&samples=N[&max_error=E] (point_service.cpp).
+Reply profile(SharedState& state, const Request& req, const QueryParams& params);
+
+// GET /v1/tiles/{encoding}.json and /v1/tiles/{encoding}/{z}/{x}/{y}.png; `rest` is the path
+// after "/v1/tiles/" (tile_service.cpp).
+Reply tiles(SharedState& state, const Request& req, const QueryParams& params,
+            std::string_view rest);
+
+}  // namespace spherelet::server

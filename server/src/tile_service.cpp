@@ -1,0 +1,161 @@
+// Raster-DEM tiles for MapLibre and Mapbox GL, and their TileJSON (docs/http.md, "Tiles"): each
+// tile synthesised on the CPU pool at half a pixel's ground size (or the encoding's step where
+// that is coarser), its bound against the source in X-Spherelet-Bound.
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "reply.h"
+#include "services.h"
+#include "spherelet/server/api_error.h"
+#include "spherelet/server/terrain_png.h"
+#include "spherelet/service/dataset.h"
+#include "spherelet/service/elevation_grid.h"
+
+namespace spherelet::server {
+namespace {
+
+constexpr int kTilePixels = 256;
+constexpr std::string_view kPng = "image/png";
+
+TerrainEncoding encoding_of(std::string_view name) {
+  const auto e = parse_terrain_encoding(name);
+  if (!e) {
+    throw ApiError(404, "unknown_encoding",
+                   "unknown tile encoding \"" + std::string(name) + "\" (terrarium, mapbox)");
+  }
+  return *e;
+}
+
+// `?v=` names the forest's version: a versioned URL is immutable; another version is gone.
+std::string_view cache_life(const SharedState& state, const QueryParams& params) {
+  const std::string* v = params.find("v");
+  if (v == nullptr) return "no-cache";
+  if (*v != state.digest) {
+    throw ApiError(404, "unknown_version",
+                   "this server holds version " + state.digest + " of the forest, not " + *v);
+  }
+  return kImmutable;
+}
+
+// The scheme and host the client reached us by, for TileJSON's absolute tile URLs.
+std::string base_url(const Request& req) {
+  const std::string_view host = header(req, http::field::host);
+  if (host.empty()) return "";
+  const auto proto = req.find("X-Forwarded-Proto");
+  const bool https = proto != req.end() && sv(proto->value()) == "https";
+  return std::string(https ? "https://" : "http://") + std::string(host);
+}
+
+Reply tilejson(SharedState& state, const Request& req, const QueryParams& params,
+               TerrainEncoding encoding) {
+  params.allow_only({});
+  const std::string tag = etag(state, std::string(encoding_name(encoding)) + ".tilejson");
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, "no-cache");
+  const ForestService& service = *state.service;
+  const Dataset dataset = describe_dataset(service.header().source);
+  const double edge = 85.0511287798066;  // atan(sinh(pi)): Web Mercator's north and south edges
+  const double south = base_shape(service.header().shape).closed() ? -edge : 0;
+  const nlohmann::json body = {
+      {"tilejson", "3.0.0"},
+      {"name", "spherelet " + dataset.name + " (" + std::string(encoding_name(encoding)) + ")"},
+      {"description",
+       "Elevation synthesised from a spherical wavelet forest; each tile within its "
+       "X-Spherelet-Bound metres of the source"},
+      {"version", state.digest},
+      {"attribution", dataset.attribution},
+      {"licence", dataset.licence},
+      {"scheme", "xyz"},
+      {"tiles",
+       {base_url(req) + "/v1/tiles/" + std::string(encoding_name(encoding)) +
+        "/{z}/{x}/{y}.png?v=" + state.digest}},
+      {"minzoom", 0},
+      {"maxzoom", tile_max_zoom(service, kTilePixels)},
+      {"bounds", {-180, south, 180, edge}},
+      {"tileSize", kTilePixels},
+      {"encoding", std::string(encoding_name(encoding))}};
+  Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);
+  set_body(reply, kJson, body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  reply.response.set(http::field::etag, tag);
+  reply.response.set(http::field::cache_control, "no-cache");
+  maybe_gzip(reply, req);
+  return reply;
+}
+
+// Metres to the millimetre, rounded up, so that the stated bound is never below the one met.
+std::string bound_text(double bound) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3f", std::ceil(bound * 1000) / 1000);
+  return text;
+}
+
+uint32_t tile_number(std::string_view text, std::string_view what) {
+  uint32_t n = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size()) {
+    throw bad_request("bad_tile", std::string(what) + ": not a whole number: \"" +
+                                      std::string(text.substr(0, 32)) + "\"");
+  }
+  return n;
+}
+
+// "z/x/y.png" -> the address, checked against the forest's zoom range.
+TileAddress parse_tile(const ForestService& service, std::string_view zxy) {
+  if (!zxy.ends_with(".png")) throw bad_request("bad_tile", "expected {z}/{x}/{y}.png");
+  zxy.remove_suffix(4);
+  const size_t a = zxy.find('/'), b = zxy.find('/', a == std::string_view::npos ? a : a + 1);
+  if (a == std::string_view::npos || b == std::string_view::npos) {
+    throw bad_request("bad_tile", "expected {z}/{x}/{y}.png");
+  }
+  const uint32_t z = tile_number(zxy.substr(0, a), "z");
+  const TileAddress t{z > 64 ? 64 : static_cast<int>(z),
+                      tile_number(zxy.substr(a + 1, b - a - 1), "x"),
+                      tile_number(zxy.substr(b + 1), "y")};
+  if (const auto why = check_tile(t, tile_max_zoom(service, kTilePixels))) {
+    throw ApiError(404, "no_tile", *why);
+  }
+  return t;
+}
+
+Reply tile(SharedState& state, const Request& req, const QueryParams& params,
+           TerrainEncoding encoding, std::string_view zxy) {
+  params.allow_only({"v"});
+  const TileAddress t = parse_tile(*state.service, zxy);
+  const std::string_view life = cache_life(state, params);
+  const std::string name = std::string(encoding_name(encoding)) + "/" + std::to_string(t.z) + "/" +
+                           std::to_string(t.x) + "/" + std::to_string(t.y);
+  const std::string tag = etag(state, name);
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, life);
+  Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);
+  reply.response.set(http::field::content_type, bsv(kPng));
+  reply.response.set(http::field::etag, tag);
+  reply.response.set(http::field::cache_control, bsv(life));
+  reply.finish = [service = state.service, t, encoding](Reply& r) {
+    const double e = std::max(tile_max_error(t, kTilePixels), 2 * encoding_error(encoding));
+    const ElevationGrid g = tile_grid(*service, t, kTilePixels, e);
+    TerrainPng png = encode_terrain_png(g.values, g.width, g.height, encoding);
+    const double bound = g.bound + encoding_error(encoding) + png.clamped;
+    r.response.set("X-Spherelet-Bound", bound_text(bound));
+    r.response.set("X-Spherelet-Level", std::to_string(g.level));
+    r.response.body() = std::move(png.bytes);
+  };
+  return reply;
+}
+
+}  // namespace
+
+Reply tiles(SharedState& state, const Request& req, const QueryParams& params,
+            std::string_view rest) {
+  if (rest.ends_with(".json") && rest.find('/') == std::string_view::npos) {
+    rest.remove_suffix(5);
+    return tilejson(state, req, params, encoding_of(rest));
+  }
+  const size_t slash = rest.find('/');
+  if (slash == std::string_view::npos) throw ApiError(404, "not_found", "no such tile resource");
+  return tile(state, req, params, encoding_of(rest.substr(0, slash)), rest.substr(slash + 1));
+}
+
+}  // namespace spherelet::server
