@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The web client's tests: unit tests (Node's runner), the page built with vite, then end to end in
 # headless Chromium against the real `spherelet serve` on an etopo60 forest
-# (web-client/tests/e2e/). Called by scripts/test.sh after the C++ tests:
+# (web-client/tests/e2e/), and MapLibre GL JS on its map tiles (web-client/tests/maps/). Called by
+# scripts/test.sh after the C++ tests:
 #   bash scripts/test-web.sh [SPHERELET_BINARY] [CORE.wasm]
 # Screenshots, figures.json (first globe on screen, the zoom's numbers) and the page's console
 # go to build/e2e/ (SPHERELET_E2E_OUT to change).
@@ -16,3 +17,6 @@ cd web-client
 node --test tests/unit/
 SPHERELET="$bin" SPHERELET_E2E_OUT="${SPHERELET_E2E_OUT:-$PWD/../build/e2e}" \
   timeout 600 node --test tests/e2e/globe.test.mjs
+# MapLibre GL JS (npm maplibre-gl) on the server's raster-dem tiles (tests/maps/).
+SPHERELET="$bin" SPHERELET_E2E_OUT="${SPHERELET_E2E_OUT:-$PWD/../build/e2e}" \
+  timeout 600 node --test tests/maps/maplibre.test.mjs
