@@ -6,6 +6,7 @@
 
 #include "demo.h"
 #include "experiment.h"
+#include "export_command.h"
 #include "forest_commands.h"
 #include "serve.h"
 
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   spherelet::cli::add_build_command(app);
   spherelet::cli::add_info_command(app);
   spherelet::cli::add_query_command(app);
+  spherelet::cli::add_export_command(app);
   spherelet::cli::add_serve_command(app);
   try {
     app.parse(argc, argv);

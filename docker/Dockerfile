@@ -13,7 +13,8 @@ FROM debian:bookworm AS build
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       build-essential cmake ninja-build \
-      libeigen3-dev libcli11-dev zlib1g-dev libpng-dev nlohmann-json3-dev libboost1.74-dev \
+      libeigen3-dev libcli11-dev zlib1g-dev libpng-dev libtiff-dev libgeotiff-dev \
+      nlohmann-json3-dev libboost1.74-dev \
       libprotobuf-dev protobuf-compiler libspdlog-dev libgdal-dev ferret-datasets \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
@@ -62,10 +63,10 @@ RUN npm ci --no-audit --no-fund \
 
 FROM debian:bookworm-slim
 # The server's shared libraries only (ldd of spherelet-serve): protobuf, spdlog and fmt, zlib,
-# libpng (map tiles).
+# libpng (map tiles), libtiff and libgeotiff (GeoTIFF grids).
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-      libprotobuf32 libspdlog1.10 libfmt9 zlib1g libpng16-16 \
+      libprotobuf32 libspdlog1.10 libfmt9 zlib1g libpng16-16 libtiff6 libgeotiff5 \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --home-dir /nonexistent --no-create-home \
       --shell /usr/sbin/nologin spherelet

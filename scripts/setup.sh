@@ -5,7 +5,8 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build
-  libeigen3-dev libcli11-dev zlib1g-dev libpng-dev nlohmann-json3-dev
+  libeigen3-dev libcli11-dev zlib1g-dev libpng-dev libtiff-dev libgeotiff-dev
+  nlohmann-json3-dev
   libboost1.74-dev libprotobuf-dev protobuf-compiler libspdlog-dev
   libgdal-dev ferret-datasets
   python3-matplotlib

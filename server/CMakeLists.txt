@@ -1,10 +1,14 @@
 # spherelet::server: the Boost.Beast HTTP server (docs/design.md, "HTTP API"; docs/http.md);
 # depends on spherelet::service, spherelet::proto and nlohmann/json, with zlib for gzip, libpng for
-# map tiles and spdlog for the request log.
+# map tiles, libtiff and libgeotiff for GeoTIFF grids and spdlog for the request log.
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
+find_package(TIFF REQUIRED)
+# libgeotiff ships no CMake package on Debian 12: its header folder and library by name.
+find_path(GEOTIFF_INCLUDE_DIR geotiff/geotiff.h REQUIRED)
+find_library(GEOTIFF_LIBRARY geotiff REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -12,10 +16,10 @@ file(GLOB SPHERELET_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 add_library(spherelet_server STATIC ${SPHERELET_SERVER_SOURCES})
 add_library(spherelet::server ALIAS spherelet_server)
 target_include_directories(spherelet_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${GEOTIFF_INCLUDE_DIR})
 target_link_libraries(spherelet_server
                       PUBLIC spherelet::service spherelet::proto
-                      PRIVATE Boost::headers nlohmann_json::nlohmann_json ZLIB::ZLIB PNG::PNG
+                      PRIVATE Boost::headers nlohmann_json::nlohmann_json ZLIB::ZLIB PNG::PNG TIFF::TIFF ${GEOTIFF_LIBRARY}
                               spdlog::spdlog Threads::Threads spherelet_warnings)
 # Asio without its deprecated interfaces. (No BOOST_BEAST_USE_STD_STRING_VIEW: Beast tests only
 # whether it is defined, and every translation unit that includes Beast must agree on it.)

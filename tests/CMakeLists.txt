@@ -51,7 +51,9 @@ gtest_discover_tests(spherelet_experiment_tests DISCOVERY_TIMEOUT 60)
 file(GLOB SPHERELET_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cpp)
 add_executable(spherelet_cli_tests ${SPHERELET_CLI_TESTS})
 target_include_directories(spherelet_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli)
-target_link_libraries(spherelet_cli_tests PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
+# export_command_test.cpp reads the exported GeoTIFFs and the raster back through GDAL itself.
+target_link_libraries(spherelet_cli_tests PRIVATE spherelet::core CLI11::CLI11
+                                                  nlohmann_json::nlohmann_json GDAL::GDAL
                                                   GTest::gtest GTest::gtest_main spherelet_warnings)
 add_dependencies(spherelet_cli_tests spherelet)
 target_compile_definitions(spherelet_cli_tests PRIVATE SPHERELET_CLI="$<TARGET_FILE:spherelet>"

@@ -28,6 +28,8 @@ std::string_view endpoint_name(Endpoint e) {
       return "elevation";
     case Endpoint::kTile:
       return "tile";
+    case Endpoint::kGrid:
+      return "grid";
     case Endpoint::kHealthz:
       return "healthz";
     case Endpoint::kMetrics:

@@ -199,6 +199,7 @@ The HTTP API (docs/http.md):</p>
 <li><a href="/v1/elevation?lat=27.988&amp;lon=86.925">/v1/elevation?lat=..&amp;lon=..</a>
 (and POST {"points": [[lat, lon], ...]})</li>
 <li>/v1/profile?path=lat,lon;lat,lon&amp;samples=N</li>
+<li>/v1/grid?bbox=W,S,E,N&amp;width=W&amp;height=H&amp;format=geotiff|npy|json</li>
 <li><a href="/v1/tiles/terrarium.json">/v1/tiles/terrarium.json</a>,
 <a href="/v1/tiles/mapbox.json">/v1/tiles/mapbox.json</a>: raster-dem tiles</li>
 <li><a href="/healthz">/healthz</a>, <a href="/metrics">/metrics</a></li></ul></body></html>
@@ -261,6 +262,7 @@ Endpoint endpoint_of(std::string_view path) {
   if (path == "/v1/region") return Endpoint::kRegion;
   if (path == "/v1/elevation" || path == "/v1/profile") return Endpoint::kElevation;
   if (path.starts_with(kTilesPrefix)) return Endpoint::kTile;
+  if (path == "/v1/grid") return Endpoint::kGrid;
   if (path == "/healthz") return Endpoint::kHealthz;
   if (path == "/metrics") return Endpoint::kMetrics;
   if (path == "/v1" || path.starts_with("/v1/")) return Endpoint::kOther;
@@ -298,6 +300,8 @@ Reply route(const std::shared_ptr<SharedState>& state, const Request& req) {
     case Endpoint::kElevation:
       if (target.path == "/v1/profile") return profile(*state, req, params);
       return elevation(*state, req, params);
+    case Endpoint::kGrid:
+      return grid(*state, req, params);
     case Endpoint::kTile:
       return tiles(*state, req, params, target.path.substr(kTilesPrefix.size()));
     case Endpoint::kHealthz:

@@ -15,6 +15,10 @@ Reply elevation_batch(SharedState& state, const Request& req);
 // GET /v1/profile?path=lat,lon;lat,lon;...&samples=N[&max_error=E] (point_service.cpp).
 Reply profile(SharedState& state, const Request& req, const QueryParams& params);
 
+// GET /v1/grid?bbox=W,S,E,N&width=W&height=H[&max_error=E][&format=geotiff|npy|json]
+// (grid_service.cpp).
+Reply grid(SharedState& state, const Request& req, const QueryParams& params);
+
 // GET /v1/tiles/{encoding}.json and /v1/tiles/{encoding}/{z}/{x}/{y}.png; `rest` is the path
 // after "/v1/tiles/" (tile_service.cpp).
 Reply tiles(SharedState& state, const Request& req, const QueryParams& params,

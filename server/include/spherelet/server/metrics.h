@@ -19,12 +19,13 @@ enum class Endpoint : uint8_t {
   kRegion,
   kElevation,  // one point, many (POST), or a profile
   kTile,       // map tiles and their TileJSON
+  kGrid,
   kHealthz,
   kMetrics,
   kStatic,
   kOther,  // unknown paths, refused methods, unreadable requests
 };
-inline constexpr size_t kEndpointCount = 9;
+inline constexpr size_t kEndpointCount = 10;
 std::string_view endpoint_name(Endpoint e);
 
 class Metrics {

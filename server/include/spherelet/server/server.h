@@ -30,6 +30,7 @@ struct ServerOptions {
   size_t body_limit = 1 << 20;                       // request body; beyond: 413
   size_t max_points = 10'000;                        // POST /v1/elevation; beyond: 413
   size_t max_samples = 10'000;                       // /v1/profile's samples; beyond: 400
+  size_t max_grid_cells = 1 << 20;                   // /v1/grid's width x height; beyond: 413
   std::chrono::milliseconds idle_timeout{30'000};    // between requests on a kept-alive socket
   std::chrono::milliseconds header_timeout{10'000};  // from a request's first byte to its end
   std::chrono::milliseconds write_timeout{30'000};   // per write to a slow client
