@@ -17,6 +17,8 @@ cd web-client
 node --test tests/unit/
 SPHERELET="$bin" SPHERELET_E2E_OUT="${SPHERELET_E2E_OUT:-$PWD/../build/e2e}" \
   timeout 600 node --test tests/e2e/globe.test.mjs
+# /v1/openapi.json validated by @apidevtools/swagger-parser (tests/api/).
+SPHERELET="$bin" timeout 300 node --test tests/api/openapi.test.mjs
 # MapLibre GL JS (npm maplibre-gl) on the server's raster-dem tiles (tests/maps/).
 SPHERELET="$bin" SPHERELET_E2E_OUT="${SPHERELET_E2E_OUT:-$PWD/../build/e2e}" \
   timeout 600 node --test tests/maps/maplibre.test.mjs

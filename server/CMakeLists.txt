@@ -12,11 +12,17 @@ find_library(GEOTIFF_LIBRARY geotiff REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 
+# The OpenAPI description (openapi/openapi.json) compiled in as a string; editing it reconfigures.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/openapi/openapi.json SPHERELET_OPENAPI_JSON)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS openapi/openapi.json)
+configure_file(openapi/openapi_document.h.in generated/openapi_document.h @ONLY)
+
 file(GLOB SPHERELET_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(spherelet_server STATIC ${SPHERELET_SERVER_SOURCES})
 add_library(spherelet::server ALIAS spherelet_server)
 target_include_directories(spherelet_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${GEOTIFF_INCLUDE_DIR})
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated
+                                   ${GEOTIFF_INCLUDE_DIR})
 target_link_libraries(spherelet_server
                       PUBLIC spherelet::service spherelet::proto
                       PRIVATE Boost::headers nlohmann_json::nlohmann_json ZLIB::ZLIB PNG::PNG TIFF::TIFF ${GEOTIFF_LIBRARY}

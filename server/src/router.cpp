@@ -13,6 +13,7 @@
 #include "spherelet/server/gzip.h"
 #include "spherelet/server/patch_body.h"
 #include "spherelet/server/query.h"
+#include "spherelet/server/routes.h"
 #include "spherelet/server/wire.h"
 
 namespace spherelet::server {
@@ -25,8 +26,6 @@ constexpr std::string_view kProtobufStream =
     "application/x-protobuf; messageType=\"spherelet.v1.Patch\"; delimited=true";
 constexpr std::string_view kPreflightMaxAge = "86400";  // seconds: a day
 constexpr std::string_view kServerName = "spherelet/0.1";
-constexpr std::string_view kPatchPrefix = "/v1/patch/";  // then the triangle's name
-constexpr std::string_view kTilesPrefix = "/v1/tiles/";  // then {encoding}.json or a tile
 // FNV-1a, 64 bits: the offset basis and the prime.
 constexpr uint64_t kFnvOffset = 1469598103934665603ull;
 constexpr uint64_t kFnvPrime = 1099511628211ull;
@@ -193,7 +192,8 @@ constexpr std::string_view kHomePage = R"(<!doctype html>
 <body><h1>spherelet</h1>
 <p>This server was started without <code>--web DIR</code>, so the web client is not served.
 The HTTP API (docs/http.md):</p>
-<ul><li><a href="/v1/info">/v1/info</a></li>
+<ul><li><a href="/v1/openapi.json">/v1/openapi.json</a>: every route, described</li>
+<li><a href="/v1/info">/v1/info</a></li>
 <li>/v1/patch/{name}?max_error=E</li>
 <li>/v1/region?bbox=west,south,east,north&amp;max_error=E[&amp;have=E0][&amp;deep=1]</li>
 <li><a href="/v1/elevation?lat=27.988&amp;lon=86.925">/v1/elevation?lat=..&amp;lon=..</a>
@@ -256,61 +256,88 @@ Reply options_reply(const Request& req) {
   return reply;
 }
 
+// The metrics label of a path that no route answers with the request's method.
 Endpoint endpoint_of(std::string_view path) {
-  if (path == "/v1/info") return Endpoint::kInfo;
-  if (path.starts_with(kPatchPrefix)) return Endpoint::kPatch;
-  if (path == "/v1/region") return Endpoint::kRegion;
-  if (path == "/v1/elevation" || path == "/v1/profile") return Endpoint::kElevation;
-  if (path.starts_with(kTilesPrefix)) return Endpoint::kTile;
-  if (path == "/v1/grid") return Endpoint::kGrid;
-  if (path == "/healthz") return Endpoint::kHealthz;
-  if (path == "/metrics") return Endpoint::kMetrics;
+  const std::vector<std::string_view> methods = methods_of(path);
+  if (!methods.empty()) {
+    for (const RouteSpec& spec : routes()) {
+      if (match_path(spec, path)) return spec.endpoint;
+    }
+  }
   if (path == "/v1" || path.starts_with("/v1/")) return Endpoint::kOther;
   return Endpoint::kStatic;
 }
 
+std::string join(const std::vector<std::string_view>& methods) {
+  std::string out;
+  for (std::string_view m : methods) {
+    if (m == "GET") out += "GET, HEAD, ";
+    if (m != "GET") out += std::string(m) + ", ";
+  }
+  return out + "OPTIONS";
+}
+
+Reply method_not_allowed(const Request& req, std::string_view path) {
+  const std::vector<std::string_view> methods = methods_of(path);
+  const std::string allow = join(methods.empty() ? std::vector<std::string_view>{"GET"} : methods);
+  Reply reply = error_reply(405, "method_not_allowed", "only " + allow + " are allowed here",
+                            req.version(), endpoint_of(path));
+  reply.response.keep_alive(req.keep_alive());
+  reply.response.set(http::field::allow, allow);
+  return reply;
+}
+
+Reply dispatch(const std::shared_ptr<SharedState>& state, const Request& req, const RouteMatch& m,
+               const QueryParams& params) {
+  SharedState& s = *state;
+  switch (m.spec->route) {
+    case Route::kInfo:
+      return info(s, req, params);
+    case Route::kPatch:
+      return patch(s, req, params, m.param("name"));
+    case Route::kRegion:
+      return region(state, req, params);
+    case Route::kElevation:
+      return elevation(s, req, params);
+    case Route::kElevationBatch:
+      params.allow_only({});
+      return elevation_batch(s, req);
+    case Route::kProfile:
+      return profile(s, req, params);
+    case Route::kGrid:
+      return grid(s, req, params);
+    case Route::kTileJson:
+      return tilejson(s, req, params, m.param("encoding"));
+    case Route::kTile:
+      return tile(s, req, params, m.param("encoding"), {m.param("z"), m.param("x"), m.param("y")});
+    case Route::kOpenApi:
+      return openapi(s, req, params);
+    case Route::kHealthz:
+      return healthz(s, req, params);
+    case Route::kMetrics:
+      return metrics(s, req, params);
+    case Route::kRoot:
+      return static_file(s, req, "/");
+  }
+  throw ApiError(404, "not_found", "no such endpoint (see /v1/openapi.json)");
+}
+
+// The routes table (routes.h) first; then the web folder for paths outside the API.
 Reply route(const std::shared_ptr<SharedState>& state, const Request& req) {
   const Target target = split_target(sv(req.target()));
-  const Endpoint endpoint = endpoint_of(target.path);
   if (req.method() == http::verb::options) return options_reply(req);
-  if (req.method() == http::verb::post && target.path == "/v1/elevation") {
-    QueryParams::parse(target.query).allow_only({});
-    return elevation_batch(*state, req);
+  const std::string_view method = sv(req.method_string());
+  if (const auto m = match_route(method, target.path)) {
+    return dispatch(state, req, *m, QueryParams::parse(target.query));
   }
-  if (req.method() != http::verb::get && req.method() != http::verb::head) {
-    const bool post = target.path == "/v1/elevation";
-    Reply reply = error_reply(405, "method_not_allowed",
-                              post ? "only GET, HEAD, POST and OPTIONS are allowed"
-                                   : "only GET, HEAD and OPTIONS are allowed",
-                              req.version(), endpoint);
-    reply.response.keep_alive(req.keep_alive());
-    reply.response.set(http::field::allow,
-                       post ? "GET, HEAD, POST, OPTIONS" : "GET, HEAD, OPTIONS");
-    return reply;
+  const bool api = target.path == "/v1" || target.path.starts_with("/v1/") ||
+                   target.path == "/healthz" || target.path == "/metrics";
+  if (!methods_of(target.path).empty() ||
+      (req.method() != http::verb::get && req.method() != http::verb::head)) {
+    return method_not_allowed(req, target.path);
   }
-  if (endpoint == Endpoint::kStatic) return static_file(*state, req, target.path);
-  const QueryParams params = QueryParams::parse(target.query);
-  switch (endpoint) {
-    case Endpoint::kInfo:
-      return info(*state, req, params);
-    case Endpoint::kPatch:
-      return patch(*state, req, params, target.path.substr(kPatchPrefix.size()));
-    case Endpoint::kRegion:
-      return region(state, req, params);
-    case Endpoint::kElevation:
-      if (target.path == "/v1/profile") return profile(*state, req, params);
-      return elevation(*state, req, params);
-    case Endpoint::kGrid:
-      return grid(*state, req, params);
-    case Endpoint::kTile:
-      return tiles(*state, req, params, target.path.substr(kTilesPrefix.size()));
-    case Endpoint::kHealthz:
-      return healthz(*state, req, params);
-    case Endpoint::kMetrics:
-      return metrics(*state, req, params);
-    default:
-      throw ApiError(404, "not_found", "no such endpoint (see docs/http.md)");
-  }
+  if (api) throw ApiError(404, "not_found", "no such endpoint (see /v1/openapi.json)");
+  return static_file(*state, req, target.path);
 }
 
 }  // namespace

@@ -19,9 +19,17 @@ Reply profile(SharedState& state, const Request& req, const QueryParams& params)
 // (grid_service.cpp).
 Reply grid(SharedState& state, const Request& req, const QueryParams& params);
 
-// GET /v1/tiles/{encoding}.json and /v1/tiles/{encoding}/{z}/{x}/{y}.png; `rest` is the path
-// after "/v1/tiles/" (tile_service.cpp).
-Reply tiles(SharedState& state, const Request& req, const QueryParams& params,
-            std::string_view rest);
+// GET /v1/tiles/{encoding}.json (tile_service.cpp).
+Reply tilejson(SharedState& state, const Request& req, const QueryParams& params,
+               std::string_view encoding);
+// GET /v1/tiles/{encoding}/{z}/{x}/{y}.png, the path's pieces as sent (tile_service.cpp).
+struct TileText {
+  std::string_view z, x, y;
+};
+Reply tile(SharedState& state, const Request& req, const QueryParams& params,
+           std::string_view encoding, const TileText& zxy);
+
+// GET /v1/openapi.json: the API's OpenAPI 3.1 description (openapi_service.cpp).
+Reply openapi(SharedState& state, const Request& req, const QueryParams& params);
 
 }  // namespace spherelet::server

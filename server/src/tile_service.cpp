@@ -50,9 +50,12 @@ std::string base_url(const Request& req) {
   return std::string(https ? "https://" : "http://") + std::string(host);
 }
 
+}  // namespace
+
 Reply tilejson(SharedState& state, const Request& req, const QueryParams& params,
-               TerrainEncoding encoding) {
+               std::string_view encoding_text) {
   params.allow_only({});
+  const TerrainEncoding encoding = encoding_of(encoding_text);
   const std::string tag = etag(state, std::string(encoding_name(encoding)) + ".tilejson");
   if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, "no-cache");
   const ForestService& service = *state.service;
@@ -85,6 +88,8 @@ Reply tilejson(SharedState& state, const Request& req, const QueryParams& params
   return reply;
 }
 
+namespace {
+
 // Metres to the millimetre, rounded up, so that the stated bound is never below the one met.
 std::string bound_text(double bound) {
   char text[32];
@@ -102,27 +107,23 @@ uint32_t tile_number(std::string_view text, std::string_view what) {
   return n;
 }
 
-// "z/x/y.png" -> the address, checked against the forest's zoom range.
-TileAddress parse_tile(const ForestService& service, std::string_view zxy) {
-  if (!zxy.ends_with(".png")) throw bad_request("bad_tile", "expected {z}/{x}/{y}.png");
-  zxy.remove_suffix(4);
-  const size_t a = zxy.find('/'), b = zxy.find('/', a == std::string_view::npos ? a : a + 1);
-  if (a == std::string_view::npos || b == std::string_view::npos) {
-    throw bad_request("bad_tile", "expected {z}/{x}/{y}.png");
-  }
-  const uint32_t z = tile_number(zxy.substr(0, a), "z");
-  const TileAddress t{z > 64 ? 64 : static_cast<int>(z),
-                      tile_number(zxy.substr(a + 1, b - a - 1), "x"),
-                      tile_number(zxy.substr(b + 1), "y")};
+// The address from the path's three numbers, checked against the forest's zoom range.
+TileAddress parse_tile(const ForestService& service, const TileText& text) {
+  const uint32_t z = tile_number(text.z, "z");
+  const TileAddress t{z > 64 ? 64 : static_cast<int>(z), tile_number(text.x, "x"),
+                      tile_number(text.y, "y")};
   if (const auto why = check_tile(t, tile_max_zoom(service, kTilePixels))) {
     throw ApiError(404, "no_tile", *why);
   }
   return t;
 }
 
+}  // namespace
+
 Reply tile(SharedState& state, const Request& req, const QueryParams& params,
-           TerrainEncoding encoding, std::string_view zxy) {
+           std::string_view encoding_text, const TileText& zxy) {
   params.allow_only({"v"});
+  const TerrainEncoding encoding = encoding_of(encoding_text);
   const TileAddress t = parse_tile(*state.service, zxy);
   const std::string_view life = cache_life(state, params);
   const std::string name = std::string(encoding_name(encoding)) + "/" + std::to_string(t.z) + "/" +
@@ -143,19 +144,6 @@ Reply tile(SharedState& state, const Request& req, const QueryParams& params,
     r.response.body() = std::move(png.bytes);
   };
   return reply;
-}
-
-}  // namespace
-
-Reply tiles(SharedState& state, const Request& req, const QueryParams& params,
-            std::string_view rest) {
-  if (rest.ends_with(".json") && rest.find('/') == std::string_view::npos) {
-    rest.remove_suffix(5);
-    return tilejson(state, req, params, encoding_of(rest));
-  }
-  const size_t slash = rest.find('/');
-  if (slash == std::string_view::npos) throw ApiError(404, "not_found", "no such tile resource");
-  return tile(state, req, params, encoding_of(rest.substr(0, slash)), rest.substr(slash + 1));
 }
 
 }  // namespace spherelet::server

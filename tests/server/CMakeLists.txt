@@ -13,4 +13,6 @@ target_link_libraries(spherelet_server_tests PRIVATE spherelet::server spherelet
                                                      Boost::headers nlohmann_json::nlohmann_json PNG::PNG GDAL::GDAL
                                                      GTest::gtest GTest::gtest_main
                                                      spherelet_warnings)
+# server_openapi_test.cpp compares /v1/openapi.json with the file in the source tree.
+target_compile_definitions(spherelet_server_tests PRIVATE SPHERELET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(spherelet_server_tests DISCOVERY_TIMEOUT 60)

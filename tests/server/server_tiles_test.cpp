@@ -148,9 +148,11 @@ TEST(ServerTiles, BadTileRequestsNameTheProblem) {
   expect_json_error(c.get("/v1/tiles/terrarium/2/0/4.png"), 404, "no_tile");
   expect_json_error(c.get("/v1/tiles/terrarium/99999999999/0/0.png"), 400, "bad_tile");
   expect_json_error(c.get("/v1/tiles/terrarium/1/-1/0.png"), 400, "bad_tile");
-  expect_json_error(c.get("/v1/tiles/terrarium/1/0/0.jpg"), 400, "bad_tile");
-  expect_json_error(c.get("/v1/tiles/terrarium/1/0.png"), 400, "bad_tile");
-  expect_json_error(c.get("/v1/tiles/terrarium/1/0/0/0.png"), 400, "bad_tile");
+  // Paths of another shape are no route (routes.h): 404, naming the description.
+  expect_json_error(c.get("/v1/tiles/terrarium/1/0/0.jpg"), 404, "not_found");
+  expect_json_error(c.get("/v1/tiles/terrarium/1/0.png"), 404, "not_found");
+  expect_json_error(c.get("/v1/tiles/terrarium/1/0/0/0.png"), 404, "not_found");
+  expect_json_error(c.get("/v1/tiles/terrarium/1/0/.png"), 404, "not_found");
   expect_json_error(c.get("/v1/tiles/webp/1/0/0.png"), 404, "unknown_encoding");
   expect_json_error(c.get("/v1/tiles/lerc.json"), 404, "unknown_encoding");
   expect_json_error(c.get("/v1/tiles/terrarium/1/0/0.png?x=1"), 400, "unknown_parameter");
