@@ -202,6 +202,7 @@ The HTTP API (docs/http.md):</p>
 <li>/v1/grid?bbox=W,S,E,N&amp;width=W&amp;height=H&amp;format=geotiff|npy|json</li>
 <li><a href="/v1/tiles/terrarium.json">/v1/tiles/terrarium.json</a>,
 <a href="/v1/tiles/mapbox.json">/v1/tiles/mapbox.json</a>: raster-dem tiles</li>
+<li><a href="/v1/quantized-mesh/layer.json">/v1/quantized-mesh/layer.json</a>: Cesium terrain</li>
 <li><a href="/healthz">/healthz</a>, <a href="/metrics">/metrics</a></li></ul></body></html>
 )";
 
@@ -310,6 +311,10 @@ Reply dispatch(const std::shared_ptr<SharedState>& state, const Request& req, co
       return tilejson(s, req, params, m.param("encoding"));
     case Route::kTile:
       return tile(s, req, params, m.param("encoding"), {m.param("z"), m.param("x"), m.param("y")});
+    case Route::kMeshLayer:
+      return quantized_mesh_layer(s, req, params);
+    case Route::kMeshTile:
+      return quantized_mesh_tile(s, req, params, {m.param("z"), m.param("x"), m.param("y")});
     case Route::kOpenApi:
       return openapi(s, req, params);
     case Route::kHealthz:

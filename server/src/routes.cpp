@@ -5,7 +5,7 @@
 namespace spherelet::server {
 namespace {
 
-constexpr std::array<RouteSpec, 13> kRoutes = {{
+constexpr std::array<RouteSpec, 15> kRoutes = {{
     {Route::kInfo, "GET", "/v1/info", Endpoint::kInfo},
     {Route::kPatch, "GET", "/v1/patch/{name}", Endpoint::kPatch},
     {Route::kRegion, "GET", "/v1/region", Endpoint::kRegion},
@@ -15,6 +15,8 @@ constexpr std::array<RouteSpec, 13> kRoutes = {{
     {Route::kGrid, "GET", "/v1/grid", Endpoint::kGrid},
     {Route::kTileJson, "GET", "/v1/tiles/{encoding}.json", Endpoint::kTile},
     {Route::kTile, "GET", "/v1/tiles/{encoding}/{z}/{x}/{y}.png", Endpoint::kTile},
+    {Route::kMeshLayer, "GET", "/v1/quantized-mesh/layer.json", Endpoint::kTile},
+    {Route::kMeshTile, "GET", "/v1/quantized-mesh/{z}/{x}/{y}.terrain", Endpoint::kTile},
     {Route::kOpenApi, "GET", "/v1/openapi.json", Endpoint::kOther},
     {Route::kHealthz, "GET", "/healthz", Endpoint::kHealthz},
     {Route::kMetrics, "GET", "/metrics", Endpoint::kMetrics},

@@ -29,6 +29,12 @@ struct TileText {
 Reply tile(SharedState& state, const Request& req, const QueryParams& params,
            std::string_view encoding, const TileText& zxy);
 
+// GET /v1/quantized-mesh/layer.json and /v1/quantized-mesh/{z}/{x}/{y}.terrain
+// (quantized_mesh_service.cpp).
+Reply quantized_mesh_layer(SharedState& state, const Request& req, const QueryParams& params);
+Reply quantized_mesh_tile(SharedState& state, const Request& req, const QueryParams& params,
+                          const TileText& zxy);
+
 // GET /v1/openapi.json: the API's OpenAPI 3.1 description (openapi_service.cpp).
 Reply openapi(SharedState& state, const Request& req, const QueryParams& params);
 

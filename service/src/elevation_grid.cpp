@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "spherelet/core/point_location.h"
 
@@ -32,12 +33,55 @@ double tile_max_error(const TileAddress& t, int pixels) {
   return pixel_ground_size(t.z, pixels, tile_point(t, 0.5, 0.5).lat) / 2;
 }
 
-int tile_max_zoom(const ForestService& service, int pixels) {
+namespace {
+
+// The ground length of an edge of the forest's finest triangles (the roots' halved per level).
+double finest_edge(const ForestService& service) {
   const ForestHeader& h = service.header();
   const auto c = *triangle_vertices(base_shape(h.shape), TriangleId::root(0));
   const double root_edge = std::atan2(norm(cross(c[0], c[1])), dot(c[0], c[1])) * kEarthRadius;
-  const int finest = h.has_deep_levels() ? h.deep_level : h.level;
-  return zoom_for_ground_size(std::ldexp(root_edge, -finest), pixels);
+  return std::ldexp(root_edge, -(h.has_deep_levels() ? h.deep_level : h.level));
+}
+
+constexpr int kMaxGeographicZoom = 24;
+
+}  // namespace
+
+int tile_max_zoom(const ForestService& service, int pixels) {
+  return zoom_for_ground_size(finest_edge(service), pixels);
+}
+
+std::optional<std::string> check_geographic_tile(const TileAddress& t, int max_zoom) {
+  if (t.z < 0 || t.z > max_zoom) {
+    return "zoom " + std::to_string(t.z) + " outside 0.." + std::to_string(max_zoom);
+  }
+  const uint64_t rows = uint64_t{1} << t.z;
+  if (t.x >= 2 * rows || t.y >= rows) {
+    return "tile " + std::to_string(t.x) + "/" + std::to_string(t.y) + " outside 0.." +
+           std::to_string(2 * rows - 1) + "/0.." + std::to_string(rows - 1) + " at zoom " +
+           std::to_string(t.z);
+  }
+  return std::nullopt;
+}
+
+LatLonBox geographic_tile_box(const TileAddress& t) {
+  assert(!check_geographic_tile(t, 30));
+  const double d = std::ldexp(180.0, -t.z);  // exact: a power of two of 180
+  const double west = -180 + t.x * d, south = -90 + t.y * d;
+  return {west, south, west + d, south + d};
+}
+
+int geographic_max_zoom(const ForestService& service, int posts) {
+  const double edge = finest_edge(service);
+  const double degree = kEarthRadius * std::numbers::pi / 180;
+  int z = 0;
+  while (z < kMaxGeographicZoom && std::ldexp(180.0, -z) / (posts - 1) * degree > edge) ++z;
+  return z;
+}
+
+double geographic_tile_error(int z, int posts) {
+  constexpr double kWgs84Equator = 6378137.0;
+  return std::ldexp(kWgs84Equator * 2 * std::numbers::pi * 0.25 / (posts * 2), -z);
 }
 
 ElevationGrid tile_grid(const ForestService& service, const TileAddress& t, int pixels,
@@ -73,6 +117,25 @@ ElevationGrid box_grid(const ForestService& service, const LatLonBox& box, int w
     }
   }
   return evaluate(service, width, height, points, max_error);
+}
+
+ElevationGrid vertex_grid(const ForestService& service, const LatLonBox& box, int columns, int rows,
+                          double max_error) {
+  assert(!check_box(box) && columns >= 2 && rows >= 2 && max_error >= 0);
+  const double width = box_width_degrees(box);
+  std::vector<LatLon> points;
+  points.reserve(static_cast<size_t>(columns) * rows);
+  for (int r = 0; r < rows; ++r) {
+    // The edges exactly: the last row and column are the box's own south and east.
+    const double lat =
+        r + 1 == rows ? box.south : box.north - r * (box.north - box.south) / (rows - 1);
+    for (int c = 0; c < columns; ++c) {
+      double lon = c + 1 == columns ? box.west + width : box.west + c * width / (columns - 1);
+      if (lon > 180) lon -= 360;
+      points.push_back({lat, lon});
+    }
+  }
+  return evaluate(service, columns, rows, points, max_error);
 }
 
 }  // namespace spherelet

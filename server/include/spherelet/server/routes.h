@@ -27,6 +27,8 @@ enum class Route : uint8_t {
   kGrid,
   kTileJson,
   kTile,
+  kMeshLayer,
+  kMeshTile,
   kOpenApi,
   kHealthz,
   kMetrics,

@@ -6,6 +6,8 @@
 // grid's stated bound is the region rule's own.
 
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "spherelet/core/region.h"
@@ -42,6 +44,26 @@ ElevationGrid tile_grid(const ForestService& service, const TileAddress& t, int 
 // REQUIRES: check_box(box) is nullopt; width, height > 0; max_error >= 0.
 ElevationGrid box_grid(const ForestService& service, const LatLonBox& box, int width, int height,
                        double max_error);
+
+// `box` as columns x rows vertices evenly spaced from its west to its east edge and from its north
+// to its south edge, both included (the posts of a heightmap or a mesh, so that two boxes that
+// share an edge share its vertices exactly), at max_error. REQUIRES: check_box(box) is nullopt;
+// columns, rows >= 2; max_error >= 0.
+ElevationGrid vertex_grid(const ForestService& service, const LatLonBox& box, int columns, int rows,
+                          double max_error);
+
+// Cesium's geographic tiling scheme (quantized-mesh): two tiles at zoom 0, each zoom halving
+// them, x eastwards from 180 W, y northwards from the south pole (TMS).
+// Why (z, x, y) is no tile of it up to max_zoom, or nullopt.
+std::optional<std::string> check_geographic_tile(const TileAddress& t, int max_zoom);
+// Its box. REQUIRES: check_geographic_tile(t, 30) is nullopt.
+LatLonBox geographic_tile_box(const TileAddress& t);
+// The first zoom whose tiles of `posts` x `posts` vertices space them no wider than the forest's
+// finest triangles' edges (at the equator).
+int geographic_max_zoom(const ForestService& service, int posts);
+// The geometric error Cesium assumes of a heightmap tile of `posts` posts at zoom z
+// (getEstimatedLevelZeroGeometricErrorForAHeightmap, WGS 84, two tiles at zoom 0, halved per zoom).
+double geographic_tile_error(int z, int posts);
 
 // The longitude step of box_grid's cells: (east - west) / width, going east across the
 // antimeridian when west > east.

@@ -1,0 +1,119 @@
+// Cesium quantized-mesh-1.0 terrain (docs/http.md, "Quantized mesh"): layer.json and tiles of
+// 65 x 65 posts in the geographic scheme, each at the geometric error Cesium assumes of its zoom,
+// synthesised on the CPU pool; the bound against the source in X-Spherelet-Bound.
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "reply.h"
+#include "services.h"
+#include "spherelet/server/api_error.h"
+#include "spherelet/server/gzip.h"
+#include "spherelet/server/quantized_mesh.h"
+#include "spherelet/service/dataset.h"
+#include "spherelet/service/elevation_grid.h"
+
+namespace spherelet::server {
+namespace {
+
+constexpr int kPosts = 65;
+constexpr std::string_view kMeshType = "application/vnd.quantized-mesh";
+
+uint32_t mesh_number(std::string_view text, std::string_view what) {
+  uint32_t n = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size()) {
+    throw bad_request("bad_tile", std::string(what) + ": not a whole number: \"" +
+                                      std::string(text.substr(0, 32)) + "\"");
+  }
+  return n;
+}
+
+}  // namespace
+
+Reply quantized_mesh_layer(SharedState& state, const Request& req, const QueryParams& params) {
+  params.allow_only({});
+  const std::string tag = etag(state, "layer.json");
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, "no-cache");
+  const int max_zoom = geographic_max_zoom(*state.service, kPosts);
+  nlohmann::json available = nlohmann::json::array();
+  for (int z = 0; z <= max_zoom; ++z) {
+    available.push_back({{{"startX", 0},
+                          {"startY", 0},
+                          {"endX", (uint64_t{2} << z) - 1},
+                          {"endY", (uint64_t{1} << z) - 1}}});
+  }
+  const Dataset dataset = describe_dataset(state.service->header().source);
+  const nlohmann::json body = {{"tilejson", "2.1.0"},
+                               {"name", "spherelet " + dataset.name},
+                               {"attribution", dataset.attribution},
+                               {"format", "quantized-mesh-1.0"},
+                               {"version", "1.0.0"},
+                               {"scheme", "tms"},
+                               {"projection", "EPSG:4326"},
+                               {"bounds", {-180, -90, 180, 90}},
+                               {"minzoom", 0},
+                               {"maxzoom", max_zoom},
+                               {"tiles", {"{z}/{x}/{y}.terrain?v=" + state.digest}},
+                               {"extensions", {"octvertexnormals"}},
+                               {"available", available}};
+  Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);
+  set_body(reply, kJson, body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  reply.response.set(http::field::etag, tag);
+  reply.response.set(http::field::cache_control, "no-cache");
+  maybe_gzip(reply, req);
+  return reply;
+}
+
+Reply quantized_mesh_tile(SharedState& state, const Request& req, const QueryParams& params,
+                          const TileText& zxy) {
+  params.allow_only({"v"});
+  const uint32_t z = mesh_number(zxy.z, "z");
+  const TileAddress t{z > 64 ? 64 : static_cast<int>(z), mesh_number(zxy.x, "x"),
+                      mesh_number(zxy.y, "y")};
+  if (const auto why = check_geographic_tile(t, geographic_max_zoom(*state.service, kPosts))) {
+    throw ApiError(404, "no_tile", *why);
+  }
+  std::string_view life = "no-cache";
+  if (const std::string* v = params.find("v")) {
+    if (*v != state.digest) {
+      throw ApiError(404, "unknown_version",
+                     "this server holds version " + state.digest + " of the forest, not " + *v);
+    }
+    life = kImmutable;
+  }
+  // Cesium asks for the normals in Accept when layer.json offers them.
+  const bool normals =
+      header(req, http::field::accept).find("octvertexnormals") != std::string_view::npos;
+  const bool gzip = accepts_gzip(header(req, http::field::accept_encoding));
+  const std::string tag =
+      etag(state, "qm/" + std::to_string(t.z) + "/" + std::to_string(t.x) + "/" +
+                      std::to_string(t.y) + (normals ? "n" : "") + (gzip ? ".gz" : ""));
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, life);
+  Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);
+  reply.response.set(
+      http::field::content_type,
+      normals ? "application/vnd.quantized-mesh;extensions=octvertexnormals" : bsv(kMeshType));
+  reply.response.set(http::field::etag, tag);
+  reply.response.set(http::field::cache_control, bsv(life));
+  reply.response.set(http::field::vary, "Accept, Accept-Encoding");
+  reply.finish = [service = state.service, t, normals, gzip](Reply& r) {
+    const LatLonBox box = geographic_tile_box(t);
+    const ElevationGrid g =
+        vertex_grid(*service, box, kPosts, kPosts, geographic_tile_error(t.z, kPosts));
+    r.response.body() = encode_quantized_mesh(g, box, normals);
+    char bound[32];
+    std::snprintf(bound, sizeof bound, "%.3f", std::ceil(g.bound * 1000) / 1000);
+    r.response.set("X-Spherelet-Bound", bound);
+    if (gzip) {
+      r.response.set(http::field::content_encoding, "gzip");
+      r.response.body() = gzip_compress(r.response.body());
+    }
+  };
+  return reply;
+}
+
+}  // namespace spherelet::server

@@ -1,0 +1,219 @@
+// Cesium quantized-mesh-1.0 tiles from the real server on loopback (docs/http.md, "Quantized
+// mesh"), parsed here by a decoder written from the format's specification (not the server's
+// code): every vertex within the tile's bound of the raster read through GDAL, the triangles and
+// edge lists well formed, neighbours sharing their edge posts, the normals outward.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <vector>
+
+#include "gdal_grid.h"
+#include "server_fixture.h"
+
+namespace spherelet::server::testing {
+namespace {
+
+using nlohmann::json;
+
+RunningServer& deep_server() {
+  static RunningServer s(test_options(), deep_test_service());
+  return s;
+}
+
+const testing_gdal::Grid& source() {
+  static const testing_gdal::Grid g = testing_gdal::read_with_gdal(kEtopo60);
+  return g;
+}
+
+struct Mesh {
+  double min_height = 0, max_height = 0, bound = 0;
+  std::vector<int> u, v;
+  std::vector<double> height;
+  std::vector<uint32_t> triangles;
+  std::vector<uint32_t> edges[4];  // west, south, east, north
+  std::vector<std::array<double, 3>> normals;
+};
+
+// The specification's decoding: little-endian fields, zigzag deltas, high-water-mark indices.
+Mesh parse(const std::string& b) {
+  size_t at = 0;
+  auto get = [&]<typename T>(T) {
+    T v;
+    EXPECT_LE(at + sizeof(T), b.size());
+    std::memcpy(&v, b.data() + at, sizeof(T));
+    at += sizeof(T);
+    return v;
+  };
+  Mesh m;
+  at = 24;  // the centre
+  m.min_height = get(float{});
+  m.max_height = get(float{});
+  at += 32 + 24;  // bounding sphere, horizon occlusion point
+  const uint32_t n = get(uint32_t{});
+  auto decode = [&](std::vector<int>& out) {
+    int value = 0;
+    for (uint32_t k = 0; k < n; ++k) {
+      const uint16_t z = get(uint16_t{});
+      value += (z >> 1) ^ -(z & 1);
+      out.push_back(value);
+    }
+  };
+  std::vector<int> h;
+  decode(m.u);
+  decode(m.v);
+  decode(h);
+  for (int q : h) m.height.push_back(m.min_height + q / 32767.0 * (m.max_height - m.min_height));
+  const bool wide = n > 65536;
+  while (at % (wide ? 4 : 2) != 0) ++at;
+  auto index = [&]() -> uint32_t { return wide ? get(uint32_t{}) : get(uint16_t{}); };
+  const uint32_t triangles = get(uint32_t{});
+  uint32_t highest = 0;
+  for (uint32_t k = 0; k < 3 * triangles; ++k) {
+    const uint32_t code = index();
+    m.triangles.push_back(highest - code);
+    if (code == 0) ++highest;
+  }
+  for (auto& e : m.edges) {
+    const uint32_t count = get(uint32_t{});
+    for (uint32_t k = 0; k < count; ++k) e.push_back(index());
+  }
+  while (at < b.size()) {
+    const uint8_t id = get(uint8_t{});
+    const uint32_t length = get(uint32_t{});
+    if (id == 1) {
+      for (uint32_t k = 0; k < n; ++k) {
+        double x = get(uint8_t{}) / 255.0 * 2 - 1, y = get(uint8_t{}) / 255.0 * 2 - 1;
+        const double z = 1 - std::abs(x) - std::abs(y);
+        if (z < 0) {
+          const double ox = x;
+          x = (1 - std::abs(y)) * (ox >= 0 ? 1 : -1);
+          y = (1 - std::abs(ox)) * (y >= 0 ? 1 : -1);
+        }
+        const double l = std::sqrt(x * x + y * y + z * z);
+        m.normals.push_back({x / l, y / l, z / l});
+      }
+    } else {
+      at += length;
+    }
+  }
+  EXPECT_EQ(at, b.size());
+  return m;
+}
+
+Mesh fetch(Client& c, int z, int x, int y, bool normals = false) {
+  std::map<std::string, std::string> h;
+  if (normals) h["Accept"] = "application/vnd.quantized-mesh;extensions=octvertexnormals";
+  const Reply r = c.get("/v1/quantized-mesh/" + std::to_string(z) + "/" + std::to_string(x) + "/" +
+                            std::to_string(y) + ".terrain",
+                        h);
+  EXPECT_EQ(r.status, 200) << r.body;
+  EXPECT_TRUE(r.header("content-type").starts_with("application/vnd.quantized-mesh"));
+  Mesh m = parse(r.body);
+  m.bound = std::stod(r.header("x-spherelet-bound"));
+  return m;
+}
+
+LatLon where(int z, int x, int y, int u, int v) {
+  const double d = 180.0 / (1 << z);
+  return {-90 + (y + v / 32767.0) * d, -180 + (x + u / 32767.0) * d};
+}
+
+TEST(ServerMesh, EveryVertexIsWithinTheTilesBoundOfTheSource) {
+  Client c(deep_server().port());
+  for (const auto& [z, x, y] : {std::array{0, 1, 0}, std::array{2, 5, 2}, std::array{4, 24, 11},
+                                std::array{6, 97, 45}, std::array{3, 0, 7}}) {
+    const Mesh m = fetch(c, z, x, y);
+    ASSERT_EQ(m.u.size(), 65u * 65u);
+    // Heights are quantized to 1/32767 of the tile's range: that step is added to the bound.
+    const double step = (m.max_height - m.min_height) / 32767;
+    int checked = 0;
+    for (size_t i = 0; i < m.u.size(); ++i) {
+      const auto s = source().bilinear(where(z, x, y, m.u[i], m.v[i]));
+      if (!s) continue;
+      ++checked;
+      EXPECT_LE(std::abs(m.height[i] - *s), m.bound + step)
+          << z << "/" << x << "/" << y << " " << i;
+    }
+    EXPECT_GT(checked, 60 * 65);
+    EXPECT_LE(m.bound,
+              std::max(77067.34 / (1 << z), deep_test_service()->header().tolerance) + 1e-3);
+    // Triangles: 2 per cell, every index a vertex, counter-clockwise in (u, v).
+    ASSERT_EQ(m.triangles.size(), 3u * 2 * 64 * 64);
+    for (size_t t = 0; t < m.triangles.size(); t += 3) {
+      const uint32_t a = m.triangles[t], b = m.triangles[t + 1], d = m.triangles[t + 2];
+      ASSERT_LT(std::max({a, b, d}), m.u.size());
+      const double area =
+          double(m.u[b] - m.u[a]) * (m.v[d] - m.v[a]) - double(m.u[d] - m.u[a]) * (m.v[b] - m.v[a]);
+      EXPECT_GT(area, 0) << t;
+    }
+    // The edge lists: 65 vertices each, on their edge.
+    for (int e = 0; e < 4; ++e) {
+      ASSERT_EQ(m.edges[e].size(), 65u);
+      for (uint32_t k : m.edges[e]) {
+        const int want = e == 0   ? m.u[k]
+                         : e == 1 ? m.v[k]
+                         : e == 2 ? 32767 - m.u[k]
+                                  : 32767 - m.v[k];
+        EXPECT_EQ(want, 0) << "edge " << e;
+      }
+    }
+  }
+}
+
+// Side by side at one zoom: the east edge of one tile is the west edge of the next, post for post
+// (same points, same error), up to each tile's height quantization.
+TEST(ServerMesh, NeighboursShareTheirEdgePosts) {
+  Client c(deep_server().port());
+  const Mesh a = fetch(c, 4, 24, 11), b = fetch(c, 4, 25, 11);
+  auto by_v = [](const Mesh& m, const std::vector<uint32_t>& edge) {
+    std::map<int, double> h;
+    for (uint32_t k : edge) h[m.v[k]] = m.height[k];
+    return h;
+  };
+  const auto east = by_v(a, a.edges[2]), west = by_v(b, b.edges[0]);
+  ASSERT_EQ(east.size(), 65u);
+  const double steps = (a.max_height - a.min_height + b.max_height - b.min_height) / 32767;
+  for (const auto& [v, h] : east) EXPECT_NEAR(h, west.at(v), steps) << v;
+}
+
+TEST(ServerMesh, NormalsAreUnitAndOutward) {
+  Client c(deep_server().port());
+  const Mesh m = fetch(c, 4, 24, 11, true);
+  ASSERT_EQ(m.normals.size(), m.u.size());
+  for (size_t i = 0; i < m.u.size(); ++i) {
+    const LatLon p = where(4, 24, 11, m.u[i], m.v[i]);
+    const double lat = p.lat * std::numbers::pi / 180, lon = p.lon * std::numbers::pi / 180;
+    const std::array<double, 3> up{std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon),
+                                   std::sin(lat)};
+    const auto& n = m.normals[i];
+    EXPECT_GT(n[0] * up[0] + n[1] * up[1] + n[2] * up[2], 0.5) << i;  // relief tilts, never flips
+  }
+}
+
+TEST(ServerMesh, LayerJsonNamesTheTilesAndWhatIsAvailable) {
+  Client c(deep_server().port());
+  const Reply r = c.get("/v1/quantized-mesh/layer.json");
+  ASSERT_EQ(r.status, 200);
+  const json j = json::parse(r.body);
+  EXPECT_EQ(j["format"], "quantized-mesh-1.0");
+  EXPECT_EQ(j["scheme"], "tms");
+  EXPECT_EQ(j["tiles"][0], "{z}/{x}/{y}.terrain?v=" + deep_test_service()->digest());
+  const int max_zoom = j["maxzoom"];
+  ASSERT_EQ(j["available"].size(), static_cast<size_t>(max_zoom + 1));
+  EXPECT_EQ(j["available"][0][0]["endX"], 1);
+  EXPECT_EQ(j["available"][2][0]["endX"], 7);
+  EXPECT_EQ(j["available"][2][0]["endY"], 3);
+  expect_json_error(c.get("/v1/quantized-mesh/" + std::to_string(max_zoom + 1) + "/0/0.terrain"),
+                    404, "no_tile");
+  expect_json_error(c.get("/v1/quantized-mesh/0/2/0.terrain"), 404, "no_tile");
+  expect_json_error(c.get("/v1/quantized-mesh/0/0/1.terrain"), 404, "no_tile");
+  expect_json_error(c.get("/v1/quantized-mesh/0/a/0.terrain"), 400, "bad_tile");
+  expect_json_error(c.get("/v1/quantized-mesh/0/0/0.terrain?v=x"), 404, "unknown_version");
+}
+
+}  // namespace
+}  // namespace spherelet::server::testing
