@@ -43,9 +43,7 @@ Reply grid(SharedState& state, const Request& req, const QueryParams& params) {
     const ElevationGrid g =
         box_grid(*service, box, static_cast<int>(width), static_cast<int>(height), e);
     r.response.body() = encode_grid(g, box, e, service->header().units, format);
-    char bound[32];
-    std::snprintf(bound, sizeof bound, "%.3f", std::ceil(g.bound * 1000) / 1000);
-    r.response.set("X-Spherelet-Bound", bound);
+    r.response.set("X-Spherelet-Bound", bound_text(g.bound));
     if (gzip && r.response.body().size() >= kGzipMin) {
       r.response.set(http::field::content_encoding, "gzip");
       r.response.body() = gzip_compress(r.response.body());

@@ -22,16 +22,6 @@ namespace {
 constexpr int kPosts = 65;
 constexpr std::string_view kMeshType = "application/vnd.quantized-mesh";
 
-uint32_t mesh_number(std::string_view text, std::string_view what) {
-  uint32_t n = 0;
-  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
-  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size()) {
-    throw bad_request("bad_tile", std::string(what) + ": not a whole number: \"" +
-                                      std::string(text.substr(0, 32)) + "\"");
-  }
-  return n;
-}
-
 }  // namespace
 
 Reply quantized_mesh_layer(SharedState& state, const Request& req, const QueryParams& params) {
@@ -71,20 +61,11 @@ Reply quantized_mesh_layer(SharedState& state, const Request& req, const QueryPa
 Reply quantized_mesh_tile(SharedState& state, const Request& req, const QueryParams& params,
                           const TileText& zxy) {
   params.allow_only({"v"});
-  const uint32_t z = mesh_number(zxy.z, "z");
-  const TileAddress t{z > 64 ? 64 : static_cast<int>(z), mesh_number(zxy.x, "x"),
-                      mesh_number(zxy.y, "y")};
+  const TileAddress t = tile_address(zxy);
   if (const auto why = check_geographic_tile(t, geographic_max_zoom(*state.service, kPosts))) {
     throw ApiError(404, "no_tile", *why);
   }
-  std::string_view life = "no-cache";
-  if (const std::string* v = params.find("v")) {
-    if (*v != state.digest) {
-      throw ApiError(404, "unknown_version",
-                     "this server holds version " + state.digest + " of the forest, not " + *v);
-    }
-    life = kImmutable;
-  }
+  const std::string_view life = versioned_cache_life(state, params);
   // Cesium asks for the normals in Accept when layer.json offers them.
   const bool normals =
       header(req, http::field::accept).find("octvertexnormals") != std::string_view::npos;
@@ -105,9 +86,7 @@ Reply quantized_mesh_tile(SharedState& state, const Request& req, const QueryPar
     const ElevationGrid g =
         vertex_grid(*service, box, kPosts, kPosts, geographic_tile_error(t.z, kPosts));
     r.response.body() = encode_quantized_mesh(g, box, normals);
-    char bound[32];
-    std::snprintf(bound, sizeof bound, "%.3f", std::ceil(g.bound * 1000) / 1000);
-    r.response.set("X-Spherelet-Bound", bound);
+    r.response.set("X-Spherelet-Bound", bound_text(g.bound));
     if (gzip) {
       r.response.set(http::field::content_encoding, "gzip");
       r.response.body() = gzip_compress(r.response.body());

@@ -1,5 +1,9 @@
 #include "reply.h"
 
+#include <cmath>
+#include <cstdio>
+
+#include "spherelet/server/api_error.h"
 #include "spherelet/server/gzip.h"
 
 namespace spherelet::server {
@@ -74,6 +78,22 @@ void maybe_gzip(Reply& reply, const Request& req) {
     return;
   }
   reply.finish = [](Reply& r) { r.response.body() = gzip_compress(r.response.body()); };
+}
+
+std::string bound_text(double bound) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3f", std::ceil(bound * 1000) / 1000);
+  return text;
+}
+
+std::string_view versioned_cache_life(const SharedState& state, const QueryParams& params) {
+  const std::string* v = params.find("v");
+  if (v == nullptr) return "no-cache";
+  if (*v != state.digest) {
+    throw ApiError(404, "unknown_version",
+                   "this server holds version " + state.digest + " of the forest, not " + *v);
+  }
+  return kImmutable;
 }
 
 }  // namespace spherelet::server

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "router.h"
+#include "spherelet/server/query.h"
 
 namespace spherelet::server {
 
@@ -33,6 +34,15 @@ Reply not_modified(const Request& req, Endpoint endpoint, const std::string& tag
                    std::string_view cache_control);
 
 void set_body(Reply& reply, std::string_view content_type, std::string body);
+
+// A bound for X-Spherelet-Bound: metres to the millimetre, rounded up, so that the stated bound is
+// never below the one met.
+std::string bound_text(double bound);
+
+// The cache life of an answer under `?v=`, the forest's version: immutable for a year when it
+// names the served forest, revalidated ("no-cache") without it. Throws 404 unknown_version for
+// another version, so that no cache keeps one forest's answer under another's name.
+std::string_view versioned_cache_life(const SharedState& state, const QueryParams& params);
 
 // gzip for a body that may be large: inline when small, on the CPU pool when big.
 void maybe_gzip(Reply& reply, const Request& req);

@@ -7,6 +7,7 @@
 
 #include "router.h"
 #include "spherelet/server/query.h"
+#include "spherelet/service/web_mercator.h"
 
 namespace spherelet::server {
 
@@ -26,6 +27,9 @@ Reply tilejson(SharedState& state, const Request& req, const QueryParams& params
 struct TileText {
   std::string_view z, x, y;
 };
+// The three numbers of a tile's path (no range check). Throws 400 bad_tile for one that is not a
+// whole number.
+TileAddress tile_address(const TileText& zxy);
 Reply tile(SharedState& state, const Request& req, const QueryParams& params,
            std::string_view encoding, const TileText& zxy);
 

@@ -30,17 +30,6 @@ TerrainEncoding encoding_of(std::string_view name) {
   return *e;
 }
 
-// `?v=` names the forest's version: a versioned URL is immutable; another version is gone.
-std::string_view cache_life(const SharedState& state, const QueryParams& params) {
-  const std::string* v = params.find("v");
-  if (v == nullptr) return "no-cache";
-  if (*v != state.digest) {
-    throw ApiError(404, "unknown_version",
-                   "this server holds version " + state.digest + " of the forest, not " + *v);
-  }
-  return kImmutable;
-}
-
 // The scheme and host the client reached us by, for TileJSON's absolute tile URLs.
 std::string base_url(const Request& req) {
   const std::string_view host = header(req, http::field::host);
@@ -90,13 +79,6 @@ Reply tilejson(SharedState& state, const Request& req, const QueryParams& params
 
 namespace {
 
-// Metres to the millimetre, rounded up, so that the stated bound is never below the one met.
-std::string bound_text(double bound) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3f", std::ceil(bound * 1000) / 1000);
-  return text;
-}
-
 uint32_t tile_number(std::string_view text, std::string_view what) {
   uint32_t n = 0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
@@ -107,25 +89,23 @@ uint32_t tile_number(std::string_view text, std::string_view what) {
   return n;
 }
 
-// The address from the path's three numbers, checked against the forest's zoom range.
-TileAddress parse_tile(const ForestService& service, const TileText& text) {
-  const uint32_t z = tile_number(text.z, "z");
-  const TileAddress t{z > 64 ? 64 : static_cast<int>(z), tile_number(text.x, "x"),
-                      tile_number(text.y, "y")};
-  if (const auto why = check_tile(t, tile_max_zoom(service, kTilePixels))) {
-    throw ApiError(404, "no_tile", *why);
-  }
-  return t;
-}
-
 }  // namespace
+
+TileAddress tile_address(const TileText& zxy) {
+  const uint32_t z = tile_number(zxy.z, "z");
+  // Beyond 64 every zoom is out of range alike; kept so, the shift in check_tile stays defined.
+  return {z > 64 ? 64 : static_cast<int>(z), tile_number(zxy.x, "x"), tile_number(zxy.y, "y")};
+}
 
 Reply tile(SharedState& state, const Request& req, const QueryParams& params,
            std::string_view encoding_text, const TileText& zxy) {
   params.allow_only({"v"});
   const TerrainEncoding encoding = encoding_of(encoding_text);
-  const TileAddress t = parse_tile(*state.service, zxy);
-  const std::string_view life = cache_life(state, params);
+  const TileAddress t = tile_address(zxy);
+  if (const auto why = check_tile(t, tile_max_zoom(*state.service, kTilePixels))) {
+    throw ApiError(404, "no_tile", *why);
+  }
+  const std::string_view life = versioned_cache_life(state, params);
   const std::string name = std::string(encoding_name(encoding)) + "/" + std::to_string(t.z) + "/" +
                            std::to_string(t.x) + "/" + std::to_string(t.y);
   const std::string tag = etag(state, name);

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "etopo60_forest.h"
+#include "gdal_grid.h"
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_sampler.h"
 #include "spherelet/ingest/raster_samples.h"
@@ -96,6 +97,12 @@ inline const std::shared_ptr<const ForestService>& deep_test_service() {
     return build_etopo60(o, dir, "etopo60-deep.forest");
   }();
   return service;
+}
+
+// etopo60 as GDAL itself reads it (gdal_grid.h): the reference the answers are checked against.
+inline const testing_gdal::Grid& etopo60_source() {
+  static const testing_gdal::Grid g = testing_gdal::read_with_gdal(kEtopo60);
+  return g;
 }
 
 // Quiet, ephemeral-port options for tests: no signal handling, short grace.

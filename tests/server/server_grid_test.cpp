@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "gdal_grid.h"
 #include "server_fixture.h"
 
 namespace spherelet::server::testing {
@@ -28,11 +27,6 @@ RunningServer& deep_server() {
   return s;
 }
 
-const testing_gdal::Grid& source() {
-  static const testing_gdal::Grid g = testing_gdal::read_with_gdal(kEtopo60);
-  return g;
-}
-
 // Cells of 0.25 degrees over the Himalaya, at their centres; each within the grid's bound.
 TEST(ServerGrid, JsonCellsAreWithinTheBoundOfTheSource) {
   Client c(deep_server().port());
@@ -46,7 +40,9 @@ TEST(ServerGrid, JsonCellsAreWithinTheBoundOfTheSource) {
   for (int row = 0; row < 28; ++row) {
     for (int col = 0; col < 40; ++col) {
       const LatLon at{32 - (row + 0.5) * 0.25, 80 + (col + 0.5) * 0.25};
-      EXPECT_LE(std::abs(j["values"][row * 40 + col].get<double>() - *source().bilinear(at)), bound)
+      EXPECT_LE(
+          std::abs(j["values"][row * 40 + col].get<double>() - *etopo60_source().bilinear(at)),
+          bound)
           << at.lat << "," << at.lon;
     }
   }
@@ -77,7 +73,8 @@ TEST(ServerGrid, GeoTiffAcrossTheAntimeridianReadsBackWithGdal) {
   for (int k = 0; k < 40 * 20; ++k) {
     const double lon = gt[0] + (k % 40 + 0.5) * gt[1];  // past 180 east of the antimeridian
     const LatLon at{gt[3] + (k / 40 + 0.5) * gt[5], lon > 180 ? lon - 360 : lon};
-    EXPECT_LE(std::abs(v[k] - *source().bilinear(at)), bound + 1e-3) << at.lat << "," << at.lon;
+    EXPECT_LE(std::abs(v[k] - *etopo60_source().bilinear(at)), bound + 1e-3)
+        << at.lat << "," << at.lon;
   }
   d.reset();
   VSIUnlink(name);

@@ -11,7 +11,6 @@
 #include <numbers>
 #include <vector>
 
-#include "gdal_grid.h"
 #include "server_fixture.h"
 
 namespace spherelet::server::testing {
@@ -22,11 +21,6 @@ using nlohmann::json;
 RunningServer& deep_server() {
   static RunningServer s(test_options(), deep_test_service());
   return s;
-}
-
-const testing_gdal::Grid& source() {
-  static const testing_gdal::Grid g = testing_gdal::read_with_gdal(kEtopo60);
-  return g;
 }
 
 struct Mesh {
@@ -132,7 +126,7 @@ TEST(ServerMesh, EveryVertexIsWithinTheTilesBoundOfTheSource) {
     const double step = (m.max_height - m.min_height) / 32767;
     int checked = 0;
     for (size_t i = 0; i < m.u.size(); ++i) {
-      const auto s = source().bilinear(where(z, x, y, m.u[i], m.v[i]));
+      const auto s = etopo60_source().bilinear(where(z, x, y, m.u[i], m.v[i]));
       if (!s) continue;
       ++checked;
       EXPECT_LE(std::abs(m.height[i] - *s), m.bound + step)

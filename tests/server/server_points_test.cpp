@@ -8,7 +8,6 @@
 #include <numbers>
 #include <string>
 
-#include "gdal_grid.h"
 #include "server_fixture.h"
 
 namespace spherelet::server::testing {
@@ -28,16 +27,11 @@ RunningServer& deep_server() {
   return s;
 }
 
-const testing_gdal::Grid& source() {
-  static const testing_gdal::Grid g = testing_gdal::read_with_gdal(kEtopo60);
-  return g;
-}
-
 // Points at the raster's own samples, answered in order, each within its bound of the sample
 // (GDAL's value), and each what GET /v1/elevation answers for it alone.
 TEST(ServerPoints, BatchValuesAreWithinTheirBoundsOfTheSamplesInOrder) {
   Client c(deep_server().port());
-  const testing_gdal::Grid& g = source();
+  const testing_gdal::Grid& g = etopo60_source();
   json points = json::array();
   std::vector<double> truth;
   for (int k = 0; k < 50; ++k) {
@@ -91,7 +85,7 @@ TEST(ServerPoints, ProfileSamplesTheGreatCircleEvenly) {
   for (int k = 0; k < 25; ++k) {
     const json& p = j["results"][k];
     EXPECT_NEAR(p["distance"].get<double>(), length * k / 24, 1e-6);
-    const auto s = source().bilinear({p["lat"].get<double>(), p["lon"].get<double>()});
+    const auto s = etopo60_source().bilinear({p["lat"].get<double>(), p["lon"].get<double>()});
     ASSERT_TRUE(s);
     EXPECT_LE(std::abs(p["value"].get<double>() - *s), p["bound"].get<double>()) << k;
   }

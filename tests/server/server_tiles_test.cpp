@@ -9,7 +9,6 @@
 #include <numbers>
 #include <vector>
 
-#include "gdal_grid.h"
 #include "server_fixture.h"
 
 namespace spherelet::server::testing {
@@ -20,11 +19,6 @@ using nlohmann::json;
 RunningServer& deep_server() {
   static RunningServer s(test_options(), deep_test_service());
   return s;
-}
-
-const testing_gdal::Grid& source() {
-  static const testing_gdal::Grid g = testing_gdal::read_with_gdal(kEtopo60);
-  return g;
 }
 
 struct Tile {
@@ -70,7 +64,7 @@ void expect_within_bound(const Tile& t) {
   int checked = 0;
   for (int row = 0; row < 256; ++row) {
     for (int col = 0; col < 256; ++col) {
-      const auto s = source().bilinear(pixel_centre(t, col, row));
+      const auto s = etopo60_source().bilinear(pixel_centre(t, col, row));
       if (!s) continue;
       ++checked;
       ASSERT_LE(std::abs(t.metres[row * 256 + col] - *s), t.bound)
@@ -103,11 +97,11 @@ TEST(ServerTiles, NeighboursAgreeAcrossTheirSharedEdge) {
   const Tile a = fetch_tile(c, "terrarium", 5, 23, 12), b = fetch_tile(c, "terrarium", 5, 24, 12);
   const Tile below = fetch_tile(c, "terrarium", 5, 23, 13);
   for (int k = 0; k < 256; ++k) {
-    const double across =
-        *source().bilinear(pixel_centre(a, 255, k)) - *source().bilinear(pixel_centre(b, 0, k));
+    const double across = *etopo60_source().bilinear(pixel_centre(a, 255, k)) -
+                          *etopo60_source().bilinear(pixel_centre(b, 0, k));
     EXPECT_LE(std::abs(a.metres[k * 256 + 255] - b.metres[k * 256] - across), a.bound + b.bound);
-    const double down =
-        *source().bilinear(pixel_centre(a, k, 255)) - *source().bilinear(pixel_centre(below, k, 0));
+    const double down = *etopo60_source().bilinear(pixel_centre(a, k, 255)) -
+                        *etopo60_source().bilinear(pixel_centre(below, k, 0));
     EXPECT_LE(std::abs(a.metres[255 * 256 + k] - below.metres[k] - down), a.bound + below.bound);
   }
 }

@@ -6,12 +6,13 @@
 
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn, execFileSync } from 'node:child_process';
+import { execFileSync } from 'node:child_process';
 import { mkdtempSync, rmSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import SwaggerParser from '@apidevtools/swagger-parser';
+import { startServer, stopServer } from '../support/serve.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const repo = path.resolve(here, '../../..');
@@ -30,25 +31,11 @@ before(async () => {
     stdio: ['ignore', 'ignore', 'inherit'],
     timeout: 120_000,
   });
-  server = spawn(bin, ['serve', '--forest', forest, '--port', '0', '--quiet'], {
-    stdio: ['ignore', 'pipe', 'inherit'],
-  });
-  base = await new Promise((resolve, reject) => {
-    let text = '';
-    server.stdout.on('data', (d) => {
-      text += d;
-      const m = /serving .* at (http:\/\/127\.0\.0\.1:\d+)/.exec(text);
-      if (m) resolve(m[1]);
-    });
-    server.once('exit', (code) => reject(new Error(`spherelet serve exited with ${code}`)));
-  });
+  ({ server, base } = await startServer(bin, forest));
 });
 
 after(async () => {
-  if (server) {
-    server.kill('SIGTERM');
-    await new Promise((resolve) => server.once('exit', resolve));
-  }
+  await stopServer(server);
   if (work) rmSync(work, { recursive: true, force: true });
 });
 

@@ -11,12 +11,13 @@
 
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn, execFileSync } from 'node:child_process';
+import { execFileSync } from 'node:child_process';
 import { copyFileSync, mkdirSync, mkdtempSync, rmSync, writeFileSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
+import { CHROMIUM_ARGS, startServer, stopServer } from '../support/serve.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const repo = path.resolve(here, '../../..');
@@ -24,17 +25,6 @@ const bin = path.resolve(repo, process.env.SPHERELET ?? 'build/ci/cli/spherelet'
 const out = path.resolve(repo, process.env.SPHERELET_E2E_OUT ?? 'build/e2e');
 const maplibre = path.resolve(here, '../../node_modules/maplibre-gl/dist');
 const ETOPO60 = 'NETCDF:"/usr/share/ferret-vis/data/etopo60.cdf":ROSE';
-const CHROMIUM_ARGS = [
-  '--no-sandbox',
-  '--disable-gpu',
-  '--disable-quic',
-  '--no-first-run',
-  '--disable-background-networking',
-  '--disable-component-update',
-  '--disable-sync',
-  '--use-angle=swiftshader',
-  '--enable-unsafe-swiftshader',
-];
 const TERRARIUM_STEP = 1 / 256;
 
 const PAGE = `<!doctype html>
@@ -73,25 +63,6 @@ let page;
 const tileBounds = []; // {z, x, y, bound} of every tile the page fetched
 const consoleLines = [];
 
-function startServer(forest, web) {
-  const child = spawn(bin, ['serve', '--forest', forest, '--port', '0', '--web', web, '--quiet'], {
-    stdio: ['ignore', 'pipe', 'inherit'],
-  });
-  return new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error('spherelet serve did not start in 60 s')), 60_000);
-    let text = '';
-    child.stdout.on('data', (d) => {
-      text += d;
-      const m = /serving .* at (http:\/\/127\.0\.0\.1:\d+)/.exec(text);
-      if (m) {
-        clearTimeout(timer);
-        resolve({ server: child, base: m[1] });
-      }
-    });
-    child.once('exit', (code) => reject(new Error(`spherelet serve exited with ${code}`)));
-  });
-}
-
 before(async () => {
   assert.ok(existsSync(bin), `no spherelet binary at ${bin} (set SPHERELET)`);
   assert.ok(existsSync(path.join(maplibre, 'maplibre-gl.js')), 'no maplibre-gl: npm ci in web-client');
@@ -107,7 +78,7 @@ before(async () => {
     ['build', '--input', ETOPO60, '--output', forest, '--level', '6', '--tolerance', '20', '--max-level', '12'],
     { stdio: ['ignore', 'ignore', 'inherit'], timeout: 300_000 },
   );
-  ({ server, base } = await startServer(forest, web));
+  ({ server, base } = await startServer(bin, forest, web));
   browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: CHROMIUM_ARGS });
   page = await browser.newPage({ viewport: { width: 800, height: 600 } });
   page.on('console', (m) => consoleLines.push(`${m.type()}: ${m.text()}`));
@@ -123,10 +94,7 @@ before(async () => {
 after(async () => {
   writeFileSync(path.join(out, 'maplibre-console.log'), `${consoleLines.join('\n')}\n`);
   if (browser) await browser.close();
-  if (server) {
-    server.kill('SIGTERM');
-    await new Promise((resolve) => server.once('exit', resolve));
-  }
+  await stopServer(server);
   if (work) rmSync(work, { recursive: true, force: true });
 });
 
