@@ -136,6 +136,12 @@ class RunningServer {
   std::unique_ptr<Server> server_;
 };
 
+// The deep forest (deep_test_service) served with test_options(), shared by the test binary.
+inline RunningServer& deep_server() {
+  static RunningServer s(test_options(), deep_test_service());
+  return s;
+}
+
 struct Reply {
   unsigned status = 0;
   std::map<std::string, std::string> headers;  // names in lower case

@@ -22,14 +22,14 @@ ServerOptions small_grids() {
   return o;
 }
 
-RunningServer& deep_server() {
+RunningServer& limited_server() {
   static RunningServer s(small_grids(), deep_test_service());
   return s;
 }
 
 // Cells of 0.25 degrees over the Himalaya, at their centres; each within the grid's bound.
 TEST(ServerGrid, JsonCellsAreWithinTheBoundOfTheSource) {
-  Client c(deep_server().port());
+  Client c(limited_server().port());
   const Reply r = c.get("/v1/grid?bbox=80,25,90,32&width=40&height=28&max_error=100&format=json");
   ASSERT_EQ(r.status, 200) << r.body;
   const json j = json::parse(r.body);
@@ -50,7 +50,7 @@ TEST(ServerGrid, JsonCellsAreWithinTheBoundOfTheSource) {
 
 // The GeoTIFF of a box across the antimeridian, read by GDAL: its georeference and values.
 TEST(ServerGrid, GeoTiffAcrossTheAntimeridianReadsBackWithGdal) {
-  Client c(deep_server().port());
+  Client c(limited_server().port());
   const Reply r = c.get("/v1/grid?bbox=170,-20,-170,-10&width=40&height=20&max_error=200");
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(r.header("content-type"), "image/tiff; application=geotiff");
@@ -81,7 +81,7 @@ TEST(ServerGrid, GeoTiffAcrossTheAntimeridianReadsBackWithGdal) {
 }
 
 TEST(ServerGrid, BadGridsNameTheProblem) {
-  Client c(deep_server().port());
+  Client c(limited_server().port());
   const Reply big = c.get("/v1/grid?bbox=0,0,10,10&width=101&height=100");
   expect_json_error(big, 413, "grid_too_large");
   EXPECT_NE(big.body.find("at most 10000"), std::string::npos) << big.body;

@@ -18,11 +18,6 @@ namespace {
 
 using nlohmann::json;
 
-RunningServer& deep_server() {
-  static RunningServer s(test_options(), deep_test_service());
-  return s;
-}
-
 struct Mesh {
   double min_height = 0, max_height = 0, bound = 0;
   std::vector<int> u, v;

@@ -19,11 +19,6 @@ namespace {
 
 using nlohmann::json;
 
-RunningServer& deep_server() {
-  static RunningServer s(test_options(), deep_test_service());
-  return s;
-}
-
 const json& document() {
   static const json d = [] {
     Client c(deep_server().port());

@@ -22,7 +22,7 @@ ServerOptions small_limits() {
   return o;
 }
 
-RunningServer& deep_server() {
+RunningServer& limited_server() {
   static RunningServer s(small_limits(), deep_test_service());
   return s;
 }
@@ -30,7 +30,7 @@ RunningServer& deep_server() {
 // Points at the raster's own samples, answered in order, each within its bound of the sample
 // (GDAL's value), and each what GET /v1/elevation answers for it alone.
 TEST(ServerPoints, BatchValuesAreWithinTheirBoundsOfTheSamplesInOrder) {
-  Client c(deep_server().port());
+  Client c(limited_server().port());
   const testing_gdal::Grid& g = etopo60_source();
   json points = json::array();
   std::vector<double> truth;
@@ -66,7 +66,7 @@ TEST(ServerPoints, BatchValuesAreWithinTheirBoundsOfTheSamplesInOrder) {
 
 // N samples along the path, evenly spaced, ends included; each the point's own elevation.
 TEST(ServerPoints, ProfileSamplesTheGreatCircleEvenly) {
-  Client c(deep_server().port());
+  Client c(limited_server().port());
   const Reply r = c.get("/v1/profile?path=27.9,86.9;28.5,84.0;30,80&samples=25&max_error=50");
   ASSERT_EQ(r.status, 200) << r.body;
   const json j = json::parse(r.body);
@@ -92,7 +92,7 @@ TEST(ServerPoints, ProfileSamplesTheGreatCircleEvenly) {
 }
 
 TEST(ServerPoints, BadBodiesAndPathsNameTheProblem) {
-  Client c(deep_server().port());
+  Client c(limited_server().port());
   expect_json_error(c.post("/v1/elevation", "{\"points\": [[1, 2]"), 400, "bad_json");
   expect_json_error(c.post("/v1/elevation", "[[1, 2]]"), 400, "bad_body");
   expect_json_error(c.post("/v1/elevation", "{\"points\": [[1]]}"), 400, "bad_body");
@@ -122,7 +122,7 @@ TEST(ServerPoints, BadBodiesAndPathsNameTheProblem) {
 
 // A preflighted cross-origin POST is allowed (the JSON body needs one).
 TEST(ServerPoints, PreflightAllowsPost) {
-  Client c(deep_server().port());
+  Client c(limited_server().port());
   const Reply pre = c.request(http::verb::options, "/v1/elevation",
                               {{"Origin", "http://example.org"},
                                {"Access-Control-Request-Method", "POST"},

@@ -16,11 +16,6 @@ namespace {
 
 using nlohmann::json;
 
-RunningServer& deep_server() {
-  static RunningServer s(test_options(), deep_test_service());
-  return s;
-}
-
 struct Tile {
   int z = 0, x = 0, y = 0;
   std::vector<double> metres;  // 256 x 256, row by row from the north

@@ -1,7 +1,7 @@
 // End to end (issue 5): the real `spherelet serve` on a forest built here from Debian's etopo60,
 // serving the built page (web-client/dist), driven in Debian's headless Chromium through
-// playwright-core, with CHROMIUM_ARGS below (with them Debian's chromium runs WebGL2 headless, in
-// software on swiftshader).
+// playwright-core, with CHROMIUM_ARGS (tests/support/serve.mjs: with them Debian's chromium runs
+// WebGL2 headless, in software on swiftshader).
 //
 //   SPHERELET=build/ci/cli/spherelet node --test web-client/tests/e2e/globe.test.mjs
 //
@@ -17,6 +17,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
+import { CHROMIUM_ARGS, startServer } from '../support/serve.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const repo = path.resolve(here, '../../..');
@@ -27,17 +28,6 @@ const ETOPO60 = 'NETCDF:"/usr/share/ferret-vis/data/etopo60.cdf":ROSE';
 // Deep enough for zooming to sharpen under bounds against the source: at level 8 the first view
 // of etopo60 already needs the finest level somewhere (T is 752 m there).
 const LEVEL = 10;
-const CHROMIUM_ARGS = [
-  '--no-sandbox',
-  '--disable-gpu',
-  '--disable-quic',
-  '--no-first-run',
-  '--disable-background-networking',
-  '--disable-component-update',
-  '--disable-sync',
-  '--use-angle=swiftshader',
-  '--enable-unsafe-swiftshader',
-];
 const WIDTH = 1024;
 const HEIGHT = 720;
 
@@ -59,7 +49,7 @@ before(async () => {
     stdio: ['ignore', 'ignore', 'inherit'],
     timeout: 120_000,
   });
-  ({ server, base } = await startServer(forest));
+  ({ server, base } = await startServer(bin, forest, dist));
   browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: CHROMIUM_ARGS });
   page = await browser.newPage({ viewport: { width: WIDTH, height: HEIGHT } });
   page.on('console', (m) => consoleLines.push(`${m.type()}: ${m.text()}`));
@@ -76,27 +66,6 @@ after(async () => {
   }
   if (work) rmSync(work, { recursive: true, force: true });
 });
-
-// `spherelet serve --port 0` prints "spherelet: serving FILE at http://127.0.0.1:PORT" once
-// listening.
-function startServer(forest) {
-  const child = spawn(bin, ['serve', '--forest', forest, '--port', '0', '--web', dist, '--quiet'], {
-    stdio: ['ignore', 'pipe', 'inherit'],
-  });
-  return new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error('spherelet serve did not start in 60 s')), 60_000);
-    let text = '';
-    child.stdout.on('data', (d) => {
-      text += d;
-      const m = /serving .* at (http:\/\/127\.0\.0\.1:\d+)/.exec(text);
-      if (m) {
-        clearTimeout(timer);
-        resolve({ server: child, base: m[1] });
-      }
-    });
-    child.once('exit', (code) => reject(new Error(`spherelet serve exited with ${code}`)));
-  });
-}
 
 async function settle(label, timeout = 60_000) {
   try {
@@ -528,7 +497,7 @@ test('a forest refined below its base level: zooming sharpens below it, down to 
     stdio: ['ignore', 'ignore', 'inherit'],
     timeout: 120_000,
   });
-  const deep = await startServer(forest);
+  const deep = await startServer(bin, forest, dist);
   const context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT } });
   try {
     const info = await (await fetch(`${deep.base}/v1/info`)).json();
