@@ -61,10 +61,12 @@ add("oversized", "8 KiB target (under the limit: a 4xx)", get("/v1/patch/" + "0"
 # Bodies on GET: too large (413), a bad length, bad chunking, a short body; a small well-formed
 # body is read and dropped and the next pipelined request is still parsed as a request (no
 # smuggling): expected 200 then 404, never the body taken for a request.
-add("body", "Content-Length 100000", get("/v1/info", headers="Content-Length: 100000\r\n") +
-    b"x" * 100000)
-add("body", "chunked 100000", get("/v1/info", headers="Transfer-Encoding: chunked\r\n") +
-    b"186a0\r\n" + b"x" * 100000 + b"\r\n0\r\n\r\n")
+# The body limit is 1 MiB (ServerOptions::body_limit, for POST /v1/elevation's 10,000 points).
+OVER = (1 << 20) + 4096
+add("body", "Content-Length 1 MiB + 4 KiB", get("/v1/info", headers="Content-Length: %d\r\n" % OVER) +
+    b"x" * OVER)
+add("body", "chunked 1 MiB + 4 KiB", get("/v1/info", headers="Transfer-Encoding: chunked\r\n") +
+    b"%x\r\n" % OVER + b"x" * OVER + b"\r\n0\r\n\r\n")
 add("body", "Content-Length abc", get("/v1/info", headers="Content-Length: abc\r\n"))
 add("body", "Content-Length -1", get("/v1/info", headers="Content-Length: -1\r\n"))
 add("body", "two Content-Lengths", get("/v1/info", headers="Content-Length: 1\r\nContent-Length: 2\r\n") + b"ab")
