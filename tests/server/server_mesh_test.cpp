@@ -1,7 +1,8 @@
 // Cesium quantized-mesh-1.0 tiles from the real server on loopback (docs/http.md, "Quantized
 // mesh"), parsed here by a decoder written from the format's specification (not the server's
-// code): every vertex within the tile's bound of the raster read through GDAL, the triangles and
-// edge lists well formed, neighbours sharing their edge posts, the normals outward.
+// code; quantized_mesh_decoder.h): every vertex within the tile's bound of the raster read through
+// GDAL, the triangles and edge lists well formed, neighbours sharing their edge posts, the normals
+// outward.
 
 #include <gtest/gtest.h>
 
@@ -11,87 +12,13 @@
 #include <numbers>
 #include <vector>
 
+#include "quantized_mesh_decoder.h"
 #include "server_fixture.h"
 
 namespace spherelet::server::testing {
 namespace {
 
 using nlohmann::json;
-
-struct Mesh {
-  double min_height = 0, max_height = 0, bound = 0;
-  std::vector<int> u, v;
-  std::vector<double> height;
-  std::vector<uint32_t> triangles;
-  std::vector<uint32_t> edges[4];  // west, south, east, north
-  std::vector<std::array<double, 3>> normals;
-};
-
-// The specification's decoding: little-endian fields, zigzag deltas, high-water-mark indices.
-Mesh parse(const std::string& b) {
-  size_t at = 0;
-  auto get = [&]<typename T>(T) {
-    T v;
-    EXPECT_LE(at + sizeof(T), b.size());
-    std::memcpy(&v, b.data() + at, sizeof(T));
-    at += sizeof(T);
-    return v;
-  };
-  Mesh m;
-  at = 24;  // the centre
-  m.min_height = get(float{});
-  m.max_height = get(float{});
-  at += 32 + 24;  // bounding sphere, horizon occlusion point
-  const uint32_t n = get(uint32_t{});
-  auto decode = [&](std::vector<int>& out) {
-    int value = 0;
-    for (uint32_t k = 0; k < n; ++k) {
-      const uint16_t z = get(uint16_t{});
-      value += (z >> 1) ^ -(z & 1);
-      out.push_back(value);
-    }
-  };
-  std::vector<int> h;
-  decode(m.u);
-  decode(m.v);
-  decode(h);
-  for (int q : h) m.height.push_back(m.min_height + q / 32767.0 * (m.max_height - m.min_height));
-  const bool wide = n > 65536;
-  while (at % (wide ? 4 : 2) != 0) ++at;
-  auto index = [&]() -> uint32_t { return wide ? get(uint32_t{}) : get(uint16_t{}); };
-  const uint32_t triangles = get(uint32_t{});
-  uint32_t highest = 0;
-  for (uint32_t k = 0; k < 3 * triangles; ++k) {
-    const uint32_t code = index();
-    m.triangles.push_back(highest - code);
-    if (code == 0) ++highest;
-  }
-  for (auto& e : m.edges) {
-    const uint32_t count = get(uint32_t{});
-    for (uint32_t k = 0; k < count; ++k) e.push_back(index());
-  }
-  while (at < b.size()) {
-    const uint8_t id = get(uint8_t{});
-    const uint32_t length = get(uint32_t{});
-    if (id == 1) {
-      for (uint32_t k = 0; k < n; ++k) {
-        double x = get(uint8_t{}) / 255.0 * 2 - 1, y = get(uint8_t{}) / 255.0 * 2 - 1;
-        const double z = 1 - std::abs(x) - std::abs(y);
-        if (z < 0) {
-          const double ox = x;
-          x = (1 - std::abs(y)) * (ox >= 0 ? 1 : -1);
-          y = (1 - std::abs(ox)) * (y >= 0 ? 1 : -1);
-        }
-        const double l = std::sqrt(x * x + y * y + z * z);
-        m.normals.push_back({x / l, y / l, z / l});
-      }
-    } else {
-      at += length;
-    }
-  }
-  EXPECT_EQ(at, b.size());
-  return m;
-}
 
 Mesh fetch(Client& c, int z, int x, int y, bool normals = false) {
   std::map<std::string, std::string> h;
@@ -101,7 +28,7 @@ Mesh fetch(Client& c, int z, int x, int y, bool normals = false) {
                         h);
   EXPECT_EQ(r.status, 200) << r.body;
   EXPECT_TRUE(r.header("content-type").starts_with("application/vnd.quantized-mesh"));
-  Mesh m = parse(r.body);
+  Mesh m = parse_quantized_mesh(r.body);
   m.bound = std::stod(r.header("x-spherelet-bound"));
   return m;
 }

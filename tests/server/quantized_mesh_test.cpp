@@ -1,0 +1,86 @@
+#include "spherelet/server/quantized_mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "quantized_mesh_decoder.h"
+
+namespace spherelet::server {
+namespace {
+
+using testing::Mesh;
+using testing::parse_quantized_mesh;
+
+// A 3 x 4 grid (columns x rows, rows from the north) of a sloping plane with one hole.
+ElevationGrid plane() {
+  ElevationGrid g;
+  g.width = 3;
+  g.height = 4;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 3; ++c) g.values.push_back(100.0 * c - 250.0 * r);
+  }
+  g.values[4] = std::numeric_limits<double>::quiet_NaN();
+  return g;
+}
+const LatLonBox kBox{10, 40, 13, 44};
+
+TEST(QuantizedMesh, PostsDecodeToTheirPlacesAndHeights) {
+  const Mesh m = parse_quantized_mesh(encode_quantized_mesh(plane(), kBox, false));
+  ASSERT_EQ(m.u.size(), 12u);
+  EXPECT_DOUBLE_EQ(m.min_height, -750);
+  EXPECT_DOUBLE_EQ(m.max_height, 200);
+  const double step = 950.0 / 32767;
+  int seen = 0;
+  for (size_t i = 0; i < m.u.size(); ++i) {
+    // u, v in 0..32767 map to columns and rows (v from the south).
+    const double c = m.u[i] / 32767.0 * 2, r = 3 - m.v[i] / 32767.0 * 3;
+    ASSERT_NEAR(c, std::round(c), 1e-4);
+    ASSERT_NEAR(r, std::round(r), 1e-4);
+    const double want = std::lround(r) == 1 && std::lround(c) == 1 ? 0.0 : 100.0 * c - 250.0 * r;
+    EXPECT_NEAR(m.height[i], want, step) << r << "," << c;  // the hole reads 0 m
+    ++seen;
+  }
+  EXPECT_EQ(seen, 12);
+  EXPECT_TRUE(m.normals.empty());
+}
+
+TEST(QuantizedMesh, TrianglesCoverTheGridCounterClockwiseAndEdgesListTheirPosts) {
+  const Mesh m = parse_quantized_mesh(encode_quantized_mesh(plane(), kBox, false));
+  ASSERT_EQ(m.triangles.size(), 3u * 2 * 2 * 3);  // two a cell, 2 x 3 cells
+  double area = 0;
+  for (size_t t = 0; t < m.triangles.size(); t += 3) {
+    const uint32_t a = m.triangles[t], b = m.triangles[t + 1], c = m.triangles[t + 2];
+    const double twice =
+        double(m.u[b] - m.u[a]) * (m.v[c] - m.v[a]) - double(m.u[c] - m.u[a]) * (m.v[b] - m.v[a]);
+    EXPECT_GT(twice, 0);
+    area += twice / 2;
+  }
+  EXPECT_NEAR(area, 32767.0 * 32767.0, 1);  // the whole tile, once
+  EXPECT_EQ(m.edges[0].size(), 4u);         // west: a post per row
+  EXPECT_EQ(m.edges[1].size(), 3u);         // south: a post per column
+  for (uint32_t k : m.edges[0]) EXPECT_EQ(m.u[k], 0);
+  for (uint32_t k : m.edges[1]) EXPECT_EQ(m.v[k], 0);
+  for (uint32_t k : m.edges[2]) EXPECT_EQ(m.u[k], 32767);
+  for (uint32_t k : m.edges[3]) EXPECT_EQ(m.v[k], 32767);
+}
+
+// A plane tilted eastwards (heights rising to the east): its normals lean west of up.
+TEST(QuantizedMesh, NormalsAreUnitAndLeanAgainstTheSlope) {
+  ElevationGrid g;
+  g.width = g.height = 3;
+  for (int k = 0; k < 9; ++k) g.values.push_back(20000.0 * (k % 3));
+  const Mesh m = parse_quantized_mesh(encode_quantized_mesh(g, kBox, true));
+  ASSERT_EQ(m.normals.size(), 9u);
+  const double lon = 11.5 * std::numbers::pi / 180;
+  const std::array<double, 3> east{-std::sin(lon), std::cos(lon), 0};
+  for (const auto& n : m.normals) {
+    EXPECT_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1, 1e-3);
+    EXPECT_LT(n[0] * east[0] + n[1] * east[1] + n[2] * east[2], -0.05);
+  }
+}
+
+}  // namespace
+}  // namespace spherelet::server
