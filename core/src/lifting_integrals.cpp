@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <tuple>
 #include <unordered_map>
 #include <vector>
 
@@ -367,8 +368,9 @@ void refined_integrals(const GeodesicForest& forest, Predictor kind,
 
 namespace {
 
-// I_{l,.} for the levels l <= floor - depth, whose start is the floor: from a dense forest of the
-// floor's level (a few ten thousand vertices), once per process, shape and predictor.
+// I_{l,.} for the levels l <= top: from a dense forest of level top, once per process, shape,
+// predictor and top. The rule's own top is floor - depth, the levels whose start is the floor (a
+// few ten thousand vertices); a caller may ask for more levels (RefinedIntegrals' table_level).
 struct CoarseTable {
   std::vector<FlatVector<double>> level;  // I_{l,v} by the dense vertex number v
   struct Hash {
@@ -380,15 +382,14 @@ struct CoarseTable {
   std::unordered_map<Vec3, uint32_t, Hash, Same> number;
 };
 
-const CoarseTable& coarse_table(ShapeKind shape, Predictor kind) {
+const CoarseTable& coarse_table(ShapeKind shape, Predictor kind, int top) {
   static std::mutex mutex;
-  static auto* tables = new std::array<std::array<std::unique_ptr<CoarseTable>, 4>, 4>();
+  static auto* tables = new std::map<std::tuple<ShapeKind, Predictor, int>,
+                                     std::unique_ptr<CoarseTable>>();
   const std::lock_guard lock(mutex);
-  auto& slot = (*tables)[static_cast<size_t>(shape)][static_cast<size_t>(kind)];
+  auto& slot = (*tables)[{shape, kind, top}];
   if (slot) return *slot;
   auto table = std::make_unique<CoarseTable>();
-  const RefinedRule& rule = refined_rule(kind);
-  const int top = rule.floor - rule.depth;
   const GeodesicForest forest(shape, top);
   const VertexTransform t(forest, unlifted(kind), LiftingIntegrals::kFinest,
                           StencilLayout::kShared);
@@ -414,7 +415,7 @@ struct Term {
 }  // namespace
 
 struct RefinedIntegrals::Impl {
-  Impl(const BaseShape& s, Predictor k, int bits)
+  Impl(const BaseShape& s, Predictor k, int bits, int table)
       : shape(s),
         kind(k),
         rule(refined_rule(k)),
@@ -423,7 +424,8 @@ struct RefinedIntegrals::Impl {
         folds(size_t{1} << bits),
         estimates(size_t{1} << (bits - 2)),
         reverses(size_t{1} << (bits - 8)),
-        predictions(size_t{1} << (bits - 3)) {}
+        predictions(size_t{1} << (bits - 3)),
+        table_top(std::max(table, rule.floor - rule.depth)) {}
 
   struct FoldEntry {
     Vec3 p;
@@ -453,6 +455,7 @@ struct RefinedIntegrals::Impl {
   std::vector<FoldEntry> estimates;  // I_{level, v} (start unused)
   std::vector<ReverseEntry> reverses;
   std::vector<PredictionEntry> predictions;
+  int table_top;  // levels <= table_top: from the process's dense table of them
   const CoarseTable* coarse = nullptr;
 
   static uint64_t key_of(const Vec3& p, int start, int level) {
@@ -558,8 +561,8 @@ struct RefinedIntegrals::Impl {
 
   double at(Corner v, const Vec3& p) {
     const int level = v.face.level();
-    if (level <= rule.floor - rule.depth) {
-      if (!coarse) coarse = &coarse_table(shape.kind, kind);
+    if (level <= table_top) {
+      if (!coarse) coarse = &coarse_table(shape.kind, kind, table_top);
       const auto it = coarse->number.find(p);
       assert(it != coarse->number.end());
       return coarse->level[static_cast<size_t>(level)][it->second];
@@ -577,10 +580,20 @@ struct RefinedIntegrals::Impl {
   }
 };
 
-RefinedIntegrals::RefinedIntegrals(const BaseShape& shape, Predictor kind, int log2_slots)
-    : impl_(std::make_unique<Impl>(shape, kind, std::max(log2_slots, 8))) {}
+RefinedIntegrals::RefinedIntegrals(const BaseShape& shape, Predictor kind, int log2_slots,
+                                   int table_level)
+    : impl_(std::make_unique<Impl>(shape, kind, std::max(log2_slots, 8), table_level)) {}
+
+int RefinedIntegrals::table_level() const {
+  return impl_->table_top;
+}
 
 RefinedIntegrals::~RefinedIntegrals() = default;
+
+void make_refined_table(ShapeKind shape, Predictor kind, int table_level) {
+  const RefinedRule& rule = refined_rule(kind);
+  coarse_table(shape, kind, std::max(table_level, rule.floor - rule.depth));
+}
 
 double RefinedIntegrals::at(Corner v) {
   return impl_->at(v, impl_->geometry.corners(v.face)[static_cast<size_t>(v.slot)]);

@@ -69,12 +69,23 @@ IntegralCache& integrals(const BaseShape& shape) {
 }
 
 // I_{j,v} by the refined local rule (lifting_integrals.h), one engine per thread, shape and
-// predictor, made on first use; it memoises in caches of fixed size (5.3 MB).
-RefinedIntegrals& refined_integrals(const BaseShape& shape, Predictor kind) {
+// predictor, made on first use; it memoises in caches of fixed size (5.3 MB), and reads the
+// levels up to `table` from the process's dense table of them.
+RefinedIntegrals& refined_integrals(const BaseShape& shape, Predictor kind, int table) {
   thread_local std::array<std::array<std::unique_ptr<RefinedIntegrals>, 4>, 4> engine;
   auto& e = engine[static_cast<size_t>(shape.kind)][static_cast<size_t>(kind)];
-  if (!e) e = std::make_unique<RefinedIntegrals>(shape, kind);
+  if (!e || e->table_level() != std::max(table, e->table_level())) {
+    e = std::make_unique<RefinedIntegrals>(shape, kind, 15, table);
+  }
   return *e;
+}
+
+// The levels whose refined integrals a walk on a forest of `level` reads from the process's
+// dense table (lifting_integrals.h): up to two above the finest, at most 8 (a second to make,
+// once). Below level 10 that is no more than the rule's own table, so small forests (the tests')
+// make none.
+int table_level(int level) {
+  return std::min(level - 2, 8);
 }
 
 // The sets of one query, level by level: entries [begin, end) of a flat array.
@@ -101,7 +112,7 @@ struct Node {
 // prediction sites when it is new.
 class VertexWalk {
  public:
-  VertexWalk(const BaseShape& shape, Basis basis, LiftingIntegrals lifting,
+  VertexWalk(const BaseShape& shape, Basis basis, LiftingIntegrals lifting, int forest_level,
              const CoefficientSource& c, int cut, PointSynthesisCount* count)
       : shape_(shape),
         kind_(predictor(basis)),
@@ -111,10 +122,14 @@ class VertexWalk {
         g_(geometry(shape)),
         integrals_(integrals(shape)),
         cut_(cut),
+        integral_table_(table_level(forest_level)),
         count_(count) {}
 
   // lambda_{top.level()} at the corners of `top`.
   std::array<double, 3> run(TriangleId top);
+  // The same for each of `tops`, all of one level, in one walk: the sets S_j of neighbouring
+  // triangles overlap (their corners, their stencils' sites), and each vertex is computed once.
+  std::vector<std::array<double, 3>> run(std::span<const TriangleId> tops);
   const std::array<Vec3, 3>& corners() const { return corners_; }
 
  private:
@@ -134,6 +149,7 @@ class VertexWalk {
   IdGeometryCache& g_;
   IntegralCache& integrals_;
   int cut_;
+  int integral_table_;  // the refined rule's integrals up to this level come from its dense table
   PointSynthesisCount* count_;
   std::array<Vec3, 3> corners_;
   std::vector<Node> nodes_;
@@ -145,18 +161,33 @@ class VertexWalk {
 };
 
 std::array<double, 3> VertexWalk::run(TriangleId top_face) {
-  const int top = top_face.level();
-  sets_.resize(top + 1);
-  nodes_.reserve(32 * size_t(top + 1));
-  deps_.reserve(128 * size_t(top + 1));
   corners_ = g_.corners(top_face);
-  for (int s = 0; s < 3; ++s) {
-    Node n;
-    n.at = {top_face, s};
-    n.position = corners_[s];
-    nodes_.push_back(n);
+  return run(std::span<const TriangleId>(&top_face, 1))[0];
+}
+
+std::vector<std::array<double, 3>> VertexWalk::run(std::span<const TriangleId> tops) {
+  const int top = tops.front().level();
+  sets_.assign(size_t(top) + 1, Range{});
+  nodes_.clear();
+  deps_.clear();
+  nodes_.reserve(32 * size_t(top + 1) + 3 * tops.size());
+  deps_.reserve(128 * size_t(top + 1) + 3 * tops.size());
+  // S_top: the tops' corners, each vertex once (merge), their slots in deps_[0, 3 * tops).
+  candidates_.clear();
+  for (TriangleId f : tops) {
+    assert(f.level() == top);
+    const std::array<Vec3, 3> c = g_.corners(f);
+    for (int s = 0; s < 3; ++s) {
+      Node n;
+      n.at = {f, s};
+      n.position = c[static_cast<size_t>(s)];
+      candidates_.push_back(n);
+    }
   }
-  sets_[top] = {0, 3};
+  deps_.resize(candidates_.size());
+  merge(0);
+  const std::vector<uint32_t> slot(deps_.begin(), deps_.end());
+  sets_[top] = {0, nodes_.size()};
   for (int j = top - 1; j >= 0; --j) collect(j);
 
   lambda_.assign(nodes_.size(), 0.0);
@@ -169,7 +200,11 @@ std::array<double, 3> VertexWalk::run(TriangleId top_face) {
     count_->coefficients += sets_[0].end - sets_[0].begin;
   }
   for (int j = 0; j < top; ++j) synthesise_level(j);
-  return {lambda_[0], lambda_[1], lambda_[2]};
+  std::vector<std::array<double, 3>> out(tops.size());
+  for (size_t k = 0; k < tops.size(); ++k) {
+    for (size_t s = 0; s < 3; ++s) out[k][s] = lambda_[slot[3 * k + s]];
+  }
+  return out;
 }
 
 // S_{j+1} -> S_j: an old vertex needs its own lambda_j, a new one the sites of its stencil.
@@ -314,7 +349,7 @@ double VertexWalk::lifted(const Node& n, double lambda) {
 // kLocalRefined's (basis.h).
 double VertexWalk::integral(Corner v, const Vec3& position) {
   if (lifting_ == LiftingIntegrals::kLocalRefined) {
-    return refined_integrals(shape_, kind_).at(v, position);
+    return refined_integrals(shape_, kind_, integral_table_).at(v, position);
   }
   return integrals_.at(g_, v, position);
 }
@@ -451,6 +486,12 @@ PointSynthesis::PointSynthesis(ShapeKind shape, Basis basis, LiftingIntegrals li
   }
 }
 
+void PointSynthesis::prepare() const {
+  if (is_lifted(basis_) && lifting_ == LiftingIntegrals::kLocalRefined) {
+    make_refined_table(shape_->kind, predictor(basis_), table_level(level_));
+  }
+}
+
 void PointSynthesis::check_cut(int cut_level) const {
   check_cut_of(cut_level, level_);
 }
@@ -475,7 +516,7 @@ std::optional<double> PointSynthesis::value_at_unit(const CoefficientSource& c, 
                                                     PointSynthesisCount* count) const {
   const auto id = locate(*shape_, q, level_);
   if (!id) return std::nullopt;
-  VertexWalk walk(*shape_, basis_, lifting_, c, cut_level, count);
+  VertexWalk walk(*shape_, basis_, lifting_, level_, c, cut_level, count);
   const auto l = walk.run(*id);
   const auto& t = walk.corners();
   return interpolate_gnomonic(q, t[0], t[1], t[2], l[0], l[1], l[2]);
@@ -488,7 +529,22 @@ std::array<double, 3> PointSynthesis::corner_values(const CoefficientSource& c, 
   if (!belongs_to(*shape_, t) || t.level() > level_) {
     throw std::invalid_argument("corner_values of a triangle outside the shape or below its level");
   }
-  return VertexWalk(*shape_, basis_, lifting_, c, cut_level, count).run(t);
+  return VertexWalk(*shape_, basis_, lifting_, level_, c, cut_level, count).run(t);
+}
+
+std::vector<std::array<double, 3>> PointSynthesis::corner_values(const CoefficientSource& c,
+                                                                 std::span<const TriangleId> tops,
+                                                                 int cut_level,
+                                                                 PointSynthesisCount* count) const {
+  check_cut(cut_level);
+  if (tops.empty()) return {};
+  for (TriangleId t : tops) {
+    if (!belongs_to(*shape_, t) || t.level() != tops.front().level() || t.level() > level_) {
+      throw std::invalid_argument(
+          "corner_values of triangles outside the shape, below its level or of several levels");
+    }
+  }
+  return VertexWalk(*shape_, basis_, lifting_, level_, c, cut_level, count).run(tops);
 }
 
 // --- DenseCoefficients -------------------------------------------------------------------------

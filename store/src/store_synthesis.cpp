@@ -152,4 +152,9 @@ std::array<double, 3> StoreSynthesis::corner_values(TriangleId t, int cut_level)
   return walk_.corner_values(gammas_, t, cut_level);
 }
 
+std::vector<std::array<double, 3>> StoreSynthesis::corner_values(std::span<const TriangleId> tops,
+                                                                 int cut_level) const {
+  return walk_.corner_values(gammas_, tops, cut_level);
+}
+
 }  // namespace spherelet

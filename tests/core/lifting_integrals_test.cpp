@@ -151,5 +151,21 @@ TEST(RefinedIntegrals, TinyCachesGiveTheSameBits) {
   EXPECT_LT(tiny.memory_bytes(), big.memory_bytes());
 }
 
+// A deeper dense table (table_level) is the same rule: the levels it covers read from it give the
+// bits the folds on ids give, and the levels past it are folded as before.
+TEST(RefinedIntegrals, ADeeperTableGivesTheSameBits) {
+  const GeodesicForest forest(ShapeKind::kOctahedron, 7);
+  RefinedIntegrals folded(forest.shape(), Predictor::kButterfly),
+      tabled(forest.shape(), Predictor::kButterfly, 15, 6);
+  EXPECT_EQ(folded.table_level(), 5);  // the rule's own: floor 6 - depth 1
+  EXPECT_EQ(tabled.table_level(), 6);
+  for (int level : {5, 6, 7}) {
+    const std::vector<Corner> corner = corners_of(forest, level);
+    for (size_t v = 0; v < corner.size(); v += 7) {
+      ASSERT_EQ(folded.at(corner[v]), tabled.at(corner[v])) << level << " " << v;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace spherelet

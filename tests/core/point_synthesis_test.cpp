@@ -282,6 +282,38 @@ TEST(SynthesiseAt, OtherCoefficientSourcesAreReadThroughTheInterface) {
   }
 }
 
+// The batch of corner_values: each face's corners are the dense synthesis's lambda_j at its
+// vertices (synthesised to the faces' level j, the finer gammas unused), and the batch gives each
+// face's values to the bit of its own walk, whatever else is in the batch.
+TEST_P(SynthesiseAtEveryBasis, BatchCornerValuesAreTheDenseLambdasAndEachWalksOwn) {
+  if (!is_vertex_basis(basis())) GTEST_SKIP() << "the face bases are walked per point";
+  constexpr int kLevel = 5, kTop = 4;
+  const GeodesicForest forest(shape(), kLevel);
+  const auto t = make_transform(forest, basis(), LiftingIntegrals::kLocal);
+  const FlatVector<double> c = random_values(t->coefficient_count(kLevel), 31);
+  FlatVector<double> lambda(c.begin(), c.end());
+  t->synthesise(lambda, 0, kTop);
+  const DenseCoefficients source(*t, c);
+  const PointSynthesis walk(shape(), basis(), LiftingIntegrals::kLocal, kLevel);
+  // A compact run of faces and scattered ones (the sets merge where they meet, not elsewhere).
+  std::vector<TriangleId> tops;
+  const uint64_t faces = forest.face_count(kTop);
+  for (uint64_t f = 0; f < std::min<uint64_t>(faces, 120); ++f)
+    tops.push_back(TriangleId::from_index(kTop, f));
+  for (uint64_t f = 120; f < faces; f += 37) tops.push_back(TriangleId::from_index(kTop, f));
+  const auto batch = walk.corner_values(source, tops, kTop);
+  ASSERT_EQ(batch.size(), tops.size());
+  const double tolerance = 1e-12 * std::max(1.0, max_abs(lambda));
+  for (size_t k = 0; k < tops.size(); ++k) {
+    const Triangle& v = forest.faces(kTop)[tops[k].index()];
+    for (int s = 0; s < 3; ++s) EXPECT_NEAR(batch[k][s], lambda[v[s]], tolerance) << k << " " << s;
+    ASSERT_EQ(batch[k], walk.corner_values(source, tops[k], kTop)) << k;
+  }
+  // Several levels in one batch are refused.
+  tops.push_back(TriangleId::from_index(kTop - 1, 0));
+  EXPECT_THROW(walk.corner_values(source, tops, kTop), std::invalid_argument);
+}
+
 // A dense array without its transform's lifting weights: the walker takes them by its own rule.
 class WeightsFromIds final : public CoefficientSource {
  public:

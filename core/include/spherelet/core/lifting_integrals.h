@@ -79,8 +79,13 @@ double indexed_one_point(IdGeometryCache& geometry, Corner v);
 // depend on what was asked before. Not thread-safe: one per thread.
 class RefinedIntegrals {
  public:
-  // REQUIRES: kind != Predictor::kLazy.
-  RefinedIntegrals(const BaseShape& shape, Predictor kind, int log2_slots = 15);
+  // REQUIRES: kind != Predictor::kLazy. The levels up to table_level (at least the rule's
+  // floor - depth) are read from a dense table of them made once per process (the dense rule
+  // below, the same bits): a table to level 8 takes about 0.8 s, 400 MB while it is made and
+  // 7 MB of values with a 40 MB index after, and spares a server the folds of the levels most
+  // of its queries walk through.
+  RefinedIntegrals(const BaseShape& shape, Predictor kind, int log2_slots = 15,
+                   int table_level = 0);
   ~RefinedIntegrals();
   RefinedIntegrals(const RefinedIntegrals&) = delete;
   RefinedIntegrals& operator=(const RefinedIntegrals&) = delete;
@@ -93,12 +98,17 @@ class RefinedIntegrals {
   double fold(int start, Corner v, const Vec3& position);
 
   IdGeometryCache& geometry();
+  int table_level() const;
   size_t memory_bytes() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Makes the process's dense table of the levels up to table_level (RefinedIntegrals) now, if no
+// engine has yet, so that the first query that reads it does not wait for it. Thread-safe.
+void make_refined_table(ShapeKind shape, Predictor kind, int table_level);
 
 // The rule on a dense forest: calls visit(l, I_{l,.}) with I_{l,v} for every vertex v <
 // vertex_count(l), for l = 0, 1, ..., forest.level() in turn. `prediction[j]` is the stencil of

@@ -34,6 +34,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "spherelet/core/base_shape.h"
 #include "spherelet/core/basis.h"
@@ -79,6 +80,10 @@ class PointSynthesis {
   PointSynthesis(ShapeKind shape, Basis basis, LiftingIntegrals lifting, int level);
 
   const BaseShape& shape() const { return *shape_; }
+  // Makes now the process-wide tables its walks read (the refined rule's integrals of the levels
+  // up to two above level(), at most 8: about a second at level 10), so that a server's first
+  // query does not wait for them. Thread-safe.
+  void prepare() const;
   int level() const { return level_; }
 
   // The value at p synthesised to level(), with the gammas new at levels > cut_level taken as
@@ -95,6 +100,14 @@ class PointSynthesis {
   // 0 <= cut_level <= level() (throws std::invalid_argument otherwise).
   std::array<double, 3> corner_values(const CoefficientSource& c, TriangleId t, int cut_level,
                                       PointSynthesisCount* count = nullptr) const;
+  // corner_values of each of `tops`, in order, in one walk that computes each vertex the tops'
+  // corners depend on once (neighbouring triangles share most: a tile's few thousand triangles
+  // cost about what their distinct vertices do, not a walk from the roots each). Equal to
+  // corner_values of each alone, bit for bit. REQUIRES: every top belongs_to(shape()), all of one
+  // level <= level(), 0 <= cut_level <= level() (throws std::invalid_argument otherwise).
+  std::vector<std::array<double, 3>> corner_values(const CoefficientSource& c,
+                                                   std::span<const TriangleId> tops, int cut_level,
+                                                   PointSynthesisCount* count = nullptr) const;
 
   // value_at for a unit vector q, taken as it is. REQUIRES: |q| = 1, 0 <= cut_level <= level().
   std::optional<double> value_at_unit(const CoefficientSource& c, const Vec3& q, int cut_level,

@@ -22,6 +22,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "spherelet/core/basis.h"
@@ -88,6 +89,10 @@ class StoreSynthesis {
   // lambda at t's level at its three corners, with the gammas above cut_level zero
   // (PointSynthesis::corner_values). REQUIRES: t a triangle of the shape at a level <= L.
   std::array<double, 3> corner_values(TriangleId t, int cut_level) const;
+  // The same for each of `tops`, all of one level, in one walk (PointSynthesis's batch
+  // corner_values). REQUIRES: as there.
+  std::vector<std::array<double, 3>> corner_values(std::span<const TriangleId> tops,
+                                                   int cut_level) const;
 
   const StoreGammas& gammas() const { return gammas_; }
 
