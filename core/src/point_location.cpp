@@ -74,6 +74,12 @@ std::optional<IdEdge> edge_neighbour(const BaseShape& shape, TriangleId id, int 
 }
 
 std::optional<TriangleId> locate(const BaseShape& shape, const Vec3& p, int level) {
+  return locate_until(shape, p, level, [](TriangleId) { return false; });
+}
+
+std::optional<TriangleId> locate_until(const BaseShape& shape, const Vec3& p, int level,
+                                       const std::function<bool(TriangleId)>& stop,
+                                       std::array<Vec3, 3>* corners) {
   assert(level >= 0 && level <= TriangleId::kMaxLevel);
   const std::optional<Vec3> u = unit_direction(p);
   if (!u) return std::nullopt;
@@ -81,12 +87,13 @@ std::optional<TriangleId> locate(const BaseShape& shape, const Vec3& p, int leve
   if (!root) return std::nullopt;
   TriangleId id = TriangleId::root(*root);
   Corners t = root_corners(shape, *root);
-  for (int k = 0; k < level; ++k) {
+  for (int k = 0; k < level && !stop(id); ++k) {
     const Corners m = midpoints(t);
     const int c = child_holding(m, *u);
     t = child_of(t, m, c);
     id = id.child(c);
   }
+  if (corners != nullptr) *corners = t;
   return id;
 }
 

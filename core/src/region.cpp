@@ -7,8 +7,6 @@
 namespace spherelet {
 namespace {
 
-constexpr double kDegree = std::numbers::pi / 180;
-
 // Longitude brought into [west, west + 360).
 double unwrap_from(double lon, double west) {
   double d = std::fmod(lon - west, 360.0);

@@ -6,10 +6,6 @@
 
 namespace spherelet {
 
-namespace {
-constexpr double kDegree = std::numbers::pi / 180;
-}
-
 Vec3 to_unit_vector(LatLon p) {
   const double la = p.lat * kDegree, lo = p.lon * kDegree;
   return {std::cos(la) * std::cos(lo), std::cos(la) * std::sin(lo), std::sin(la)};

@@ -125,6 +125,36 @@ TEST_P(PointLocationTest, LocateAgreesWithBruteForceAtPolesAntimeridianAndVertic
   }
 }
 
+// Stopped on the way down: the ancestor of locate's answer at the first level the predicate
+// accepts (here, every id whose index is a multiple of three, somewhere between the root and
+// level 7), with triangle_vertices' corners of it; never stopped, locate itself.
+TEST_P(PointLocationTest, LocateUntilStopsAtTheFirstAncestorAccepted) {
+  std::mt19937_64 rng(13);
+  int stopped = 0;
+  for (int n = 0; n < 500; ++n) {
+    const Vec3 p = random_unit(rng);
+    const auto leaf = locate(shape(), p, 7);
+    std::array<Vec3, 3> corners;
+    const auto t = locate_until(
+        shape(), p, 7, [](TriangleId id) { return id.level() > 0 && id.index() % 3 == 0; },
+        &corners);
+    ASSERT_EQ(t.has_value(), leaf.has_value());
+    if (!leaf) continue;
+    int expected = 7;
+    for (int k = 1; k < 7; ++k) {
+      if (leaf->parent(k).index() % 3 == 0) {
+        expected = k;
+        break;
+      }
+    }
+    stopped += expected < 7;
+    EXPECT_EQ(*t, leaf->parent(expected));
+    EXPECT_EQ(corners, *triangle_vertices(shape(), *t));
+    EXPECT_EQ(locate_until(shape(), p, 7, [](TriangleId) { return false; }), leaf);
+  }
+  EXPECT_GT(stopped, 100);
+}
+
 TEST_P(PointLocationTest, LocateFindsTheFaceWhoseInteriorHoldsThePoint) {
   // Face centroids are well inside exactly one face, so locate has no choice to make.
   for (int level = 0; level <= 4; ++level) {

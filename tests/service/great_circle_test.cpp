@@ -8,8 +8,6 @@
 namespace spherelet {
 namespace {
 
-constexpr double kDegree = std::numbers::pi / 180;
-
 TEST(GreatCircle, SamplesAlongTheEquatorAreEvenlySpaced) {
   const auto s = great_circle_samples({{0, 0}, {0, 90}}, 4);
   ASSERT_EQ(s.size(), 4u);

@@ -4,6 +4,7 @@
 // without a forest: everything follows from the base shape and midpoint subdivision.
 
 #include <array>
+#include <functional>
 #include <optional>
 
 #include "spherelet/core/base_shape.h"
@@ -38,5 +39,13 @@ std::optional<Vec3> unit_direction(const Vec3& p);
 // hemisphere for kHemisphere) or p is not finite or zero. REQUIRES: 0 <= level <= 29.
 std::optional<TriangleId> locate(const BaseShape& shape, const Vec3& p, int level);
 std::optional<TriangleId> locate(const BaseShape& shape, LatLon p, int level);
+
+// locate(shape, p, level) stopped on the way down at the first triangle t (an ancestor of
+// locate's answer, coarse to fine) for which stop(t) is true; with `corners`, the answer's
+// corners (triangle_vertices' bits) there too. A caller that draws coarse triangles finds them
+// without descending to the finest level.
+std::optional<TriangleId> locate_until(const BaseShape& shape, const Vec3& p, int level,
+                                       const std::function<bool(TriangleId)>& stop,
+                                       std::array<Vec3, 3>* corners = nullptr);
 
 }  // namespace spherelet

@@ -2,6 +2,8 @@
 
 // Geometry on the unit sphere: latitude/longitude, spherical triangles.
 
+#include <numbers>
+
 #include "spherelet/core/vec3.h"
 
 namespace spherelet {
@@ -11,6 +13,10 @@ struct LatLon {
   double lon = 0;  // degrees, any value; wraps
 };
 
+// Radians per degree.
+inline constexpr double kDegree = std::numbers::pi / 180;
+
+// (cos lat cos lon, cos lat sin lon, sin lat), lat and lon in radians by kDegree.
 Vec3 to_unit_vector(LatLon p);
 // REQUIRES: v != 0. Longitude in (-180, 180].
 LatLon to_lat_lon(const Vec3& v);
