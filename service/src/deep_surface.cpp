@@ -73,12 +73,39 @@ std::optional<int64_t> DeepSurface::hanging_gamma(TriangleId leaf, int edge) con
   return p->gamma_of(edge_owner(*shape_, leaf, edge));
 }
 
-DeepSurface::Drawn DeepSurface::drawn(TriangleId f, const std::array<double, 3>& corner,
-                                      const Vec3& q, double max_error) const {
+// Pixels of a tile fall a few dozen to a leaf: its fan (three edge neighbours found from the
+// root, their patches) is kept per thread, direct mapped by leaf and surface, as the patches are.
+const DeepSurface::Fan& DeepSurface::fan(TriangleId leaf, const std::array<Vec3, 3>& p,
+                                         const std::array<double, 3>& v) const {
+  struct Slot {
+    uint64_t surface = 0, raw = 0;
+    Fan fan;
+  };
+  thread_local std::array<Slot, 256> cache;
+  Slot& slot = cache[mix64(leaf.raw()) % cache.size()];
+  if (slot.surface == serial_ && slot.raw == leaf.raw()) return slot.fan;
+  Fan f;
+  f.pos = {p[0], p[1], p[2]};
+  f.val = {v[0], v[1], v[2]};
+  for (int e = 0; e < 3; ++e) {
+    if (const auto g = hanging_gamma(leaf, e)) {
+      f.has[e] = true;
+      f.pos[3 + e] = edge_midpoint(p[(e + 1) % 3], p[(e + 2) % 3]);
+      f.val[3 + e] = linear_prediction(v[(e + 1) % 3], v[(e + 2) % 3]) +
+                     static_cast<double>(*g) * store_->header().quantum;
+    }
+  }
+  slot = {serial_, leaf.raw(), f};
+  return slot.fan;
+}
+
+DeepSurface::Drawn DeepSurface::drawn(TriangleId f, const std::array<Vec3, 3>& position,
+                                      const std::array<double, 3>& corner, const Vec3& q,
+                                      double max_error) const {
   const ForestHeader& h = store_->header();
   const double quantum = h.quantum;
   TriangleId at = f;
-  std::array<Vec3, 3> p = *triangle_vertices(*shape_, f);
+  std::array<Vec3, 3> p = position;
   std::array<double, 3> v = corner;
   auto flat = [&]() { return interpolate_gnomonic(q, p[0], p[1], p[2], v[0], v[1], v[2]); };
   std::optional<DeepPatch> held;  // the patch whose band `at` is in
@@ -113,18 +140,9 @@ DeepSurface::Drawn DeepSurface::drawn(TriangleId f, const std::array<double, 3>&
     at = at.child(best);
   }
   // A leaf of the full forest: fanned through the midpoints its subdivided neighbours put on its
-  // edges (leaf_fan.h), points 0-2 its corners, 3 + e the midpoint of edge e.
-  std::array<Vec3, 6> pos{p[0], p[1], p[2]};
-  std::array<double, 6> val{v[0], v[1], v[2]};
-  std::array<bool, 3> has{};
-  for (int e = 0; e < 3; ++e) {
-    if (const auto g = hanging_gamma(at, e)) {
-      has[e] = true;
-      pos[3 + e] = edge_midpoint(p[(e + 1) % 3], p[(e + 2) % 3]);
-      val[3 + e] =
-          linear_prediction(v[(e + 1) % 3], v[(e + 2) % 3]) + static_cast<double>(*g) * quantum;
-    }
-  }
+  // edges (leaf_fan.h).
+  const Fan& leaf = fan(at, p, v);
+  const auto& [pos, val, has] = leaf;
   auto midpoint = [&](uint32_t x, uint32_t y) -> std::optional<uint32_t> {
     if (x > 2 || y > 2) return std::nullopt;  // the restriction: one vertex an edge
     const auto e = static_cast<uint32_t>(3 - x - y);

@@ -1,6 +1,7 @@
 #include "spherelet/service/elevation_grid.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -11,11 +12,26 @@
 namespace spherelet {
 namespace {
 
-ElevationGrid evaluate(const ForestService& service, int width, int height,
-                       const std::vector<LatLon>& points, double max_error) {
+// A grid's points are the products of its rows' latitudes and its columns' longitudes: their
+// unit vectors (to_unit_vector's, bit for bit) take two sines and cosines per row and column, not
+// four per point, which would cost as much as the synthesis of a tile.
+ElevationGrid evaluate(const ForestService& service, const std::vector<double>& lats,
+                       const std::vector<double>& lons, double max_error) {
+  std::vector<std::array<double, 2>> column(lons.size());
+  for (size_t c = 0; c < lons.size(); ++c) {
+    const double lo = lons[c] * kDegree;
+    column[c] = {std::cos(lo), std::sin(lo)};
+  }
+  std::vector<Vec3> points;
+  points.reserve(lats.size() * lons.size());
+  for (double lat : lats) {
+    const double la = lat * kDegree, cos_la = std::cos(la), sin_la = std::sin(la);
+    for (const auto& [cos_lo, sin_lo] : column)
+      points.push_back({cos_la * cos_lo, cos_la * sin_lo, sin_la});
+  }
   ElevationGrid g;
-  g.width = width;
-  g.height = height;
+  g.width = static_cast<int>(lons.size());
+  g.height = static_cast<int>(lats.size());
   g.values.assign(points.size(), std::numeric_limits<double>::quiet_NaN());
   const auto found = service.elevations(points, max_error);
   for (size_t i = 0; i < found.size(); ++i) {
@@ -87,14 +103,12 @@ double geographic_tile_error(int z, int posts) {
 ElevationGrid tile_grid(const ForestService& service, const TileAddress& t, int pixels,
                         double max_error) {
   assert(pixels > 0 && max_error >= 0);
-  std::vector<LatLon> points;
-  points.reserve(static_cast<size_t>(pixels) * pixels);
-  for (int r = 0; r < pixels; ++r) {
-    for (int c = 0; c < pixels; ++c) {
-      points.push_back(tile_point(t, (c + 0.5) / pixels, (r + 0.5) / pixels));
-    }
+  std::vector<double> lats(static_cast<size_t>(pixels)), lons(static_cast<size_t>(pixels));
+  for (int k = 0; k < pixels; ++k) {
+    lats[k] = tile_point(t, 0.5, (k + 0.5) / pixels).lat;
+    lons[k] = tile_point(t, (k + 0.5) / pixels, 0.5).lon;
   }
-  return evaluate(service, pixels, pixels, points, max_error);
+  return evaluate(service, lats, lons, max_error);
 }
 
 double box_width_degrees(const LatLonBox& box) {
@@ -106,36 +120,29 @@ ElevationGrid box_grid(const ForestService& service, const LatLonBox& box, int w
   assert(!check_box(box) && width > 0 && height > 0 && max_error >= 0);
   const double dlon = box_width_degrees(box) / width;
   const double dlat = (box.north - box.south) / height;
-  std::vector<LatLon> points;
-  points.reserve(static_cast<size_t>(width) * height);
-  for (int r = 0; r < height; ++r) {
-    const double lat = box.north - (r + 0.5) * dlat;
-    for (int c = 0; c < width; ++c) {
-      double lon = box.west + (c + 0.5) * dlon;
-      if (lon > 180) lon -= 360;
-      points.push_back({lat, lon});
-    }
+  std::vector<double> lats(static_cast<size_t>(height)), lons(static_cast<size_t>(width));
+  for (int r = 0; r < height; ++r) lats[r] = box.north - (r + 0.5) * dlat;
+  for (int c = 0; c < width; ++c) {
+    lons[c] = box.west + (c + 0.5) * dlon;
+    if (lons[c] > 180) lons[c] -= 360;
   }
-  return evaluate(service, width, height, points, max_error);
+  return evaluate(service, lats, lons, max_error);
 }
 
 ElevationGrid vertex_grid(const ForestService& service, const LatLonBox& box, int columns, int rows,
                           double max_error) {
   assert(!check_box(box) && columns >= 2 && rows >= 2 && max_error >= 0);
   const double width = box_width_degrees(box);
-  std::vector<LatLon> points;
-  points.reserve(static_cast<size_t>(columns) * rows);
+  std::vector<double> lats(static_cast<size_t>(rows)), lons(static_cast<size_t>(columns));
+  // The edges exactly: the last row and column are the box's own south and east.
   for (int r = 0; r < rows; ++r) {
-    // The edges exactly: the last row and column are the box's own south and east.
-    const double lat =
-        r + 1 == rows ? box.south : box.north - r * (box.north - box.south) / (rows - 1);
-    for (int c = 0; c < columns; ++c) {
-      double lon = c + 1 == columns ? box.west + width : box.west + c * width / (columns - 1);
-      if (lon > 180) lon -= 360;
-      points.push_back({lat, lon});
-    }
+    lats[r] = r + 1 == rows ? box.south : box.north - r * (box.north - box.south) / (rows - 1);
   }
-  return evaluate(service, columns, rows, points, max_error);
+  for (int c = 0; c < columns; ++c) {
+    lons[c] = c + 1 == columns ? box.west + width : box.west + c * width / (columns - 1);
+    if (lons[c] > 180) lons[c] -= 360;
+  }
+  return evaluate(service, lats, lons, max_error);
 }
 
 }  // namespace spherelet

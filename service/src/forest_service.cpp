@@ -91,6 +91,7 @@ std::unique_ptr<ForestService> ForestService::open(const std::string& path, std:
       return nullptr;
     }
     e->points = std::make_unique<StoreSynthesis>(*s->store_);
+    PointSynthesis(h.shape, h.basis, h.lifting, h.level).prepare();
   } else {
     e->forest = std::make_unique<GeodesicForest>(h.shape, h.level);
     e->transform = make_transform(*e->forest, h.basis, h.lifting);  // the rule the file records
@@ -291,9 +292,9 @@ std::vector<TriangleId> ForestService::region(const LatLonBox& box, double max_e
   return chosen;
 }
 
-// What one call of elevation() or elevations() has worked out already: the corner values
-// synthesised, by triangle, and the last point's leaf of level L (neighbouring points mostly
-// share one, so most are found by three orientation tests instead of a descent from the root).
+// The flat triangles of one call of elevations(): corners and corner values by face, the values
+// synthesised in batches of one level (PointSynthesis's batch corner_values), so that the
+// vertices neighbouring faces share are computed once.
 class ForestService::CornerMemo {
  public:
   explicit CornerMemo(const ForestService& s) : service_(s) {}
@@ -301,97 +302,159 @@ class ForestService::CornerMemo {
     std::array<Vec3, 3> corners;
     std::array<double, 3> values;
   };
-  const std::array<double, 3>& operator()(TriangleId t) { return flat(t).values; }
-  const Flat& flat(TriangleId t) {
-    const auto [it, inserted] = values_.try_emplace(t.raw());
-    if (inserted) {
-      it->second = {*triangle_vertices(base_shape(service_.header().shape), t),
-                    service_.corner_values(t)};
+  // Synthesises every one of `faces` not held yet.
+  void fill(std::vector<TriangleId> faces) {
+    std::sort(faces.begin(), faces.end(), [](TriangleId a, TriangleId b) {
+      return a.level() != b.level() ? a.level() < b.level() : a < b;
+    });
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    std::erase_if(faces, [&](TriangleId t) { return flats_.contains(t.raw()); });
+    // Batches of one level under one ancestor kSpread levels up, in id order (the quadtree's):
+    // a batch is a compact patch of the sphere, whose faces share most of their walk's sets.
+    // Scattered faces walk alone, as a batch of far-apart faces would cost more than their
+    // walks one by one (its sets' hash tables outgrow the caches).
+    constexpr size_t kBatch = 512;
+    constexpr int kSpread = 4;
+    const BaseShape& shape = base_shape(service_.header().shape);
+    const auto near = [](TriangleId a, TriangleId b) {
+      const int up = std::max(0, a.level() - kSpread);
+      return a.level() == b.level() && a.parent(up) == b.parent(up);
+    };
+    for (size_t i = 0; i < faces.size();) {
+      size_t n = 1;
+      while (i + n < faces.size() && n < kBatch && near(faces[i], faces[i + n])) ++n;
+      const std::span<const TriangleId> batch(faces.data() + i, n);
+      const auto values = service_.corner_values(batch);
+      for (size_t k = 0; k < n; ++k) {
+        flats_.emplace(batch[k].raw(), Flat{*triangle_vertices(shape, batch[k]), values[k]});
+      }
+      i += n;
     }
-    return it->second;
   }
-  // locate(shape, q, L), q a unit vector. A point strictly inside the last leaf is in it; one on
-  // an edge is located afresh, so that the answer is locate's own.
-  std::optional<TriangleId> leaf(const Vec3& q) {
-    if (last_ && triple(q, corners_[1], corners_[2]) > 0 &&
-        triple(q, corners_[2], corners_[0]) > 0 && triple(q, corners_[0], corners_[1]) > 0) {
+  // REQUIRES: fill() had t.
+  const Flat& operator[](TriangleId t) const { return flats_.at(t.raw()); }
+
+ private:
+  const ForestService& service_;
+  std::unordered_map<uint64_t, Flat> flats_;
+};
+
+// Where a client holding region(max_error) draws each point (see Elevation): the coarsest
+// patch-level triangle on its way down whose stop bound meets the error, or the base leaf (with
+// deep levels, drawn below it when its own bound does not meet the error). The last answer is
+// kept: a point strictly inside the last face drawn is drawn there too (its ancestors are the
+// face's, which did not meet the error, and the face did), so most points of a grid cost three
+// orientation tests, and the others descend only as far as their face (locate_until).
+class ForestService::DrawnFinder {
+ public:
+  DrawnFinder(const ForestService& s, double max_error)
+      : service_(s), shape_(base_shape(s.header().shape)), max_error_(max_error) {
+    patch_level_.assign(size_t(s.header().level) + 1, false);
+    for (int a : s.patch_levels()) patch_level_[size_t(a)] = true;
+  }
+  std::optional<DrawnFace> operator()(const Vec3& q) {
+    const auto& c = corners_;
+    if (last_ && triple(q, c[1], c[2]) > 0 && triple(q, c[2], c[0]) > 0 &&
+        triple(q, c[0], c[1]) > 0) {
       return last_;
     }
-    const BaseShape& shape = base_shape(service_.header().shape);
-    last_ = locate(shape, q, service_.header().level);
-    if (last_) corners_ = *triangle_vertices(shape, *last_);
+    const ForestStore& store = service_.store();
+    const int L = service_.header().level;
+    const auto meets = [&](TriangleId t) {
+      return patch_level_[size_t(t.level())] && store.stop_bound(t) <= max_error_;
+    };
+    const auto t = locate_until(shape_, q, L, meets, &corners_);
+    if (!t) return last_ = std::nullopt;
+    const double b = store.stop_bound(*t);
+    last_ =
+        DrawnFace{*t, b, t->level(), t->level() == L && service_.engine_->deep && b > max_error_};
     return last_;
   }
 
  private:
   const ForestService& service_;
-  std::unordered_map<uint64_t, Flat> values_;
-  std::optional<TriangleId> last_;
+  const BaseShape& shape_;
+  double max_error_;
+  std::vector<bool> patch_level_;
+  std::optional<DrawnFace> last_;
   std::array<Vec3, 3> corners_;
 };
 
-// t flat, between its corners' values synthesised with the gammas up to t's own level (a client
-// holding exactly the bands above t).
-double ForestService::drawn_in(TriangleId t, const Vec3& q, CornerMemo& memo) const {
-  const CornerMemo::Flat& f = memo.flat(t);
-  const auto& [c, v] = f;
-  return interpolate_gnomonic(q, c[0], c[1], c[2], v[0], v[1], v[2]);
-}
-
-std::array<double, 3> ForestService::corner_values(TriangleId t) const {
+std::vector<std::array<double, 3>> ForestService::corner_values(
+    std::span<const TriangleId> faces) const {
   const Engine& e = *engine_;
   const ForestHeader& h = header();
-  return e.points ? e.points->corner_values(t, t.level())
+  const int cut = faces.front().level();
+  return e.points ? e.points->corner_values(faces, cut)
                   : PointSynthesis(h.shape, h.basis, h.lifting, h.level)
-                        .corner_values(*e.source, t, t.level());
+                        .corner_values(*e.source, faces, cut);
 }
 
 std::optional<Elevation> ForestService::elevation(LatLon p, double max_error) const {
-  CornerMemo memo(*this);
-  return elevation(p, max_error, memo);
+  return elevations(std::span<const LatLon>(&p, 1), max_error)[0];
 }
 
+// Three passes: each point's drawn face (DrawnFinder), the distinct faces' corners synthesised in
+// batches, then each point drawn.
 std::vector<std::optional<Elevation>> ForestService::elevations(std::span<const LatLon> points,
                                                                 double max_error) const {
   assert(max_error >= 0);
+  if (!header().bounds_against_source()) {
+    std::vector<std::optional<Elevation>> out(points.size());
+    for (size_t i = 0; i < points.size(); ++i) out[i] = representation_at(points[i], max_error);
+    return out;
+  }
+  std::vector<Vec3> q(points.size());
+  for (size_t i = 0; i < points.size(); ++i) q[i] = to_unit_vector(points[i]);
+  return elevations(q, max_error);
+}
+
+std::vector<std::optional<Elevation>> ForestService::elevations(std::span<const Vec3> q,
+                                                                double max_error) const {
+  assert(max_error >= 0);
+  const ForestHeader& h = header();
+  std::vector<std::optional<Elevation>> out(q.size());
+  if (!h.bounds_against_source()) {
+    for (size_t i = 0; i < q.size(); ++i) {
+      if (const auto u = unit_direction(q[i]))
+        out[i] = representation_at(to_lat_lon(*u), max_error);
+    }
+    return out;
+  }
+  DrawnFinder drawn(*this, max_error);
+  std::vector<std::optional<DrawnFace>> how(q.size());
+  std::vector<TriangleId> faces;
+  for (size_t i = 0; i < q.size(); ++i) {
+    how[i] = drawn(q[i]);
+    if (how[i] && (faces.empty() || faces.back() != how[i]->face)) faces.push_back(how[i]->face);
+  }
   CornerMemo memo(*this);
-  std::vector<std::optional<Elevation>> out;
-  out.reserve(points.size());
-  for (const LatLon& p : points) out.push_back(elevation(p, max_error, memo));
+  memo.fill(std::move(faces));
+  for (size_t i = 0; i < q.size(); ++i) {
+    if (!how[i]) continue;
+    const DrawnFace& d = *how[i];
+    const CornerMemo::Flat& f = memo[d.face];
+    if (d.deep) {
+      // Below the base level (deep_surface.h): from the base's full-resolution corners.
+      const DeepSurface::Drawn below =
+          engine_->deep->drawn(d.face, f.corners, f.values, q[i], max_error);
+      out[i] = Elevation{below.value, below.bound, below.level};
+      continue;
+    }
+    const auto& [c, v] = f;
+    out[i] =
+        Elevation{interpolate_gnomonic(q[i], c[0], c[1], c[2], v[0], v[1], v[2]), d.bound, d.level};
+  }
   return out;
 }
 
-std::optional<Elevation> ForestService::elevation(LatLon p, double max_error,
-                                                  CornerMemo& memo) const {
-  assert(max_error >= 0);
+// Before version 3 (bounds against the representation at its vertices): the coarsest patch
+// level along the point's path whose stop bound meets the error; synthesis from the levels up to
+// it, to level L, in O(level).
+std::optional<Elevation> ForestService::representation_at(LatLon p, double max_error) const {
   const Engine& e = *engine_;
   const ForestHeader& h = header();
   const BaseShape& shape = base_shape(h.shape);
-  if (h.bounds_against_source()) {
-    // The leaf the region rule leaves a client with at p (docs/http.md): the coarsest patch-level
-    // triangle whose stop bound meets the error, or the finest level's; the value is what the
-    // client draws there, and the bound holds against the source.
-    // One descent to level L: the patch levels' triangles are its ancestors (locate descends).
-    const Vec3 q = to_unit_vector(p);
-    const auto t = memo.leaf(q);
-    if (!t) return std::nullopt;
-    for (int a : store_->patch_levels()) {
-      const TriangleId up = t->parent(a);
-      if (const double b = store_->stop_bound(up); b <= max_error) {
-        return Elevation{drawn_in(up, q, memo), b, a};
-      }
-    }
-    const double b = store_->stop_bound(*t);
-    if (e.deep && b > max_error) {
-      // Below the base level (deep_surface.h): from the base's full-resolution corners.
-      const DeepSurface::Drawn d = e.deep->drawn(*t, memo(*t), q, max_error);
-      return Elevation{d.value, d.bound, d.level};
-    }
-    return Elevation{drawn_in(*t, q, memo), b, h.level};
-  }
-  // Before version 3 (bounds against the representation at its vertices): the coarsest patch
-  // level along the point's path whose stop bound meets the error; synthesis from the levels up
-  // to it, to level L, in O(level).
   int cut = h.level;
   double bound = 0;
   for (int a : store_->patch_levels()) {

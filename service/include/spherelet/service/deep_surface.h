@@ -26,19 +26,29 @@ class DeepSurface {
     double bound = 0;  // against the source (docs/http.md, "Below the base level")
     int level = 0;     // of the face drawn
   };
-  // At the unit vector q in base face f (of level L, with `corner` its full-resolution corner
-  // values, what a client holding every base band draws there): the first face on q's path whose
+  // At the unit vector q in base face f (of level L, at `position` (triangle_vertices' bits)
+  // with `corner` its full-resolution corner values, what a client holding every base band
+  // draws there): the first face on q's path whose
   // deep patch's stop bound meets max_error, drawn flat; else the leaf of the full forest, fanned
   // through its neighbours' midpoints, whose bound is the patch's applied bound or the forest's
   // measured tolerance, the smaller. Throws std::runtime_error for a deep patch that does not
   // decode. REQUIRES: q in f, |q| = 1, max_error >= 0.
-  Drawn drawn(TriangleId f, const std::array<double, 3>& corner, const Vec3& q,
-              double max_error) const;
+  Drawn drawn(TriangleId f, const std::array<Vec3, 3>& position,
+              const std::array<double, 3>& corner, const Vec3& q, double max_error) const;
 
  private:
   std::optional<DeepPatch> patch(TriangleId id) const;
   std::optional<DeepPatch> decode(TriangleId id) const;
   std::optional<int64_t> hanging_gamma(TriangleId leaf, int edge) const;
+  // A leaf of the full forest with its edges' midpoints where its neighbours put them: points
+  // 0-2 its corners, 3 + e the midpoint of edge e when has[e].
+  struct Fan {
+    std::array<Vec3, 6> pos;
+    std::array<double, 6> val;
+    std::array<bool, 3> has{};
+  };
+  const Fan& fan(TriangleId leaf, const std::array<Vec3, 3>& p,
+                 const std::array<double, 3>& v) const;
 
   const ForestStore* store_;
   const BaseShape* shape_;

@@ -78,6 +78,9 @@ class ForestService {
   // so a batch costs far less than its points one by one. REQUIRES: max_error >= 0.
   std::vector<std::optional<Elevation>> elevations(std::span<const LatLon> points,
                                                    double max_error) const;
+  // The same at unit vectors (to_unit_vector's: a grid makes them from its rows' and columns'
+  // sines and cosines). REQUIRES: max_error >= 0; each |q| = 1.
+  std::vector<std::optional<Elevation>> elevations(std::span<const Vec3> q, double max_error) const;
 
   // Whether elevation() reads the store alone (store_synthesis.h), without dense tables.
   bool sparse_elevation() const;
@@ -86,11 +89,17 @@ class ForestService {
   struct Engine;
   ForestService() = default;
   class CornerMemo;
-  std::optional<Elevation> elevation(LatLon p, double max_error, CornerMemo& memo) const;
-  // What a client draws in the leaf t of its mesh at the unit vector q (see Elevation).
-  double drawn_in(TriangleId t, const Vec3& q, CornerMemo& memo) const;
-  // The values at t's corners synthesised with the gammas up to t's level.
-  std::array<double, 3> corner_values(TriangleId t) const;
+  struct DrawnFace {
+    TriangleId face;  // the flat triangle drawn, or with `deep` the base leaf drawn below
+    double bound = 0;
+    int level = 0;
+    bool deep = false;
+  };
+  class DrawnFinder;
+  // The values at each face's corners synthesised with the gammas up to its level, in one walk.
+  // REQUIRES: faces non-empty, all of one level.
+  std::vector<std::array<double, 3>> corner_values(std::span<const TriangleId> faces) const;
+  std::optional<Elevation> representation_at(LatLon p, double max_error) const;
 
   std::unique_ptr<ForestStore> store_;
   std::unique_ptr<Engine> engine_;
