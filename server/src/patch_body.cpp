@@ -41,7 +41,7 @@ PatchCache::Value patch_body(const ForestService& service, TriangleId id, bool g
   std::string gz = gzip_compress(identity->body, kPatchGzipLevel);
   PatchCache::Value value = identity;
   if (gz.size() * kGzipSavingDivisor < identity->body.size() * (kGzipSavingDivisor - 1)) {
-    value = std::make_shared<const PatchCache::Entry>(PatchCache::Entry{std::move(gz), true});
+    value = std::make_shared<const PatchCache::Entry>(PatchCache::Entry{std::move(gz), true, {}});
   }
   cache.insert(key, value);
   return value;

@@ -14,7 +14,8 @@ SharedState::SharedState(std::shared_ptr<const ForestService> service_in,
     : service(std::move(service_in)),
       options(options_in),
       cpu(cpu_in),
-      cache(options_in.patch_cache_bytes) {
+      cache(options_in.patch_cache_bytes),
+      tiles(options_in.tile_cache_bytes) {
   if (!options.web_root.empty()) web.emplace(options.web_root);
   if (!options.quiet) {
     log = std::make_shared<spdlog::logger>("spherelet",

@@ -35,6 +35,7 @@ struct SharedState {
   std::optional<StaticFiles> web;
   Metrics metrics;
   PatchCache cache;
+  PatchCache tiles;                     // /v1/tiles' PNGs by tile_key (tile_service.cpp)
   std::shared_ptr<spdlog::logger> log;  // null with --quiet
 
   // Made once: the forest does not change while it is served.

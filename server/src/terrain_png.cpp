@@ -23,6 +23,46 @@ Code code_of(TerrainEncoding e) {
 
 constexpr double kMaxCode = (1 << 24) - 1;  // 24 bits: R, G, B
 
+void append(png_structp png, png_bytep data, size_t size) {
+  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), size);
+}
+void flush(png_structp) {}
+void fail(png_structp png, png_const_charp message) {
+  *static_cast<const char**>(png_get_error_ptr(png)) = message;
+  png_longjmp(png, 1);
+}
+
+// 8-bit RGB rows into *out (reserved beforehand, so that appending never allocates), or the
+// reason libpng gave. The rows are filtered by Sub, the left neighbour's difference, and deflated
+// at zlib's level 6: on terrain it beats libpng's choice among all five filters row by row, in
+// bytes (17 % fewer at zoom 12, 19 % at zoom 9, within 2 % at the coarse zooms) and in time (30 %
+// less; docs/http.md, "Tiles"). libpng reports errors by longjmp: nothing in this frame has a
+// destructor.
+const char* write_rgb_png(const uint8_t* rgb, int width, int height, std::string* out) {
+  const char* why = nullptr;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &why, fail, nullptr);
+  if (png == nullptr) return "out of memory";
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return why != nullptr ? why : "out of memory";
+  }
+  out->reserve(size_t(width) * height * 3 + size_t(height) * 8 + 4096);
+  png_set_write_fn(png, out, append, flush);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  png_set_compression_level(png, 6);
+  png_write_info(png, info);
+  for (int r = 0; r < height; ++r) {
+    png_write_row(png, rgb + size_t(r) * size_t(width) * 3);
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return nullptr;
+}
+
 }  // namespace
 
 std::optional<TerrainEncoding> parse_terrain_encoding(std::string_view name) {
@@ -54,21 +94,9 @@ TerrainPng encode_terrain_png(const std::vector<double>& values, int width, int 
     rgb[3 * i + 1] = static_cast<uint8_t>(n >> 8);
     rgb[3 * i + 2] = static_cast<uint8_t>(n);
   }
-  // libpng's simplified API: no setjmp here, errors come back in the image's message.
-  png_image image{};
-  image.version = PNG_IMAGE_VERSION;
-  image.width = static_cast<png_uint_32>(width);
-  image.height = static_cast<png_uint_32>(height);
-  image.format = PNG_FORMAT_RGB;
-  png_alloc_size_t size = 0;
-  if (!png_image_write_to_memory(&image, nullptr, &size, 0, rgb.data(), 0, nullptr)) {
-    throw std::runtime_error(std::string("libpng: ") + image.message);
+  if (const char* why = write_rgb_png(rgb.data(), width, height, &out.bytes)) {
+    throw std::runtime_error(std::string("libpng: ") + why);
   }
-  out.bytes.resize(size);
-  if (!png_image_write_to_memory(&image, out.bytes.data(), &size, 0, rgb.data(), 0, nullptr)) {
-    throw std::runtime_error(std::string("libpng: ") + image.message);
-  }
-  out.bytes.resize(size);
   out.clamped = std::max(out.clamped, 0.0);
   return out;
 }

@@ -5,11 +5,14 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "reply.h"
 #include "services.h"
+#include "shared_state.h"
 #include "spherelet/server/api_error.h"
 #include "spherelet/server/terrain_png.h"
 #include "spherelet/service/dataset.h"
@@ -89,6 +92,14 @@ uint32_t tile_number(std::string_view text, std::string_view what) {
   return n;
 }
 
+// The tile cache's key: the encoding in bit 0, then z (5 bits), x and y (29 bits each); nullopt
+// beyond zoom 29, which is not kept.
+std::optional<uint64_t> tile_key(TerrainEncoding e, const TileAddress& t) {
+  if (t.z > 29) return std::nullopt;
+  return uint64_t{t.y} << 35 | uint64_t{t.x} << 6 | uint64_t(t.z) << 1 |
+         (e == TerrainEncoding::kMapbox ? 1 : 0);
+}
+
 }  // namespace
 
 TileAddress tile_address(const TileText& zxy) {
@@ -114,14 +125,28 @@ Reply tile(SharedState& state, const Request& req, const QueryParams& params,
   reply.response.set(http::field::content_type, bsv(kPng));
   reply.response.set(http::field::etag, tag);
   reply.response.set(http::field::cache_control, bsv(life));
-  reply.finish = [service = state.service, t, encoding](Reply& r) {
+  const auto key = tile_key(encoding, t);
+  if (const PatchCache::Value hit = key ? state.tiles.find(*key) : nullptr) {
+    // Made before: answered on the I/O thread, without the CPU pool.
+    for (const auto& [field, value] : hit->headers) reply.response.set(field, value);
+    reply.response.set("X-Spherelet-Cache", "hit");
+    reply.response.body() = hit->body;
+    return reply;
+  }
+  // The session holds the state until its reply is done.
+  reply.finish = [&state, t, encoding, key](Reply& r) {
     const double e = std::max(tile_max_error(t, kTilePixels), 2 * encoding_error(encoding));
-    const ElevationGrid g = tile_grid(*service, t, kTilePixels, e);
+    const ElevationGrid g = tile_grid(*state.service, t, kTilePixels, e);
     TerrainPng png = encode_terrain_png(g.values, g.width, g.height, encoding);
     const double bound = g.bound + encoding_error(encoding) + png.clamped;
-    r.response.set("X-Spherelet-Bound", bound_text(bound));
-    r.response.set("X-Spherelet-Level", std::to_string(g.level));
-    r.response.body() = std::move(png.bytes);
+    auto made = std::make_shared<PatchCache::Entry>();
+    made->headers = {{"X-Spherelet-Bound", bound_text(bound)},
+                     {"X-Spherelet-Level", std::to_string(g.level)}};
+    for (const auto& [field, value] : made->headers) r.response.set(field, value);
+    r.response.set("X-Spherelet-Cache", "miss");
+    r.response.body() = png.bytes;
+    made->body = std::move(png.bytes);
+    if (key) state.tiles.insert(*key, std::move(made));
   };
   return reply;
 }

@@ -9,7 +9,7 @@ namespace {
 
 PatchCache::Value entry(size_t bytes, bool gzip = false) {
   return std::make_shared<const PatchCache::Entry>(
-      PatchCache::Entry{std::string(bytes, 'p'), gzip});
+      PatchCache::Entry{std::string(bytes, 'p'), gzip, {}});
 }
 
 uint64_t key(int i, bool gzip = false) {

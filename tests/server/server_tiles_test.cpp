@@ -101,6 +101,24 @@ TEST(ServerTiles, NeighboursAgreeAcrossTheirSharedEdge) {
   }
 }
 
+// A tile asked again is the server's tile cache's (X-Spherelet-Cache), with the same bytes and
+// headers as when it was made; the other encoding of the same z/x/y is another tile.
+TEST(ServerTiles, ARepeatedTileComesFromTheCacheUnchanged) {
+  Client c(deep_server().port());
+  const std::string path = "/v1/tiles/terrarium/5/30/9.png";  // asked by no other test
+  const Reply first = c.get(path), again = c.get(path);
+  ASSERT_EQ(first.status, 200);
+  ASSERT_EQ(again.status, 200);
+  EXPECT_EQ(first.header("x-spherelet-cache"), "miss");
+  EXPECT_EQ(again.header("x-spherelet-cache"), "hit");
+  EXPECT_EQ(again.body, first.body);
+  for (const char* h : {"x-spherelet-bound", "x-spherelet-level", "etag", "content-type"}) {
+    EXPECT_EQ(again.header(h), first.header(h)) << h;
+  }
+  EXPECT_EQ(c.get("/v1/tiles/mapbox/5/30/9.png").header("x-spherelet-cache"), "miss");
+  expect_within_bound(fetch_tile(c, "terrarium", 5, 30, 9));
+}
+
 TEST(ServerTiles, TileJsonDescribesTheTilesAndNamesTheVersion) {
   Client c(deep_server().port());
   const Reply r = c.get("/v1/tiles/terrarium.json");

@@ -1,9 +1,10 @@
 #pragma once
 
 // PatchCache: serialized patch bodies (protobuf, and their gzip form) kept in memory, so that a
-// popular patch is cut from the store and encoded once. Least recently used entries go first
-// once the bytes held exceed the capacity; sharded by key so that I/O threads rarely meet on one
-// lock. Entries are immutable and shared: a body being written stays alive after eviction.
+// popular patch is cut from the store and encoded once; the server keeps its map tiles in a
+// second one (tile_service.cpp), with the headers each was made with. Least recently used entries
+// go first once the bytes held exceed the capacity; sharded by key so that I/O threads rarely meet
+// on one lock. Entries are immutable and shared: a body being written stays alive after eviction.
 
 #include <cassert>
 #include <cstdint>
@@ -12,6 +13,7 @@
 #include <mutex>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace spherelet::server {
@@ -21,6 +23,9 @@ class PatchCache {
   struct Entry {
     std::string body;
     bool gzip = false;  // body is gzip-encoded
+    // Response headers the body was made with and a reply from the cache must carry (a tile's
+    // X-Spherelet-Bound); none for patches.
+    std::vector<std::pair<std::string, std::string>> headers;
   };
   using Value = std::shared_ptr<const Entry>;
 

@@ -36,6 +36,7 @@ struct ServerOptions {
   std::chrono::milliseconds write_timeout{30'000};   // per write to a slow client
   std::chrono::milliseconds shutdown_grace{10'000};  // in-flight work gets this long at stop
   size_t patch_cache_bytes = 32u << 20;
+  size_t tile_cache_bytes = 64u << 20;    // encoded map tiles (a few hundred to a thousand)
   size_t region_chunk_bytes = 64u << 10;  // a region stream's chunks (the first is smaller)
 };
 
