@@ -50,3 +50,13 @@ target_link_libraries(spherelet_source_depth PRIVATE spherelet::core spherelet::
 add_executable(spherelet_source_refinement source_refinement_bench.cpp)
 target_link_libraries(spherelet_source_refinement PRIVATE spherelet::core spherelet::store
                                                           spherelet::ingest spherelet_warnings)
+
+# Issue 17's targets: a Terrarium tile synthesised and encoded, and points in bulk, on a forest.
+add_executable(spherelet_tile_bench tile_bench.cpp)
+target_link_libraries(spherelet_tile_bench PRIVATE spherelet::server benchmark::benchmark
+                                                   spherelet_warnings)
+
+# Issue 17's pyramid: GDAL's Terrarium tiles (warp + PNG driver) against spherelet's, per zoom.
+find_package(GDAL 3 REQUIRED)
+add_executable(spherelet_gdal_pyramid gdal_pyramid.cpp)
+target_link_libraries(spherelet_gdal_pyramid PRIVATE spherelet::server GDAL::GDAL spherelet_warnings)
