@@ -233,6 +233,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 1;
   }
+  service->prepare();
   const int top = std::atoi(argv[3]);
   const size_t sample = std::strtoul(argv[4], nullptr, 10);
   std::mt19937_64 rng(17);

@@ -40,6 +40,7 @@ const ForestService& service() {
       std::fprintf(stderr, "%s\n", error.c_str());
       std::exit(1);
     }
+    opened->prepare();  // as spherelet serve does: no table is made inside a measured tile
     return opened;
   }();
   return *s;

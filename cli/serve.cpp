@@ -63,6 +63,7 @@ void run_serve(const ServeCommand& o) {
                  "--lifting local-refined, or local) makes a forest served from the file alone\n",
                  path.c_str());
   }
+  service->prepare();  // the integrals' table, before the first tile rather than during it
   server::ServerOptions options;
   options.address = o.address;
   options.port = o.port;

@@ -81,9 +81,9 @@ RefinedIntegrals& refined_integrals(const BaseShape& shape, Predictor kind, int 
 }
 
 // The levels whose refined integrals a walk on a forest of `level` reads from the process's
-// dense table (lifting_integrals.h): up to two above the finest, at most 8 (a second to make,
-// once). Below level 10 that is no more than the rule's own table, so small forests (the tests')
-// make none.
+// dense table (lifting_integrals.h): down to level - 2, at most 8 (about a second to make, once).
+// Where that is no finer than the rule's own floor - depth (5 for Butterfly: forests of level 7
+// and below, as the tests' are), the walk reads the rule's own table only.
 int table_level(int level) {
   return std::min(level - 2, 8);
 }

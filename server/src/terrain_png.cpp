@@ -27,8 +27,13 @@ void append(png_structp png, png_bytep data, size_t size) {
   static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), size);
 }
 void flush(png_structp) {}
+// What libpng said before it jumped back: volatile, as an object changed between setjmp and
+// longjmp must be to keep its value.
+struct Failure {
+  const char* volatile message = nullptr;
+};
 void fail(png_structp png, png_const_charp message) {
-  *static_cast<const char**>(png_get_error_ptr(png)) = message;
+  static_cast<Failure*>(png_get_error_ptr(png))->message = message;
   png_longjmp(png, 1);
 }
 
@@ -39,15 +44,22 @@ void fail(png_structp png, png_const_charp message) {
 // less; docs/http.md, "Tiles"). libpng reports errors by longjmp: nothing in this frame has a
 // destructor.
 const char* write_rgb_png(const uint8_t* rgb, int width, int height, std::string* out) {
-  const char* why = nullptr;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &why, fail, nullptr);
+  // At worst deflate stores the filtered rows (a byte a row more than the pixels) in blocks of
+  // 64 KiB with 5 bytes each, in IDAT chunks of 8 KiB with 12: within raw / 256 of them.
+  const size_t raw = size_t(height) * (size_t(width) * 3 + 1);
+  out->reserve(raw + raw / 256 + 4096);
+  Failure failure;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &failure, fail, nullptr);
   if (png == nullptr) return "out of memory";
   png_infop info = png_create_info_struct(png);
-  if (info == nullptr || setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    return why != nullptr ? why : "out of memory";
+  if (info == nullptr) {
+    png_destroy_write_struct(&png, nullptr);
+    return "out of memory";
   }
-  out->reserve(size_t(width) * height * 3 + size_t(height) * 8 + 4096);
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return failure.message != nullptr ? failure.message : "out of memory";
+  }
   png_set_write_fn(png, out, append, flush);
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
                PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,

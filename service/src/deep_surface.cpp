@@ -142,7 +142,9 @@ DeepSurface::Drawn DeepSurface::drawn(TriangleId f, const std::array<Vec3, 3>& p
   // A leaf of the full forest: fanned through the midpoints its subdivided neighbours put on its
   // edges (leaf_fan.h).
   const Fan& leaf = fan(at, p, v);
-  const auto& [pos, val, has] = leaf;
+  const auto& pos = leaf.pos;  // named, not bound: lambdas below read them
+  const auto& val = leaf.val;
+  const auto& has = leaf.has;
   auto midpoint = [&](uint32_t x, uint32_t y) -> std::optional<uint32_t> {
     if (x > 2 || y > 2) return std::nullopt;  // the restriction: one vertex an edge
     const auto e = static_cast<uint32_t>(3 - x - y);

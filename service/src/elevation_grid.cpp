@@ -12,11 +12,36 @@
 namespace spherelet {
 namespace {
 
+ElevationGrid collect(const std::vector<std::optional<Elevation>>& found, size_t rows,
+                      size_t columns) {
+  ElevationGrid g;
+  g.width = static_cast<int>(columns);
+  g.height = static_cast<int>(rows);
+  g.values.assign(found.size(), std::numeric_limits<double>::quiet_NaN());
+  for (size_t i = 0; i < found.size(); ++i) {
+    if (!found[i]) continue;
+    g.values[i] = found[i]->value;
+    g.bound = std::max(g.bound, found[i]->bound);
+    g.level = std::max(g.level, found[i]->level);
+  }
+  return g;
+}
+
 // A grid's points are the products of its rows' latitudes and its columns' longitudes: their
 // unit vectors (to_unit_vector's, bit for bit) take two sines and cosines per row and column, not
 // four per point, which would cost as much as the synthesis of a tile.
 ElevationGrid evaluate(const ForestService& service, const std::vector<double>& lats,
                        const std::vector<double>& lons, double max_error) {
+  if (!service.header().bounds_against_source()) {
+    // Before version 3 a point's value comes from its latitude and longitude (representation_at):
+    // the grid asks exactly what a single GET /v1/elevation would.
+    std::vector<LatLon> at;
+    at.reserve(lats.size() * lons.size());
+    for (double lat : lats) {
+      for (double lon : lons) at.push_back({lat, lon});
+    }
+    return collect(service.elevations(at, max_error), lats.size(), lons.size());
+  }
   std::vector<std::array<double, 2>> column(lons.size());
   for (size_t c = 0; c < lons.size(); ++c) {
     const double lo = lons[c] * kDegree;
@@ -29,18 +54,7 @@ ElevationGrid evaluate(const ForestService& service, const std::vector<double>& 
     for (const auto& [cos_lo, sin_lo] : column)
       points.push_back({cos_la * cos_lo, cos_la * sin_lo, sin_la});
   }
-  ElevationGrid g;
-  g.width = static_cast<int>(lons.size());
-  g.height = static_cast<int>(lats.size());
-  g.values.assign(points.size(), std::numeric_limits<double>::quiet_NaN());
-  const auto found = service.elevations(points, max_error);
-  for (size_t i = 0; i < found.size(); ++i) {
-    if (!found[i]) continue;
-    g.values[i] = found[i]->value;
-    g.bound = std::max(g.bound, found[i]->bound);
-    g.level = std::max(g.level, found[i]->level);
-  }
-  return g;
+  return collect(service.elevations(points, max_error), lats.size(), lons.size());
 }
 
 }  // namespace

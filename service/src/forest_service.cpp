@@ -91,7 +91,6 @@ std::unique_ptr<ForestService> ForestService::open(const std::string& path, std:
       return nullptr;
     }
     e->points = std::make_unique<StoreSynthesis>(*s->store_);
-    PointSynthesis(h.shape, h.basis, h.lifting, h.level).prepare();
   } else {
     e->forest = std::make_unique<GeodesicForest>(h.shape, h.level);
     e->transform = make_transform(*e->forest, h.basis, h.lifting);  // the rule the file records
@@ -108,6 +107,11 @@ std::unique_ptr<ForestService> ForestService::open(const std::string& path, std:
   if (h.has_deep_levels()) e->deep = std::make_unique<DeepSurface>(*s->store_);
   s->engine_ = std::move(e);
   return s;
+}
+
+void ForestService::prepare() const {
+  const ForestHeader& h = header();
+  if (is_vertex_basis(h.basis)) PointSynthesis(h.shape, h.basis, h.lifting, h.level).prepare();
 }
 
 bool ForestService::sparse_elevation() const {
@@ -313,8 +317,7 @@ class ForestService::CornerMemo {
     // a batch is a compact patch of the sphere, whose faces share most of their walk's sets.
     // Scattered faces walk alone, as a batch of far-apart faces would cost more than their
     // walks one by one (its sets' hash tables outgrow the caches).
-    constexpr size_t kBatch = 512;
-    constexpr int kSpread = 4;
+    constexpr int kSpread = 4;  // so at most 4^4 = 256 faces a batch
     const BaseShape& shape = base_shape(service_.header().shape);
     const auto near = [](TriangleId a, TriangleId b) {
       const int up = std::max(0, a.level() - kSpread);
@@ -322,7 +325,7 @@ class ForestService::CornerMemo {
     };
     for (size_t i = 0; i < faces.size();) {
       size_t n = 1;
-      while (i + n < faces.size() && n < kBatch && near(faces[i], faces[i + n])) ++n;
+      while (i + n < faces.size() && near(faces[i], faces[i + n])) ++n;
       const std::span<const TriangleId> batch(faces.data() + i, n);
       const auto values = service_.corner_values(batch);
       for (size_t k = 0; k < n; ++k) {

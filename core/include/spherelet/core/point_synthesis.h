@@ -81,8 +81,8 @@ class PointSynthesis {
 
   const BaseShape& shape() const { return *shape_; }
   // Makes now the process-wide tables its walks read (the refined rule's integrals of the levels
-  // up to two above level(), at most 8: about a second at level 10), so that a server's first
-  // query does not wait for them. Thread-safe.
+  // down to level() - 2, at most 8: about a second at level 10), so that a server's first query
+  // does not wait for them. Thread-safe.
   void prepare() const;
   int level() const { return level_; }
 

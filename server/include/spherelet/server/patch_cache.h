@@ -63,7 +63,11 @@ class PatchCache {
   // What an entry costs besides its body: the Entry, its shared_ptr's control block, the list
   // node and the index's (an estimate).
   static constexpr size_t kEntryOverhead = 96;
-  static size_t cost(const Value& v) { return v->body.size() + kEntryOverhead; }
+  static size_t cost(const Value& v) {
+    size_t c = v->body.size() + kEntryOverhead;
+    for (const auto& [name, value] : v->headers) c += name.size() + value.size() + 64;
+    return c;
+  }
 
   size_t shard_capacity_;
   std::vector<Shard> shards_;

@@ -73,14 +73,20 @@ class ForestService {
   // Nullopt outside the shape (the hemisphere's south). REQUIRES: max_error >= 0. Throws
   // std::runtime_error for a patch on the point's path that does not decode.
   std::optional<Elevation> elevation(LatLon p, double max_error) const;
-  // elevation() at each of `points`, in order, in one walk: points in the same drawn triangle
-  // share the synthesis of its corners (a tile's 65,536 pixels fall in a few hundred triangles),
-  // so a batch costs far less than its points one by one. REQUIRES: max_error >= 0.
+  // elevation() at each of `points`, in order, in three passes (each point's drawn face, the
+  // distinct faces' corners synthesised in batches of neighbours, then each point drawn): points
+  // in the same face share the synthesis of its corners and neighbouring faces their vertices
+  // (a tile's 65,536 pixels fall in a few hundred faces), so a batch of points close together
+  // costs far less than its points one by one. REQUIRES: max_error >= 0.
   std::vector<std::optional<Elevation>> elevations(std::span<const LatLon> points,
                                                    double max_error) const;
   // The same at unit vectors (to_unit_vector's: a grid makes them from its rows' and columns'
   // sines and cosines). REQUIRES: max_error >= 0; each |q| = 1.
   std::vector<std::optional<Elevation>> elevations(std::span<const Vec3> q, double max_error) const;
+
+  // Makes now the process-wide tables elevation() reads (PointSynthesis::prepare: about a second
+  // at level 10), so that a server's first tile or point does not wait for them.
+  void prepare() const;
 
   // Whether elevation() reads the store alone (store_synthesis.h), without dense tables.
   bool sparse_elevation() const;
