@@ -384,8 +384,8 @@ struct CoarseTable {
 
 const CoarseTable& coarse_table(ShapeKind shape, Predictor kind, int top) {
   static std::mutex mutex;
-  static auto* tables = new std::map<std::tuple<ShapeKind, Predictor, int>,
-                                     std::unique_ptr<CoarseTable>>();
+  static auto* tables =
+      new std::map<std::tuple<ShapeKind, Predictor, int>, std::unique_ptr<CoarseTable>>();
   const std::lock_guard lock(mutex);
   auto& slot = (*tables)[{shape, kind, top}];
   if (slot) return *slot;
