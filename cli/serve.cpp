@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -23,11 +24,12 @@ namespace spherelet::cli {
 namespace {
 
 struct ServeCommand {
-  std::string forest;
+  std::vector<std::string> forests;  // [NAME=]FILE each
   uint16_t port = 8080;
   std::string address = "127.0.0.1";
   std::string web;
   int threads = 0;
+  double watch = 2;  // seconds between looks at the forests' files; 0: only on SIGHUP
   bool quiet = false;
 };
 
@@ -43,14 +45,37 @@ void raise_open_file_limit() {
   }
 }
 
-void run_serve(const ServeCommand& o) {
-  raise_open_file_limit();
-  std::string path = o.forest;
-  if (path.empty()) {
-    path = default_forest_path();
-    ensure_default_forest(path);
+// --forest [NAME=]FILE: a name before the first '=' if it is one (server::valid_forest_name's
+// rule), "earth" for the first without one. Throws CLI::ValidationError for a later one without.
+std::vector<server::ForestSource> forest_sources(const std::vector<std::string>& flags) {
+  std::vector<server::ForestSource> out;
+  for (const std::string& flag : flags) {
+    server::ForestSource s;
+    const size_t eq = flag.find('=');
+    const std::string name = eq == std::string::npos ? std::string() : flag.substr(0, eq);
+    if (!name.empty() && name.find('/') == std::string::npos) {
+      s.name = name;
+      s.path = flag.substr(eq + 1);
+    } else if (out.empty()) {
+      s.path = flag;  // named "earth"
+    } else {
+      throw CLI::ValidationError("--forest",
+                                 "'" + flag + "': only the first --forest may omit its NAME=");
+    }
+    out.push_back(std::move(s));
   }
+  if (out.empty()) {
+    out.emplace_back();
+    out.back().path = default_forest_path();
+    ensure_default_forest(out.back().path);
+  }
+  return out;
+}
+
+// Opens the forest a source names, saying what a forest served from the dense tables costs.
+void open_source(server::ForestSource& s) {
   std::string error;
+  const std::string& path = s.path;
   std::shared_ptr<const ForestService> service = ForestService::open(path, &error);
   if (!service) throw std::runtime_error(error);
   if (!service->sparse_elevation()) {
@@ -64,16 +89,28 @@ void run_serve(const ServeCommand& o) {
                  path.c_str());
   }
   service->prepare();  // the integrals' table, before the first tile rather than during it
+  s.service = std::move(service);
+}
+
+void run_serve(const ServeCommand& o) {
+  raise_open_file_limit();
+  std::vector<server::ForestSource> sources = forest_sources(o.forests);
+  std::string served;
+  for (server::ForestSource& s : sources) {
+    open_source(s);
+    served += (served.empty() ? "" : ", ") + (sources.size() > 1 ? s.name + "=" : "") + s.path;
+  }
   server::ServerOptions options;
   options.address = o.address;
   options.port = o.port;
   options.web_root = o.web;
   options.io_threads = o.threads;
+  options.watch_interval = std::chrono::milliseconds(static_cast<int64_t>(o.watch * 1000));
   options.quiet = o.quiet;
-  server::Server server(service, options);
+  server::Server server(std::move(sources), options);
   server.start();
   // The one line scripts and tests wait for (with --port 0 it names the port chosen).
-  std::printf("spherelet: serving %s at %s\n", path.c_str(), server.url().c_str());
+  std::printf("spherelet: serving %s at %s\n", served.c_str(), server.url().c_str());
   std::fflush(stdout);
   server.wait();
   if (!o.quiet) std::fprintf(stderr, "spherelet: stopped\n");
@@ -134,9 +171,16 @@ void ensure_default_forest(const std::string& path) {
 void add_serve_command(CLI::App& app) {
   auto o = std::make_shared<ServeCommand>();
   CLI::App* cmd = app.add_subcommand("serve", "Serve a forest over HTTP (docs/http.md)");
-  cmd->add_option("--forest", o->forest,
-                  std::string("Forest file (default: $SPHERELET_DATA or /var/lib/spherelet, ") +
-                      kDefaultForestName + ", built if missing)");
+  cmd->add_option("--forest", o->forests,
+                  std::string("[NAME=]FILE, repeatable: a forest served under /v1/forests/NAME/ ") +
+                      "(the first, also the bare /v1/ routes' default, is 'earth' unless named; " +
+                      "default: $SPHERELET_DATA or /var/lib/spherelet, " + kDefaultForestName +
+                      ", built if missing). A file replaced (by rename) is reloaded: see --watch");
+  cmd->add_option("--watch", o->watch,
+                  "Seconds between looks at the forest files for a replacement, which is then "
+                  "served without a restart; 0: only on SIGHUP")
+      ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
   cmd->add_option("--port", o->port, "TCP port; 0 picks a free one")->capture_default_str();
   cmd->add_option("--address", o->address, "Address to listen on")->capture_default_str();
   cmd->add_option("--web", o->web, "Folder of the web client's files, served at /")

@@ -113,3 +113,8 @@ add_test(NAME layers.IncludesFollowTheArrows
                  ${PROJECT_SOURCE_DIR})
 add_test(NAME layers.CheckLayersFindsEachKindOfViolation
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers_test.py)
+
+# `spherelet serve` with several forests as a process: SIGHUP reloads, bad --forest flags refused.
+add_test(NAME cli.ServeSeveralForestsAndReloadOnSighup
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/serve_forests_test.sh $<TARGET_FILE:spherelet>)
+set_tests_properties(cli.ServeSeveralForestsAndReloadOnSighup PROPERTIES TIMEOUT 120)

@@ -22,9 +22,8 @@ inline constexpr const char* kEtopo60Raster =
     "NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE";
 
 // etopo60 built with `o` (its source and the samples its bounds hold against filled in here),
-// written to `path`, opened and the file removed. Throws std::runtime_error with the reason.
-inline std::unique_ptr<ForestService> open_etopo60_forest(BuildOptions o,
-                                                          const std::filesystem::path& path) {
+// written to `path`. Throws std::runtime_error with the reason.
+inline void write_etopo60_forest(BuildOptions o, const std::filesystem::path& path) {
   std::string error;
   const auto raster = ingest::load_raster(kEtopo60Raster, &error);
   if (!raster) throw std::runtime_error(error);
@@ -36,6 +35,13 @@ inline std::unique_ptr<ForestService> open_etopo60_forest(BuildOptions o,
   if (!write_forest(path.string(), built.header, built.patches, &error)) {
     throw std::runtime_error(error);
   }
+}
+
+// The same, opened and the file removed.
+inline std::unique_ptr<ForestService> open_etopo60_forest(BuildOptions o,
+                                                          const std::filesystem::path& path) {
+  write_etopo60_forest(o, path);
+  std::string error;
   std::unique_ptr<ForestService> s = ForestService::open(path.string(), &error);
   std::filesystem::remove(path);
   if (!s) throw std::runtime_error(error);

@@ -13,11 +13,11 @@
 
 namespace spherelet::server {
 
-Reply grid(SharedState& state, const Request& req, const QueryParams& params) {
+Reply grid(const Scope& scope, const Request& req, const QueryParams& params) {
   params.allow_only({"bbox", "width", "height", "max_error", "format"});
   const LatLonBox box = parse_bbox(params.require("bbox"));
   if (const auto why = check_box(box)) throw bad_request("bad_parameter", "bbox: " + *why);
-  const size_t limit = state.options.max_grid_cells;
+  const size_t limit = scope.state.options.max_grid_cells;
   const auto width = parse_count(params.require("width"), "width", 1, limit);
   const auto height = parse_count(params.require("height"), "height", 1, limit);
   if (width * height > limit) {
@@ -35,11 +35,11 @@ Reply grid(SharedState& state, const Request& req, const QueryParams& params) {
   }
   Reply reply = make_reply(req, Endpoint::kGrid, http::status::ok);
   reply.response.set(http::field::content_type, bsv(grid_content_type(format)));
-  reply.response.set(http::field::cache_control, bsv(kCacheADay));
+  reply.response.set(http::field::cache_control, bsv(cache_life(scope, kRevalidate)));
   reply.response.set(http::field::vary, "Accept-Encoding");
   const bool gzip = format != GridFormat::kGeoTiff &&  // deflated inside already
                     accepts_gzip(header(req, http::field::accept_encoding));
-  reply.finish = [service = state.service, box, width, height, e, format, gzip](Reply& r) {
+  reply.finish = [service = scope.forest->service, box, width, height, e, format, gzip](Reply& r) {
     const ElevationGrid g =
         box_grid(*service, box, static_cast<int>(width), static_cast<int>(height), e);
     r.response.body() = encode_grid(g, box, e, service->header().units, format);

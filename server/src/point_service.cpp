@@ -69,7 +69,7 @@ void answer(Reply& reply, bool gzip, const ForestService& service,
 
 }  // namespace
 
-Reply elevation_batch(SharedState& state, const Request& req) {
+Reply elevation_batch(const Scope& scope, const Request& req) {
   const json body = json::parse(req.body(), nullptr, false);
   if (body.is_discarded()) throw bad_request("bad_json", "the request body is not valid JSON");
   if (!body.is_object()) throw bad_request("bad_body", "expected an object {\"points\": [...]}");
@@ -82,10 +82,10 @@ Reply elevation_batch(SharedState& state, const Request& req) {
     throw bad_request("bad_body", "\"points\": expected an array of [lat, lon]");
   }
   const json& list = body["points"];
-  if (list.size() > state.options.max_points) {
+  if (list.size() > scope.state.options.max_points) {
     throw ApiError(413, "too_many_points",
                    std::to_string(list.size()) + " points: at most " +
-                       std::to_string(state.options.max_points) + " in one request");
+                       std::to_string(scope.state.options.max_points) + " in one request");
   }
   double e = 0;
   if (body.contains("max_error")) {
@@ -101,14 +101,14 @@ Reply elevation_batch(SharedState& state, const Request& req) {
   Reply reply = make_reply(req, Endpoint::kElevation, http::status::ok);
   reply.response.set(http::field::cache_control, "no-store");
   reply.response.set(http::field::vary, "Accept-Encoding");
-  reply.finish = [service = state.service, points = std::move(points), e,
+  reply.finish = [service = scope.forest->service, points = std::move(points), e,
                   gzip = accepts_gzip(header(req, http::field::accept_encoding))](Reply& r) {
     answer(r, gzip, *service, points, e, json{{"max_error", e}}, nullptr);
   };
   return reply;
 }
 
-Reply profile(SharedState& state, const Request& req, const QueryParams& params) {
+Reply profile(const Scope& scope, const Request& req, const QueryParams& params) {
   params.allow_only({"path", "samples", "max_error"});
   std::vector<LatLon> path;
   std::string_view text = params.require("path");
@@ -121,22 +121,23 @@ Reply profile(SharedState& state, const Request& req, const QueryParams& params)
     }
     path.push_back(
         {parse_latitude(pair.substr(0, comma)), parse_longitude(pair.substr(comma + 1))});
-    if (path.size() > state.options.max_samples) {
-      throw bad_request("bad_parameter",
-                        "path: at most " + std::to_string(state.options.max_samples) + " points");
+    if (path.size() > scope.state.options.max_samples) {
+      throw bad_request(
+          "bad_parameter",
+          "path: at most " + std::to_string(scope.state.options.max_samples) + " points");
     }
     if (semi == std::string_view::npos) break;
     text.remove_prefix(semi + 1);
   }
   if (const auto why = check_path(path)) throw bad_request("bad_parameter", "path: " + *why);
   const auto samples = static_cast<int>(
-      parse_count(params.require("samples"), "samples", 2, state.options.max_samples));
+      parse_count(params.require("samples"), "samples", 2, scope.state.options.max_samples));
   double e = 0;
   if (const std::string* m = params.find("max_error")) e = parse_max_error(*m, "max_error");
   Reply reply = make_reply(req, Endpoint::kElevation, http::status::ok);
-  reply.response.set(http::field::cache_control, bsv(kCacheADay));
+  reply.response.set(http::field::cache_control, bsv(cache_life(scope, kRevalidate)));
   reply.response.set(http::field::vary, "Accept-Encoding");
-  reply.finish = [service = state.service, path = std::move(path), samples, e,
+  reply.finish = [service = scope.forest->service, path = std::move(path), samples, e,
                   gzip = accepts_gzip(header(req, http::field::accept_encoding))](Reply& r) {
     const std::vector<PathSample> along = great_circle_samples(path, samples);
     std::vector<LatLon> points;

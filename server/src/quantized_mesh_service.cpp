@@ -24,11 +24,13 @@ constexpr std::string_view kMeshType = "application/vnd.quantized-mesh";
 
 }  // namespace
 
-Reply quantized_mesh_layer(SharedState& state, const Request& req, const QueryParams& params) {
+Reply quantized_mesh_layer(const Scope& scope, const Request& req, const QueryParams& params) {
   params.allow_only({});
-  const std::string tag = etag(state, "layer.json");
-  if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, "no-cache");
-  const int max_zoom = geographic_max_zoom(*state.service, kPosts);
+  const ServedForest& forest = *scope.forest;
+  const std::string tag = etag(forest, "layer.json");
+  const std::string_view life = cache_life(scope, "no-cache");
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, life);
+  const int max_zoom = geographic_max_zoom(*forest.service, kPosts);
   nlohmann::json available = nlohmann::json::array();
   for (int z = 0; z <= max_zoom; ++z) {
     available.push_back({{{"startX", 0},
@@ -36,7 +38,11 @@ Reply quantized_mesh_layer(SharedState& state, const Request& req, const QueryPa
                           {"endX", (uint64_t{2} << z) - 1},
                           {"endY", (uint64_t{1} << z) - 1}}});
   }
-  const Dataset dataset = describe_dataset(state.service->header().source);
+  const Dataset dataset = describe_dataset(forest.service->header().source);
+  // Relative to this file; under an unversioned path the tiles name the version as ?v=, so that
+  // each is immutable all the same.
+  const std::string tiles =
+      "{z}/{x}/{y}.terrain" + (scope.versioned ? std::string() : "?v=" + forest.digest);
   const nlohmann::json body = {{"tilejson", "2.1.0"},
                                {"name", "spherelet " + dataset.name},
                                {"attribution", dataset.attribution},
@@ -47,32 +53,33 @@ Reply quantized_mesh_layer(SharedState& state, const Request& req, const QueryPa
                                {"bounds", {-180, -90, 180, 90}},
                                {"minzoom", 0},
                                {"maxzoom", max_zoom},
-                               {"tiles", {"{z}/{x}/{y}.terrain?v=" + state.digest}},
+                               {"tiles", {tiles}},
                                {"extensions", {"octvertexnormals"}},
                                {"available", available}};
   Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);
   set_body(reply, kJson, body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   reply.response.set(http::field::etag, tag);
-  reply.response.set(http::field::cache_control, "no-cache");
+  reply.response.set(http::field::cache_control, bsv(life));
   maybe_gzip(reply, req);
   return reply;
 }
 
-Reply quantized_mesh_tile(SharedState& state, const Request& req, const QueryParams& params,
+Reply quantized_mesh_tile(const Scope& scope, const Request& req, const QueryParams& params,
                           const TileText& zxy) {
   params.allow_only({"v"});
   const TileAddress t = tile_address(zxy);
-  if (const auto why = check_geographic_tile(t, geographic_max_zoom(*state.service, kPosts))) {
+  const ServedForest& forest = *scope.forest;
+  if (const auto why = check_geographic_tile(t, geographic_max_zoom(*forest.service, kPosts))) {
     throw ApiError(404, "no_tile", *why);
   }
-  const std::string_view life = versioned_cache_life(state, params);
+  const std::string_view life = versioned_cache_life(scope, params);
   // Cesium asks for the normals in Accept when layer.json offers them.
   const bool normals =
       header(req, http::field::accept).find("octvertexnormals") != std::string_view::npos;
   const bool gzip = accepts_gzip(header(req, http::field::accept_encoding));
   const std::string tag =
-      etag(state, "qm/" + std::to_string(t.z) + "/" + std::to_string(t.x) + "/" +
-                      std::to_string(t.y) + (normals ? "n" : "") + (gzip ? ".gz" : ""));
+      etag(forest, "qm/" + std::to_string(t.z) + "/" + std::to_string(t.x) + "/" +
+                       std::to_string(t.y) + (normals ? "n" : "") + (gzip ? ".gz" : ""));
   if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, life);
   Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);
   reply.response.set(
@@ -81,7 +88,7 @@ Reply quantized_mesh_tile(SharedState& state, const Request& req, const QueryPar
   reply.response.set(http::field::etag, tag);
   reply.response.set(http::field::cache_control, bsv(life));
   reply.response.set(http::field::vary, "Accept, Accept-Encoding");
-  reply.finish = [service = state.service, t, normals, gzip](Reply& r) {
+  reply.finish = [service = forest.service, t, normals, gzip](Reply& r) {
     const LatLonBox box = geographic_tile_box(t);
     const ElevationGrid g =
         vertex_grid(*service, box, kPosts, kPosts, geographic_tile_error(t.z, kPosts));

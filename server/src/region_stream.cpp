@@ -8,21 +8,26 @@
 
 namespace spherelet::server {
 
-RegionStream::RegionStream(std::shared_ptr<SharedState> state, LatLonBox box, double max_error,
+RegionStream::RegionStream(const Scope& scope, LatLonBox box, double max_error,
                            std::optional<double> have, bool deep, bool gzip)
-    : state_(std::move(state)), box_(box), max_error_(max_error), have_(have), deep_(deep) {
+    : state_(scope.owner),
+      forest_(scope.forest),
+      box_(box),
+      max_error_(max_error),
+      have_(have),
+      deep_(deep) {
   if (gzip) gzip_ = std::make_unique<GzipStream>(kGzipLevel);
 }
 
 void RegionStream::prepare(Response& head) {
   // A client holding the stream of a bound no larger than max_error lacks nothing (a smaller bound
   // selects a superset, byte for byte); RegionWalk is then empty at once.
-  walk_ = std::make_unique<RegionWalk>(*state_->service, box_, max_error_, have_, deep_);
+  walk_ = std::make_unique<RegionWalk>(*forest_->service, box_, max_error_, have_, deep_);
   head.set(http::field::trailer, "X-Spherelet-Patch-Count");
   // The bound the stream meets (docs/http.md): max_error, or the tolerance when it is larger (the
   // base's, or with the deep patches the whole forest's).
-  const ForestHeader& h = state_->service->header();
-  head.set("X-Spherelet-Bound", format_bound(state_->service->region_bound(max_error_, deep_)));
+  const ForestHeader& h = forest_->service->header();
+  head.set("X-Spherelet-Bound", format_bound(forest_->service->region_bound(max_error_, deep_)));
   head.set("X-Spherelet-Bound-Kind", h.bounds_against_source() ? "source" : "representation");
 }
 
@@ -41,7 +46,7 @@ bool RegionStream::next(std::string& chunk) {
       if (!walk_->next(ids_)) break;  // the next level is chosen only when it is needed
     }
     const PatchCache::Value body =
-        patch_body(*state_->service, ids_[next_++], false, state_->cache, state_->metrics);
+        patch_body(*forest_->service, ids_[next_++], false, forest_->cache, state_->metrics);
     if (body == nullptr) throw std::logic_error("region selected a triangle without a patch");
     append_delimited(body->body, raw);
     ++sent_;

@@ -21,8 +21,9 @@ namespace spherelet::server {
 
 class RegionStream : public ChunkSource {
  public:
-  RegionStream(std::shared_ptr<SharedState> state, LatLonBox box, double max_error,
-               std::optional<double> have, bool deep, bool gzip);
+  // Streams from scope.forest, the version the request was routed to, to its end.
+  RegionStream(const Scope& scope, LatLonBox box, double max_error, std::optional<double> have,
+               bool deep, bool gzip);
 
   void prepare(Response& head) override;
   bool next(std::string& chunk) override;
@@ -30,6 +31,7 @@ class RegionStream : public ChunkSource {
 
  private:
   std::shared_ptr<SharedState> state_;
+  std::shared_ptr<const ServedForest> forest_;
   LatLonBox box_;
   double max_error_;
   std::optional<double> have_;

@@ -1,5 +1,6 @@
 #include "reply.h"
 
+#include <cinttypes>
 #include <cmath>
 #include <cstdio>
 
@@ -48,8 +49,21 @@ bool none_match(const Request& req, std::string_view etag) {
   return false;
 }
 
-std::string etag(const SharedState& state, std::string_view what) {
-  return "\"" + state.digest + "-" + std::string(what) + "\"";
+std::string fnv_hex(std::string_view text) {
+  // FNV-1a, 64 bits: the offset basis and the prime.
+  uint64_t h = 1469598103934665603ull;
+  for (const char c : text) h = (h ^ static_cast<uint8_t>(c)) * 1099511628211ull;
+  char hex[24];
+  std::snprintf(hex, sizeof hex, "%016" PRIx64, h);
+  return hex;
+}
+
+std::string etag(const ServedForest& forest, std::string_view what) {
+  return "\"" + forest.digest + "-" + std::string(what) + "\"";
+}
+
+std::string_view cache_life(const Scope& scope, std::string_view unversioned) {
+  return scope.versioned ? kImmutable : unversioned;
 }
 
 // 304 Not Modified with the validators a 200 would carry (RFC 9110 15.4.5).
@@ -86,12 +100,14 @@ std::string bound_text(double bound) {
   return text;
 }
 
-std::string_view versioned_cache_life(const SharedState& state, const QueryParams& params) {
+std::string_view versioned_cache_life(const Scope& scope, const QueryParams& params) {
   const std::string* v = params.find("v");
-  if (v == nullptr) return "no-cache";
-  if (*v != state.digest) {
+  if (v == nullptr) return cache_life(scope, "no-cache");
+  const std::string& digest = scope.forest->digest;
+  if (*v != digest) {
     throw ApiError(404, "unknown_version",
-                   "this server holds version " + state.digest + " of the forest, not " + *v);
+                   "this server holds version " + digest + " of forest '" + scope.forest->name +
+                       "', not " + *v);
   }
   return kImmutable;
 }

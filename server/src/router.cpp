@@ -26,9 +26,6 @@ constexpr std::string_view kProtobufStream =
     "application/x-protobuf; messageType=\"spherelet.v1.Patch\"; delimited=true";
 constexpr std::string_view kPreflightMaxAge = "86400";  // seconds: a day
 constexpr std::string_view kServerName = "spherelet/0.1";
-// FNV-1a, 64 bits: the offset basis and the prime.
-constexpr uint64_t kFnvOffset = 1469598103934665603ull;
-constexpr uint64_t kFnvPrime = 1099511628211ull;
 
 std::optional<std::string> format_of(const QueryParams& params) {
   const std::string* f = params.find("format");
@@ -39,26 +36,61 @@ std::optional<std::string> format_of(const QueryParams& params) {
   return *f;
 }
 
-Reply info(SharedState& state, const Request& req, const QueryParams& params) {
-  params.allow_only({"format"});
-  const bool proto = format_of(params).value_or("json") == "protobuf";
-  const std::string tag = etag(state, proto ? "info.pb" : "info");
+// GET /v1/forests: every forest held, the default first, each with its version and the base of
+// its versioned routes (docs/http.md, "Forests").
+Reply forests(SharedState& state, const Request& req, const QueryParams& params) {
+  params.allow_only({});
+  const std::vector<std::shared_ptr<const ServedForest>> all = state.forests.all();
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& f : all) {
+    const ForestHeader& h = f->service->header();
+    list.push_back({{"name", f->name},
+                    {"version", f->digest},
+                    {"default", f == all.front()},
+                    {"dataset", h.source},
+                    {"shape", std::string(shape_name(h.shape))},
+                    {"basis", std::string(basis_name(h.basis))},
+                    {"level", h.level},
+                    {"max_level", h.has_deep_levels() ? h.deep_level : h.level},
+                    {"tolerance", h.bounds_against_source() ? h.tolerance : 0.0},
+                    {"units", h.units},
+                    {"base", f->base},
+                    {"info", f->base + "/info"}});
+  }
+  const nlohmann::json body = {{"default", all.front()->name}, {"forests", list}};
+  std::string text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  const std::string tag = "\"forests-" + fnv_hex(text) + "\"";
   if (none_match(req, tag)) return not_modified(req, Endpoint::kInfo, tag, "no-cache");
   Reply reply = make_reply(req, Endpoint::kInfo, http::status::ok);
-  set_body(reply, proto ? kProtobufInfo : kJson, proto ? state.info_proto : state.info_json);
+  set_body(reply, kJson, std::move(text));
   reply.response.set(http::field::etag, tag);
   reply.response.set(http::field::cache_control, "no-cache");
   maybe_gzip(reply, req);
   return reply;
 }
 
-TriangleId parse_patch_name(SharedState& state, std::string_view encoded) {
+Reply info(const Scope& scope, const Request& req, const QueryParams& params) {
+  params.allow_only({"format"});
+  const bool proto = format_of(params).value_or("json") == "protobuf";
+  const ServedForest& forest = *scope.forest;
+  const std::string tag = etag(forest, proto ? "info.pb" : "info");
+  const std::string_view life = cache_life(scope, "no-cache");
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kInfo, tag, life);
+  Reply reply = make_reply(req, Endpoint::kInfo, http::status::ok);
+  set_body(reply, proto ? kProtobufInfo : kJson, proto ? forest.info_proto : forest.info_json);
+  reply.response.set(http::field::etag, tag);
+  reply.response.set(http::field::cache_control, bsv(life));
+  maybe_gzip(reply, req);
+  return reply;
+}
+
+TriangleId parse_patch_name(const ServedForest& forest, std::string_view encoded) {
   const auto name = percent_decode(encoded);
   if (!name) throw bad_request("bad_name", "malformed percent-escape in the triangle name");
   std::string why;
   const auto id = TriangleId::parse(*name, &why);
   if (!id) throw bad_request("bad_name", "bad triangle name: " + why);
-  const ForestHeader& h = state.service->header();
+  const ForestHeader& h = forest.service->header();
   const int deepest = h.has_deep_levels() ? h.deep_level : h.level;
   if (id->level() > deepest) {
     throw bad_request("bad_name", "level " + std::to_string(id->level()) +
@@ -74,33 +106,36 @@ ApiError no_patch(TriangleId id) {
       "no patch for triangle " + id.to_string() + " (see patch_levels and deep_band in /v1/info)");
 }
 
-Reply patch(SharedState& state, const Request& req, const QueryParams& params,
+Reply patch(const Scope& scope, const Request& req, const QueryParams& params,
             std::string_view name) {
   params.allow_only({"max_error", "format"});
   // max_error is accepted and checked, but a patch is indivisible (DESIGN.md "Patches": what is
   // sent must never be re-sent in another form), so it does not change the body.
   if (const std::string* e = params.find("max_error")) parse_max_error(*e, "max_error");
   const bool json = format_of(params).value_or("protobuf") == "json";
-  const TriangleId id = parse_patch_name(state, name);
-  if (!state.service->has_patch(id)) throw no_patch(id);  // cuts nothing: a 304 stays cheap
+  const ServedForest& forest = *scope.forest;
+  const TriangleId id = parse_patch_name(forest, name);
+  if (!forest.service->has_patch(id)) throw no_patch(id);  // cuts nothing: a 304 stays cheap
   const bool gzip = !json && accepts_gzip(header(req, http::field::accept_encoding));
-  const std::string tag = etag(state, id.to_string() + (json ? ".json" : gzip ? ".gz" : ""));
-  const std::string plain_tag = etag(state, id.to_string());
+  const std::string tag = etag(forest, id.to_string() + (json ? ".json" : gzip ? ".gz" : ""));
+  const std::string plain_tag = etag(forest, id.to_string());
+  const std::string_view life = cache_life(scope, kRevalidate);
   if (none_match(req, tag) || (!json && none_match(req, plain_tag))) {
-    return not_modified(req, Endpoint::kPatch, tag, kImmutable);
+    return not_modified(req, Endpoint::kPatch, tag, life);
   }
   Reply reply = make_reply(req, Endpoint::kPatch, http::status::ok);
-  reply.response.set(http::field::cache_control, bsv(kImmutable));
+  reply.response.set(http::field::cache_control, bsv(life));
   reply.response.set(http::field::vary, "Accept-Encoding");
   if (json) {
-    const std::optional<spherelet::v1::Patch> message = patch_message(*state.service, id);
+    const std::optional<spherelet::v1::Patch> message = patch_message(*forest.service, id);
     if (!message) throw no_patch(id);
     set_body(reply, kJson, to_json(*message));
     reply.response.set(http::field::etag, tag);
     maybe_gzip(reply, req);
     return reply;
   }
-  const PatchCache::Value body = patch_body(*state.service, id, gzip, state.cache, state.metrics);
+  const PatchCache::Value body =
+      patch_body(*forest.service, id, gzip, forest.cache, scope.state.metrics);
   if (body == nullptr) throw no_patch(id);
   set_body(reply, kProtobuf, body->body);
   if (body->gzip) reply.response.set(http::field::content_encoding, "gzip");
@@ -109,20 +144,15 @@ Reply patch(SharedState& state, const Request& req, const QueryParams& params,
 }
 
 // The region's validator: the forest's digest and the query's numbers, exactly.
-std::string region_tag(SharedState& state, const LatLonBox& box, double e,
+std::string region_tag(const ServedForest& forest, const LatLonBox& box, double e,
                        std::optional<double> have, bool deep, bool gzip) {
   char text[256];
   std::snprintf(text, sizeof text, "%.17g,%.17g,%.17g,%.17g;%.17g;%.17g;%d;%d", box.west, box.south,
                 box.east, box.north, e, have.value_or(-1), deep ? 1 : 0, gzip ? 1 : 0);
-  uint64_t h = kFnvOffset;
-  for (const char* p = text; *p != '\0'; ++p) h = (h ^ static_cast<uint8_t>(*p)) * kFnvPrime;
-  char hex[32];
-  std::snprintf(hex, sizeof hex, "region-%016" PRIx64, h);
-  return etag(state, hex);
+  return etag(forest, "region-" + fnv_hex(text));
 }
 
-Reply region(const std::shared_ptr<SharedState>& state, const Request& req,
-             const QueryParams& params) {
+Reply region(const Scope& scope, const Request& req, const QueryParams& params) {
   params.allow_only({"bbox", "max_error", "have", "deep"});
   const LatLonBox box = parse_bbox(params.require("bbox"));
   const double e = parse_max_error(params.require("max_error"), "max_error");
@@ -132,28 +162,31 @@ Reply region(const std::shared_ptr<SharedState>& state, const Request& req,
   if (const std::string* d = params.find("deep")) deep = parse_flag(*d, "deep");
   if (const auto why = check_box(box)) throw bad_request("bad_parameter", "bbox: " + *why);
   const bool gzip = accepts_gzip(header(req, http::field::accept_encoding));
-  const std::string tag = region_tag(*state, box, e, have, deep, gzip);
-  if (none_match(req, tag)) return not_modified(req, Endpoint::kRegion, tag, kCacheADay);
+  const std::string tag = region_tag(*scope.forest, box, e, have, deep, gzip);
+  const std::string_view life = cache_life(scope, kRevalidate);
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kRegion, tag, life);
   Reply reply = make_reply(req, Endpoint::kRegion, http::status::ok);
   reply.response.set(http::field::content_type, bsv(kProtobufStream));
-  reply.response.set(http::field::cache_control, bsv(kCacheADay));
+  reply.response.set(http::field::cache_control, bsv(life));
+  reply.response.set("X-Spherelet-Forest-Version", scope.forest->digest);
   reply.response.set(http::field::etag, tag);
   reply.response.set(http::field::vary, "Accept-Encoding");
   if (gzip) reply.response.set(http::field::content_encoding, "gzip");
   reply.response.chunked(true);
   if (!reply.head_only) {
-    reply.stream = std::make_shared<RegionStream>(state, box, e, have, deep, gzip);
+    reply.stream = std::make_shared<RegionStream>(scope, box, e, have, deep, gzip);
   }
   return reply;
 }
 
-Reply elevation(SharedState& state, const Request& req, const QueryParams& params) {
+Reply elevation(const Scope& scope, const Request& req, const QueryParams& params) {
   params.allow_only({"lat", "lon", "max_error"});
   const double lat = parse_latitude(params.require("lat"));
   const double lon = parse_longitude(params.require("lon"));
   double e = 0;
   if (const std::string* m = params.find("max_error")) e = parse_max_error(*m, "max_error");
-  const std::optional<Elevation> r = state.service->elevation(LatLon{lat, lon}, e);
+  const ForestService& service = *scope.forest->service;
+  const std::optional<Elevation> r = service.elevation(LatLon{lat, lon}, e);
   if (!r) throw ApiError(404, "outside_forest", "the forest does not cover that point");
   nlohmann::json body = {{"lat", lat},
                          {"lon", lon},
@@ -161,10 +194,10 @@ Reply elevation(SharedState& state, const Request& req, const QueryParams& param
                          {"value", r->value},
                          {"bound", r->bound},
                          {"level", r->level},
-                         {"units", state.service->header().units}};
+                         {"units", service.header().units}};
   Reply reply = make_reply(req, Endpoint::kElevation, http::status::ok);
   set_body(reply, kJson, body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-  reply.response.set(http::field::cache_control, bsv(kCacheADay));
+  reply.response.set(http::field::cache_control, bsv(cache_life(scope, kRevalidate)));
   return reply;
 }
 
@@ -288,41 +321,86 @@ Reply method_not_allowed(const Request& req, std::string_view path) {
   return reply;
 }
 
-Reply dispatch(const std::shared_ptr<SharedState>& state, const Request& req, const RouteMatch& m,
-               const QueryParams& params) {
-  SharedState& s = *state;
+// The routes of the server itself, answered from no forest.
+Reply dispatch_server(SharedState& s, const Request& req, const RouteMatch& m,
+                      const QueryParams& params) {
   switch (m.spec->route) {
-    case Route::kInfo:
-      return info(s, req, params);
-    case Route::kPatch:
-      return patch(s, req, params, m.param("name"));
-    case Route::kRegion:
-      return region(state, req, params);
-    case Route::kElevation:
-      return elevation(s, req, params);
-    case Route::kElevationBatch:
-      params.allow_only({});
-      return elevation_batch(s, req);
-    case Route::kProfile:
-      return profile(s, req, params);
-    case Route::kGrid:
-      return grid(s, req, params);
-    case Route::kTileJson:
-      return tilejson(s, req, params, m.param("encoding"));
-    case Route::kTile:
-      return tile(s, req, params, m.param("encoding"), {m.param("z"), m.param("x"), m.param("y")});
-    case Route::kMeshLayer:
-      return quantized_mesh_layer(s, req, params);
-    case Route::kMeshTile:
-      return quantized_mesh_tile(s, req, params, {m.param("z"), m.param("x"), m.param("y")});
+    case Route::kForests:
+      return forests(s, req, params);
     case Route::kOpenApi:
-      return openapi(s, req, params);
+      return openapi(req, params);
     case Route::kHealthz:
       return healthz(s, req, params);
     case Route::kMetrics:
       return metrics(s, req, params);
     case Route::kRoot:
       return static_file(s, req, "/");
+    default:
+      break;
+  }
+  throw ApiError(404, "not_found", "no such endpoint (see /v1/openapi.json)");
+}
+
+// The forest a route answers from, one snapshot for the whole request: the default one for a bare
+// route; under kForestPrefix, {forest} as a name, or name@version for the immutable routes.
+Scope scope_of(const std::shared_ptr<SharedState>& state, const RouteMatch& m) {
+  Scope scope{*state, state, nullptr, false};
+  if (!m.spec->path.starts_with(kForestPrefix)) {
+    scope.forest = state->forests.default_forest();
+    return scope;
+  }
+  const auto text = percent_decode(m.param("forest"));
+  if (!text) throw bad_request("bad_forest", "malformed percent-escape in the forest's name");
+  const size_t at = text->find('@');
+  const std::string name = text->substr(0, at);
+  scope.forest = state->forests.find(name);
+  if (!scope.forest) {
+    throw ApiError(404, "unknown_forest",
+                   "no forest called '" + name.substr(0, 64) + "' here (see /v1/forests)");
+  }
+  if (at == std::string::npos) return scope;
+  const std::string version = text->substr(at + 1);
+  if (version != scope.forest->digest) {
+    throw ApiError(404, "unknown_version",
+                   "forest '" + name + "' is at version " + scope.forest->digest + " here, not '" +
+                       version.substr(0, 64) + "' (see /v1/forests)");
+  }
+  scope.versioned = true;
+  return scope;
+}
+
+Reply dispatch(const std::shared_ptr<SharedState>& state, const Request& req, const RouteMatch& m,
+               const QueryParams& params) {
+  SharedState& s = *state;
+  if (!m.spec->from_forest) return dispatch_server(s, req, m, params);
+  const Scope scope = scope_of(state, m);
+  switch (m.spec->route) {
+    case Route::kInfo:
+      return info(scope, req, params);
+    case Route::kPatch:
+      return patch(scope, req, params, m.param("name"));
+    case Route::kRegion:
+      return region(scope, req, params);
+    case Route::kElevation:
+      return elevation(scope, req, params);
+    case Route::kElevationBatch:
+      params.allow_only({});
+      return elevation_batch(scope, req);
+    case Route::kProfile:
+      return profile(scope, req, params);
+    case Route::kGrid:
+      return grid(scope, req, params);
+    case Route::kTileJson:
+      return tilejson(scope, req, params, m.param("encoding"));
+    case Route::kTile:
+      return tile(scope, req, params, m.param("encoding"),
+                  {m.param("z"), m.param("x"), m.param("y")});
+    case Route::kMeshLayer:
+      return quantized_mesh_layer(scope, req, params);
+    case Route::kMeshTile:
+      return quantized_mesh_tile(scope, req, params, {m.param("z"), m.param("x"), m.param("y")});
+    default:
+      break;
   }
   throw ApiError(404, "not_found", "no such endpoint (see /v1/openapi.json)");
 }
@@ -428,7 +506,7 @@ void finalize(Reply& reply) {
   res.set(http::field::access_control_allow_origin, "*");
   res.set(http::field::access_control_expose_headers,
           "ETag, Content-Encoding, Content-Length, X-Spherelet-Patch-Count, X-Spherelet-Bound, "
-          "X-Spherelet-Bound-Kind, X-Spherelet-Level");
+          "X-Spherelet-Bound-Kind, X-Spherelet-Level, X-Spherelet-Forest-Version");
   if (!res.chunked()) {
     const http::status s = res.result();
     if (s != http::status::not_modified && s != http::status::no_content) {

@@ -26,13 +26,15 @@ int or_cores(int n) {
 // Destroyed in reverse order: threads, timers, listener, state, then the io_context (which
 // destroys the handlers still queued, and with them their sessions), the CPU pool last.
 struct Server::Impl {
-  Impl(std::shared_ptr<const ForestService> service, ServerOptions opts)
+  Impl(std::vector<ForestSource> forests, ServerOptions opts)
       : options(std::move(opts)),
         cpu(static_cast<size_t>(or_cores(options.cpu_threads))),
         ioc(or_cores(options.io_threads)),
-        state(std::make_shared<SharedState>(std::move(service), options, cpu.get_executor())),
+        state(std::make_shared<SharedState>(std::move(forests), options, cpu.get_executor())),
         signals(ioc),
-        drain(ioc) {
+        hangup(ioc),
+        drain(ioc),
+        watch(ioc) {
     beast::error_code ec;
     const auto address = net::ip::make_address(options.address, ec);
     if (ec) throw std::runtime_error("not an IP address: '" + options.address + "'");
@@ -43,8 +45,39 @@ struct Server::Impl {
       signals.async_wait([this](beast::error_code e, int) {
         if (!e) begin_stop();
       });
+      hangup.add(SIGHUP);
+      wait_hangup();
     }
+    if (options.watch_interval.count() > 0) wait_watch();
     listener->run();
+  }
+
+  void wait_hangup() {
+    hangup.async_wait([this](beast::error_code e, int) {
+      if (e) return;
+      reload();
+      wait_hangup();
+    });
+  }
+
+  // The file watch: a stat() of each forest's file per interval, the reopening on the CPU pool.
+  void wait_watch() {
+    watch.expires_after(options.watch_interval);
+    watch.async_wait([this](beast::error_code e) {
+      if (e || state->stopping.load()) return;
+      reload();
+      wait_watch();
+    });
+  }
+
+  // Opening a forest reads the whole file for its digest: never on an I/O thread. One at a time
+  // (ForestCatalog::reload); a reload asked for during one waits for it.
+  void reload() {
+    net::post(cpu, [s = state] {
+      for (const std::string& line : s->forests.reload()) {
+        if (s->log) s->log->info("reload: {}", line);
+      }
+    });
   }
 
   // On an I/O thread: stop accepting, ask every session to finish, then wait for them.
@@ -52,6 +85,8 @@ struct Server::Impl {
     if (state->stopping.exchange(true)) return;
     beast::error_code ec;
     signals.cancel(ec);
+    hangup.cancel(ec);
+    watch.cancel();
     listener->stop();
     state->for_each_session(
         [](std::shared_ptr<HttpSession> s) { net::post(s->executor(), [s] { s->stop(); }); });
@@ -74,14 +109,23 @@ struct Server::Impl {
   std::shared_ptr<SharedState> state;
   std::shared_ptr<Listener> listener;
   net::signal_set signals;
+  net::signal_set hangup;  // SIGHUP: reload
   net::steady_timer drain;
+  net::steady_timer watch;
   std::chrono::steady_clock::time_point deadline;
   std::vector<std::thread> threads;
 };
 
 Server::Server(std::shared_ptr<const ForestService> service, ServerOptions options) {
   assert(service != nullptr);
-  impl_ = std::make_unique<Impl>(std::move(service), std::move(options));
+  std::vector<ForestSource> one(1);
+  one.front().service = std::move(service);
+  impl_ = std::make_unique<Impl>(std::move(one), std::move(options));
+}
+
+Server::Server(std::vector<ForestSource> forests, ServerOptions options) {
+  assert(!forests.empty());
+  impl_ = std::make_unique<Impl>(std::move(forests), std::move(options));
 }
 
 Server::~Server() {
@@ -111,6 +155,10 @@ void Server::wait() {
   for (auto& t : impl_->threads) {
     if (t.joinable()) t.join();
   }
+}
+
+void Server::reload() {
+  impl_->reload();
 }
 
 void Server::stop() {

@@ -12,16 +12,16 @@
 namespace spherelet::server {
 
 // POST /v1/elevation: {"points": [[lat, lon], ...], "max_error": E} (point_service.cpp).
-Reply elevation_batch(SharedState& state, const Request& req);
+Reply elevation_batch(const Scope& scope, const Request& req);
 // GET /v1/profile?path=lat,lon;lat,lon;...&samples=N[&max_error=E] (point_service.cpp).
-Reply profile(SharedState& state, const Request& req, const QueryParams& params);
+Reply profile(const Scope& scope, const Request& req, const QueryParams& params);
 
 // GET /v1/grid?bbox=W,S,E,N&width=W&height=H[&max_error=E][&format=geotiff|npy|json]
 // (grid_service.cpp).
-Reply grid(SharedState& state, const Request& req, const QueryParams& params);
+Reply grid(const Scope& scope, const Request& req, const QueryParams& params);
 
 // GET /v1/tiles/{encoding}.json (tile_service.cpp).
-Reply tilejson(SharedState& state, const Request& req, const QueryParams& params,
+Reply tilejson(const Scope& scope, const Request& req, const QueryParams& params,
                std::string_view encoding);
 // GET /v1/tiles/{encoding}/{z}/{x}/{y}.png, the path's pieces as sent (tile_service.cpp).
 struct TileText {
@@ -30,16 +30,16 @@ struct TileText {
 // The three numbers of a tile's path (no range check). Throws 400 bad_tile for one that is not a
 // whole number.
 TileAddress tile_address(const TileText& zxy);
-Reply tile(SharedState& state, const Request& req, const QueryParams& params,
+Reply tile(const Scope& scope, const Request& req, const QueryParams& params,
            std::string_view encoding, const TileText& zxy);
 
 // GET /v1/quantized-mesh/layer.json and /v1/quantized-mesh/{z}/{x}/{y}.terrain
 // (quantized_mesh_service.cpp).
-Reply quantized_mesh_layer(SharedState& state, const Request& req, const QueryParams& params);
-Reply quantized_mesh_tile(SharedState& state, const Request& req, const QueryParams& params,
+Reply quantized_mesh_layer(const Scope& scope, const Request& req, const QueryParams& params);
+Reply quantized_mesh_tile(const Scope& scope, const Request& req, const QueryParams& params,
                           const TileText& zxy);
 
 // GET /v1/openapi.json: the API's OpenAPI 3.1 description (openapi_service.cpp).
-Reply openapi(SharedState& state, const Request& req, const QueryParams& params);
+Reply openapi(const Request& req, const QueryParams& params);
 
 }  // namespace spherelet::server

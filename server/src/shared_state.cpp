@@ -5,28 +5,18 @@
 #include <vector>
 
 #include "http_session.h"
-#include "spherelet/server/wire.h"
 
 namespace spherelet::server {
 
-SharedState::SharedState(std::shared_ptr<const ForestService> service_in,
-                         const ServerOptions& options_in, net::thread_pool::executor_type cpu_in)
-    : service(std::move(service_in)),
-      options(options_in),
-      cpu(cpu_in),
-      cache(options_in.patch_cache_bytes),
-      tiles(options_in.tile_cache_bytes) {
+SharedState::SharedState(std::vector<ForestSource> sources, const ServerOptions& options_in,
+                         net::thread_pool::executor_type cpu_in)
+    : options(options_in), forests(std::move(sources), options_in), cpu(cpu_in) {
   if (!options.web_root.empty()) web.emplace(options.web_root);
   if (!options.quiet) {
     log = std::make_shared<spdlog::logger>("spherelet",
                                            std::make_shared<spdlog::sinks::stderr_sink_mt>());
     log->set_pattern("%Y-%m-%dT%H:%M:%S.%e %v");
   }
-  digest = service->digest();
-  const spherelet::v1::Info info = make_info(service->header(), service->patch_levels(), digest,
-                                             service->store().deep_patch_count());
-  info_json = to_json(info);
-  info_proto = info.SerializeAsString();
 }
 
 void SharedState::add_session(HttpSession* s, std::weak_ptr<HttpSession> w) {

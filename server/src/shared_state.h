@@ -1,8 +1,9 @@
 #pragma once
 
 // SharedState: what every connection of one server shares (Beast chat-multi's shared_state):
-// the service (the forest being served), options, caches, metrics, the log, the CPU pool's
-// executor, and the registry of open sessions that a graceful stop walks.
+// the forests being served (forest_catalog.h), options, metrics, the log, the CPU pool's
+// executor, and the registry of open sessions that a graceful stop walks. Scope: what one request
+// is answered from.
 
 #include <spdlog/logger.h>
 
@@ -15,8 +16,8 @@
 #include <unordered_map>
 
 #include "beast.h"
+#include "forest_catalog.h"
 #include "spherelet/server/metrics.h"
-#include "spherelet/server/patch_cache.h"
 #include "spherelet/server/server.h"
 #include "spherelet/server/static_files.h"
 #include "spherelet/service/forest_service.h"
@@ -26,21 +27,15 @@ namespace spherelet::server {
 class HttpSession;
 
 struct SharedState {
-  SharedState(std::shared_ptr<const ForestService> service_in, const ServerOptions& options_in,
+  SharedState(std::vector<ForestSource> sources, const ServerOptions& options_in,
               net::thread_pool::executor_type cpu_in);
 
-  std::shared_ptr<const ForestService> service;
   ServerOptions options;
+  ForestCatalog forests;
   net::thread_pool::executor_type cpu;  // region streams and big gzip bodies run here
   std::optional<StaticFiles> web;
   Metrics metrics;
-  PatchCache cache;
-  PatchCache tiles;                     // /v1/tiles' PNGs by tile_key (tile_service.cpp)
   std::shared_ptr<spdlog::logger> log;  // null with --quiet
-
-  // Made once: the forest does not change while it is served.
-  std::string digest;  // ForestService::digest()
-  std::string info_json, info_proto;
 
   std::atomic<bool> stopping{false};
 
@@ -53,6 +48,15 @@ struct SharedState {
  private:
   std::mutex sessions_mutex_;
   std::unordered_map<HttpSession*, std::weak_ptr<HttpSession>> sessions_;
+};
+
+// What one request is answered from: the server's state and one snapshot of the forest its path
+// names (router.cpp), held to the answer's last byte.
+struct Scope {
+  SharedState& state;
+  std::shared_ptr<SharedState> owner;  // `state` itself, for work that outlives the call
+  std::shared_ptr<const ServedForest> forest;
+  bool versioned = false;  // asked under /v1/forests/{name}@{version}/: immutable
 };
 
 }  // namespace spherelet::server

@@ -44,13 +44,15 @@ std::string base_url(const Request& req) {
 
 }  // namespace
 
-Reply tilejson(SharedState& state, const Request& req, const QueryParams& params,
+Reply tilejson(const Scope& scope, const Request& req, const QueryParams& params,
                std::string_view encoding_text) {
   params.allow_only({});
   const TerrainEncoding encoding = encoding_of(encoding_text);
-  const std::string tag = etag(state, std::string(encoding_name(encoding)) + ".tilejson");
-  if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, "no-cache");
-  const ForestService& service = *state.service;
+  const ServedForest& forest = *scope.forest;
+  const std::string tag = etag(forest, std::string(encoding_name(encoding)) + ".tilejson");
+  const std::string_view life = cache_life(scope, "no-cache");
+  if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, life);
+  const ForestService& service = *forest.service;
   const Dataset dataset = describe_dataset(service.header().source);
   const double edge = 85.0511287798066;  // atan(sinh(pi)): Web Mercator's north and south edges
   const double south = base_shape(service.header().shape).closed() ? -edge : 0;
@@ -60,13 +62,14 @@ Reply tilejson(SharedState& state, const Request& req, const QueryParams& params
       {"description",
        "Elevation synthesised from a spherical wavelet forest; each tile within its "
        "X-Spherelet-Bound metres of the source"},
-      {"version", state.digest},
+      {"version", forest.digest},
       {"attribution", dataset.attribution},
       {"licence", dataset.licence},
       {"scheme", "xyz"},
+      // Under the versioned routes, so every tile is immutable and no cache mixes versions.
       {"tiles",
-       {base_url(req) + "/v1/tiles/" + std::string(encoding_name(encoding)) +
-        "/{z}/{x}/{y}.png?v=" + state.digest}},
+       {base_url(req) + forest.base + "/tiles/" + std::string(encoding_name(encoding)) +
+        "/{z}/{x}/{y}.png"}},
       {"minzoom", 0},
       {"maxzoom", tile_max_zoom(service, kTilePixels)},
       {"bounds", {-180, south, 180, edge}},
@@ -75,7 +78,7 @@ Reply tilejson(SharedState& state, const Request& req, const QueryParams& params
   Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);
   set_body(reply, kJson, body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   reply.response.set(http::field::etag, tag);
-  reply.response.set(http::field::cache_control, "no-cache");
+  reply.response.set(http::field::cache_control, bsv(life));
   maybe_gzip(reply, req);
   return reply;
 }
@@ -108,35 +111,36 @@ TileAddress tile_address(const TileText& zxy) {
   return {z > 64 ? 64 : static_cast<int>(z), tile_number(zxy.x, "x"), tile_number(zxy.y, "y")};
 }
 
-Reply tile(SharedState& state, const Request& req, const QueryParams& params,
+Reply tile(const Scope& scope, const Request& req, const QueryParams& params,
            std::string_view encoding_text, const TileText& zxy) {
   params.allow_only({"v"});
   const TerrainEncoding encoding = encoding_of(encoding_text);
   const TileAddress t = tile_address(zxy);
-  if (const auto why = check_tile(t, tile_max_zoom(*state.service, kTilePixels))) {
+  const std::shared_ptr<const ServedForest>& forest = scope.forest;
+  if (const auto why = check_tile(t, tile_max_zoom(*forest->service, kTilePixels))) {
     throw ApiError(404, "no_tile", *why);
   }
-  const std::string_view life = versioned_cache_life(state, params);
+  const std::string_view life = versioned_cache_life(scope, params);
   const std::string name = std::string(encoding_name(encoding)) + "/" + std::to_string(t.z) + "/" +
                            std::to_string(t.x) + "/" + std::to_string(t.y);
-  const std::string tag = etag(state, name);
+  const std::string tag = etag(*forest, name);
   if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, life);
   Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);
   reply.response.set(http::field::content_type, bsv(kPng));
   reply.response.set(http::field::etag, tag);
   reply.response.set(http::field::cache_control, bsv(life));
   const auto key = tile_key(encoding, t);
-  if (const PatchCache::Value hit = key ? state.tiles.find(*key) : nullptr) {
+  if (const PatchCache::Value hit = key ? forest->tiles.find(*key) : nullptr) {
     // Made before: answered on the I/O thread, without the CPU pool.
     for (const auto& [field, value] : hit->headers) reply.response.set(field, value);
     reply.response.set("X-Spherelet-Cache", "hit");
     reply.response.body() = hit->body;
     return reply;
   }
-  // The session holds the state until its reply is done.
-  reply.finish = [&state, t, encoding, key](Reply& r) {
+  // The forest's version this request began with, to its end.
+  reply.finish = [forest, t, encoding, key](Reply& r) {
     const double e = std::max(tile_max_error(t, kTilePixels), 2 * encoding_error(encoding));
-    const ElevationGrid g = tile_grid(*state.service, t, kTilePixels, e);
+    const ElevationGrid g = tile_grid(*forest->service, t, kTilePixels, e);
     TerrainPng png = encode_terrain_png(g.values, g.width, g.height, encoding);
     const double bound = g.bound + encoding_error(encoding) + png.clamped;
     auto made = std::make_shared<PatchCache::Entry>();
@@ -146,7 +150,7 @@ Reply tile(SharedState& state, const Request& req, const QueryParams& params,
     r.response.set("X-Spherelet-Cache", "miss");
     r.response.body() = png.bytes;
     made->body = std::move(png.bytes);
-    if (key) state.tiles.insert(*key, std::move(made));
+    if (key) forest->tiles.insert(*key, std::move(made));
   };
   return reply;
 }

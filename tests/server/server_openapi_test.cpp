@@ -43,12 +43,35 @@ std::string lower(std::string_view s) {
   return out;
 }
 
-TEST(ServerOpenApi, IsTheFileInTheSourceTree) {
+constexpr std::string_view kUnderForest = "/v1/forests/{forest}/";
+
+// The file in the source tree, and each operation of a bare route from a forest described again
+// under /v1/forests/{forest}/: the same but for its id and the Forest parameter first.
+TEST(ServerOpenApi, IsTheFileInTheSourceTreeWithEachForestRouteAlsoUnderAForest) {
   std::ifstream in(std::string(SPHERELET_SOURCE_DIR) + "/server/openapi/openapi.json");
   std::stringstream file;
   file << in.rdbuf();
-  EXPECT_EQ(document(), json::parse(file.str()));
+  json served = document();
+  int under_forest = 0;
+  for (const auto& [path, ops] : document()["paths"].items()) {
+    if (!path.starts_with(kUnderForest)) continue;
+    const std::string bare = "/v1/" + path.substr(kUnderForest.size());
+    ASSERT_TRUE(document()["paths"].contains(bare)) << path;
+    for (const auto& [method, op] : ops.items()) {
+      json expected = document()["paths"][bare][method];
+      expected["operationId"] = expected["operationId"].get<std::string>() + "_forest";
+      json parameters = json::array({{{"$ref", "#/components/parameters/Forest"}}});
+      for (const json& p : expected.value("parameters", json::array())) parameters.push_back(p);
+      expected["parameters"] = parameters;
+      EXPECT_EQ(op, expected) << method << " " << path;
+      ++under_forest;
+    }
+    served["paths"].erase(path);
+  }
+  EXPECT_EQ(served, json::parse(file.str()));
   EXPECT_EQ(document()["openapi"], "3.1.0");
+  // info, patch, region, elevation (GET and POST), profile, grid, two of tiles, two of meshes.
+  EXPECT_EQ(under_forest, 11);
 }
 
 TEST(ServerOpenApi, EveryRouteIsDescribedAndEveryDescriptionIsARoute) {

@@ -130,7 +130,8 @@ TEST(ServerTest, PatchIsTheStoredPatchVerbatimAsProtobuf) {
   const Reply r = client().get("/v1/patch/" + name + "?max_error=10");
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(r.header("content-type"), "application/x-protobuf; messageType=\"spherelet.v1.Patch\"");
-  EXPECT_EQ(r.header("cache-control"), "public, max-age=31536000, immutable");
+  // Bare: the forest may be reloaded under it (server_forests_test.cpp has the versioned routes).
+  EXPECT_EQ(r.header("cache-control"), "public, max-age=60, must-revalidate");
   spherelet::v1::Patch p;
   ASSERT_TRUE(p.ParseFromString(r.body));
   const auto id = *TriangleId::parse(name);

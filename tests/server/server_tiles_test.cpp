@@ -135,11 +135,16 @@ TEST(ServerTiles, TileJsonDescribesTheTilesAndNamesTheVersion) {
   // no wider.
   EXPECT_EQ(j["maxzoom"], 7);
   const std::string url = j["tiles"][0];
-  EXPECT_EQ(url, "http://127.0.0.1/v1/tiles/terrarium/{z}/{x}/{y}.png?v=" + digest);
-  // The versioned URL is immutable; the bare one revalidates; an ETag gives 304.
-  const Reply v = c.get("/v1/tiles/terrarium/3/5/3.png?v=" + digest);
+  const std::string base = "/v1/forests/earth@" + digest;
+  EXPECT_EQ(url, "http://127.0.0.1" + base + "/tiles/terrarium/{z}/{x}/{y}.png");
+  // The versioned URLs (the path, or ?v= as older TileJSON had it) are immutable; the bare one
+  // revalidates; an ETag gives 304.
+  const Reply v = c.get(base + "/tiles/terrarium/3/5/3.png");
   EXPECT_EQ(v.status, 200);
   EXPECT_EQ(v.header("cache-control"), "public, max-age=31536000, immutable");
+  const Reply q = c.get("/v1/tiles/terrarium/3/5/3.png?v=" + digest);
+  EXPECT_EQ(q.header("cache-control"), "public, max-age=31536000, immutable");
+  EXPECT_EQ(q.body, v.body);
   const Reply bare = c.get("/v1/tiles/terrarium/3/5/3.png");
   EXPECT_EQ(bare.header("cache-control"), "no-cache");
   EXPECT_EQ(bare.body, v.body);

@@ -4,7 +4,8 @@
 // ("/v1/patch/{name}", "/v1/tiles/{encoding}/{z}/{x}/{y}.png"). The router dispatches from this
 // table, so it is the whole truth of what is answered; /v1/openapi.json describes every entry
 // (tests/server/server_openapi_test.cpp compares the two both ways). Paths outside the API are the
-// web client's static files.
+// web client's static files. Every route answered from a forest is also under
+// /v1/forests/{forest}/, where {forest} is a name or name@version (docs/http.md, "Forests").
 
 #include <cstdint>
 #include <optional>
@@ -18,6 +19,7 @@
 namespace spherelet::server {
 
 enum class Route : uint8_t {
+  kForests,
   kInfo,
   kPatch,
   kRegion,
@@ -37,12 +39,17 @@ enum class Route : uint8_t {
 
 struct RouteSpec {
   Route route;
-  std::string_view method;  // "GET" (HEAD too) or "POST"
-  std::string_view path;    // the template
-  Endpoint endpoint;        // its metrics label
+  std::string_view method;   // "GET" (HEAD too) or "POST"
+  std::string_view path;     // the template
+  Endpoint endpoint;         // its metrics label
+  bool from_forest = false;  // answered from one forest: also under /v1/forests/{forest}/
 };
 
+// The table: the bare routes, then each route from a forest again under /v1/forests/{forest}/.
 std::span<const RouteSpec> routes();
+
+// The prefix of the routes under a named forest, and its path parameter.
+inline constexpr std::string_view kForestPrefix = "/v1/forests/{forest}";
 
 struct RouteMatch {
   const RouteSpec* spec = nullptr;

@@ -1,0 +1,312 @@
+// Several forests on one server (server.h, docs/http.md "Forests"): /v1/forests, every route under
+// /v1/forests/{name}/ and {name}@{version}/, their cache lives, and a forest file replaced under
+// load. Each answer is checked against the forest files as the store reads them, and each streamed
+// patch against the version its stream names, with a delimited-record decoder written here.
+// (A third test file for server.h.)
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "server_fixture.h"
+#include "spherelet/v1/patch.pb.h"
+
+namespace spherelet::server::testing {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::string_view kImmutable = "public, max-age=31536000, immutable";
+
+// Two etopo60 forests that differ in every patch (their quanta), written to files.
+struct TwoFiles {
+  TempDir dir;
+  std::filesystem::path a = dir.path() / "a.forest", b = dir.path() / "b.forest";
+  TwoFiles() {
+    BuildOptions o;
+    o.level = 5;
+    o.band = 2;
+    o.quantum = 1;
+    write_etopo60_forest(o, a);
+    o.quantum = 4;
+    write_etopo60_forest(o, b);
+  }
+};
+
+const TwoFiles& files() {
+  static const TwoFiles f;
+  return f;
+}
+
+std::shared_ptr<const ForestService> open(const std::filesystem::path& path) {
+  std::string error;
+  std::shared_ptr<const ForestService> s = ForestService::open(path.string(), &error);
+  if (!s) throw std::runtime_error(error);
+  return s;
+}
+
+// A patch's coefficient bytes as the store holds them ("-" for none).
+std::string stored(const ForestService& s, uint64_t raw) {
+  const auto view = s.patch(TriangleId::from_raw(raw));
+  if (!view) return "-";
+  return std::string(view->coefficients.begin(), view->coefficients.end());
+}
+
+// A stream of (varint size, Patch) records, decoded here (protobuf's base-128 varint).
+std::vector<spherelet::v1::Patch> decode_stream(const std::string& body) {
+  std::vector<spherelet::v1::Patch> out;
+  size_t at = 0;
+  while (at < body.size()) {
+    uint64_t size = 0;
+    for (int shift = 0;; shift += 7) {
+      if (at >= body.size() || shift > 28) throw std::runtime_error("bad varint");
+      const auto byte = static_cast<uint8_t>(body[at++]);
+      size |= uint64_t{byte & 0x7fu} << shift;
+      if ((byte & 0x80u) == 0) break;
+    }
+    if (at + size > body.size()) throw std::runtime_error("truncated record");
+    spherelet::v1::Patch p;
+    if (!p.ParseFromArray(body.data() + at, static_cast<int>(size))) {
+      throw std::runtime_error("bad record");
+    }
+    out.push_back(std::move(p));
+    at += size;
+  }
+  return out;
+}
+
+ForestSource source(const std::string& name, const std::filesystem::path& path) {
+  ForestSource s;
+  s.name = name;
+  s.path = path.string();
+  return s;
+}
+
+std::unique_ptr<Server> two_forest_server() {
+  auto server = std::make_unique<Server>(
+      std::vector<ForestSource>{source("earth", files().a), source("coarse", files().b)},
+      test_options());
+  server->start();
+  return server;
+}
+
+TEST(ServerForests, ListsEveryForestWithItsVersionAndVersionedBase) {
+  const auto server = two_forest_server();
+  Client c(server->port());
+  const Reply r = c.get("/v1/forests");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(r.header("cache-control"), "no-cache");
+  const json j = json::parse(r.body);
+  EXPECT_EQ(j["default"], "earth");
+  ASSERT_EQ(j["forests"].size(), 2u);
+  const std::string names[] = {"earth", "coarse"};
+  const std::filesystem::path paths[] = {files().a, files().b};
+  for (int i = 0; i < 2; ++i) {
+    const json& f = j["forests"][i];
+    const auto held = open(paths[i]);
+    EXPECT_EQ(f["name"], names[i]);
+    EXPECT_EQ(f["version"], held->digest());
+    EXPECT_EQ(f["default"], i == 0);
+    EXPECT_EQ(f["base"], "/v1/forests/" + names[i] + "@" + held->digest());
+    EXPECT_EQ(f["level"], held->header().level);
+    // The info under the versioned base is that forest's.
+    const Reply info = c.get(f["info"].get<std::string>());
+    ASSERT_EQ(info.status, 200);
+    const json ij = json::parse(info.body);
+    EXPECT_EQ(ij["quantum"], held->header().quantum);
+    EXPECT_EQ(ij["name"], names[i]);
+    EXPECT_EQ(ij["base"], f["base"]);
+    EXPECT_EQ(c.get("/v1/forests", {{"If-None-Match", r.header("etag")}}).status, 304);
+  }
+}
+
+TEST(ServerForests, EachForestsRoutesAnswerFromItsOwnFile) {
+  const auto server = two_forest_server();
+  Client c(server->port());
+  const auto a = open(files().a), b = open(files().b);
+  for (const auto& [prefix, want] : std::vector<std::pair<std::string, const ForestService*>>{
+           {"/v1", a.get()}, {"/v1/forests/earth", a.get()}, {"/v1/forests/coarse", b.get()}}) {
+    const Reply r = c.get(prefix + "/region?bbox=-30,-20,40,50&max_error=3000");
+    ASSERT_EQ(r.status, 200) << prefix << r.body;
+    const auto patches = decode_stream(r.body);
+    ASSERT_FALSE(patches.empty());
+    for (const auto& p : patches) EXPECT_EQ(p.coefficients(), stored(*want, p.id())) << prefix;
+    const Reply one = c.get(prefix + "/patch/00");
+    ASSERT_EQ(one.status, 200);
+    spherelet::v1::Patch p;
+    ASSERT_TRUE(p.ParseFromString(one.body));
+    EXPECT_EQ(p.coefficients(), stored(*want, p.id())) << prefix;
+    // The two differ there, so the check can tell them apart.
+    EXPECT_NE(stored(*a, p.id()), stored(*b, p.id()));
+  }
+}
+
+// Versioned: immutable for a year, for every route from a forest. Bare and named: revalidated.
+TEST(ServerForests, VersionedRoutesAreImmutableAndOthersRevalidate) {
+  const auto server = two_forest_server();
+  Client c(server->port());
+  const std::string version = open(files().b)->digest();
+  const std::vector<std::string> routes = {"/info",
+                                           "/patch/00",
+                                           "/region?bbox=0,0,10,10&max_error=3000",
+                                           "/elevation?lat=10&lon=20",
+                                           "/profile?path=0,0;10,10&samples=4",
+                                           "/grid?bbox=0,0,10,10&width=4&height=4&format=json",
+                                           "/tiles/terrarium.json",
+                                           "/tiles/terrarium/0/0/0.png",
+                                           "/quantized-mesh/layer.json",
+                                           "/quantized-mesh/0/0/0.terrain"};
+  for (const std::string& route : routes) {
+    const Reply v = c.get("/v1/forests/coarse@" + version + route);
+    ASSERT_EQ(v.status, 200) << route << ": " << v.body;
+    EXPECT_EQ(v.header("cache-control"), kImmutable) << route;
+    const Reply named = c.get("/v1/forests/coarse" + route);
+    ASSERT_EQ(named.status, 200) << route;
+    // layer.json's tiles are relative: versioned there, ?v= the version elsewhere.
+    if (route != "/quantized-mesh/layer.json") {
+      EXPECT_EQ(named.body, v.body) << route;
+    }
+    for (const Reply* r : {&named}) {
+      const std::string life = r->header("cache-control");
+      EXPECT_TRUE(life == "no-cache" || life == "public, max-age=60, must-revalidate")
+          << route << ": " << life;
+    }
+    if (v.has("etag")) {
+      const Reply again =
+          c.get("/v1/forests/coarse@" + version + route, {{"If-None-Match", v.header("etag")}});
+      EXPECT_EQ(again.status, 304) << route;
+      EXPECT_EQ(again.header("cache-control"), kImmutable) << route;
+    }
+  }
+  // POST under a versioned base too.
+  const Reply post = c.post("/v1/forests/coarse@" + version + "/elevation",
+                            R"({"points": [[10, 20], [-5, 100]]})");
+  EXPECT_EQ(post.status, 200) << post.body;
+}
+
+TEST(ServerForests, UnknownForestsAndVersionsAreRefusedByName) {
+  const auto server = two_forest_server();
+  Client c(server->port());
+  expect_json_error(c.get("/v1/forests/venus/info"), 404, "unknown_forest");
+  expect_json_error(c.get("/v1/forests/earth@0123456789abcdef/info"), 404, "unknown_version");
+  expect_json_error(c.get("/v1/forests/earth@/patch/00"), 404, "unknown_version");
+  expect_json_error(c.get("/v1/forests/%zz/info"), 400, "bad_forest");
+  expect_json_error(c.get("/v1/forests/earth/openapi.json"), 404, "not_found");
+  expect_json_error(c.get("/v1/forests/earth/healthz"), 404, "not_found");
+  const Reply e = c.get("/v1/forests/venus/info");
+  EXPECT_EQ(e.header("cache-control"), "no-store");
+  EXPECT_EQ(c.get("/v1/forests/earth/info").status, 200);  // and the connection still serves
+}
+
+TEST(ServerForests, BadOrRepeatedNamesAndMissingFilesAreRefusedAtStart) {
+  const auto make = [](std::vector<ForestSource> s) {
+    Server server(std::move(s), test_options());
+  };
+  EXPECT_THROW(make({source("a/b", files().a)}), std::runtime_error);
+  EXPECT_THROW(make({source("", files().a)}), std::runtime_error);
+  EXPECT_THROW(make({source("a@1", files().a)}), std::runtime_error);
+  EXPECT_THROW(make({source("x", files().a), source("x", files().b)}), std::runtime_error);
+  EXPECT_THROW(make({source("x", files().dir.path() / "missing.forest")}), std::runtime_error);
+}
+
+// The served file, replaced by rename (as `spherelet build` writes) while clients stream: every
+// request answered 200, every stream's patches all of the version its header names, and both
+// versions seen. A damaged replacement leaves the version served as it was.
+TEST(ServerForests, ReplacingTheFileUnderLoadLosesNoRequestAndNeverMixesVersions) {
+  const TempDir dir;
+  const std::filesystem::path live = dir.path() / "live.forest";
+  std::filesystem::copy_file(files().a, live);
+  ServerOptions options = test_options();
+  options.watch_interval = std::chrono::milliseconds(20);
+  Server server({source("earth", live)}, options);
+  server.start();
+  const auto a = open(files().a), b = open(files().b);
+  const std::map<std::string, const ForestService*> by_version = {{a->digest(), a.get()},
+                                                                  {b->digest(), b.get()}};
+
+  std::atomic<bool> done{false};
+  std::atomic<int> failures{0}, mixed{0}, streams{0};
+  std::mutex seen_mutex;
+  std::set<std::string> seen;
+  const auto client = [&] {
+    Client c(server.port());
+    while (!done.load()) {
+      const Reply r = c.get("/v1/region?bbox=-180,-90,180,90&max_error=2500");
+      const std::string version = r.header("x-spherelet-forest-version");
+      if (r.status != 200 || by_version.count(version) == 0) {
+        ++failures;
+        continue;
+      }
+      const ForestService& want = *by_version.at(version);
+      for (const auto& p : decode_stream(r.body)) {
+        if (stored(want, p.id()) != p.coefficients()) ++mixed;
+      }
+      ++streams;
+      std::lock_guard lock(seen_mutex);
+      seen.insert(version);
+    }
+  };
+  std::vector<std::thread> clients;
+  for (int i = 0; i < 3; ++i) clients.emplace_back(client);
+  const auto replace_with = [&](const std::filesystem::path& from) {
+    const std::filesystem::path next = dir.path() / "next.forest";
+    std::filesystem::copy_file(from, next, std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::rename(next, live);
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  };
+  for (int round = 0; round < 6; ++round) replace_with(round % 2 == 0 ? files().b : files().a);
+  // A truncated file: refused, the last version kept.
+  {
+    std::ofstream(dir.path() / "next.forest", std::ios::binary | std::ios::trunc) << "SPHR";
+    std::filesystem::rename(dir.path() / "next.forest", live);
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  }
+  done = true;
+  for (auto& t : clients) t.join();
+  EXPECT_EQ(failures.load(), 0);
+  EXPECT_EQ(mixed.load(), 0);
+  EXPECT_GT(streams.load(), 6);
+  EXPECT_EQ(seen.size(), 2u);
+  Client c(server.port());
+  const json info = json::parse(c.get("/v1/info").body);
+  EXPECT_EQ(info["forest_version"], open(files().a)->digest());  // the last good one
+  server.stop();
+  server.wait();
+}
+
+// Server::reload (what SIGHUP does), with the watch off: the new version once reloaded, and the
+// old versioned routes refused by name.
+TEST(ServerForests, ReloadPicksUpAReplacedFile) {
+  const TempDir dir;
+  const std::filesystem::path live = dir.path() / "live.forest";
+  std::filesystem::copy_file(files().a, live);
+  ServerOptions options = test_options();
+  options.watch_interval = std::chrono::milliseconds(0);
+  Server server({source("earth", live)}, options);
+  server.start();
+  Client c(server.port());
+  const std::string a = open(files().a)->digest(), b = open(files().b)->digest();
+  EXPECT_EQ(json::parse(c.get("/v1/info").body)["forest_version"], a);
+  std::filesystem::copy_file(files().b, dir.path() / "next.forest");
+  std::filesystem::rename(dir.path() / "next.forest", live);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(json::parse(c.get("/v1/info").body)["forest_version"], a);  // no watch: not yet
+  server.reload();
+  std::string now;
+  for (int i = 0; i < 200 && now != b; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    now = json::parse(c.get("/v1/info").body)["forest_version"];
+  }
+  EXPECT_EQ(now, b);
+  expect_json_error(c.get("/v1/forests/earth@" + a + "/info"), 404, "unknown_version");
+  EXPECT_EQ(c.get("/v1/forests/earth@" + b + "/info").status, 200);
+  server.stop();
+  server.wait();
+}
+
+}  // namespace
+}  // namespace spherelet::server::testing
