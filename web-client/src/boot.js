@@ -1,10 +1,11 @@
 // The page's entry, kept small so that it runs at once. It starts the worker, fetches /v1/info
+// (of the forest the URL names, #forest=NAME)
 // and compiles the core's WebAssembly module while it streams in (both handed to the worker, which
 // would otherwise start them only once its own script had loaded and run, 200-300 ms later on a
 // loaded machine), draws the worker's first meshes itself (first-frame.js) and, once the first
 // globe is on screen, loads the globe proper (main.js, three.js), which takes over. Messages that arrive before
 // main.js is ready wait in sphereletEarly.
-import { DEFAULT_VIEW, clampView, readHashText } from './controls.js';
+import { DEFAULT_VIEW, clampView, forestInfoPath, readHashText } from './controls.js';
 import { FirstFrame, isSoftware } from './first-frame.js';
 
 const marks = { boot: performance.now() };
@@ -19,7 +20,9 @@ worker.onerror = (event) =>
 // reports what went wrong.
 const hash = readHashText(location.hash);
 const wasmUrl = new URL('./synthesis/spherelet_client.wasm', import.meta.url);
-const info = fetch(`${location.origin}/v1/info`)
+// The forest the URL names (#forest=NAME), or the server's default.
+const infoPath = forestInfoPath(hash.forest);
+const info = fetch(`${location.origin}${infoPath}`)
   .then((r) => (r.ok ? r.json() : undefined))
   .catch(() => undefined)
   .finally(() => (marks.infoFetched = performance.now()));
@@ -34,6 +37,7 @@ Promise.all([info, module]).then(([i, m]) =>
   worker.postMessage({
     type: 'init',
     origin: location.origin,
+    infoPath,
     pageOrigin: performance.timeOrigin,
     info: i,
     module: m,

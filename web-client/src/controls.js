@@ -33,7 +33,19 @@ export function readHashText(hash) {
     tolerance: clamp(num('tol'), 1, 8),
     exaggeration: clamp(num('exag'), 1, 100),
     shading: q.has('shade') ? q.get('shade') !== '0' : undefined,
+    forest: forestName(q.get('forest')),
   };
+}
+
+// A forest's name as the server takes it in /v1/forests/{name}/ (docs/http.md, "Forests"), or
+// undefined for anything else.
+export function forestName(text) {
+  return typeof text === 'string' && /^[A-Za-z0-9._-]{1,64}$/.test(text) ? text : undefined;
+}
+
+// Where a forest's /v1/info is: under its name, or the bare route for the server's default.
+export function forestInfoPath(name) {
+  return name ? `/v1/forests/${name}/info` : '/v1/info';
 }
 
 export class GlobeControls {

@@ -104,3 +104,10 @@ export function coreLevel(info) {
   if (same(patchLevelsFor(t.maxLevel, band))) return t.maxLevel;
   return t.level;
 }
+
+// The prefix of every route a client asks of the forest /v1/info described: its versioned base
+// (immutable, so a reload of the forest on the server never mixes two versions in what the client
+// holds), or /v1 from servers that predate it.
+export function forestBase(info) {
+  return info && typeof info.base === 'string' && info.base.startsWith('/v1/') ? info.base : '/v1';
+}

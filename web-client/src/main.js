@@ -1,6 +1,6 @@
 // The page: a three.js globe drawn from the meshes the worker posts, the controls, the panel.
-// The view is kept in the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..[&shade=0]) so it can
-// be shared.
+// The view is kept in the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..[&shade=0][&forest=NAME])
+// so it can be shared.
 
 import * as THREE from 'three';
 import { GlobeControls, readHashText } from './controls.js';
@@ -39,7 +39,9 @@ const panel = new Panel(document.getElementById('panel'));
 // Started by boot.js before three.js was even parsed, so the core and the first stream load
 // while the renderer starts.
 const worker = window.sphereletWorker;
-const settings = { tolerance: 2, exaggeration: 10, shading: true };
+// The forest the page was started on (#forest=NAME; boot.js asked for its /v1/info).
+const shownForest = readHashText(location.hash).forest;
+const settings = { tolerance: 2, exaggeration: 10, shading: true, forest: shownForest };
 const app = { firstGlobeMs: null, meshes: 0, stats: {}, info: null, errors: [], picks: [], viewSeq: 0 };
 app.marks = marks;
 let drawn = null; // the mesh on screen: positions and per-vertex levels
@@ -145,6 +147,7 @@ function onMessage(m) {
     marks.workerReady = m.readyAt - performance.timeOrigin;
     app.info = m.info;
     panel.setInfo(m.info);
+    offerForests();
     sendView();
   } else if (m.type === 'mesh') {
     showMesh(m);
@@ -163,10 +166,30 @@ function onMessage(m) {
   } else if (m.type === 'pick') {
     Object.assign(app.picks[m.id], m, { pending: false });
     panel.setPick(m);
+  } else if (m.type === 'forest-replaced') {
+    // The server reloaded the forest: start again on its new version, in the same view.
+    location.reload();
   } else if (m.type === 'error') {
     app.errors.push(m.message);
     panel.setError(m.message);
   }
+}
+
+// The forest switch: the server's forests, the one shown chosen; another one reloads the page on
+// it (#forest=NAME), since nothing held of one forest is any use for another.
+function offerForests() {
+  fetch(`${location.origin}/v1/forests`)
+    .then((r) => (r.ok ? r.json() : null))
+    .then((list) => {
+      if (!list || !Array.isArray(list.forests)) return;
+      app.forests = list;
+      panel.setForests(list, app.info.name ?? list.default, (name) => {
+        settings.forest = name === list.default ? undefined : name;
+        writeHash();
+        location.reload();
+      });
+    })
+    .catch(() => {}); // a server before /v1/forests: no switch
 }
 
 // The deepest level in sight (not the whole mesh's, which holds detail the worker has not freed
@@ -269,7 +292,12 @@ new ResizeObserver(resize).observe(canvas);
 
 // Settings and the view from the hash; the panel's sliders write them back.
 function readHash() {
-  const { tolerance, exaggeration, shading, ...view } = readHashText(location.hash);
+  const { tolerance, exaggeration, shading, forest, ...view } = readHashText(location.hash);
+  // Another forest in a hash typed or pasted: the page starts again on it.
+  if (forest !== shownForest) {
+    location.reload();
+    return;
+  }
   if (tolerance !== undefined) settings.tolerance = tolerance;
   if (exaggeration !== undefined && exaggeration !== settings.exaggeration) {
     settings.exaggeration = exaggeration;
@@ -286,7 +314,8 @@ function writeHash() {
   if (writing) return;
   const { lat, lon, altitude } = controls.view;
   const hash = `#lat=${lat.toFixed(4)}&lon=${lon.toFixed(4)}&alt=${altitude.toPrecision(4)}` +
-    `&tol=${settings.tolerance}&exag=${settings.exaggeration}${settings.shading ? '' : '&shade=0'}`;
+    `&tol=${settings.tolerance}&exag=${settings.exaggeration}${settings.shading ? '' : '&shade=0'}` +
+    (settings.forest ? `&forest=${settings.forest}` : '');
   writing = true;
   history.replaceState(null, '', hash);
   writing = false;

@@ -46,6 +46,7 @@ export class Panel {
     this.root = root;
     root.innerHTML = `
       <h1>spherelet</h1>
+      <label id="forest-switch" hidden>forest <select id="forest"></select></label>
       <div class="dataset" data-field="dataset"></div>
       <div class="bound">bound: <span id="stat-bound">–</span></div>
       <dl>${FIELDS.map(([k, label]) => `<dt>${label}</dt><dd id="stat-${k}">–</dd>`).join('')}</dl>
@@ -61,6 +62,23 @@ export class Panel {
     this.shading = root.querySelector('#shading');
     this.info = null;
     this.deepestLevel = null;
+  }
+
+  // The server's forests (GET /v1/forests) as a choice, shown when there is more than one;
+  // `onPick(name)` when another is chosen.
+  setForests(list, current, onPick) {
+    const select = this.root.querySelector('#forest');
+    select.replaceChildren(
+      ...list.forests.map((f) => {
+        const option = document.createElement('option');
+        option.value = f.name;
+        option.textContent = f.default ? `${f.name} (default)` : f.name;
+        return option;
+      }),
+    );
+    select.value = current ?? list.default;
+    this.root.querySelector('#forest-switch').hidden = list.forests.length < 2;
+    select.onchange = () => onPick(select.value);
   }
 
   set(key, value, text) {

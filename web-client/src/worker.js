@@ -15,7 +15,7 @@ import { PatchStreamDecoder } from './synthesis/patch-stream.js';
 import { Holdings } from './holdings.js';
 import { buildMesh } from './mesh.js';
 import { EARTH_RADIUS_M, boxContains, growBox, raySphere, toLatLon } from './geo.js';
-import { boundFor, coreLevel, regionQuery } from './forest.js';
+import { boundFor, coreLevel, forestBase, regionQuery } from './forest.js';
 
 // The core's module (web-client/wasm/build-wasm.sh writes it there; vite bundles it hashed).
 const wasmUrl = new URL('./synthesis/spherelet_client.wasm', import.meta.url);
@@ -80,17 +80,19 @@ const mark = (name) => {
 
 // boot.js hands over /v1/info and the compiled core when it could fetch them (it starts before
 // this script has even loaded); what it could not, this fetches itself.
-async function init({ origin, pageOrigin, info: given, module, exaggeration }) {
+async function init({ origin, infoPath, pageOrigin, info: given, module, exaggeration }) {
   state.origin = origin;
   if (exaggeration !== undefined) state.exaggeration = exaggeration; // the page's, from its URL
   state.pageOrigin = pageOrigin ?? performance.timeOrigin;
   mark('workerStart');
   state.startedAt = { worker: performance.timeOrigin, marks, given: Boolean(given && module) };
   const [info, core] = await Promise.all([
-    given ?? fetch(`${origin}/v1/info`).then(jsonOrThrow),
+    given ?? fetch(`${origin}${infoPath ?? '/v1/info'}`).then(jsonOrThrow),
     loadCore(module ?? wasmUrl),
   ]);
   state.info = info;
+  // Every region from the forest's versioned routes: one version, whatever the server reloads.
+  state.base = `${origin}${forestBase(info)}`;
   state.core = core;
   state.startedAt.ready = performance.now();
   mark('workerReady');
@@ -103,6 +105,15 @@ async function init({ origin, pageOrigin, info: given, module, exaggeration }) {
   if (!state.want) state.want = { box: WORLD, maxError: worldMaxError(info), seq: null };
   schedule();
   postMesh(true);
+}
+
+// Whether a 404 says the server now holds another version of the forest (the versioned base
+// held is gone): the page then starts again on the new one (main.js), rather than mixing the two.
+async function replaced(response) {
+  const body = await response.clone().json().catch(() => null);
+  if (!body || !body.error || body.error.code !== 'unknown_version') return false;
+  post({ type: 'forest-replaced', message: body.error.message });
+  return true;
 }
 
 async function jsonOrThrow(response) {
@@ -240,7 +251,7 @@ function removePatch(id) {
 
 async function fetchRegion(box, maxError, pinned) {
   const basis = state.holdings.basisFor(box);
-  let url = `${state.origin}/v1/region?bbox=${box.join(',')}&max_error=${maxError}`;
+  let url = `${state.base}/region?bbox=${box.join(',')}&max_error=${maxError}`;
   url += regionQuery(state.info);
   if (basis) url += `&have=${basis.maxError}`;
   const controller = new AbortController();
@@ -255,6 +266,7 @@ async function fetchRegion(box, maxError, pinned) {
     // mesh of the one before: a small stream (the world's first) is then synthesised once, whole,
     // rather than once for its first chunk and again at its end.
     state.lastMeshAt = Math.max(state.lastMeshAt, performance.now());
+    if (response.status === 404 && (await replaced(response))) return;
     if (!response.ok) await jsonOrThrow(response);
     // The contract's header for the bound an answer meets (docs/design.md, "HTTP API"), when the
     // server sends it; else the bound is max(max_error, T) (forest.js, boundFor).

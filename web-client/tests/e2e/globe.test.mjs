@@ -32,6 +32,7 @@ const WIDTH = 1024;
 const HEIGHT = 720;
 
 let work;
+let forestFile;
 let server;
 let base;
 let browser;
@@ -44,12 +45,12 @@ before(async () => {
   assert.ok(existsSync(path.join(dist, 'index.html')), `no built page in ${dist}: npm run build`);
   mkdirSync(out, { recursive: true });
   work = mkdtempSync(path.join(tmpdir(), 'spherelet-e2e-'));
-  const forest = path.join(work, 'etopo60.forest');
-  execFileSync(bin, ['build', '--input', ETOPO60, '--output', forest, '--level', String(LEVEL)], {
+  forestFile = path.join(work, 'etopo60.forest');
+  execFileSync(bin, ['build', '--input', ETOPO60, '--output', forestFile, '--level', String(LEVEL)], {
     stdio: ['ignore', 'ignore', 'inherit'],
     timeout: 120_000,
   });
-  ({ server, base } = await startServer(bin, forest, dist));
+  ({ server, base } = await startServer(bin, forestFile, dist));
   browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: CHROMIUM_ARGS });
   page = await browser.newPage({ viewport: { width: WIDTH, height: HEIGHT } });
   page.on('console', (m) => consoleLines.push(`${m.type()}: ${m.text()}`));
@@ -531,6 +532,52 @@ test('a forest refined below its base level: zooming sharpens below it, down to 
   } finally {
     await context.close();
     deep.server.kill('SIGTERM');
+  }
+});
+
+// Several forests on one server (docs/http.md, "Forests"): the globe asks every region under the
+// versioned base /v1/info names, the panel offers the forests, and choosing the other one starts
+// the page again on it (#forest=NAME), its regions under that forest's versioned base.
+test('several forests: regions under the versioned base, and the switch loads the other', {
+  timeout: 180_000,
+}, async () => {
+  const coarse = path.join(work, 'etopo60-coarse.forest');
+  execFileSync(bin, ['build', '--input', ETOPO60, '--output', coarse, '--level', '6',
+    '--quantum', '4'], { stdio: ['ignore', 'ignore', 'inherit'], timeout: 120_000 });
+  const two = await startServer(bin, [`earth=${forestFile}`, `coarse=${coarse}`], dist);
+  const context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT } });
+  try {
+    const list = await (await fetch(`${two.base}/v1/forests`)).json();
+    const baseOf = (name) => list.forests.find((f) => f.name === name).base;
+    const regions = [];
+    const p = await context.newPage();
+    p.on('request', (r) => {
+      if (r.url().includes('/region?')) regions.push(r.url());
+    });
+    const idle = () => p.waitForFunction(() => window.spherelet && window.spherelet.idle(), null,
+      { timeout: 90_000, polling: 100 });
+    await p.goto(`${two.base}/#lat=20&lon=60&alt=2.2`);
+    await idle();
+    assert.ok(regions.length > 0);
+    for (const u of regions) assert.ok(u.startsWith(`${two.base}${baseOf('earth')}/region?`), u);
+    await p.waitForFunction(() => !document.getElementById('forest-switch').hidden);
+    const options = await p.$$eval('#forest option', (os) => os.map((o) => o.value));
+    assert.deepEqual(options, ['earth', 'coarse']);
+    regions.length = 0;
+    await Promise.all([p.waitForEvent('load'), p.selectOption('#forest', 'coarse')]);
+    await idle();
+    const shown = await p.evaluate(() => ({ name: window.spherelet.info.name, hash: location.hash,
+      errors: window.spherelet.errors, level: window.spherelet.info.level }));
+    figures.forests = { ...shown, regions: regions.length };
+    assert.deepEqual(shown.errors, []);
+    assert.equal(shown.name, 'coarse');
+    assert.equal(shown.level, 6);
+    assert.ok(shown.hash.includes('forest=coarse'), shown.hash);
+    assert.ok(regions.length > 0);
+    for (const u of regions) assert.ok(u.startsWith(`${two.base}${baseOf('coarse')}/region?`), u);
+  } finally {
+    await context.close();
+    two.server.kill('SIGTERM');
   }
 });
 

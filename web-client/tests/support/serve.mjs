@@ -17,9 +17,11 @@ export const CHROMIUM_ARGS = [
 ];
 
 // `spherelet serve --port 0` prints "spherelet: serving FILE at http://127.0.0.1:PORT" once
-// listening: resolves to { server, base } then. `web` is the folder served at / (or none).
+// listening: resolves to { server, base } then. `forest` is a file, or a list of NAME=FILE for
+// several; `web` is the folder served at / (or none).
 export function startServer(bin, forest, web) {
-  const args = ['serve', '--forest', forest, '--port', '0', '--quiet'];
+  const args = ['serve', '--port', '0', '--quiet'];
+  for (const f of Array.isArray(forest) ? forest : [forest]) args.push('--forest', f);
   if (web) args.push('--web', web);
   const child = spawn(bin, args, { stdio: ['ignore', 'pipe', 'inherit'] });
   return new Promise((resolve, reject) => {

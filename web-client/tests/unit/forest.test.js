@@ -140,3 +140,12 @@ test("the core is reset to the forest's deepest level when the patch levels are 
   // before, and the core says what it cannot take.
   assert.equal(coreLevel({ ...DEEP, max_level: 20 }), 10);
 });
+
+test('regions go under the versioned base /v1/info names, or /v1 from older servers', async () => {
+  const { forestBase } = await import('../../src/forest.js');
+  assert.equal(forestBase({ base: '/v1/forests/earth@45fd0a2242b5f189' }),
+    '/v1/forests/earth@45fd0a2242b5f189');
+  assert.equal(forestBase({ level: 10 }), '/v1');
+  assert.equal(forestBase({ base: 'http://elsewhere/' }), '/v1');
+  assert.equal(forestBase(null), '/v1');
+});
