@@ -32,8 +32,28 @@ struct BuildCommand {
   // Refinement below the base level (source_refinement.h): as typed, checked by depth_options.
   std::string tolerance, max_level;
   int deep_band = 3;
+  std::string body;  // --body: for a raster whose file gives no CRS
   bool timings = false;
 };
+
+// The body the forest lies on: the raster's CRS's (body.h); --body only for a raster without a
+// CRS (ETOPO's netCDF files carry none: then the earth), and refused when it contradicts the CRS.
+ingest::Body forest_body(const ingest::Raster& raster, const std::string& flag) {
+  std::optional<ingest::Body> named;
+  if (!flag.empty()) {
+    named = ingest::known_body(flag);
+    if (!named) {
+      throw UsageError("--body must be one of " + ingest::known_body_names() + ", not '" + flag +
+                       "'");
+    }
+  }
+  if (!raster.body) return named.value_or(ingest::Body{});
+  if (named && named->name != raster.body->name) {
+    throw UsageError("--body " + flag + " contradicts the raster's CRS, which is on " +
+                     raster.body->name + " (--body is for rasters without a CRS)");
+  }
+  return *raster.body;
+}
 
 // The max level when only a tolerance is given: level 20's triangles are about 7 m across on the
 // icosahedron, finer than any raster spherelet reads needs (ETOPO5 at T = 20 m goes to 17).
@@ -160,6 +180,9 @@ void run_build(BuildCommand o) {
                              "forests (a regional raster is not supported yet)");
   }
   b.source = raster->description;
+  const ingest::Body body = forest_body(*raster, o.body);
+  b.body = body.name;
+  b.radius = body.radius;
   const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
   const ingest::RasterSamples samples(*raster);
   BuiltForest built = build_forest(b, f, std::ref(stage), &samples);
@@ -202,6 +225,8 @@ nlohmann::json info_json(const ForestStore& s) {
           {"quantum", h.quantum},
           {"units", h.units},
           {"source", h.source},
+          {"body", h.body},
+          {"radius", h.radius},
           {"value_range", {h.min_value, h.max_value}},
           {"bound_kind", h.bounds_against_source() ? "source" : "representation"},
           {"tolerance", h.tolerance},
@@ -249,6 +274,9 @@ void add_build_command(CLI::App& app) {
   cmd->add_option("--band", o->band, "Levels per patch")
       ->check(CLI::Range(1, 6))
       ->capture_default_str();
+  cmd->add_option("--body", o->body,
+                  "The body a raster without a CRS lies on (" + ingest::known_body_names() +
+                      "; default earth); a raster's CRS says it otherwise");
   cmd->add_option("--quantum", o->quantum,
                   "Quantization step of the coefficients, in the "
                   "raster's units")

@@ -55,8 +55,9 @@ target_include_directories(spherelet_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli
 target_link_libraries(spherelet_cli_tests PRIVATE spherelet::core CLI11::CLI11
                                                   nlohmann_json::nlohmann_json GDAL::GDAL
                                                   GTest::gtest GTest::gtest_main spherelet_warnings)
-add_dependencies(spherelet_cli_tests spherelet)
+add_dependencies(spherelet_cli_tests spherelet spherelet-synthetic-dem)
 target_compile_definitions(spherelet_cli_tests PRIVATE SPHERELET_CLI="$<TARGET_FILE:spherelet>"
+                                                      SPHERELET_SYNTHETIC_DEM="$<TARGET_FILE:spherelet-synthetic-dem>"
                                                       SPHERELET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(spherelet_cli_tests DISCOVERY_TIMEOUT 60)
 

@@ -60,19 +60,34 @@ struct Source {
 
 constexpr double kWarpNoData = -1.0e30;
 
-// Rasters in a projected CRS are warped to WGS 84 longitude/latitude; a raster without a CRS is
-// taken to be geographic already (ETOPO's netCDF files carry none). Returns a note for the
-// description, or nullopt when the CRS cannot be handled.
+// The body of a CRS's ellipsoid (body.h).
+Body body_of(const OGRSpatialReference& srs) {
+  OGRErr e1 = OGRERR_NONE, e2 = OGRERR_NONE;
+  const double a = srs.GetSemiMajor(&e1), b = srs.GetSemiMinor(&e2);
+  const char* ellipsoid = srs.GetAttrValue("SPHEROID");
+  if (ellipsoid == nullptr) ellipsoid = srs.GetAttrValue("ELLIPSOID");
+  if (e1 != OGRERR_NONE || e2 != OGRERR_NONE || !(a > 0) || !(b > 0)) return Body{};
+  return body_of_ellipsoid(a, b, ellipsoid != nullptr ? ellipsoid : "");
+}
+
+// Rasters in a projected CRS are warped to longitude/latitude on their own body (the CRS's own
+// geographic CRS, never another body's: PROJ refuses that, and it would mean nothing); a raster
+// without a CRS is taken to be geographic already (ETOPO's netCDF files carry none). Returns a
+// note for the description, or nullopt when the CRS cannot be handled.
 std::optional<std::string> make_geographic(Source& src, const std::string& path,
                                            std::string* error) {
   const OGRSpatialReference* srs = src.file->GetSpatialRef();
   if (srs == nullptr) return std::string("no CRS given, taken as longitude/latitude");
   if (srs->IsGeographic()) return "geographic CRS " + crs_name(*srs);
-  OGRSpatialReference wgs84;
-  wgs84.SetWellKnownGeogCS("WGS84");
-  wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  std::unique_ptr<OGRSpatialReference> geographic(srs->CloneGeogCS());
+  if (!geographic) {
+    fail(error, path + ": " + crs_name(*srs) + " has no geographic CRS to bring it to" +
+                    QuietGdal::last());
+    return std::nullopt;
+  }
+  geographic->SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   char* wkt = nullptr;
-  wgs84.exportToWkt(&wkt);
+  geographic->exportToWkt(&wkt);
   // Pixels of the warped grid that no source pixel reaches are marked NODATA (and so filled from
   // their neighbours), instead of the warper's default zeros, which would be cliffs.
   GDALWarpOptions* options = GDALCreateWarpOptions();
@@ -94,7 +109,7 @@ std::optional<std::string> make_geographic(Source& src, const std::string& path,
     return std::nullopt;
   }
   src.warped.reset(GDALDataset::FromHandle(warped));
-  return "reprojected from " + crs_name(*srs) + " to WGS 84";
+  return "reprojected from " + crs_name(*srs) + " to " + crs_name(*geographic);
 }
 
 // More than this many samples (4 GB of doubles) is refused with a message, not a bad_alloc.
@@ -272,6 +287,7 @@ std::optional<Raster> load_raster(const std::string& path, std::string* error) {
   normalise_columns(r);
   drop_duplicate_column(r);
   collapse_pole_rows(r);
+  if (const OGRSpatialReference* srs = src.file->GetSpatialRef()) r.body = body_of(*srs);
   const char* units = band->GetUnitType();
   r.description = path + " (" + ds->GetDriver()->GetDescription() + ", " + std::to_string(r.width) +
                   " x " + std::to_string(r.height) + ", " + *crs_note +

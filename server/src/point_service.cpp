@@ -144,7 +144,7 @@ Reply profile(const Scope& scope, const Request& req, const QueryParams& params)
     std::vector<double> metres;
     for (const PathSample& s : along) {
       points.push_back(s.at);
-      metres.push_back(s.distance * kEarthRadius);
+      metres.push_back(s.distance * service->header().radius);
     }
     answer(r, gzip, *service, points, e,
            json{{"max_error", e}, {"samples", samples}, {"length", metres.back()}}, &metres);

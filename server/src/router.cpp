@@ -54,6 +54,8 @@ Reply forests(SharedState& state, const Request& req, const QueryParams& params)
                     {"max_level", h.has_deep_levels() ? h.deep_level : h.level},
                     {"tolerance", h.bounds_against_source() ? h.tolerance : 0.0},
                     {"units", h.units},
+                    {"body", h.body},
+                    {"radius", h.radius},
                     {"base", f->base},
                     {"info", f->base + "/info"}});
   }

@@ -139,7 +139,8 @@ Reply tile(const Scope& scope, const Request& req, const QueryParams& params,
   }
   // The forest's version this request began with, to its end.
   reply.finish = [forest, t, encoding, key](Reply& r) {
-    const double e = std::max(tile_max_error(t, kTilePixels), 2 * encoding_error(encoding));
+    const double e = std::max(tile_max_error(t, kTilePixels, forest->service->header().radius),
+                              2 * encoding_error(encoding));
     const ElevationGrid g = tile_grid(*forest->service, t, kTilePixels, e);
     TerrainPng png = encode_terrain_png(g.values, g.width, g.height, encoding);
     const double bound = g.bound + encoding_error(encoding) + png.clamped;

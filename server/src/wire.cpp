@@ -86,6 +86,8 @@ spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>
   info.set_coefficient_count(header.coefficient_count);
   info.set_nonzero_count(header.nonzero_count);
   for (double lambda : header.root_lambda) info.add_root_lambda(lambda);
+  info.set_body(header.body);
+  info.set_radius(header.radius);
   return info;
 }
 

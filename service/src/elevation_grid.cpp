@@ -59,17 +59,18 @@ ElevationGrid evaluate(const ForestService& service, const std::vector<double>& 
 
 }  // namespace
 
-double tile_max_error(const TileAddress& t, int pixels) {
-  return pixel_ground_size(t.z, pixels, tile_point(t, 0.5, 0.5).lat) / 2;
+double tile_max_error(const TileAddress& t, int pixels, double radius) {
+  return pixel_ground_size(t.z, pixels, tile_point(t, 0.5, 0.5).lat, radius) / 2;
 }
 
 namespace {
 
-// The ground length of an edge of the forest's finest triangles (the roots' halved per level).
+// The ground length of an edge of the forest's finest triangles (the roots' halved per level), on
+// the forest's body.
 double finest_edge(const ForestService& service) {
   const ForestHeader& h = service.header();
   const auto c = *triangle_vertices(base_shape(h.shape), TriangleId::root(0));
-  const double root_edge = std::atan2(norm(cross(c[0], c[1])), dot(c[0], c[1])) * kEarthRadius;
+  const double root_edge = std::atan2(norm(cross(c[0], c[1])), dot(c[0], c[1])) * h.radius;
   return std::ldexp(root_edge, -(h.has_deep_levels() ? h.deep_level : h.level));
 }
 
@@ -78,7 +79,7 @@ constexpr int kMaxGeographicZoom = 24;
 }  // namespace
 
 int tile_max_zoom(const ForestService& service, int pixels) {
-  return zoom_for_ground_size(finest_edge(service), pixels);
+  return zoom_for_ground_size(finest_edge(service), pixels, service.header().radius);
 }
 
 std::optional<std::string> check_geographic_tile(const TileAddress& t, int max_zoom) {
@@ -103,7 +104,7 @@ LatLonBox geographic_tile_box(const TileAddress& t) {
 
 int geographic_max_zoom(const ForestService& service, int posts) {
   const double edge = finest_edge(service);
-  const double degree = kEarthRadius * std::numbers::pi / 180;
+  const double degree = service.header().radius * std::numbers::pi / 180;
   int z = 0;
   while (z < kMaxGeographicZoom && std::ldexp(180.0, -z) / (posts - 1) * degree > edge) ++z;
   return z;

@@ -313,6 +313,8 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   h.quantum = o.quantum;
   h.units = o.units;
   h.source = o.source;
+  h.body = o.body;
+  h.radius = o.radius;
   h.root_lambda.assign(c.begin(), c.begin() + forest.vertex_count(0));
   h.coefficient_count = c.size() - forest.vertex_count(0);
 

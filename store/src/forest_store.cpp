@@ -93,6 +93,10 @@ std::vector<uint8_t> encode_header(const ForestHeader& h) {
     w.u8(static_cast<uint8_t>(h.deep_level));
     w.f64(h.base_tolerance);
   }
+  if (h.version >= 5) {
+    w.str(h.body);
+    w.f64(h.radius);
+  }
   return w.take();
 }
 
@@ -127,6 +131,10 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
   } else {
     h.base_tolerance = h.tolerance;
   }
+  if (version >= 5) {
+    h.body = r.str();
+    h.radius = r.f64();
+  }
   const char* why = nullptr;
   if (!r.ok() || roots > 64)
     why = "its header is truncated";
@@ -147,6 +155,8 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
   else if (deep_band < 1 || deep_band > 6 || deep_level < level ||
            deep_level > TriangleId::kMaxLevel)
     why = "its deep levels are invalid";
+  else if (!(h.radius > 0) || !std::isfinite(h.radius) || h.body.empty())
+    why = "its body or radius is invalid";
   if (why) {
     if (error) *error = why;
     return false;
@@ -276,6 +286,10 @@ bool write_forest(const std::string& path, const ForestHeader& header, const For
                            "only, version 2 finest and local, version 3 local-refined too; this "
                            "spherelet writes versions 1 to " +
                            std::to_string(ForestHeader::kVersion) + ")");
+  }
+  if (header.version >= 5 &&
+      (!(header.radius > 0) || !std::isfinite(header.radius) || header.body.empty())) {
+    return fail(error, "the body's name and radius must be given (a radius > 0 metres)");
   }
   const std::vector<uint8_t> head = encode_header(header);
   const std::vector<uint8_t> index = encode_index(patches, header.version);

@@ -97,7 +97,7 @@ TEST(BuildCommand, ToleranceBuildsDeepLevelsThatInfoReports) {
   const Outcome i = run("info '" + out.string() + "'", dir);
   ASSERT_EQ(i.status, 0) << i.err;
   const auto j = nlohmann::json::parse(i.out);
-  EXPECT_EQ(j["version"], 4);
+  EXPECT_EQ(j["version"], 5);
   EXPECT_GT(j["deep_level"].get<int>(), 6);
   EXPECT_LE(j["deep_level"].get<int>(), 14);
   EXPECT_GT(j["deep_patches"].get<int>(), 0);

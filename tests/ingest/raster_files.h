@@ -62,4 +62,21 @@ inline void write_geotiff(const std::string& path, int width, int height, std::a
   if (written != CE_None) throw std::runtime_error("could not write the test raster " + path);
 }
 
+// Mars's CRSs as the USGS and the IAU give them for MOLA: the Mars 2000 sphere (3,396,190 m) in
+// longitude/latitude, and an equirectangular projection on it (metres at the equator).
+inline constexpr const char* kMarsGeographic = "+proj=longlat +R=3396190 +no_defs +type=crs";
+inline constexpr const char* kMarsEquirectangular =
+    "+proj=eqc +lat_ts=0 +lon_0=0 +x_0=0 +y_0=0 +R=3396190 +units=m +no_defs +type=crs";
+
+// Gives the GeoTIFF at `path` the CRS `text` (anything OGRSpatialReference::SetFromUserInput
+// takes: PROJ strings, WKT, EPSG:n).
+inline void set_crs(const std::string& path, const char* text) {
+  GDALDataset* ds = GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_UPDATE);
+  if (ds == nullptr) throw std::runtime_error("cannot reopen " + path);
+  OGRSpatialReference srs;
+  const bool ok = srs.SetFromUserInput(text) == OGRERR_NONE && ds->SetSpatialRef(&srs) == CE_None;
+  GDALClose(GDALDataset::ToHandle(ds));
+  if (!ok) throw std::runtime_error(std::string("cannot set the CRS ") + text);
+}
+
 }  // namespace spherelet::ingest

@@ -157,6 +157,62 @@ TEST(LoadRaster, ProjectedRastersAreReprojectedToLongitudeLatitude) {
   EXPECT_FALSE(s.global());
 }
 
+// Other worlds (issue 18): a raster on Mars keeps Mars's sphere; one projected on it is brought to
+// Mars's longitude/latitude, never through the earth's (PROJ refuses that).
+TEST(LoadRaster, AGeographicRasterOnMarsIsOnMarsWithItsRadius) {
+  const TempDir dir;
+  const auto path = dir.file("mars-synthetic.tif");
+  write_geotiff(
+      path, 36, 18, {-180, 10, 0, 90, 0, -10}, [](double lat, double) { return 1000 + lat; },
+      GDT_Float32, std::nullopt, {}, 0);
+  set_crs(path, kMarsGeographic);
+  std::string error;
+  const auto r = load_raster(path, &error);
+  ASSERT_TRUE(r) << error;
+  ASSERT_TRUE(r->body);
+  EXPECT_EQ(r->body->name, "Mars");
+  EXPECT_DOUBLE_EQ(r->body->radius, 3396190);
+  EXPECT_TRUE(r->wraps);
+  EXPECT_NEAR(*RasterSampler(*r).at({45, 10}), 1045, 1e-3);
+}
+
+TEST(LoadRaster, AProjectedRasterOnMarsIsBroughtToMarsLongitudeLatitude) {
+  const TempDir dir;
+  const auto path = dir.file("mars-eqc-synthetic.tif");
+  // Metres on Mars's equator: 0..10 degrees east, 0..10 degrees north (59.27 km a degree).
+  const double degree = 3396190 * 3.14159265358979323846 / 180;
+  write_geotiff(
+      path, 100, 100, {0, degree / 10, 0, 10 * degree, 0, -degree / 10},
+      [](double, double) { return -2500.0; }, GDT_Float32, std::nullopt, {}, 0);
+  set_crs(path, kMarsEquirectangular);
+  std::string error;
+  const auto r = load_raster(path, &error);
+  ASSERT_TRUE(r) << error;
+  ASSERT_TRUE(r->body);
+  EXPECT_EQ(r->body->name, "Mars");
+  EXPECT_NE(r->description.find("reprojected"), std::string::npos) << r->description;
+  EXPECT_NEAR(r->lon0, 0, 0.2);
+  EXPECT_NEAR(r->lon_of_col(r->width - 1), 10, 0.2);  // in Mars's degrees, not the earth's 5.3
+  EXPECT_NEAR(*RasterSampler(*r).at({5, 5}), -2500.0, 1e-6);
+}
+
+TEST(LoadRaster, TheEarthsCrsIsTheEarthAndNoCrsIsNoBody) {
+  const TempDir dir;
+  const auto wgs84 = dir.file("wgs84.tif"), none = dir.file("none.tif");
+  const auto f = [](double, double) { return 1.0; };
+  write_geotiff(wgs84, 36, 18, {-180, 10, 0, 90, 0, -10}, f);
+  write_geotiff(none, 36, 18, {-180, 10, 0, 90, 0, -10}, f, GDT_Float32, std::nullopt, {}, 0);
+  std::string error;
+  const auto earth = load_raster(wgs84, &error);
+  ASSERT_TRUE(earth) << error;
+  ASSERT_TRUE(earth->body);
+  EXPECT_EQ(earth->body->name, "Earth");
+  EXPECT_NEAR(earth->body->radius, 6371008.7714, 1e-3);  // (2a + b) / 3 of WGS 84: IUGG R1
+  const auto plain = load_raster(none, &error);
+  ASSERT_TRUE(plain) << error;
+  EXPECT_FALSE(plain->body);
+}
+
 TEST(LoadRaster, MetresWithoutACrsAreRefused) {
   const TempDir dir;
   const auto path = dir.file("utm.tif");

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <set>
 #include <thread>
 
@@ -211,6 +212,40 @@ TEST(ServerForests, BadOrRepeatedNamesAndMissingFilesAreRefusedAtStart) {
   EXPECT_THROW(make({source("a@1", files().a)}), std::runtime_error);
   EXPECT_THROW(make({source("x", files().a), source("x", files().b)}), std::runtime_error);
   EXPECT_THROW(make({source("x", files().dir.path() / "missing.forest")}), std::runtime_error);
+}
+
+// Other worlds (issue 18): a forest on Mars says so in /v1/forests and /v1/info, and measures its
+// distances on Mars's sphere; the earth's beside it on the earth's.
+TEST(ServerForests, AForestOnMarsIsMeasuredOnMarsBesideTheEarths) {
+  const TempDir dir;
+  BuildOptions o;
+  o.level = 5;
+  o.band = 2;
+  o.body = "Mars";
+  o.radius = 3396190;
+  write_etopo60_forest(o, dir.path() / "mars.forest");
+  Server server({source("earth", files().a), source("mars", dir.path() / "mars.forest")},
+                test_options());
+  server.start();
+  Client c(server.port());
+  const json list = json::parse(c.get("/v1/forests").body);
+  EXPECT_EQ(list["forests"][0]["body"], "Earth");
+  EXPECT_EQ(list["forests"][1]["body"], "Mars");
+  EXPECT_EQ(list["forests"][1]["radius"], 3396190.0);
+  const json info = json::parse(c.get("/v1/forests/mars/info").body);
+  EXPECT_EQ(info["body"], "Mars");
+  EXPECT_EQ(info["radius"], 3396190.0);
+  EXPECT_EQ(json::parse(c.get("/v1/info").body)["radius"], 6371008.8);
+  // A quarter of a meridian, pole to equator: pi / 2 radii.
+  for (const auto& [prefix, radius] : std::vector<std::pair<std::string, double>>{
+           {"/v1", 6371008.8}, {"/v1/forests/mars", 3396190}}) {
+    const Reply r = c.get(prefix + "/profile?path=0,10;90,10&samples=3");
+    ASSERT_EQ(r.status, 200) << r.body;
+    EXPECT_NEAR(json::parse(r.body)["length"].get<double>(), std::numbers::pi / 2 * radius, 1e-3)
+        << prefix;
+  }
+  server.stop();
+  server.wait();
 }
 
 // The served file, replaced by rename (as `spherelet build` writes) while clients stream: every

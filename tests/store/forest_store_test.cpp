@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <set>
 
 #include "spherelet/store/forest_builder.h"
@@ -284,7 +285,7 @@ TEST_F(ForestStoreFile, VersionTwoCannotRecordTheRefinedRule) {
 // of the band can hold) refuse the file with a reason, checksums and all else being right.
 TEST_F(ForestStoreFile, DeepPatchesAreFoundAndUntrustedEntriesRefused) {
   ForestHeader h = built_.header;
-  ASSERT_EQ(h.version, 4u);
+  ASSERT_GE(h.version, 4u);
   h.deep_level = 10;
   h.deep_band = 3;
   auto entry = [](TriangleId id, std::vector<uint8_t> mask, std::vector<uint8_t> bytes,
@@ -345,6 +346,39 @@ TEST_F(ForestStoreFile, EachLiftingRuleIsReadBack) {
     ASSERT_TRUE(s);
     EXPECT_EQ(s->header().lifting, rule);
   }
+}
+
+// Version 5 records the body and its radius; version 4 files (no such field) are the earth's; a
+// radius that is not a positive number is refused, the file left as it was.
+TEST_F(ForestStoreFile, TheBodyAndItsRadiusAreReadBackAndOlderFilesAreTheEarths) {
+  ForestHeader h = built_.header;
+  h.body = "Mars";
+  h.radius = 3396190;
+  std::string error;
+  ASSERT_TRUE(write_forest(path_, h, built_.patches, &error)) << error;
+  auto s = ForestStore::open(path_, &error);
+  ASSERT_TRUE(s) << error;
+  EXPECT_EQ(s->header().version, 5u);
+  EXPECT_EQ(s->header().body, "Mars");
+  EXPECT_EQ(s->header().radius, 3396190);
+  h.version = 4;
+  ASSERT_TRUE(write_forest(path_, h, built_.patches, &error)) << error;
+  EXPECT_EQ(bytes()[8], 4);
+  s = ForestStore::open(path_, &error);
+  ASSERT_TRUE(s) << error;
+  EXPECT_EQ(s->header().body, "Earth");
+  EXPECT_EQ(s->header().radius, 6371008.8);
+  const std::vector<char> before = bytes();
+  h.version = 5;
+  for (const double bad : {0.0, -1.0, std::numeric_limits<double>::infinity()}) {
+    h.radius = bad;
+    EXPECT_FALSE(write_forest(path_, h, built_.patches, &error)) << bad;
+    EXPECT_NE(error.find("radius"), std::string::npos) << error;
+  }
+  h.radius = 1;
+  h.body.clear();
+  EXPECT_FALSE(write_forest(path_, h, built_.patches, &error));
+  EXPECT_EQ(bytes(), before);
 }
 
 TEST_F(ForestStoreFile, OpenFailsWithSomethingElse) {

@@ -3,7 +3,15 @@
 // (docs/design.md, "HTTP API": west > east crosses the antimeridian). Pure functions: no
 // three.js, no DOM, so Node's test runner checks them.
 
-export const EARTH_RADIUS_M = 6371008.8; // mean radius (IUGG); one scene unit
+export const EARTH_RADIUS_M = 6371008.8; // mean radius (IUGG)
+
+// The radius of the body the forest lies on, one scene unit: /v1/info's `radius` (Mars's, the
+// Moon's, ...), the earth's from servers that predate it. Each context (page, worker) sets it
+// from the info it reads.
+export let bodyRadius = EARTH_RADIUS_M;
+export function setBodyRadius(info) {
+  bodyRadius = info && Number(info.radius) > 0 ? Number(info.radius) : EARTH_RADIUS_M;
+}
 const DEG = Math.PI / 180;
 
 export function toUnitVector(lat, lon) {
@@ -198,7 +206,7 @@ function normalise(a) {
 // `tolerance` pixels. Rounded down to a ladder of 2^(k/2) metres so that nearby views share
 // requests.
 export function maxErrorFor({ nearest, fovY, heightPx, tolerance, exaggeration, floor = 0 }) {
-  const metresPerPixel = (nearest * EARTH_RADIUS_M * 2 * Math.tan(fovY / 2)) / heightPx;
+  const metresPerPixel = (nearest * bodyRadius * 2 * Math.tan(fovY / 2)) / heightPx;
   const raw = (metresPerPixel * tolerance) / Math.max(exaggeration, 1e-9);
   const laddered = 2 ** (Math.floor(Math.log2(Math.max(raw, 1e-6)) * 2) / 2);
   return { metresPerPixel, maxError: Math.max(laddered, floor) };

@@ -5,8 +5,9 @@
 import * as THREE from 'three';
 import { GlobeControls, readHashText } from './controls.js';
 import {
-  EARTH_RADIUS_M,
+  bodyRadius,
   deepestVisibleLevel,
+  setBodyRadius,
   toUnitVector,
   visibleRegion,
 } from './geo.js';
@@ -61,7 +62,7 @@ controls.fovY = (camera.fov * Math.PI) / 180;
 // The altitude is counted from the drawn (exaggerated) relief under the camera, so that zooming
 // onto the Himalaya stops above the mountains, not inside them. The worker reads the height.
 const ground = { lat: 0, lon: 0, elevation: 0, asked: null };
-const lift = () => (ground.elevation * settings.exaggeration) / EARTH_RADIUS_M;
+const lift = () => (ground.elevation * settings.exaggeration) / bodyRadius;
 
 function askGround() {
   const { lat, lon } = controls.view;
@@ -146,6 +147,7 @@ function onMessage(m) {
     // When the worker had the core and /v1/info, on this page's clock.
     marks.workerReady = m.readyAt - performance.timeOrigin;
     app.info = m.info;
+    setBodyRadius(m.info);
     panel.setInfo(m.info);
     offerForests();
     sendView();

@@ -6,7 +6,7 @@
 // normals of a 6 degree slope by up to 1.8 degrees (0.66 with doubles, what the core's Float32
 // unit vectors leave; tests/unit/mesh.test.js).
 
-import { EARTH_RADIUS_M } from './geo.js';
+import { bodyRadius } from './geo.js';
 
 export function buildMesh(synth, exaggeration) {
   const unit = synth.positions;
@@ -14,7 +14,7 @@ export function buildMesh(synth, exaggeration) {
   const n = heights.length;
   const lifted = new Float64Array(3 * n);
   const heightsOut = new Float32Array(n);
-  const scale = exaggeration / EARTH_RADIUS_M;
+  const scale = exaggeration / bodyRadius;
   for (let i = 0; i < n; ++i) {
     const h = heights[i];
     // Sea floor drawn at sea level would hide the bathymetry's light; relief goes both ways.

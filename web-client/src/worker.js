@@ -14,7 +14,7 @@ import { loadCore } from './synthesis/core.js';
 import { PatchStreamDecoder } from './synthesis/patch-stream.js';
 import { Holdings } from './holdings.js';
 import { buildMesh } from './mesh.js';
-import { EARTH_RADIUS_M, boxContains, growBox, raySphere, toLatLon } from './geo.js';
+import { bodyRadius, boxContains, growBox, raySphere, setBodyRadius, toLatLon } from './geo.js';
 import { boundFor, coreLevel, forestBase, regionQuery } from './forest.js';
 
 // The core's module (web-client/wasm/build-wasm.sh writes it there; vite bundles it hashed).
@@ -91,6 +91,7 @@ async function init({ origin, infoPath, pageOrigin, info: given, module, exagger
     loadCore(module ?? wasmUrl),
   ]);
   state.info = info;
+  setBodyRadius(info); // the globe is drawn at the forest's body's radius
   // Every region from the forest's versioned routes: one version, whatever the server reloads.
   state.base = `${origin}${forestBase(info)}`;
   state.core = core;
@@ -326,7 +327,7 @@ function pick({ id, eye, dir }) {
     const elevation = state.core.elevation(lat, lon);
     result = { lat, lon, elevation };
     if (!Number.isFinite(elevation)) break;
-    radius = 1 + (elevation * state.exaggeration) / EARTH_RADIUS_M;
+    radius = 1 + (elevation * state.exaggeration) / bodyRadius;
   }
   post({ type: 'pick', id, maxError: state.want?.maxError, ...(result ?? { lat: NaN, lon: NaN, elevation: NaN }) });
 }

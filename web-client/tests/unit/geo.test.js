@@ -174,3 +174,15 @@ test('the deepest visible level ignores vertices behind the globe and off screen
   m[15] = -1;
   assert.equal(deepestVisibleLevel(positions, levels, [3, 0, 0], m), 0);
 });
+
+test("the globe's radius is the forest's body's, the earth's without one", async () => {
+  const geo = await import('../../src/geo.js');
+  geo.setBodyRadius({ radius: 3396190 });
+  assert.equal(geo.bodyRadius, 3396190);
+  const mars = geo.maxErrorFor({ nearest: 0.01, fovY: Math.PI / 4, heightPx: 800, tolerance: 1, exaggeration: 1 });
+  assert.ok(Math.abs(mars.metresPerPixel - (0.01 * 3396190 * 2 * Math.tan(Math.PI / 8)) / 800) < 1e-9);
+  geo.setBodyRadius({ level: 10 });
+  assert.equal(geo.bodyRadius, geo.EARTH_RADIUS_M);
+  geo.setBodyRadius(null);
+  assert.equal(geo.bodyRadius, geo.EARTH_RADIUS_M);
+});

@@ -1,7 +1,8 @@
 #pragma once
 
 // A planetary raster read through GDAL, normalised for sampling on the sphere (issue 3, "Ingest"):
-// geographic coordinates (anything else is reprojected to WGS 84 longitude/latitude), sample
+// geographic coordinates (anything else is reprojected to its own body's longitude/latitude,
+// body.h), sample
 // centres on a regular lon/lat grid, NODATA and fill values filled, a duplicated 360-degree
 // column dropped. Sampling lives in raster_sampler.h.
 
@@ -9,6 +10,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "spherelet/ingest/body.h"
 
 namespace spherelet::ingest {
 
@@ -21,6 +24,7 @@ struct Raster {
   bool wraps = false;          // the columns cover all 360 degrees of longitude
   size_t filled = 0;           // NODATA samples that were filled from their neighbours
   std::string description;     // file, driver, size, CRS handling, units
+  std::optional<Body> body;    // from the CRS's ellipsoid; none when the file gives no CRS
 
   double at(int row, int col) const { return values[static_cast<size_t>(row) * width + col]; }
   double lat_of_row(int row) const { return lat0 + row * dlat; }

@@ -27,8 +27,8 @@ struct ElevationGrid {
 };
 
 // The error a tile is drawn at: half the ground width of a pixel at the tile's central latitude,
-// about what a screen shows of it.
-double tile_max_error(const TileAddress& t, int pixels);
+// about what a screen shows of it, on a body of `radius` metres (the forest's, ForestHeader).
+double tile_max_error(const TileAddress& t, int pixels, double radius = kEarthRadius);
 
 // The finest zoom worth asking of the forest: the first whose pixels, `pixels` to a tile, are no
 // wider at the equator than an edge of its finest triangles (beyond it a map client overzooms).

@@ -41,6 +41,9 @@ struct BuildOptions {
   double quantum = 1;  // in the source's units
   std::string units = "m";
   std::string source;
+  // The body the source lies on and its mean radius in metres (ForestHeader::body; format 5).
+  std::string body = "Earth";
+  double radius = 6371008.8;
   // The file format to build for (forest_store.h): from 3 the bounds hold against the source;
   // 2 gives a file as spherelet wrote it before, with bounds against the representation at its
   // vertices (for tests of how older files are served).

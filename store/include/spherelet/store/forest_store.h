@@ -39,7 +39,9 @@ struct ForestHeader {
   // representation itself).
   // 4: the deep patches below the base level L (deep_patch.h; source_refinement.h), the deep band
   // and level, and the base's own tolerance beside the whole forest's.
-  static constexpr uint32_t kVersion = 4;
+  // 5: the body the forest lies on and its radius (from the raster's CRS; version 4 and older
+  // files are read as the earth's).
+  static constexpr uint32_t kVersion = 5;
   uint32_t version = kVersion;
   ShapeKind shape = ShapeKind::kIcosahedron;
   Basis basis = Basis::kLiftedButterfly;
@@ -71,6 +73,10 @@ struct ForestHeader {
   uint64_t coefficient_count = 0;   // gammas in all patches
   uint64_t nonzero_count = 0;       // of which non-zero after quantization
   std::vector<double> root_lambda;  // lambda_0: one per base vertex (or root face)
+  // Version 5: the celestial body and its mean radius in metres, on which every distance and
+  // ground size of the forest is measured (ingest/body.h); the earth for older files.
+  std::string body = "Earth";
+  double radius = 6371008.8;
 
   // Whether the bounds hold against the source raster (version 3) or against the representation.
   bool bounds_against_source() const { return version >= 3; }
