@@ -1,6 +1,6 @@
 # The `spherelet` command (docs/design.md, "Commands").
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(spherelet main.cpp demo.cpp experiment.cpp export_command.cpp forest_commands.cpp
+add_executable(spherelet main.cpp build_progress.cpp demo.cpp experiment.cpp export_command.cpp forest_commands.cpp
                          serve.cpp)
 target_include_directories(spherelet PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(spherelet PRIVATE spherelet::service spherelet::ingest spherelet::experiments spherelet::server

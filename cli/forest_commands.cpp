@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "build_progress.h"
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_sampler.h"
 #include "spherelet/ingest/raster_samples.h"
@@ -92,70 +93,13 @@ void depth_options(const BuildCommand& o, BuildOptions& b) {
   b.deep_band = o.deep_band;
 }
 
-// The progress line on a terminal, and with --timings each stage's wall and CPU seconds on stderr
-// at the end.
-class Stages {
- public:
-  explicit Stages(bool timings)
-      : terminal_(::isatty(STDERR_FILENO)), timings_(timings), start_(Clock::now()) {}
-  void operator()(const char* what) {
-    const auto now = Clock::now();
-    const double cpu = cpu_seconds();
-    if (!names_.empty()) {
-      seconds_.push_back(std::chrono::duration<double>(now - last_).count());
-      cpu_.push_back(cpu - last_cpu_);
-    }
-    names_.emplace_back(what);
-    last_ = now;
-    last_cpu_ = cpu;
-    if (terminal_) {
-      std::fprintf(stderr, "\r\033[K[%6.1f s] %s...", elapsed(), what);
-    }
-  }
-  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-  void finish() {
-    if (terminal_) std::fprintf(stderr, "\r\033[K");
-    if (!timings_) return;
-    if (!names_.empty()) {
-      seconds_.push_back(std::chrono::duration<double>(Clock::now() - last_).count());
-      cpu_.push_back(cpu_seconds() - last_cpu_);
-    }
-    std::string line = "stages (wall s / cpu s of all threads):";
-    char item[128];
-    for (size_t i = 0; i < names_.size(); ++i) {
-      std::snprintf(item, sizeof item, "%s %s %.2f / %.2f", i ? "," : "", names_[i].c_str(),
-                    seconds_[i], cpu_[i]);
-      line += item;
-    }
-    std::fprintf(stderr, "%s\n", line.c_str());
-  }
-
- private:
-  using Clock = std::chrono::steady_clock;
-  // User and system time of the whole process: on a loaded machine the wall time says more about
-  // the neighbours than about the stage.
-  static double cpu_seconds() {
-    rusage u{};
-    ::getrusage(RUSAGE_SELF, &u);
-    auto s = [](const timeval& t) {
-      return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
-    };
-    return s(u.ru_utime) + s(u.ru_stime);
-  }
-  bool terminal_, timings_;
-  Clock::time_point start_, last_;
-  double last_cpu_ = 0;
-  std::vector<std::string> names_;
-  std::vector<double> seconds_, cpu_;
-};
-
 std::string default_output(const BuildCommand& o) {
   return (o.input == kEtopo5 ? std::string("etopo5") : std::string("forest")) + "-" + o.shape +
          "-" + std::to_string(o.level) + ".forest";
 }
 
 void run_build(BuildCommand o) {
-  Stages stage(o.timings);
+  BuildProgress stage(!o.tolerance.empty(), o.timings);
   BuildOptions b;
   const auto shape = parse_shape(o.shape);
   const auto basis = parse_basis(o.basis);

@@ -49,7 +49,7 @@ gtest_discover_tests(spherelet_experiment_tests DISCOVERY_TIMEOUT 60)
 
 # tests/cli/foo_test.cpp tests cli/foo.h by running the built `spherelet` itself.
 file(GLOB SPHERELET_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cpp)
-add_executable(spherelet_cli_tests ${SPHERELET_CLI_TESTS})
+add_executable(spherelet_cli_tests ${SPHERELET_CLI_TESTS} ${PROJECT_SOURCE_DIR}/cli/build_progress.cpp)
 target_include_directories(spherelet_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 # export_command_test.cpp reads the exported GeoTIFFs and the raster back through GDAL itself.
 target_link_libraries(spherelet_cli_tests PRIVATE spherelet::core CLI11::CLI11

@@ -86,6 +86,32 @@ TEST(BuildCommand, RefusesABadToleranceOrMaxLevelWithOneLineAndWritesNothing) {
   fs::remove_all(dir);
 }
 
+// Piped, the build says each stage with the share done and the time left, rising to 100 %.
+TEST(BuildCommand, ProgressIsOneLinePerStageWithAPercentageWhenPiped) {
+  const fs::path dir = temp_dir();
+  const Outcome b = run(std::string("build --input ") + kEtopo60 + " --level 6 --output '" +
+                            (dir / "f.forest").string() + "' --tolerance 200 --max-level 9",
+                        dir);
+  ASSERT_EQ(b.status, 0) << b.err;
+  std::stringstream in(b.err);
+  double last = -1;
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) {
+    ASSERT_EQ(line.rfind("spherelet build: ", 0), 0u) << line;
+    const double percent = std::stod(line.substr(17));
+    EXPECT_GE(percent, last) << line;
+    last = percent;
+    ++lines;
+    if (percent > 0 && percent < 100) {
+      EXPECT_NE(line.find("s left)"), std::string::npos) << line;
+    }
+  }
+  EXPECT_EQ(last, 100);
+  EXPECT_NE(b.err.find("refining below the base level"), std::string::npos) << b.err;
+  EXPECT_GE(lines, 10);
+  fs::remove_all(dir);
+}
+
 // A good tolerance builds a forest deeper than its base whose info says so.
 TEST(BuildCommand, ToleranceBuildsDeepLevelsThatInfoReports) {
   const fs::path dir = temp_dir();

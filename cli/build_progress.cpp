@@ -1,0 +1,122 @@
+#include "build_progress.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+
+namespace spherelet::cli {
+namespace {
+
+struct StageCost {
+  std::string_view name;
+  double seconds;   // wall seconds in the served earth's build (docs/benchmarks.md)
+  bool refinement;  // only when the build refines below its base level
+};
+
+// In the order build_forest runs them (store/src/forest_builder.cpp), with the command's own.
+constexpr std::array<StageCost, 13> kStages = {{
+    {"reading the raster", 0.5, false},
+    {"subdividing", 1.6, false},
+    {"sampling", 1.1, false},
+    {"analysing", 10.0, false},
+    {"cutting patches", 0.7, false},
+    {"bounding", 7.1, false},
+    {"synthesising", 0.5, false},
+    {"measuring against the source", 4.2, false},
+    {"refining below the base level", 37.1, true},
+    {"bounding the base's faces against the deep levels", 1.0, true},
+    {"cutting deep patches", 7.3, true},
+    {"writing", 0.5, false},
+    {"done", 0, false},
+}};
+
+}  // namespace
+
+double build_share_before(std::string_view stage, bool refined) {
+  double before = 0, total = 0;
+  bool found = false;
+  for (const StageCost& s : kStages) {
+    if (s.refinement && !refined) continue;
+    if (s.name == stage) found = true;
+    if (!found) before += s.seconds;
+    total += s.seconds;
+  }
+  return found ? before / total : 0;
+}
+
+double seconds_left(double elapsed, double done) {
+  return done > 0 ? elapsed * (1 - done) / done : -1;
+}
+
+BuildProgress::BuildProgress(bool refined, bool timings)
+    : refined_(refined),
+      terminal_(::isatty(STDERR_FILENO) != 0),
+      timings_(timings),
+      start_(Clock::now()),
+      last_(start_) {}
+
+void BuildProgress::operator()(const char* stage) {
+  const auto now = Clock::now();
+  const double cpu = cpu_seconds();
+  if (!names_.empty()) {
+    seconds_.push_back(std::chrono::duration<double>(now - last_).count());
+    cpu_.push_back(cpu - last_cpu_);
+  }
+  names_.emplace_back(stage);
+  last_ = now;
+  last_cpu_ = cpu;
+  say(stage, build_share_before(stage, refined_));
+}
+
+void BuildProgress::say(const std::string& stage, double done) {
+  const double s = elapsed(), left = seconds_left(s, done);
+  char eta[48] = "";
+  if (left >= 0) std::snprintf(eta, sizeof eta, ", about %.0f s left", left);
+  if (terminal_) {
+    std::fprintf(stderr, "\r\033[K[%6.1f s] %3.0f %% %s...%s", s, 100 * done, stage.c_str(), eta);
+  } else {
+    std::fprintf(stderr, "spherelet build: %3.0f %% %s (%.1f s%s)\n", 100 * done, stage.c_str(), s,
+                 eta);
+  }
+  std::fflush(stderr);
+}
+
+double BuildProgress::elapsed() const {
+  return std::chrono::duration<double>(Clock::now() - start_).count();
+}
+
+void BuildProgress::finish() {
+  if (!names_.empty()) {
+    seconds_.push_back(std::chrono::duration<double>(Clock::now() - last_).count());
+    cpu_.push_back(cpu_seconds() - last_cpu_);
+  }
+  if (terminal_) {
+    std::fprintf(stderr, "\r\033[K");
+  } else {
+    std::fprintf(stderr, "spherelet build: 100 %% done (%.1f s)\n", elapsed());
+  }
+  if (!timings_) return;
+  std::string line = "stages (wall s / cpu s of all threads):";
+  char item[128];
+  for (size_t i = 0; i < names_.size(); ++i) {
+    std::snprintf(item, sizeof item, "%s %s %.2f / %.2f", i ? "," : "", names_[i].c_str(),
+                  seconds_[i], cpu_[i]);
+    line += item;
+  }
+  std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+// User and system time of the whole process: on a loaded machine the wall time says more about
+// the neighbours than about the stage.
+double BuildProgress::cpu_seconds() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  auto s = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  return s(u.ru_utime) + s(u.ru_stime);
+}
+
+}  // namespace spherelet::cli
