@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "command.h"
 #include "gdal_grid.h"
 
 namespace {
@@ -24,20 +25,8 @@ using spherelet::LatLon;
 
 constexpr const char* kEtopo60 = "/usr/share/ferret-vis/data/etopo60.cdf";
 
-struct Outcome {
-  int status = -1;
-  std::string err;
-};
-
-Outcome run(const std::string& args, const fs::path& dir) {
-  const std::string command =
-      std::string(SPHERELET_CLI) + " " + args + " > /dev/null 2> '" + (dir / "err").string() + "'";
-  const int raw = std::system(command.c_str());
-  std::ifstream in(dir / "err");
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, s.str()};
-}
+using spherelet::testing::Outcome;
+using spherelet::testing::run;
 
 // A folder with an etopo60 forest (level 6, refined to 20 m down to level 10), made once.
 const fs::path& work() {

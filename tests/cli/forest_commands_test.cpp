@@ -13,33 +13,16 @@
 #include <sstream>
 #include <string>
 
+#include "command.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
 constexpr const char* kEtopo60 = "/usr/share/ferret-vis/data/etopo60.cdf";
 
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
-
-Outcome run(const std::string& args, const fs::path& dir) {
-  const std::string command = std::string(SPHERELET_CLI) + " " + args + " > '" +
-                              (dir / "out").string() + "' 2> '" + (dir / "err").string() + "'";
-  const int raw = std::system(command.c_str());
-  Outcome r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  auto slurp = [](const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  };
-  r.out = slurp(dir / "out");
-  r.err = slurp(dir / "err");
-  return r;
-}
+using spherelet::testing::Outcome;
+using spherelet::testing::run;
 
 fs::path temp_dir() {
   std::string pattern = (fs::temp_directory_path() / "spherelet-build-XXXXXX").string();

@@ -15,30 +15,17 @@
 #include <sstream>
 #include <string>
 
+#include "command.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
 constexpr const char* kEtopo60 = "'NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE'";
 
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-Outcome run(const std::string& program, const std::string& args, const fs::path& dir) {
-  const std::string command = program + " " + args + " > '" + (dir / "out").string() + "' 2> '" +
-                              (dir / "err").string() + "'";
-  const int raw = std::system(command.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "out"), slurp(dir / "err")};
-}
+using spherelet::testing::Outcome;
+using spherelet::testing::run_program;
+using spherelet::testing::slurp;
 
 class OtherWorlds : public ::testing::Test {
  protected:
@@ -47,8 +34,8 @@ class OtherWorlds : public ::testing::Test {
     dir_ = mkdtemp(pattern.data());
   }
   void TearDown() override { fs::remove_all(dir_); }
-  Outcome dem(const std::string& args) { return run(SPHERELET_SYNTHETIC_DEM, args, dir_); }
-  Outcome cli(const std::string& args) { return run(SPHERELET_CLI, args, dir_); }
+  Outcome dem(const std::string& args) { return run_program(SPHERELET_SYNTHETIC_DEM, args, dir_); }
+  Outcome cli(const std::string& args) { return run_program(SPHERELET_CLI, args, dir_); }
   std::string file(const std::string& name) const { return (dir_ / name).string(); }
   nlohmann::json info(const std::string& forest) {
     const Outcome i = cli("info '" + forest + "'");
