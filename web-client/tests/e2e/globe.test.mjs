@@ -506,7 +506,7 @@ test('a forest refined below its base level: zooming sharpens below it, down to 
     const regions = [];
     const p = await context.newPage();
     p.on('request', (r) => {
-      if (r.url().includes('/v1/region')) regions.push(r.url());
+      if (r.url().includes('/region?')) regions.push(r.url()); // under the versioned base
     });
     await p.goto(`${deep.base}/#lat=28&lon=86&alt=0.02&tol=2&exag=10`);
     await p.waitForFunction(() => window.spherelet && window.spherelet.idle(), null,

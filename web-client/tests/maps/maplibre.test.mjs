@@ -84,7 +84,8 @@ before(async () => {
   page.on('console', (m) => consoleLines.push(`${m.type()}: ${m.text()}`));
   page.on('pageerror', (e) => consoleLines.push(`pageerror: ${e.message}`));
   page.on('response', (r) => {
-    const m = /\/v1\/tiles\/terrarium\/(\d+)\/(\d+)\/(\d+)\.png/.exec(r.url());
+    // TileJSON points under the forest's versioned base (/v1/forests/earth@VERSION/tiles/...).
+    const m = /\/v1\/forests\/earth@[0-9a-f]+\/tiles\/terrarium\/(\d+)\/(\d+)\/(\d+)\.png/.exec(r.url());
     if (m && r.status() === 200) {
       tileBounds.push({ z: +m[1], x: +m[2], y: +m[3], bound: Number(r.headers()['x-spherelet-bound']) });
     }
