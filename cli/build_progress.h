@@ -31,7 +31,8 @@ class BuildProgress {
   // A stage begins (build_forest's progress callback, and the command's own stages).
   void operator()(const char* stage);
   double elapsed() const;
-  // The build is done: clears the terminal's line, says 100 %, prints the timings if asked.
+  // The build is done: clears the terminal's line (piped: says 100 %), prints the timings if
+  // asked.
   void finish();
 
  private:

@@ -129,8 +129,11 @@ GDALDataset* create(const Options& o) {
   double gt[6] = {o.bbox[0], dx, 0, o.bbox[3], 0, -dy};
   ds->SetGeoTransform(gt);
   OGRSpatialReference srs;
-  srs.SetFromUserInput(crs_of(o.body));
-  ds->SetSpatialRef(&srs);
+  if (srs.SetFromUserInput(crs_of(o.body)) != OGRERR_NONE || ds->SetSpatialRef(&srs) != CE_None) {
+    GDALClose(GDALDataset::ToHandle(ds));
+    std::remove(tmp.c_str());
+    throw std::runtime_error(std::string("cannot give ") + tmp + " the CRS of " + o.body);
+  }
   GDALRasterBand* band = ds->GetRasterBand(1);
   band->SetUnitType("m");
   ds->SetMetadataItem("SPHERELET_SYNTHETIC",
@@ -162,6 +165,9 @@ class Progress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+void write_strips(const Options& o, const spherelet::ingest::RasterSampler& sampler,
+                  const Detail& detail, GDALDataset* ds);
+
 void run(const Options& o) {
   if (o.out.find("synthetic") == std::string::npos) {
     throw CLI::ValidationError("--out", "the file's name must say 'synthetic' (issue 18)");
@@ -178,6 +184,27 @@ void run(const Options& o) {
   const double dy = (o.bbox[3] - o.bbox[1]) / o.height;
   const Detail detail(o, radius, dy * std::numbers::pi / 180 * radius);
   GDALDataset* ds = create(o);
+  try {
+    write_strips(o, sampler, detail, ds);
+  } catch (...) {
+    // Nothing half-written is left under either name.
+    GDALClose(GDALDataset::ToHandle(ds));
+    std::remove((o.out + ".tmp").c_str());
+    throw;
+  }
+  GDALClose(GDALDataset::ToHandle(ds));
+  if (std::rename((o.out + ".tmp").c_str(), o.out.c_str()) != 0) {
+    throw std::runtime_error("cannot rename " + o.out + ".tmp to " + o.out);
+  }
+  std::printf("wrote %s: %d x %d %s on %s, %zu octaves of detail (H %.2f, seed %llu)\n",
+              o.out.c_str(), o.width, o.height, o.type.c_str(), o.body.c_str(),
+              detail.frequency.size(), o.hurst, static_cast<unsigned long long>(o.seed));
+}
+
+// The raster strip by strip (rows in parallel within one), then the overviews if asked.
+void write_strips(const Options& o, const spherelet::ingest::RasterSampler& sampler,
+                  const Detail& detail, GDALDataset* ds) {
+  const double dy = (o.bbox[3] - o.bbox[1]) / o.height;
   std::vector<float> strip;
   Progress progress(o.height);
   const double dx = (o.bbox[2] - o.bbox[0]) / o.width;
@@ -202,15 +229,10 @@ void run(const Options& o) {
   }
   if (o.overviews) {
     const int levels[] = {2, 4, 8, 16, 32, 64};
-    ds->BuildOverviews("AVERAGE", 6, levels, 0, nullptr, nullptr, nullptr);
+    if (ds->BuildOverviews("AVERAGE", 6, levels, 0, nullptr, nullptr, nullptr) != CE_None) {
+      throw std::runtime_error(std::string("building overviews failed: ") + CPLGetLastErrorMsg());
+    }
   }
-  GDALClose(GDALDataset::ToHandle(ds));
-  if (std::rename((o.out + ".tmp").c_str(), o.out.c_str()) != 0) {
-    throw std::runtime_error("cannot rename " + o.out + ".tmp to " + o.out);
-  }
-  std::printf("wrote %s: %d x %d %s on %s, %zu octaves of detail (H %.2f, seed %llu)\n",
-              o.out.c_str(), o.width, o.height, o.type.c_str(), o.body.c_str(),
-              detail.frequency.size(), o.hurst, static_cast<unsigned long long>(o.seed));
 }
 
 }  // namespace

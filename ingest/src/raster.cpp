@@ -60,13 +60,13 @@ struct Source {
 
 constexpr double kWarpNoData = -1.0e30;
 
-// The body of a CRS's ellipsoid (body.h).
-Body body_of(const OGRSpatialReference& srs) {
+// The body of a CRS's ellipsoid (body.h); none when its semi-axes cannot be read.
+std::optional<Body> body_of(const OGRSpatialReference& srs) {
   OGRErr e1 = OGRERR_NONE, e2 = OGRERR_NONE;
   const double a = srs.GetSemiMajor(&e1), b = srs.GetSemiMinor(&e2);
   const char* ellipsoid = srs.GetAttrValue("SPHEROID");
   if (ellipsoid == nullptr) ellipsoid = srs.GetAttrValue("ELLIPSOID");
-  if (e1 != OGRERR_NONE || e2 != OGRERR_NONE || !(a > 0) || !(b > 0)) return Body{};
+  if (e1 != OGRERR_NONE || e2 != OGRERR_NONE || !(a > 0) || !(b > 0)) return std::nullopt;
   return body_of_ellipsoid(a, b, ellipsoid != nullptr ? ellipsoid : "");
 }
 
@@ -288,6 +288,7 @@ std::optional<Raster> load_raster(const std::string& path, std::string* error) {
   drop_duplicate_column(r);
   collapse_pole_rows(r);
   if (const OGRSpatialReference* srs = src.file->GetSpatialRef()) r.body = body_of(*srs);
+  // (A CRS without readable semi-axes says no body: --body may name it.)
   const char* units = band->GetUnitType();
   r.description = path + " (" + ds->GetDriver()->GetDescription() + ", " + std::to_string(r.width) +
                   " x " + std::to_string(r.height) + ", " + *crs_note +

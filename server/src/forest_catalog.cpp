@@ -1,6 +1,7 @@
 #include "forest_catalog.h"
 
 #include <algorithm>
+#include <cctype>
 #include <stdexcept>
 #include <utility>
 
@@ -39,7 +40,10 @@ ServedForest::ServedForest(std::string name_in, std::string path_in,
 }
 
 bool valid_forest_name(std::string_view name) {
-  if (name.empty() || name.size() > 64) return false;
+  // The first character a letter or digit: "." and ".." would be dot segments in a URL.
+  if (name.empty() || name.size() > 64 || !std::isalnum(static_cast<unsigned char>(name[0]))) {
+    return false;
+  }
   return std::all_of(name.begin(), name.end(), [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
            c == '_' || c == '-';
@@ -64,7 +68,8 @@ ForestCatalog::ForestCatalog(std::vector<ForestSource> sources, const ServerOpti
   for (ForestSource& s : sources) {
     if (!valid_forest_name(s.name)) {
       throw std::runtime_error("bad forest name '" + s.name +
-                               "': expected 1 to 64 letters, digits, '.', '_' or '-'");
+                               "': expected 1 to 64 letters, digits, '.', '_' or '-', the first a "
+                               "letter or digit");
     }
     if (find(s.name)) throw std::runtime_error("two forests are called '" + s.name + "'");
     const std::optional<FileStamp> stamp = stamp_of(s.path);

@@ -46,7 +46,8 @@ struct ServedForest {
   mutable PatchCache tiles;  // /v1/tiles' PNGs by tile_key (tile_service.cpp)
 };
 
-// Whether `name` can name a forest in a URL: 1 to 64 of [A-Za-z0-9._-].
+// Whether `name` can name a forest in a URL: 1 to 64 of [A-Za-z0-9._-], the first a letter or
+// digit.
 bool valid_forest_name(std::string_view name);
 
 class ForestCatalog {

@@ -27,7 +27,8 @@ constexpr std::string_view kMeshType = "application/vnd.quantized-mesh";
 Reply quantized_mesh_layer(const Scope& scope, const Request& req, const QueryParams& params) {
   params.allow_only({});
   const ServedForest& forest = *scope.forest;
-  const std::string tag = etag(forest, "layer.json");
+  // Versioned or not, the tile template differs (below).
+  const std::string tag = etag(forest, scope.versioned ? "layer.json" : "layer.json?v");
   const std::string_view life = cache_life(scope, "no-cache");
   if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, life);
   const int max_zoom = geographic_max_zoom(*forest.service, kPosts);

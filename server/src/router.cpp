@@ -75,7 +75,8 @@ Reply info(const Scope& scope, const Request& req, const QueryParams& params) {
   params.allow_only({"format"});
   const bool proto = format_of(params).value_or("json") == "protobuf";
   const ServedForest& forest = *scope.forest;
-  const std::string tag = etag(forest, proto ? "info.pb" : "info");
+  // The body names the forest and its base: the same file under another name is another body.
+  const std::string tag = etag(forest, forest.name + (proto ? "/info.pb" : "/info"));
   const std::string_view life = cache_life(scope, "no-cache");
   if (none_match(req, tag)) return not_modified(req, Endpoint::kInfo, tag, life);
   Reply reply = make_reply(req, Endpoint::kInfo, http::status::ok);

@@ -1,6 +1,7 @@
 #include "spherelet/server/server.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <thread>
 #include <vector>
@@ -30,11 +31,12 @@ struct Server::Impl {
       : options(std::move(opts)),
         cpu(static_cast<size_t>(or_cores(options.cpu_threads))),
         ioc(or_cores(options.io_threads)),
+        control(net::make_strand(ioc)),
         state(std::make_shared<SharedState>(std::move(forests), options, cpu.get_executor())),
-        signals(ioc),
-        hangup(ioc),
-        drain(ioc),
-        watch(ioc) {
+        signals(control),
+        hangup(control),
+        drain(control),
+        watch(control) {
     beast::error_code ec;
     const auto address = net::ip::make_address(options.address, ec);
     if (ec) throw std::runtime_error("not an IP address: '" + options.address + "'");
@@ -54,7 +56,7 @@ struct Server::Impl {
 
   void wait_hangup() {
     hangup.async_wait([this](beast::error_code e, int) {
-      if (e) return;
+      if (e || state->stopping.load()) return;
       reload();
       wait_hangup();
     });
@@ -70,17 +72,29 @@ struct Server::Impl {
     });
   }
 
-  // Opening a forest reads the whole file for its digest: never on an I/O thread. One at a time
-  // (ForestCatalog::reload); a reload asked for during one waits for it.
+  // Opening a forest reads the whole file for its digest: never on an I/O thread. At most one
+  // reload is queued or running, so that the watch's ticks during a long one do not fill the CPU
+  // pool with waiting tasks; one asked for meanwhile runs once it is done.
   void reload() {
-    net::post(cpu, [s = state] {
-      for (const std::string& line : s->forests.reload()) {
-        if (s->log) s->log->info("reload: {}", line);
-      }
+    if (reloading.exchange(true)) {
+      again = true;
+      return;
+    }
+    net::post(cpu, [this] {
+      do {
+        again = false;
+        if (state->stopping.load()) break;
+        for (const std::string& line : state->forests.reload()) {
+          if (state->log) state->log->info("reload: {}", line);
+        }
+      } while (again.load());
+      reloading = false;
+      // Asked for between the last pass and the line above: not lost.
+      if (again.exchange(false) && !state->stopping.load()) reload();
     });
   }
 
-  // On an I/O thread: stop accepting, ask every session to finish, then wait for them.
+  // On the control strand: stop accepting, ask every session to finish, then wait for them.
   void begin_stop() {
     if (state->stopping.exchange(true)) return;
     beast::error_code ec;
@@ -106,12 +120,16 @@ struct Server::Impl {
   ServerOptions options;
   net::thread_pool cpu;
   net::io_context ioc;
+  // The server's own handlers (signals, the watch, the drain) run here, one at a time: a stop
+  // never meets a timer being re-armed on another I/O thread.
+  net::strand<net::io_context::executor_type> control;
   std::shared_ptr<SharedState> state;
   std::shared_ptr<Listener> listener;
   net::signal_set signals;
   net::signal_set hangup;  // SIGHUP: reload
   net::steady_timer drain;
   net::steady_timer watch;
+  std::atomic<bool> reloading{false}, again{false};
   std::chrono::steady_clock::time_point deadline;
   std::vector<std::thread> threads;
 };
@@ -162,7 +180,7 @@ void Server::reload() {
 }
 
 void Server::stop() {
-  net::post(impl_->ioc, [impl = impl_.get()] { impl->begin_stop(); });
+  net::post(impl_->control, [impl = impl_.get()] { impl->begin_stop(); });
 }
 
 }  // namespace spherelet::server

@@ -49,8 +49,11 @@ Reply tilejson(const Scope& scope, const Request& req, const QueryParams& params
   params.allow_only({});
   const TerrainEncoding encoding = encoding_of(encoding_text);
   const ServedForest& forest = *scope.forest;
-  const std::string tag = etag(forest, std::string(encoding_name(encoding)) + ".tilejson");
-  const std::string_view life = cache_life(scope, "no-cache");
+  // Revalidated even under a versioned base: its tile URLs are absolute, made from the request's
+  // Host and X-Forwarded-Proto, and name the forest.
+  const std::string tag =
+      etag(forest, forest.name + "/" + std::string(encoding_name(encoding)) + ".tilejson");
+  const std::string_view life = "no-cache";
   if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, life);
   const ForestService& service = *forest.service;
   const Dataset dataset = describe_dataset(service.header().source);

@@ -291,6 +291,10 @@ bool write_forest(const std::string& path, const ForestHeader& header, const For
       (!(header.radius > 0) || !std::isfinite(header.radius) || header.body.empty())) {
     return fail(error, "the body's name and radius must be given (a radius > 0 metres)");
   }
+  if (header.version < 5 && (header.body != "Earth" || header.radius != ForestHeader{}.radius)) {
+    return fail(error, "format version " + std::to_string(header.version) +
+                           " cannot record a body other than the earth (version 5 can)");
+  }
   const std::vector<uint8_t> head = encode_header(header);
   const std::vector<uint8_t> index = encode_index(patches, header.version);
   std::vector<uint8_t> data;

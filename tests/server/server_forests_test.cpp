@@ -146,7 +146,9 @@ TEST(ServerForests, EachForestsRoutesAnswerFromItsOwnFile) {
   }
 }
 
-// Versioned: immutable for a year, for every route from a forest. Bare and named: revalidated.
+// Versioned: immutable for a year, for every route from a forest but TileJSON (its tile URLs are
+// made from the request's Host). Bare and named: revalidated. The same file under two names gives
+// two info ETags (the body names the forest).
 TEST(ServerForests, VersionedRoutesAreImmutableAndOthersRevalidate) {
   const auto server = two_forest_server();
   Client c(server->port());
@@ -164,25 +166,37 @@ TEST(ServerForests, VersionedRoutesAreImmutableAndOthersRevalidate) {
   for (const std::string& route : routes) {
     const Reply v = c.get("/v1/forests/coarse@" + version + route);
     ASSERT_EQ(v.status, 200) << route << ": " << v.body;
-    EXPECT_EQ(v.header("cache-control"), kImmutable) << route;
+    const std::string_view life = route == "/tiles/terrarium.json" ? "no-cache" : kImmutable;
+    EXPECT_EQ(v.header("cache-control"), life) << route;
     const Reply named = c.get("/v1/forests/coarse" + route);
     ASSERT_EQ(named.status, 200) << route;
     // layer.json's tiles are relative: versioned there, ?v= the version elsewhere.
     if (route != "/quantized-mesh/layer.json") {
       EXPECT_EQ(named.body, v.body) << route;
     }
-    for (const Reply* r : {&named}) {
-      const std::string life = r->header("cache-control");
-      EXPECT_TRUE(life == "no-cache" || life == "public, max-age=60, must-revalidate")
-          << route << ": " << life;
-    }
+    const std::string named_life = named.header("cache-control");
+    EXPECT_TRUE(named_life == "no-cache" || named_life == "public, max-age=60, must-revalidate")
+        << route << ": " << named_life;
     if (v.has("etag")) {
       const Reply again =
           c.get("/v1/forests/coarse@" + version + route, {{"If-None-Match", v.header("etag")}});
       EXPECT_EQ(again.status, 304) << route;
-      EXPECT_EQ(again.header("cache-control"), kImmutable) << route;
+      EXPECT_EQ(again.header("cache-control"), life) << route;
     }
   }
+  const Reply layer = c.get("/v1/forests/coarse/quantized-mesh/layer.json");
+  const Reply versioned_layer =
+      c.get("/v1/forests/coarse@" + version + "/quantized-mesh/layer.json");
+  EXPECT_NE(layer.header("etag"), versioned_layer.header("etag"));  // their bodies differ
+  Server twins({source("earth", files().a), source("twin", files().a)}, test_options());
+  twins.start();
+  Client t(twins.port());
+  const Reply earth = t.get("/v1/info"), twin = t.get("/v1/forests/twin/info");
+  EXPECT_EQ(json::parse(earth.body)["forest_version"], json::parse(twin.body)["forest_version"]);
+  EXPECT_NE(earth.header("etag"), twin.header("etag"));
+  EXPECT_EQ(t.get("/v1/forests/twin/info", {{"If-None-Match", earth.header("etag")}}).status, 200);
+  twins.stop();
+  twins.wait();
   // POST under a versioned base too.
   const Reply post = c.post("/v1/forests/coarse@" + version + "/elevation",
                             R"({"points": [[10, 20], [-5, 100]]})");
@@ -210,6 +224,8 @@ TEST(ServerForests, BadOrRepeatedNamesAndMissingFilesAreRefusedAtStart) {
   EXPECT_THROW(make({source("a/b", files().a)}), std::runtime_error);
   EXPECT_THROW(make({source("", files().a)}), std::runtime_error);
   EXPECT_THROW(make({source("a@1", files().a)}), std::runtime_error);
+  EXPECT_THROW(make({source("..", files().a)}), std::runtime_error);  // a dot segment in a URL
+  EXPECT_THROW(make({source(".hidden", files().a)}), std::runtime_error);
   EXPECT_THROW(make({source("x", files().a), source("x", files().b)}), std::runtime_error);
   EXPECT_THROW(make({source("x", files().dir.path() / "missing.forest")}), std::runtime_error);
 }

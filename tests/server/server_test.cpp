@@ -113,7 +113,8 @@ TEST(ServerTest, InfoDescribesTheForestAsJsonInTheSchemaMapping) {
   EXPECT_EQ(h.source_samples, static_cast<uint64_t>(raster->width) * raster->height);
   EXPECT_TRUE(info["representation_error"].contains("rms"));
   EXPECT_TRUE(info["dataset"].get<std::string>().find("etopo60") != std::string::npos);
-  EXPECT_EQ(r.header("etag"), "\"" + test_service()->digest() + "-info\"");
+  // The body names the forest: its name is in the tag beside the file's digest.
+  EXPECT_EQ(r.header("etag"), "\"" + test_service()->digest() + "-earth/info\"");
 }
 
 TEST(ServerTest, InfoAsProtobufParsesAsInfo) {

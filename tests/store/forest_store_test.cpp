@@ -361,7 +361,11 @@ TEST_F(ForestStoreFile, TheBodyAndItsRadiusAreReadBackAndOlderFilesAreTheEarths)
   EXPECT_EQ(s->header().version, 5u);
   EXPECT_EQ(s->header().body, "Mars");
   EXPECT_EQ(s->header().radius, 3396190);
-  h.version = 4;
+  h.version = 4;  // cannot say Mars: refused rather than read back as the earth
+  EXPECT_FALSE(write_forest(path_, h, built_.patches, &error));
+  EXPECT_NE(error.find("version 4"), std::string::npos) << error;
+  h.body = "Earth";
+  h.radius = ForestHeader{}.radius;
   ASSERT_TRUE(write_forest(path_, h, built_.patches, &error)) << error;
   EXPECT_EQ(bytes()[8], 4);
   s = ForestStore::open(path_, &error);

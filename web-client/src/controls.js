@@ -40,7 +40,7 @@ export function readHashText(hash) {
 // A forest's name as the server takes it in /v1/forests/{name}/ (docs/http.md, "Forests"), or
 // undefined for anything else.
 export function forestName(text) {
-  return typeof text === 'string' && /^[A-Za-z0-9._-]{1,64}$/.test(text) ? text : undefined;
+  return typeof text === 'string' && /^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$/.test(text) ? text : undefined;
 }
 
 // Where a forest's /v1/info is: under its name, or the bare route for the server's default.

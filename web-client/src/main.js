@@ -169,12 +169,27 @@ function onMessage(m) {
     Object.assign(app.picks[m.id], m, { pending: false });
     panel.setPick(m);
   } else if (m.type === 'forest-replaced') {
-    // The server reloaded the forest: start again on its new version, in the same view.
-    location.reload();
+    // The server reloaded the forest: start again on its new version, in the same view; but not
+    // twice within RELOAD_GUARD_MS (servers behind one address holding different versions would
+    // make it a loop): then the panel says why.
+    if (reloadAllowed()) location.reload();
+    else panel.setError(`${m.message} (reload the page once the servers agree)`);
   } else if (m.type === 'error') {
     app.errors.push(m.message);
     panel.setError(m.message);
   }
+}
+
+const RELOAD_GUARD_MS = 30_000;
+function reloadAllowed() {
+  try {
+    const last = Number(sessionStorage.getItem('spherelet-reloaded-at') ?? 0);
+    if (Date.now() - last < RELOAD_GUARD_MS) return false;
+    sessionStorage.setItem('spherelet-reloaded-at', String(Date.now()));
+  } catch {
+    // No session storage (a sandboxed frame): reload, unguarded.
+  }
+  return true;
 }
 
 // The forest switch: the server's forests, the one shown chosen; another one reloads the page on

@@ -6,7 +6,7 @@ test('the hash names a forest only as the server takes names', () => {
   assert.equal(readHashText('#lat=1&forest=mars').forest, 'mars');
   assert.equal(readHashText('#lat=1').forest, undefined);
   assert.equal(forestName('moon.lola-118m_v2'), 'moon.lola-118m_v2');
-  for (const bad of ['', 'a/b', 'a@1', '../info', 'x'.repeat(65), null]) {
+  for (const bad of ['', 'a/b', 'a@1', '../info', '..', '.', '-x', 'x'.repeat(65), null]) {
     assert.equal(forestName(bad), undefined, String(bad));
   }
 });

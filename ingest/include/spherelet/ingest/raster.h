@@ -24,7 +24,7 @@ struct Raster {
   bool wraps = false;          // the columns cover all 360 degrees of longitude
   size_t filled = 0;           // NODATA samples that were filled from their neighbours
   std::string description;     // file, driver, size, CRS handling, units
-  std::optional<Body> body;    // from the CRS's ellipsoid; none when the file gives no CRS
+  std::optional<Body> body;    // from the CRS's ellipsoid; none without a CRS (or its axes)
 
   double at(int row, int col) const { return values[static_cast<size_t>(row) * width + col]; }
   double lat_of_row(int row) const { return lat0 + row * dlat; }
