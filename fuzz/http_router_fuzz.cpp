@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "beast.h"
 #include "reply_work.h"
@@ -75,7 +76,11 @@ struct World {
     if (!service) std::abort();
     options.quiet = true;
     options.web_root = (dir / "web").string();
-    state = std::make_shared<s::SharedState>(service, options, pool.get_executor());
+    // One forest, "earth", held without a path (never reloaded); the fuzzer reaches it under
+    // the bare routes and /v1/forests/earth[@version]/ alike.
+    std::vector<s::ForestSource> forests(1);
+    forests.front().service = std::move(service);
+    state = std::make_shared<s::SharedState>(std::move(forests), options, pool.get_executor());
   }
   ~World() {
     std::error_code ec;
