@@ -14,8 +14,7 @@
 
 #include "build_progress.h"
 #include "spherelet/ingest/raster.h"
-#include "spherelet/ingest/raster_sampler.h"
-#include "spherelet/ingest/raster_samples.h"
+#include "spherelet/ingest/raster_layers.h"
 #include "spherelet/service/forest_service.h"
 #include "spherelet/store/forest_builder.h"
 
@@ -26,6 +25,7 @@ constexpr const char* kEtopo5 = "NETCDF:\"/usr/share/ferret-vis/data/etopo5.cdf\
 
 struct BuildCommand {
   std::string input = kEtopo5;
+  std::vector<std::string> overlays;  // --overlay: finer regional rasters drawn over the input
   std::string output;
   std::string shape = "icosahedron", basis = "lifted-butterfly", lifting = "local-refined";
   int level = 10, band = 3;
@@ -93,6 +93,31 @@ void depth_options(const BuildCommand& o, BuildOptions& b) {
   b.deep_band = o.deep_band;
 }
 
+// The input beneath (NODATA filled: it must cover the sphere) and the overlays over it (holes
+// kept, so that the input shows through them), all on the forest's body.
+ingest::RasterLayers read_layers(const BuildCommand& o) {
+  std::string error;
+  auto base = ingest::load_raster(o.input, &error);
+  if (!base) throw std::runtime_error(error);
+  if (!ingest::RasterSampler(*base).global()) {
+    throw std::runtime_error(o.input +
+                             " does not cover the whole sphere; spherelet builds global "
+                             "forests (a regional raster is drawn over one with --overlay)");
+  }
+  base->body = forest_body(*base, o.body);
+  std::vector<ingest::Raster> overlays;
+  for (const std::string& path : o.overlays) {
+    auto r = ingest::load_raster(path, &error, {.keep_holes = true});
+    if (!r) throw std::runtime_error(error);
+    overlays.push_back(std::move(*r));
+  }
+  try {
+    return ingest::RasterLayers(std::move(*base), std::move(overlays));
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());  // the data's fault, not the command line's
+  }
+}
+
 std::string default_output(const BuildCommand& o) {
   return (o.input == kEtopo5 ? std::string("etopo5") : std::string("forest")) + "-" + o.shape +
          "-" + std::to_string(o.level) + ".forest";
@@ -114,23 +139,15 @@ void run_build(BuildCommand o) {
   depth_options(o, b);
   if (o.output.empty()) o.output = default_output(o);
   stage("reading the raster");
-  std::string error;
-  const auto raster = ingest::load_raster(o.input, &error);
-  if (!raster) throw std::runtime_error(error);
-  const ingest::RasterSampler sampler(*raster);
-  if (!sampler.global()) {
-    throw std::runtime_error(o.input +
-                             " does not cover the whole sphere; spherelet builds global "
-                             "forests (a regional raster is not supported yet)");
-  }
-  b.source = raster->description;
-  const ingest::Body body = forest_body(*raster, o.body);
-  b.body = body.name;
-  b.radius = body.radius;
-  const SphereFunction f = [&sampler](const Vec3& p) { return *sampler.at(to_lat_lon(p)); };
-  const ingest::RasterSamples samples(*raster);
+  const ingest::RasterLayers layers = read_layers(o);
+  b.source = layers.description();
+  b.body = layers.base().body->name;
+  b.radius = layers.base().body->radius;
+  const SphereFunction f = [&layers](const Vec3& p) { return layers.at(to_lat_lon(p)); };
+  const ingest::RasterLayers& samples = layers;
   BuiltForest built = build_forest(b, f, std::ref(stage), &samples);
   stage("writing");
+  std::string error;
   if (!write_forest(o.output, built.header, built.patches, &error)) throw std::runtime_error(error);
   const double seconds = stage.elapsed();
   stage.finish();
@@ -144,8 +161,12 @@ void run_build(BuildCommand o) {
       o.output.c_str(), o.shape.c_str(), o.basis.c_str(), o.level,
       static_cast<unsigned long long>(built.header.coefficient_count),
       static_cast<unsigned long long>(built.header.nonzero_count), store->file_size(), seconds,
-      raster->width, raster->height, e.max, e.rms, e.relative_l1, built.header.units.c_str(),
-      built.header.tolerance);
+      layers.base().width, layers.base().height, e.max, e.rms, e.relative_l1,
+      built.header.units.c_str(), built.header.tolerance);
+  for (const ingest::RasterLayers::OverlayInfo& v : layers.overlays()) {
+    std::printf("over it: %s, feathered over %d samples, %zu samples win outright\n",
+                v.description.c_str(), v.feather, v.winning);
+  }
   if (built.refinement) {
     const SourceRefinementStats& r = *built.refinement;
     std::printf(
@@ -195,7 +216,12 @@ nlohmann::json info_json(const ForestStore& s) {
 void add_build_command(CLI::App& app) {
   auto o = std::make_shared<BuildCommand>();
   CLI::App* cmd = app.add_subcommand("build", "Build a forest file from a raster");
-  cmd->add_option("--input", o->input, "Any raster GDAL reads")->capture_default_str();
+  cmd->add_option("--input", o->input, "Any raster GDAL reads, covering the whole sphere")
+      ->capture_default_str();
+  cmd->add_option("--overlay", o->overlays,
+                  "A finer raster drawn over the input where it has data (repeatable; the finest "
+                  "wins where they overlap; feathered over one input cell at its edges and "
+                  "holes, where the input shows)");
   cmd->add_option("--output", o->output, "Forest file (default: etopo5-SHAPE-LEVEL.forest)");
   cmd->add_option("--shape", o->shape, "Base shape")
       ->check(CLI::IsMember({"tetrahedron", "octahedron", "icosahedron", "hemisphere"}))

@@ -196,13 +196,20 @@ void drop_duplicate_column(Raster& r) {
   if (r.wraps) r.dlon = std::copysign(360.0 / r.width, r.dlon);
 }
 
-// All samples of a row centred on a pole stand for one point: give them their mean.
+// All samples of a row centred on a pole stand for one point: give them their mean (of the valid
+// ones: a row with a hole kept as NaN is one point with the others' value, a row of holes a hole).
 void collapse_pole_rows(Raster& r) {
   for (int row : {0, r.height - 1}) {
     if (std::abs(std::abs(r.lat_of_row(row)) - 90) > 1e-9) continue;  // see snap_to_poles
     double* first = &r.values[static_cast<size_t>(row) * r.width];
-    const double mean = std::accumulate(first, first + r.width, 0.0) / r.width;
-    std::fill(first, first + r.width, mean);
+    double sum = 0;
+    int valid = 0;
+    for (const double* v = first; v != first + r.width; ++v) {
+      if (std::isnan(*v)) continue;
+      sum += *v;
+      ++valid;
+    }
+    std::fill(first, first + r.width, valid > 0 ? sum / valid : std::nan(""));
   }
 }
 
@@ -218,7 +225,8 @@ void normalise_columns(Raster& r) {
 
 }  // namespace
 
-std::optional<Raster> load_raster(const std::string& path, std::string* error) {
+std::optional<Raster> load_raster(const std::string& path, std::string* error,
+                                  const LoadOptions& options) {
   QuietGdal quiet;
   Source src;
   src.file.reset(
@@ -272,17 +280,24 @@ std::optional<Raster> load_raster(const std::string& path, std::string* error) {
   int has_scale = 0, has_offset = 0;
   const double scale = band->GetScale(&has_scale), offset = band->GetOffset(&has_offset);
   std::vector<bool> missing(r.values.size());
+  size_t holes = 0;
   for (size_t i = 0; i < r.values.size(); ++i) {
     missing[i] = is_missing(r.values[i], markers);
-    r.filled += missing[i];
+    holes += missing[i];
+    if (missing[i] && options.keep_holes) r.values[i] = std::nan("");
     if (!missing[i] && (has_scale || has_offset)) {
       r.values[i] = r.values[i] * (has_scale ? scale : 1.0) + (has_offset ? offset : 0.0);
     }
   }
-  if (r.filled == r.values.size()) return fail(error, path + " holds no valid sample");
-  if (r.filled > 0 && !fill_missing(r, missing)) {
-    return fail(error, path + ": filling " + std::to_string(r.filled) + " missing samples failed" +
-                           QuietGdal::last());
+  if (holes == r.values.size()) return fail(error, path + " holds no valid sample");
+  if (options.keep_holes) {
+    r.missing = holes;
+  } else if (holes > 0) {
+    r.filled = holes;
+    if (!fill_missing(r, missing)) {
+      return fail(error, path + ": filling " + std::to_string(holes) + " missing samples failed" +
+                             QuietGdal::last());
+    }
   }
   normalise_columns(r);
   drop_duplicate_column(r);

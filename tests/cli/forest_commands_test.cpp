@@ -2,18 +2,23 @@
 // the built `spherelet` (tests/CMakeLists.txt).
 #include "forest_commands.h"
 
+#include <gdal_priv.h>
 #include <gtest/gtest.h>
+#include <ogr_spatialref.h>
 #include <stdlib.h>
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "command.h"
+#include "gdal_grid.h"
 
 namespace {
 
@@ -137,6 +142,167 @@ TEST(BuildCommand, ToleranceBuildsDeepLevelsThatInfoReports) {
   };
   EXPECT_GT(query(" --deep"), 0u);
   EXPECT_EQ(query(""), 0u);
+  fs::remove_all(dir);
+}
+
+// ETOPO5 over 80..90 E, 26..34 N (Himalaya's front, where 5' and 1 degree differ by kilometres)
+// with a 3 x 3 degree hole, written as a GeoTIFF with NODATA; the hole's rows and columns.
+struct Overlay {
+  spherelet::testing_gdal::Grid grid;  // as written, north up
+  int hole_row0 = 0, hole_row1 = 0, hole_col0 = 0, hole_col1 = 0;
+  bool in_hole(int row, int col) const {
+    return row >= hole_row0 && row < hole_row1 && col >= hole_col0 && col < hole_col1;
+  }
+  // The chessboard distance to the nearest sample the overlay lacks (beyond its edge or in the
+  // hole), by brute force, and the weight raster_layers.h gives it over a feather of F samples.
+  int distance(int row, int col) const {
+    const int edge = std::min({row + 1, col + 1, grid.height - row, grid.width - col});
+    auto gap = [](int x, int a, int b) { return x < a ? a - x : (x >= b ? x - b + 1 : 0); };
+    return std::min(edge, std::max(gap(row, hole_row0, hole_row1), gap(col, hole_col0, hole_col1)));
+  }
+  double weight(int row, int col, int feather) const {
+    const double t = std::clamp((distance(row, col) - 1.0) / feather, 0.0, 1.0);
+    return t * t * (3 - 2 * t);
+  }
+};
+
+Overlay write_etopo5_overlay(const fs::path& path) {
+  const auto e5 = spherelet::testing_gdal::read_with_gdal(
+      "NETCDF:\"/usr/share/ferret-vis/data/etopo5.cdf\":ROSE");
+  Overlay o;
+  std::vector<int> rows, cols;
+  for (int r = 0; r < e5.height; ++r) {
+    if (e5.lat(r) > 26 - 1e-6 && e5.lat(r) < 34 - 1e-6) rows.push_back(r);
+  }
+  for (int c = 0; c < e5.width; ++c) {
+    if (e5.lon(c) > 80 - 1e-6 && e5.lon(c) < 90 - 1e-6) cols.push_back(c);
+  }
+  if (e5.gt[5] > 0) std::reverse(rows.begin(), rows.end());  // north up
+  Overlay& out = o;
+  out.grid.width = static_cast<int>(cols.size());
+  out.grid.height = static_cast<int>(rows.size());
+  const double dx = e5.gt[1], dy = std::abs(e5.gt[5]);
+  const double gt[6] = {e5.lon(cols.front()) - dx / 2, dx, 0,
+                        e5.lat(rows.front()) + dy / 2, 0,  -dy};
+  std::copy(gt, gt + 6, out.grid.gt);
+  out.hole_row0 = out.grid.height / 2 - 18;
+  out.hole_row1 = out.hole_row0 + 36;
+  out.hole_col0 = out.grid.width / 2 - 18;
+  out.hole_col1 = out.hole_col0 + 36;
+  std::vector<float> written;
+  for (int r = 0; r < out.grid.height; ++r) {
+    for (int c = 0; c < out.grid.width; ++c) {
+      const double v = e5.at(rows[r], cols[c]);
+      out.grid.value.push_back(v);
+      written.push_back(o.in_hole(r, c) ? -32768.0f : static_cast<float>(v));
+    }
+  }
+  GDALDriver* tiff = GetGDALDriverManager()->GetDriverByName("GTiff");
+  std::unique_ptr<GDALDataset> ds(
+      tiff->Create(path.c_str(), out.grid.width, out.grid.height, 1, GDT_Float32, nullptr));
+  EXPECT_TRUE(ds);
+  ds->SetGeoTransform(out.grid.gt);
+  OGRSpatialReference wgs84;
+  wgs84.importFromEPSG(4326);
+  ds->SetSpatialRef(&wgs84);
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  band->SetNoDataValue(-32768);
+  EXPECT_EQ(band->RasterIO(GF_Write, 0, 0, out.grid.width, out.grid.height, written.data(),
+                           out.grid.width, out.grid.height, GDT_Float32, 0, 0),
+            CE_None);
+  return o;
+}
+
+// `spherelet export --max-error 0` of the box [w, s, e, n] in width x height cells, read back
+// with GDAL: what a client holding everything draws, at the cells' centres.
+spherelet::testing_gdal::Grid export_full(const fs::path& forest, const double box[4], int width,
+                                          int height, const fs::path& dir) {
+  const fs::path tif = dir / "full.tif";
+  char bbox[128];
+  std::snprintf(bbox, sizeof bbox, "%.12g,%.12g,%.12g,%.12g", box[0], box[1], box[2], box[3]);
+  const Outcome x =
+      run("export '" + forest.string() + "' --bbox=" + bbox + " --width " + std::to_string(width) +
+              " --height " + std::to_string(height) + " --max-error 0 --out '" + tif.string() + "'",
+          dir);
+  EXPECT_EQ(x.status, 0) << x.err;
+  auto g = spherelet::testing_gdal::read_with_gdal(tif.string());
+  fs::remove(tif);
+  return g;
+}
+
+// `build --overlay`: ETOPO5 with a hole drawn over etopo60, refined to 20 m (ETOPO5's peaks there
+// need level 17). At every sample of
+// the overlay it has (read here with GDAL), what a client holding everything draws is within the
+// tolerance of the overlay's value where it wins, of the feathered blend with etopo60's bilinear
+// surface towards its edges and hole, with no step between; etopo60's samples in the hole and
+// outside the overlay are within the tolerance of etopo60, not of the ETOPO5 that the hole took
+// out.
+TEST(BuildCommand, AnOverlayWinsWhereItHasDataAndTheInputShowsThroughItsHoles) {
+  const fs::path dir = temp_dir();
+  const fs::path tif = dir / "etopo5-himalaya-with-hole.tif", out = dir / "f.forest";
+  const Overlay o = write_etopo5_overlay(tif);
+  ASSERT_EQ(o.grid.width, 120);
+  ASSERT_EQ(o.grid.height, 96);
+  const Outcome b =
+      run(std::string("build --input ") + kEtopo60 + " --overlay '" + tif.string() +
+              "' --level 6 --tolerance 20 --max-level 17 --output '" + out.string() + "'",
+          dir);
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_NE(b.out.find("feathered over 12 samples"), std::string::npos) << b.out;
+  const Outcome i = run("info '" + out.string() + "'", dir);
+  ASSERT_EQ(i.status, 0) << i.err;
+  const auto info = nlohmann::json::parse(i.out);
+  const double T = info["tolerance"].get<double>();
+  EXPECT_LE(T, 20.0) << b.out;
+  EXPECT_NE(info["source"].get<std::string>().find("over it, " + tif.string()), std::string::npos);
+  const auto e60 =
+      spherelet::testing_gdal::read_with_gdal(std::string("NETCDF:\"") + kEtopo60 + "\":ROSE");
+  // The overlay's samples.
+  const double* g = o.grid.gt;
+  const double box[4] = {g[0], g[3] + o.grid.height * g[5], g[0] + o.grid.width * g[1], g[3]};
+  const auto full = export_full(out, box, o.grid.width, o.grid.height, dir);
+  ASSERT_EQ(full.width, o.grid.width);
+  for (int k : {0, 1, 3, 5}) ASSERT_NEAR(full.gt[k], g[k], 1e-9);
+  int winning = 0, blended = 0;
+  for (int row = 0; row < o.grid.height; ++row) {
+    for (int col = 0; col < o.grid.width; ++col) {
+      const double w = o.weight(row, col, 12);
+      if (w == 0) continue;  // not the overlay's data
+      const spherelet::LatLon p{o.grid.lat(row), o.grid.lon(col)};
+      const double source = (1 - w) * *e60.bilinear(p) + w * o.grid.at(row, col);
+      ASSERT_LE(std::abs(full.at(row, col) - source), T + 1e-3) << p.lat << ", " << p.lon;
+      winning += w == 1;
+      blended += w < 1;
+    }
+  }
+  EXPECT_EQ(winning, (120 - 24) * (96 - 24) - (36 + 24) * (36 + 24));
+  EXPECT_GT(blended, 1000);
+  // etopo60's samples from 70 to 100 E, 16 to 44 N.
+  auto centre_near = [](double first, double x) { return first + std::round(x - first); };
+  const double wide[4] = {centre_near(e60.lon(0), 70) - 0.5, centre_near(e60.lat(0), 16) - 0.5,
+                          centre_near(e60.lon(0), 100) + 0.5, centre_near(e60.lat(0), 44) + 0.5};
+  const auto base = export_full(out, wide, 31, 29, dir);
+  int outside = 0, in_hole = 0, hole_differs = 0;
+  for (int row = 0; row < base.height; ++row) {
+    for (int col = 0; col < base.width; ++col) {
+      const spherelet::LatLon p{base.lat(row), base.lon(col)};
+      const int orow = static_cast<int>(std::floor((p.lat - g[3]) / g[5]));
+      const int ocol = static_cast<int>(std::floor((p.lon - g[0]) / g[1]));
+      const bool beyond = orow < 0 || ocol < 0 || orow >= o.grid.height || ocol >= o.grid.width;
+      // In the hole: every overlay sample around p lacking.
+      const bool hole = !beyond && o.in_hole(orow, ocol) && o.in_hole(orow + 1, ocol + 1) &&
+                        o.in_hole(orow - 1, ocol - 1);
+      if (!beyond && !hole) continue;
+      const double source = *e60.bilinear(p);  // at its own sample centre: its value
+      ASSERT_LE(std::abs(base.at(row, col) - source), T + 1e-3) << p.lat << ", " << p.lon;
+      outside += beyond;
+      in_hole += hole;
+      if (hole) hole_differs += std::abs(o.grid.at(orow, ocol) - source) > 3 * T;
+    }
+  }
+  EXPECT_GT(outside, 700);
+  EXPECT_GE(in_hole, 4);
+  EXPECT_GT(hole_differs, 0);  // the hole's ETOPO5 would have been another surface
   fs::remove_all(dir);
 }
 

@@ -124,6 +124,35 @@ TEST(LoadRaster, NodataIsFilledFromItsNeighboursWithoutSpikes) {
   }
 }
 
+// For a raster drawn over another (raster_layers.h) the holes stay holes: NaN, counted as missing,
+// every other sample as the file has it.
+TEST(LoadRaster, KeepHolesLeavesNodataAsNaNAndCountsIt) {
+  const TempDir dir;
+  const auto path = dir.file("holes.tif");
+  auto smooth = [](double lat, double lon) {
+    return std::round(100 * std::sin(lat / 20) + lon / 4);
+  };
+  write_geotiff(path, 72, 36, {-180, 5, 0, 90, 0, -5}, smooth, GDT_Int16, -32768,
+                [](int row, int col) { return row >= 10 && row < 15 && col >= 20 && col < 25; });
+  std::string error;
+  const auto r = load_raster(path, &error, {.keep_holes = true});
+  ASSERT_TRUE(r) << error;
+  EXPECT_EQ(r->missing, 25u);
+  EXPECT_EQ(r->filled, 0u);
+  size_t nan = 0;
+  for (int row = 0; row < r->height; ++row) {
+    for (int col = 0; col < r->width; ++col) {
+      const bool hole = row >= 10 && row < 15 && col >= 20 && col < 25;
+      nan += std::isnan(r->at(row, col));
+      if (!hole) {
+        ASSERT_EQ(r->at(row, col), smooth(r->lat_of_row(row), r->lon_of_col(col)))
+            << row << ", " << col;
+      }
+    }
+  }
+  EXPECT_EQ(nan, 25u);
+}
+
 TEST(LoadRaster, IntegerRastersKeepTheirValues) {
   const TempDir dir;
   const auto path = dir.file("int.tif");
