@@ -14,17 +14,15 @@
 namespace spherelet::server {
 namespace {
 
-// WGS 84, the ellipsoid Cesium draws on.
-constexpr double kA = 6378137.0;
-constexpr double kE2 = 6.69437999014e-3;  // first eccentricity squared
-constexpr double kB = 6356752.3142451793;
 constexpr int kQuantized = 32767;
 
-Vec3 ecef(double lat_deg, double lon_deg, double h) {
+// Geodetic (lat, lon, h) to body-fixed Cartesian metres on e.
+Vec3 ecef(const MeshEllipsoid& e, double lat_deg, double lon_deg, double h) {
+  const double e2 = 1 - (e.b * e.b) / (e.a * e.a);  // first eccentricity squared
   const double lat = lat_deg * std::numbers::pi / 180, lon = lon_deg * std::numbers::pi / 180;
-  const double n = kA / std::sqrt(1 - kE2 * std::sin(lat) * std::sin(lat));
+  const double n = e.a / std::sqrt(1 - e2 * std::sin(lat) * std::sin(lat));
   return {(n + h) * std::cos(lat) * std::cos(lon), (n + h) * std::cos(lat) * std::sin(lon),
-          (n * (1 - kE2) + h) * std::sin(lat)};
+          (n * (1 - e2) + h) * std::sin(lat)};
 }
 
 // The ellipsoid's outward normal at (lat, lon), for the normals' local frame.
@@ -53,8 +51,8 @@ uint16_t zigzag(int v) {
 // Cesium's horizon-culling point (EllipsoidalOccluder.computeHorizonCullingPoint): along the
 // direction of the centre, in the ellipsoid's scaled space, far enough that every point is below
 // its horizon.
-Vec3 horizon_point(const Vec3& centre, const std::vector<Vec3>& points) {
-  const Vec3 radii{kA, kA, kB};
+Vec3 horizon_point(const MeshEllipsoid& e, const Vec3& centre, const std::vector<Vec3>& points) {
+  const Vec3 radii{e.a, e.a, e.b};
   auto scaled = [&](const Vec3& p) { return Vec3{p.x / radii.x, p.y / radii.y, p.z / radii.z}; };
   const Vec3 d = normalized(scaled(centre));
   double magnitude = 0;
@@ -88,7 +86,13 @@ std::array<uint8_t, 2> oct_encode(const Vec3& n) {
 
 }  // namespace
 
-std::string encode_quantized_mesh(const ElevationGrid& g, const LatLonBox& box, bool normals) {
+MeshEllipsoid mesh_ellipsoid(std::string_view body, double radius) {
+  if (body == "Earth") return {};
+  return {radius, radius};
+}
+
+std::string encode_quantized_mesh(const ElevationGrid& g, const LatLonBox& box, bool normals,
+                                  const MeshEllipsoid& e) {
   assert(g.width >= 2 && g.height >= 2);
   const int cols = g.width, rows = g.height;
   const size_t n = static_cast<size_t>(cols) * rows;
@@ -103,9 +107,9 @@ std::string encode_quantized_mesh(const ElevationGrid& g, const LatLonBox& box, 
   const double lo = *std::min_element(h.begin(), h.end()),
                hi = *std::max_element(h.begin(), h.end());
   std::vector<Vec3> p(n);
-  for (size_t i = 0; i < n; ++i) p[i] = ecef(lat[i], lon[i], h[i]);
+  for (size_t i = 0; i < n; ++i) p[i] = ecef(e, lat[i], lon[i], h[i]);
   const double mid_lat = (box.north + box.south) / 2, mid_lon = box.west + width / 2;
-  const Vec3 centre = ecef(mid_lat, mid_lon, (lo + hi) / 2);
+  const Vec3 centre = ecef(e, mid_lat, mid_lon, (lo + hi) / 2);
   double radius = 0;
   for (const Vec3& q : p) radius = std::max(radius, norm(q - centre));
   Writer w;
@@ -113,7 +117,7 @@ std::string encode_quantized_mesh(const ElevationGrid& g, const LatLonBox& box, 
   w.put(static_cast<float>(lo));
   w.put(static_cast<float>(hi));
   for (double v : {centre.x, centre.y, centre.z, radius}) w.put(v);
-  const Vec3 horizon = horizon_point(centre, p);
+  const Vec3 horizon = horizon_point(e, centre, p);
   for (double v : {horizon.x, horizon.y, horizon.z}) w.put(v);
   // Two counter-clockwise triangles (seen from outside: u east, v north) per grid cell.
   const auto id = [cols](int r, int c) { return static_cast<uint32_t>(r * cols + c); };

@@ -91,9 +91,11 @@ Reply quantized_mesh_tile(const Scope& scope, const Request& req, const QueryPar
   reply.response.set(http::field::vary, "Accept, Accept-Encoding");
   reply.finish = [service = forest.service, t, normals, gzip](Reply& r) {
     const LatLonBox box = geographic_tile_box(t);
+    const ForestHeader& h = service->header();
+    const MeshEllipsoid e = mesh_ellipsoid(h.body, h.radius);
     const ElevationGrid g =
-        vertex_grid(*service, box, kPosts, kPosts, geographic_tile_error(t.z, kPosts));
-    r.response.body() = encode_quantized_mesh(g, box, normals);
+        vertex_grid(*service, box, kPosts, kPosts, geographic_tile_error(t.z, kPosts, e.a));
+    r.response.body() = encode_quantized_mesh(g, box, normals, e);
     r.response.set("X-Spherelet-Bound", bound_text(g.bound));
     if (gzip) {
       r.response.set(http::field::content_encoding, "gzip");

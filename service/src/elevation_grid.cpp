@@ -110,9 +110,8 @@ int geographic_max_zoom(const ForestService& service, int posts) {
   return z;
 }
 
-double geographic_tile_error(int z, int posts) {
-  constexpr double kWgs84Equator = 6378137.0;
-  return std::ldexp(kWgs84Equator * 2 * std::numbers::pi * 0.25 / (posts * 2), -z);
+double geographic_tile_error(int z, int posts, double equatorial_radius) {
+  return std::ldexp(equatorial_radius * 2 * std::numbers::pi * 0.25 / (posts * 2), -z);
 }
 
 ElevationGrid tile_grid(const ForestService& service, const TileAddress& t, int pixels,

@@ -16,6 +16,8 @@
 namespace spherelet::server::testing {
 
 struct Mesh {
+  std::array<double, 3> centre{}, sphere_centre{}, horizon{};  // body-fixed metres
+  double sphere_radius = 0;
   double min_height = 0, max_height = 0, bound = 0;
   std::vector<int> u, v;
   std::vector<double> height;
@@ -34,10 +36,12 @@ inline Mesh parse_quantized_mesh(const std::string& b) {
     return v;
   };
   Mesh m;
-  at = 24;  // the centre
+  for (double& x : m.centre) x = get(double{});
   m.min_height = get(float{});
   m.max_height = get(float{});
-  at += 32 + 24;  // bounding sphere, horizon occlusion point
+  for (double& x : m.sphere_centre) x = get(double{});
+  m.sphere_radius = get(double{});
+  for (double& x : m.horizon) x = get(double{});
   const uint32_t n = get(uint32_t{});
   auto decode = [&](std::vector<int>& out) {
     int value = 0;

@@ -82,5 +82,45 @@ TEST(QuantizedMesh, NormalsAreUnitAndLeanAgainstTheSlope) {
   }
 }
 
+// On Mars the header is on the forest's sphere, not on WGS 84: the centre at the radius plus the
+// middle height, every post (placed here on the sphere from its u, v and height) inside the
+// bounding sphere, the horizon point along the centre beyond every post. The earth's stays WGS 84.
+TEST(QuantizedMesh, AnotherBodysTileIsOnItsSphere) {
+  constexpr double kMars = 3396190;
+  const MeshEllipsoid e = mesh_ellipsoid("Mars", kMars);
+  EXPECT_EQ(e.a, kMars);
+  EXPECT_EQ(e.b, kMars);
+  EXPECT_EQ(mesh_ellipsoid("Earth", 6371008.8).a, 6378137.0);
+  EXPECT_NEAR(mesh_ellipsoid("Earth", 6371008.8).b, 6356752.314, 1e-3);
+  ElevationGrid g;
+  g.width = g.height = 5;
+  for (int k = 0; k < 25; ++k) g.values.push_back(-4000.0 + 1500.0 * (k % 5) + 700.0 * (k / 5));
+  const Mesh m = parse_quantized_mesh(encode_quantized_mesh(g, kBox, false, e));
+  auto length = [](const std::array<double, 3>& v) {
+    return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  };
+  EXPECT_NEAR(length(m.centre), kMars + (m.min_height + m.max_height) / 2, 1e-6);
+  double farthest = 0;
+  for (size_t i = 0; i < m.u.size(); ++i) {
+    const double lon =
+        (kBox.west + m.u[i] / 32767.0 * (kBox.east - kBox.west)) * std::numbers::pi / 180;
+    const double lat =
+        (kBox.south + m.v[i] / 32767.0 * (kBox.north - kBox.south)) * std::numbers::pi / 180;
+    const double r = kMars + m.height[i];
+    const std::array<double, 3> q{r * std::cos(lat) * std::cos(lon),
+                                  r * std::cos(lat) * std::sin(lon), r * std::sin(lat)};
+    const std::array<double, 3> d{q[0] - m.sphere_centre[0], q[1] - m.sphere_centre[1],
+                                  q[2] - m.sphere_centre[2]};
+    EXPECT_LE(length(d), m.sphere_radius * (1 + 1e-9) + 1);  // u, v, h quantized: a metre
+    farthest = std::max(farthest, length(q));
+  }
+  const double c = length(m.centre), h = length(m.horizon);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(m.horizon[k] / h, m.centre[k] / c, 1e-9);
+  EXPECT_GE(h, farthest);
+  // The same posts on the earth: WGS 84's radius at 42 N, not Mars's.
+  const Mesh earth = parse_quantized_mesh(encode_quantized_mesh(g, kBox, false));
+  EXPECT_GT(length(earth.centre), 6.3e6);
+}
+
 }  // namespace
 }  // namespace spherelet::server

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <numbers>
@@ -259,6 +261,20 @@ TEST(ServerForests, AForestOnMarsIsMeasuredOnMarsBesideTheEarths) {
     ASSERT_EQ(r.status, 200) << r.body;
     EXPECT_NEAR(json::parse(r.body)["length"].get<double>(), std::numbers::pi / 2 * radius, 1e-3)
         << prefix;
+    // A quantized-mesh tile's centre (the header's first three doubles, body-fixed metres) lies
+    // at the body's radius plus the tile's middle height (WGS 84's, about 6.37e6 m, on the
+    // earth).
+    const Reply t = c.get(prefix + "/quantized-mesh/0/1/0.terrain");
+    ASSERT_EQ(t.status, 200) << t.body;
+    ASSERT_GE(t.body.size(), 32u);
+    double centre[3];
+    float heights[2];
+    std::memcpy(centre, t.body.data(), sizeof centre);
+    std::memcpy(heights, t.body.data() + 24, sizeof heights);
+    const double r_centre =
+        std::sqrt(centre[0] * centre[0] + centre[1] * centre[1] + centre[2] * centre[2]) -
+        (heights[0] + heights[1]) / 2.0;
+    EXPECT_NEAR(r_centre, radius, radius == 3396190 ? 1e-3 : 2e4) << prefix;
   }
   server.stop();
   server.wait();

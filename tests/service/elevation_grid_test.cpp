@@ -142,5 +142,14 @@ TEST(ElevationGrid, MaxZoomFollowsTheFinestLevel) {
   EXPECT_GT(pixel_ground_size(z - 1, 256, 0), edge);
 }
 
+// Cesium's getEstimatedLevelZeroGeometricErrorForAHeightmap(ellipsoid, 65, 2): the ellipsoid's
+// largest radius times 2 pi / 4 over 130 posts; 77,067.34 m on WGS 84 (the figure Cesium's own
+// terrain providers start from), halved per zoom, in proportion on another body.
+TEST(ElevationGrid, GeographicTileErrorIsCesiumsForTheBodysEllipsoid) {
+  EXPECT_NEAR(geographic_tile_error(0, 65, 6378137), 77067.34, 0.01);
+  EXPECT_NEAR(geographic_tile_error(3, 65, 6378137), 77067.34 / 8, 0.01);
+  EXPECT_NEAR(geographic_tile_error(0, 65, 3396190), 77067.34 * 3396190 / 6378137, 0.01);
+}
+
 }  // namespace
 }  // namespace spherelet

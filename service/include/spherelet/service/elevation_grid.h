@@ -62,8 +62,9 @@ LatLonBox geographic_tile_box(const TileAddress& t);
 // finest triangles' edges (at the equator).
 int geographic_max_zoom(const ForestService& service, int posts);
 // The geometric error Cesium assumes of a heightmap tile of `posts` posts at zoom z
-// (getEstimatedLevelZeroGeometricErrorForAHeightmap, WGS 84, two tiles at zoom 0, halved per zoom).
-double geographic_tile_error(int z, int posts);
+// (getEstimatedLevelZeroGeometricErrorForAHeightmap: the ellipsoid's largest radius, 6,378,137 m
+// for WGS 84, a quarter turn over the two zoom-0 tiles' posts, halved per zoom).
+double geographic_tile_error(int z, int posts, double equatorial_radius);
 
 // The longitude step of box_grid's cells: (east - west) / width, going east across the
 // antimeridian when west > east.
