@@ -46,6 +46,18 @@ double build_share_before(std::string_view stage, bool refined) {
   return found ? before / total : 0;
 }
 
+double build_share_after(std::string_view stage, bool refined) {
+  double upto = 0, total = 0;
+  bool found = false;
+  for (const StageCost& s : kStages) {
+    if (s.refinement && !refined) continue;
+    if (!found) upto += s.seconds;
+    if (s.name == stage) found = true;
+    total += s.seconds;
+  }
+  return found ? upto / total : 0;
+}
+
 double seconds_left(double elapsed, double done) {
   return done > 0 ? elapsed * (1 - done) / done : -1;
 }
@@ -57,7 +69,13 @@ BuildProgress::BuildProgress(bool refined, bool timings)
       start_(Clock::now()),
       last_(start_) {}
 
-void BuildProgress::operator()(const char* stage) {
+void BuildProgress::operator()(const char* stage, double share) {
+  if (share > 0 && !names_.empty() && names_.back() == stage) {
+    const double before = build_share_before(stage, refined_);
+    const double done = before + share * (build_share_after(stage, refined_) - before);
+    if (100 * (done - said_) >= (terminal_ ? 1 : 5)) say(stage, done);
+    return;
+  }
   const auto now = Clock::now();
   const double cpu = cpu_seconds();
   if (!names_.empty()) {
@@ -71,6 +89,7 @@ void BuildProgress::operator()(const char* stage) {
 }
 
 void BuildProgress::say(const std::string& stage, double done) {
+  said_ = done;
   const double s = elapsed(), left = seconds_left(s, done);
   char eta[48] = "";
   if (left >= 0) std::snprintf(eta, sizeof eta, ", about %.0f s left", left);

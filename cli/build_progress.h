@@ -3,7 +3,8 @@
 // BuildProgress: what `spherelet build` says while it works (docs/design.md, "Commands": "long work
 // shows progress with a percentage, on a terminal and in logs"): the stage it is in, the share of
 // the build done and an estimate of the time left, rewritten in place on a terminal and one line
-// per stage when stderr is piped; with --timings each stage's wall and CPU seconds at the end.
+// per stage (and every 5 % within the refinement) when stderr is piped; with --timings each stage's
+// wall and CPU seconds at the end.
 //
 // The share done comes from the stages' measured costs in the served earth's build (ETOPO5 to
 // level 10, refined to 50 m: docs/benchmarks.md, "Refined to a tolerance"), the stages that a
@@ -20,6 +21,8 @@ namespace spherelet::cli {
 // the stages before it (`refined`: the build refines below its base level). Stages not in the
 // table count as free.
 double build_share_before(std::string_view stage, bool refined);
+// The same when it ends: the share before it plus its own.
+double build_share_after(std::string_view stage, bool refined);
 
 // The seconds left when a share `done` of the work took `elapsed` seconds: elapsed (1 - done) /
 // done, or a negative number (unknown) while nothing is done.
@@ -28,8 +31,12 @@ double seconds_left(double elapsed, double done);
 class BuildProgress {
  public:
   BuildProgress(bool refined, bool timings);
-  // A stage begins (build_forest's progress callback, and the command's own stages).
-  void operator()(const char* stage);
+  // A stage begins (the command's own stages).
+  void operator()(const char* stage) { (*this)(stage, 0); }
+  // build_forest's progress (BuildProgressFn): a stage begins (share 0), or a share of the stage
+  // it is in is done; said again when the whole's percentage moved by 1 (on a terminal) or 5
+  // (piped).
+  void operator()(const char* stage, double share);
   double elapsed() const;
   // The build is done: clears the terminal's line (piped: says 100 %), prints the timings if
   // asked.
@@ -42,6 +49,7 @@ class BuildProgress {
   bool refined_, terminal_, timings_;
   Clock::time_point start_, last_;
   double last_cpu_ = 0;
+  double said_ = 0;  // the share last said
   std::vector<std::string> names_;
   std::vector<double> seconds_, cpu_;
 };

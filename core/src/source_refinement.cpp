@@ -56,6 +56,17 @@ Restriction deep_restriction(Basis b) {
   return satisfies(r, Restriction::kNeighbours) ? r : Restriction::kNeighbours;
 }
 
+// The share of the refinement done, estimated from the samples measured: `done` so far (locating
+// them counted as one measure of all n). Unless `final` (the closing pass over every sample has
+// run), at most `levels_left` passes come, since each deepens the forest by at most a level, each
+// taken to measure as many as the last pass (`last`), then the closing pass over all n; and last
+// the flat bounds' measure of all n.
+double share_done(size_t done, size_t n, size_t last, int levels_left, bool final) {
+  const double passes =
+      final ? 0.0 : static_cast<double>(last) * std::max(levels_left, 0) + static_cast<double>(n);
+  return static_cast<double>(done) / (static_cast<double>(done) + passes + static_cast<double>(n));
+}
+
 // The smallest gnomonic barycentric weight of q in (a, b, c): positive inside.
 double inside_weight(const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
   return std::min({triple(q, b, c), triple(q, c, a), triple(q, a, b)}) / triple(a, b, c);
@@ -72,7 +83,8 @@ struct SourceRefinement::Pass {
 
 SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
                                    const SphereFunction& source, const SourceSamples& samples,
-                                   const SourceRefinementOptions& options)
+                                   const SourceRefinementOptions& options,
+                                   const std::function<void(double)>& progress)
     : base_(&base), base_values_(base_values), options_(options) {
   check(base, base_values, options);
   forest_ = std::make_unique<SparseForest>(base.shape_kind(), deep_restriction(options.basis));
@@ -93,6 +105,15 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
   });
 
   stats_.seconds_locate = seconds_since(clock);
+  size_t located = 0;
+  for (const auto& r : faces) located += r.size();
+  size_t done = located;
+  double told = 0;
+  auto tell = [&](size_t last, bool final) {
+    if (!progress) return;
+    told = std::max(told, share_done(done, located, last, options.max_level - level(), final));
+    progress(told);
+  };
   // After the first pass, only the samples of base faces whose drawing changed are measured again:
   // a base face holding a new vertex below L, inside it or on its edges (its owner's side and the
   // side across).
@@ -102,6 +123,8 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
   for (bool every = true;;) {
     Pass p = measure(samples, faces, every ? nullptr : &dirty);
     stats_.seconds_measure += seconds_since(clock);
+    done += p.samples;
+    tell(p.samples, every && p.ask.empty());
     if (p.ask.empty()) {
       if (every) {
         last = std::move(p);
@@ -140,6 +163,7 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
   stats_.relative_l1 = last.ref > 0 ? last.abs / last.ref : 0;
   measure_flat(samples, faces);
   stats_.seconds_flat = seconds_since(clock);
+  if (progress) progress(1);
   for (uint32_t t = 0; t < forest_->triangle_count(); ++t) {
     const int j = forest_->id(t).level();
     if (j >= L && forest_->subdivided(t)) ++stats_.subdivided[static_cast<size_t>(j - L)];

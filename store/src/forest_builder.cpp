@@ -22,8 +22,10 @@
 namespace spherelet {
 namespace {
 
-void tell(const std::function<void(const char*)>& progress, const char* stage) {
-  if (progress) progress(stage);
+constexpr const char* kRefining = "refining below the base level";
+
+void tell(const BuildProgressFn& progress, const char* stage) {
+  if (progress) progress(stage, 0);
 }
 
 // Quantizes the gammas in place (prefix layout: entries at and above vertex_count(0)) and
@@ -127,13 +129,16 @@ FlatVector<double> sample_concurrently(const GeodesicForest& forest, const Spher
 // draws (add_deep_terms): the fans of the coarser faces through the deep vertices their refined
 // neighbours put on their edges, and at level L each face drawn otherwise than flat.
 void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSamples& samples,
-                  SourceErrors& against, BuiltForest& b,
-                  const std::function<void(const char*)>& progress) {
+                  SourceErrors& against, BuiltForest& b, const BuildProgressFn& progress) {
+  auto passes = [&progress](double share) {
+    if (progress) progress(kRefining, share);
+  };
   const SourceRefinement r(*b.forest, b.representation, f, samples,
                            {.tolerance = o.tolerance,
                             .max_level = o.max_level,
                             .quantum = o.quantum,
-                            .basis = Basis::kLinear});
+                            .basis = Basis::kLinear},
+                           passes);
   const SparseForest& g = r.forest();
   const int L = o.level;
   const uint32_t n = g.triangle_count();
@@ -224,8 +229,7 @@ void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSa
 }  // namespace
 
 BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
-                         const std::function<void(const char*)>& progress,
-                         const SourceSamples* samples) {
+                         const BuildProgressFn& progress, const SourceSamples* samples) {
   if (!is_vertex_basis(o.basis) || o.basis == Basis::kLazy) {
     throw std::invalid_argument("serving supports the vertex bases other than lazy for now");
   }
@@ -352,7 +356,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   }
   b.representation = std::move(c);
   if (o.tolerance != 0) {
-    tell(progress, "refining below the base level");
+    tell(progress, kRefining);
     refine_below(o, f, *samples, against, b, progress);
   }
   fill_stop_bounds(b.patches, stop, against);

@@ -37,6 +37,20 @@ TEST(BuildShareBefore, RisesStageByStageAndLeavesOutWhatIsNotRun) {
   EXPECT_EQ(build_share_before("no such stage", true), 0);
 }
 
+// A stage ends where the next begins; the last ends the whole.
+TEST(BuildShareAfter, IsTheNextStagesShareBefore) {
+  for (const bool refined : {false, true}) {
+    EXPECT_DOUBLE_EQ(build_share_after("reading the raster", refined),
+                     build_share_before("subdividing", refined));
+    EXPECT_DOUBLE_EQ(build_share_after("writing", refined), 1);
+  }
+  EXPECT_DOUBLE_EQ(build_share_after("refining below the base level", true),
+                   build_share_before("bounding the base's faces against the deep levels", true));
+  EXPECT_GT(build_share_after("refining below the base level", true),
+            build_share_before("refining below the base level", true) + 0.4);
+  EXPECT_EQ(build_share_after("no such stage", true), 0);
+}
+
 TEST(SecondsLeft, ScalesTheElapsedTimeByTheShareLeft) {
   EXPECT_DOUBLE_EQ(seconds_left(10, 0.25), 30);
   EXPECT_DOUBLE_EQ(seconds_left(10, 1), 0);

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -97,6 +98,15 @@ TEST(BuildCommand, ProgressIsOneLinePerStageWithAPercentageWhenPiped) {
   EXPECT_EQ(last, 100);
   EXPECT_NE(b.err.find("refining below the base level"), std::string::npos) << b.err;
   EXPECT_GE(lines, 10);
+  // Within the refinement (about half of the build) the share moves: lines of that stage at more
+  // than one percentage.
+  std::set<std::string> refining;
+  std::stringstream again(b.err);
+  for (std::string line; std::getline(again, line);) {
+    if (line.find("% refining below the base level") != std::string::npos)
+      refining.insert(line.substr(17, 4));
+  }
+  EXPECT_GE(refining.size(), 3u) << b.err;
   fs::remove_all(dir);
 }
 

@@ -454,6 +454,28 @@ TEST_P(SourceRefinementBy, RefinementStopsWhereTheSourceIsSmooth) {
   EXPECT_EQ(counted, near + far);
 }
 
+// The progress rises after every pass (one call a pass, and the end), stays in (0, 1), and ends
+// at 1; it is never told before the first pass has measured.
+TEST(SourceRefinement, ProgressRisesOncePerPassToOne) {
+  const CliffSource s;
+  std::vector<double> told;
+  const SourceRefinementOptions o{
+      .tolerance = 5, .max_level = 16, .quantum = 1, .basis = Basis::kLinear};
+  const SourceRefinement r(s.base, s.base_values, s.source, s.grid, o,
+                           [&](double share) { told.push_back(share); });
+  // A call per pass that subdivided, the pass or two that asked for nothing, and the end.
+  ASSERT_GE(told.size(), static_cast<size_t>(r.stats().passes) + 2);
+  ASSERT_LE(told.size(), static_cast<size_t>(r.stats().passes) + 3);
+  EXPECT_EQ(told.back(), 1.0);
+  for (size_t k = 0; k + 1 < told.size(); ++k) {
+    EXPECT_GT(told[k], 0.0);
+    EXPECT_LT(told[k], 1.0);
+    EXPECT_LE(told[k], told[k + 1]);
+  }
+  EXPECT_LT(told.front(), 0.5);  // the first pass is not most of the work
+  EXPECT_GT(told[told.size() - 2], told.front());
+}
+
 TEST(SourceRefinement, RefusesOptionsOutOfRange) {
   const CliffSource s;
   auto build = [&](SourceRefinementOptions o) {

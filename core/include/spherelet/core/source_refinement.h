@@ -32,6 +32,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -82,10 +83,14 @@ class SourceRefinement {
   // `source`: the source's continuous surface (the raster's bilinear one); `samples`: the source's
   // own samples. `base` and `base_values` must outlive the refinement (drawn_at reads them); the
   // others need not. Throws std::invalid_argument for options out of range (messages name the
-  // option) or base_values shorter than the base's vertices.
+  // option) or base_values shorter than the base's vertices. `progress`, if given, is told after
+  // each pass and at the end (1) an estimate of the share of the refinement done, rising: the
+  // samples measured so far over those and what the passes still to come are expected to measure
+  // (each pass deepens the forest by at most a level); from the constructor's thread.
   SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
                    const SphereFunction& source, const SourceSamples& samples,
-                   const SourceRefinementOptions& options);
+                   const SourceRefinementOptions& options,
+                   const std::function<void(double)>& progress = {});
   ~SourceRefinement();
 
   int base_level() const { return base_->level(); }

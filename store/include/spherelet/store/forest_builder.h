@@ -65,14 +65,19 @@ struct BuiltForest {
   std::optional<SourceRefinementStats> refinement;
 };
 
-// `progress(stage)` is told each stage as it starts. The stages split over the cores
+// What build_forest says as it works: each stage as it starts (share 0) and, within the refinement
+// below the base level, that stage again after each of its passes with the estimated share of it
+// done (0 < share <= 1; SourceRefinementOptions::progress). From the calling thread.
+using BuildProgressFn = std::function<void(const char* stage, double share)>;
+
+// `progress` is told each stage as it starts (BuildProgressFn). The stages split over the cores
 // (parallel.h), so f is called from several threads at once and must allow it (a pure function
 // does); the result does not depend on the number of cores. Throws std::invalid_argument for
 // options out of range (face bases are not served yet: their stop bounds are not implemented).
 // `samples`: the source's own samples (a raster's), against which the bounds and the header's
 // error summary are measured; without them, against f at the finest vertices alone.
 BuiltForest build_forest(const BuildOptions& options, const SphereFunction& f,
-                         const std::function<void(const char*)>& progress = {},
+                         const BuildProgressFn& progress = {},
                          const SourceSamples* samples = nullptr);
 
 }  // namespace spherelet
