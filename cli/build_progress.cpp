@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdio>
 
+#include "spherelet/store/forest_builder.h"
+
 namespace spherelet::cli {
 namespace {
 
@@ -15,19 +17,19 @@ struct StageCost {
   bool refinement;  // only when the build refines below its base level
 };
 
-// In the order build_forest runs them (store/src/forest_builder.cpp), with the command's own.
+// In the order build_forest runs them (forest_builder.h's build_stage), with the command's own.
 constexpr std::array<StageCost, 13> kStages = {{
     {"reading the raster", 0.5, false},
-    {"subdividing", 1.6, false},
-    {"sampling", 1.1, false},
-    {"analysing", 10.0, false},
-    {"cutting patches", 0.7, false},
-    {"bounding", 7.1, false},
-    {"synthesising", 0.5, false},
-    {"measuring against the source", 4.2, false},
-    {"refining below the base level", 37.1, true},
-    {"bounding the base's faces against the deep levels", 1.0, true},
-    {"cutting deep patches", 7.3, true},
+    {build_stage::kSubdividing, 1.6, false},
+    {build_stage::kSampling, 1.1, false},
+    {build_stage::kAnalysing, 10.0, false},
+    {build_stage::kCuttingPatches, 0.7, false},
+    {build_stage::kBounding, 7.1, false},
+    {build_stage::kSynthesising, 0.5, false},
+    {build_stage::kMeasuring, 4.2, false},
+    {build_stage::kRefining, 37.1, true},
+    {build_stage::kBoundingDeep, 1.0, true},
+    {build_stage::kCuttingDeepPatches, 7.3, true},
     {"writing", 0.5, false},
     {"done", 0, false},
 }};

@@ -52,7 +52,7 @@ file(GLOB SPHERELET_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/
 add_executable(spherelet_cli_tests ${SPHERELET_CLI_TESTS} ${PROJECT_SOURCE_DIR}/cli/build_progress.cpp)
 target_include_directories(spherelet_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 # export_command_test.cpp reads the exported GeoTIFFs and the raster back through GDAL itself.
-target_link_libraries(spherelet_cli_tests PRIVATE spherelet::core CLI11::CLI11
+target_link_libraries(spherelet_cli_tests PRIVATE spherelet::store CLI11::CLI11
                                                   nlohmann_json::nlohmann_json GDAL::GDAL
                                                   GTest::gtest GTest::gtest_main spherelet_warnings)
 add_dependencies(spherelet_cli_tests spherelet spherelet-synthetic-dem)

@@ -56,15 +56,18 @@ Restriction deep_restriction(Basis b) {
   return satisfies(r, Restriction::kNeighbours) ? r : Restriction::kNeighbours;
 }
 
-// The share of the refinement done, estimated from the samples measured: `done` so far (locating
-// them counted as one measure of all n). Unless `final` (the closing pass over every sample has
-// run), at most `levels_left` passes come, since each deepens the forest by at most a level, each
-// taken to measure as many as the last pass (`last`), then the closing pass over all n; and last
-// the flat bounds' measure of all n.
+// An estimate of the share of the refinement done, from the samples measured: `done` so far
+// (locating them counted as one measure of all n). Unless `final` (the closing pass over every
+// sample has run), about `levels_left` passes come, each taken to measure as many as the last
+// pass (`last`): the oracle's leaves deepen by a level a pass (the closing pass can still ask for
+// more, and the restriction refines shallower faces too, so this is a guess, not a bound); then
+// the closing pass over all n; and last the flat bounds' measure of all n. 1 when there is
+// nothing to measure.
 double share_done(size_t done, size_t n, size_t last, int levels_left, bool final) {
   const double passes =
       final ? 0.0 : static_cast<double>(last) * std::max(levels_left, 0) + static_cast<double>(n);
-  return static_cast<double>(done) / (static_cast<double>(done) + passes + static_cast<double>(n));
+  const double all = static_cast<double>(done) + passes + static_cast<double>(n);
+  return all > 0 ? static_cast<double>(done) / all : 1.0;
 }
 
 // The smallest gnomonic barycentric weight of q in (a, b, c): positive inside.

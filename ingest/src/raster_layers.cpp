@@ -13,16 +13,36 @@ double cell_area(const Raster& r) {
   return std::abs(r.dlon * r.dlat);
 }
 
+// Whether a's cells are larger than b's: by more than files with float32 coordinates are off
+// (1/12 is 0.083334105 in ETOPO5's, a relative 1e-5), so that two grids of one spacing are as fine.
+bool coarser(const Raster& a, const Raster& b) {
+  return cell_area(a) > cell_area(b) * (1 + 1e-4);
+}
+
+// Whether the raster's outermost row towards the north (south) pole reaches it, as the sampler
+// judges it (raster_sampler.h): a tenth of a sample of slack.
+bool reaches_pole(const Raster& r, bool north) {
+  const int row = (r.dlat < 0) == north ? 0 : r.height - 1;
+  const double lat = r.lat_of_row(row), half = 0.6 * std::abs(r.dlat);
+  return north ? lat + half >= 90 : lat - half <= -90;
+}
+
 // Chessboard distance, in samples, from each sample to the nearest one the raster lacks (a NaN, or
-// beyond its edge; across its columns' seam when they wrap), capped at `cap`. The two sweeps of
-// Rosenfeld and Pfaltz, each taking the four neighbours already swept; twice over for a raster
-// that wraps, so that distances cross its seam.
+// beyond its edge; not beyond a pole its wrapping columns reach, and across their seam),
+// capped at `cap`. The two sweeps of Rosenfeld and Pfaltz, each taking the four neighbours
+// already swept; twice over for a raster that wraps, so that distances cross its seam.
 std::vector<int> hole_distance(const Raster& r, int cap) {
   const int W = r.width, H = r.height;
+  const bool first_is_north = r.dlat < 0;
+  // Only a raster round the whole parallel goes on beyond its pole row: one that does not is a
+  // wedge whose tip must fade like its sides, or the pole would have a value per meridian.
+  const int before_first = r.wraps && reaches_pole(r, first_is_north) ? cap : 0;
+  const int after_last = r.wraps && reaches_pole(r, !first_is_north) ? cap : 0;
   std::vector<int> d(static_cast<size_t>(W) * H);
   for (size_t i = 0; i < d.size(); ++i) d[i] = std::isnan(r.values[i]) ? 0 : cap;
   auto at = [&](int row, int col) {
-    if (row < 0 || row >= H) return 0;
+    if (row < 0) return before_first;
+    if (row >= H) return after_last;
     if (col < 0 || col >= W) {
       if (!r.wraps) return 0;
       col = (col + W) % W;
@@ -64,7 +84,7 @@ double smoothstep(double t) {
 void check_overlay(const Raster& o, const Raster& base, const std::string& name) {
   if (o.width < 3 || o.height < 3)
     throw std::invalid_argument(name + " is smaller than 3 x 3 samples: too small to draw over");
-  if (cell_area(o) > cell_area(base) * (1 + 1e-9)) {
+  if (coarser(o, base)) {
     throw std::invalid_argument(name + " is coarser than the raster beneath it (" +
                                 base.description +
                                 "): the finer raster wins where both have data, so it would show "
@@ -102,9 +122,8 @@ RasterLayers::RasterLayers(Raster base, std::vector<Raster> overlays)
   }
   for (const Raster& o : overlays) check_overlay(o, base_, o.description);
   // Coarsest first, so that the finer is drawn later and wins; equal ones keep their order.
-  std::stable_sort(overlays.begin(), overlays.end(), [](const Raster& a, const Raster& b) {
-    return cell_area(a) > cell_area(b) * (1 + 1e-9);
-  });
+  std::stable_sort(overlays.begin(), overlays.end(),
+                   [](const Raster& a, const Raster& b) { return coarser(a, b); });
   rows_.push_back(0);
   rows_.push_back(static_cast<size_t>(base_.height));
   for (Raster& o : overlays) {

@@ -18,7 +18,7 @@ constexpr int kQuantized = 32767;
 
 // Geodetic (lat, lon, h) to body-fixed Cartesian metres on e.
 Vec3 ecef(const MeshEllipsoid& e, double lat_deg, double lon_deg, double h) {
-  const double e2 = 1 - (e.b * e.b) / (e.a * e.a);  // first eccentricity squared
+  const double e2 = e.e2;
   const double lat = lat_deg * std::numbers::pi / 180, lon = lon_deg * std::numbers::pi / 180;
   const double n = e.a / std::sqrt(1 - e2 * std::sin(lat) * std::sin(lat));
   return {(n + h) * std::cos(lat) * std::cos(lon), (n + h) * std::cos(lat) * std::sin(lon),
@@ -88,7 +88,7 @@ std::array<uint8_t, 2> oct_encode(const Vec3& n) {
 
 MeshEllipsoid mesh_ellipsoid(std::string_view body, double radius) {
   if (body == "Earth") return {};
-  return {radius, radius};
+  return {radius, radius, 0};
 }
 
 std::string encode_quantized_mesh(const ElevationGrid& g, const LatLonBox& box, bool normals,

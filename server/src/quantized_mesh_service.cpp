@@ -78,8 +78,10 @@ Reply quantized_mesh_tile(const Scope& scope, const Request& req, const QueryPar
   const bool normals =
       header(req, http::field::accept).find("octvertexnormals") != std::string_view::npos;
   const bool gzip = accepts_gzip(header(req, http::field::accept_encoding));
+  // "qm2": tiles on the forest's body (before, WGS 84 on every body), so that a cache holding the
+  // old bytes of a Mars forest under its immutable URL does not answer 304 for them.
   const std::string tag =
-      etag(forest, "qm/" + std::to_string(t.z) + "/" + std::to_string(t.x) + "/" +
+      etag(forest, "qm2/" + std::to_string(t.z) + "/" + std::to_string(t.x) + "/" +
                        std::to_string(t.y) + (normals ? "n" : "") + (gzip ? ".gz" : ""));
   if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, life);
   Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);

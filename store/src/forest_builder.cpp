@@ -22,8 +22,6 @@
 namespace spherelet {
 namespace {
 
-constexpr const char* kRefining = "refining below the base level";
-
 void tell(const BuildProgressFn& progress, const char* stage) {
   if (progress) progress(stage, 0);
 }
@@ -131,7 +129,7 @@ FlatVector<double> sample_concurrently(const GeodesicForest& forest, const Spher
 void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSamples& samples,
                   SourceErrors& against, BuiltForest& b, const BuildProgressFn& progress) {
   auto passes = [&progress](double share) {
-    if (progress) progress(kRefining, share);
+    if (progress) progress(build_stage::kRefining, share);
   };
   const SourceRefinement r(*b.forest, b.representation, f, samples,
                            {.tolerance = o.tolerance,
@@ -155,7 +153,7 @@ void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSa
     for (int c = 0; c < 4; ++c) below[t] = std::max(below[t], below[g.child(t, c)]);
   }
   {
-    tell(progress, "bounding the base's faces against the deep levels");
+    tell(progress, build_stage::kBoundingDeep);
     // The level-L faces a client may draw otherwise than flat: fanned, those on whose edges a
     // finer neighbour puts vertices, with their leaf bound and the deep vertices' own error; from
     // their deep patches, the subdivided ones, with their children's subtrees. The others are
@@ -202,7 +200,7 @@ void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSa
     }
     return worst;
   };
-  tell(progress, "cutting deep patches");
+  tell(progress, build_stage::kCuttingDeepPatches);
   std::vector<int64_t> q;
   for (uint32_t t = 0; t < n; ++t) {
     const TriangleId id = g.id(t);
@@ -272,15 +270,15 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
         " at most (its integrals need 3 levels more); use --lifting local, or a lower level");
   }
   BuiltForest b;
-  tell(progress, "subdividing");
+  tell(progress, build_stage::kSubdividing);
   b.forest = std::make_unique<GeodesicForest>(o.shape, o.level);
   const GeodesicForest& forest = *b.forest;
-  tell(progress, "sampling");
+  tell(progress, build_stage::kSampling);
   FlatVector<double> c = sample_concurrently(forest, f);
   // The source at the finest vertices, for the bounds against it (from format version 3).
   FlatVector<double> source;
   if (o.format_version >= 3) source = c;
-  tell(progress, "analysing");
+  tell(progress, build_stage::kAnalysing);
   // One analysis and one synthesis: the forest's own stencil arrays, not the packed copy, keep the
   // build's peak memory under 2 GB at icosahedron level 10.
   const VertexTransform t(forest, o.basis, o.lifting, StencilLayout::kShared);
@@ -289,7 +287,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   std::vector<FlatVector<double>> coarse;
   std::vector<std::vector<float>> stop;
   {
-    tell(progress, "cutting patches");
+    tell(progress, build_stage::kCuttingPatches);
     const PatchLayout layout(forest, o.band);
     patch_levels = layout.patch_levels();
     {
@@ -298,7 +296,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
       b.header.nonzero_count = static_cast<uint64_t>(std::count_if(
           q.begin() + forest.vertex_count(0), q.end(), [](int64_t v) { return v != 0; }));
     }
-    tell(progress, "bounding");
+    tell(progress, build_stage::kBounding);
     // The coarse patches' signed syntheses (error_bound.h), while the layout is at hand.
     coarse = coarse_patch_magnitudes(t, layout, c, closure_rings(o.basis, o.shape));
   }  // the integers and the layout's tables go before the bounds' channels come
@@ -322,7 +320,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   h.root_lambda.assign(c.begin(), c.begin() + forest.vertex_count(0));
   h.coefficient_count = c.size() - forest.vertex_count(0);
 
-  tell(progress, "synthesising");
+  tell(progress, build_stage::kSynthesising);
   t.synthesise(c, 0, o.level);
   h.min_value = *std::min_element(c.begin(), c.end());
   h.max_value = *std::max_element(c.begin(), c.end());
@@ -336,7 +334,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
     b.representation = std::move(c);
     return b;
   }
-  tell(progress, "measuring against the source");
+  tell(progress, build_stage::kMeasuring);
   std::vector<int> levels = patch_levels;
   levels.push_back(o.level);
   SourceErrors against = source_errors(forest, c, source, samples, levels);
@@ -356,7 +354,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   }
   b.representation = std::move(c);
   if (o.tolerance != 0) {
-    tell(progress, kRefining);
+    tell(progress, build_stage::kRefining);
     refine_below(o, f, *samples, against, b, progress);
   }
   fill_stop_bounds(b.patches, stop, against);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "spherelet/store/forest_builder.h"
+
 namespace spherelet::cli {
 namespace {
 
@@ -49,6 +51,16 @@ TEST(BuildShareAfter, IsTheNextStagesShareBefore) {
   EXPECT_GT(build_share_after("refining below the base level", true),
             build_share_before("refining below the base level", true) + 0.4);
   EXPECT_EQ(build_share_after("no such stage", true), 0);
+}
+
+// Every stage build_forest tells has a cost of its own in the table (none counts as free).
+TEST(BuildShareAfter, EveryStageOfTheBuilderWeighs) {
+  for (const char* s : {build_stage::kSubdividing, build_stage::kSampling, build_stage::kAnalysing,
+                        build_stage::kCuttingPatches, build_stage::kBounding,
+                        build_stage::kSynthesising, build_stage::kMeasuring, build_stage::kRefining,
+                        build_stage::kBoundingDeep, build_stage::kCuttingDeepPatches}) {
+    EXPECT_GT(build_share_after(s, true), build_share_before(s, true)) << s;
+  }
 }
 
 TEST(SecondsLeft, ScalesTheElapsedTimeByTheShareLeft) {

@@ -168,6 +168,53 @@ TEST(RasterLayers, OfTwoOverlaysTheFinerWinsAndOfTwoAsFineTheLater) {
   EXPECT_EQ(layers.overlays().back().description, "grid of 200.000000");
 }
 
+// A finer overlay drawn over a coarser one blends into it, not into the base: in the finer's
+// feather the surface is (1 - w) 100 + w 200 where the coarser wins outright; and the coarser's
+// samples that the finer reaches are not sources, the finer's are.
+TEST(RasterLayers, AFinerOverlayFeathersIntoTheOneBeneathAndTakesOverItsSamples) {
+  std::vector<Raster> o;
+  o.push_back(grid(10, 50, 0.1, 100, 100, 100));  // A: 10..20 E, 40..50 N
+  o.push_back(grid(14, 46, 0.05, 40, 40, 200));   // B: 14..16 E, 44..46 N, feather 10
+  const RasterLayers layers(base(), std::move(o));
+  ASSERT_EQ(layers.overlays()[1].feather, 10);
+  // B's sample (row 20, column c) is at 45.975 - 1.0 = 44.975 N, 14.025 + 0.05 c E.
+  for (int c = 0; c < 40; ++c) {
+    const int d = std::min({c + 1, 40 - c, 21, 20});  // its chessboard distance to B's edges
+    const double t = std::clamp((d - 1) / 10.0, 0.0, 1.0), w = t * t * (3 - 2 * t);
+    EXPECT_NEAR(layers.at({44.975, 14.025 + 0.05 * c}), (1 - w) * 100 + w * 200, 1e-9) << c;
+  }
+  std::vector<SourceSample> row;
+  double weight = 0;
+  size_t a_in_b = 0, b_samples = 0;
+  for (size_t r = 180; r < 180 + 100; ++r) {  // A's rows
+    layers.row(r, row, weight);
+    for (const SourceSample& x : row) {
+      a_in_b += x.at.lat > 44.05 && x.at.lat < 45.95 && x.at.lon > 14.05 && x.at.lon < 15.95;
+    }
+  }
+  for (size_t r = 280; r < 280 + 40; ++r) {  // B's rows
+    layers.row(r, row, weight);
+    b_samples += row.size();
+    for (const SourceSample& x : row) EXPECT_GE(x.value, 100.0);
+  }
+  EXPECT_EQ(a_in_b, 0u);
+  EXPECT_EQ(b_samples, 38u * 38u);  // all but its outer ring
+}
+
+// An overlay round the whole parallel that reaches a pole goes on beyond its pole row (no edge
+// there), so that it wins at the pole; its other edge still fades into the base.
+TEST(RasterLayers, AnOverlayRoundThePoleWinsAtThePole) {
+  std::vector<Raster> o;
+  o.push_back(grid(-180, 90, 0.5, 720, 20, 100));  // 80..90 N, every longitude
+  ASSERT_TRUE(o[0].wraps);
+  const RasterLayers layers(base(), std::move(o));
+  EXPECT_NEAR(layers.at({89.75, 33}), 100.0, 1e-9);
+  EXPECT_NEAR(layers.at({90, -120}), 100.0, 1e-9);
+  EXPECT_NEAR(layers.at({90, 60}), 100.0, 1e-9);
+  EXPECT_EQ(layers.at({80.25, 33}), 0.0);  // its southern ring
+  EXPECT_EQ(layers.overlays()[0].winning, 720u * (20u - 2u));
+}
+
 TEST(RasterLayers, WithoutOverlaysItIsTheBaseRasterAndItsSamples) {
   Raster b = base();
   for (size_t i = 0; i < b.values.size(); ++i) b.values[i] = static_cast<double>(i % 977);

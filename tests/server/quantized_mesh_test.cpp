@@ -117,9 +117,16 @@ TEST(QuantizedMesh, AnotherBodysTileIsOnItsSphere) {
   const double c = length(m.centre), h = length(m.horizon);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(m.horizon[k] / h, m.centre[k] / c, 1e-9);
   EXPECT_GE(h, farthest);
-  // The same posts on the earth: WGS 84's radius at 42 N, not Mars's.
+  // The same posts on the earth: the centre where WGS 84 (a = 6,378,137 m, e^2 = 0.00669437999014)
+  // puts the box's middle at the middle height, computed here.
   const Mesh earth = parse_quantized_mesh(encode_quantized_mesh(g, kBox, false));
-  EXPECT_GT(length(earth.centre), 6.3e6);
+  const double lat = 42 * std::numbers::pi / 180, lon = 11.5 * std::numbers::pi / 180;
+  const double e2 = 0.00669437999014, mid = (earth.min_height + earth.max_height) / 2;
+  const double n = 6378137 / std::sqrt(1 - e2 * std::sin(lat) * std::sin(lat));
+  const std::array<double, 3> wgs84{(n + mid) * std::cos(lat) * std::cos(lon),
+                                    (n + mid) * std::cos(lat) * std::sin(lon),
+                                    (n * (1 - e2) + mid) * std::sin(lat)};
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(earth.centre[k], wgs84[k], 1e-6) << k;
 }
 
 }  // namespace

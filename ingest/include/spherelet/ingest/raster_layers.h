@@ -11,9 +11,10 @@
 //   An overlay coarser than the base is refused: it would show nowhere.
 // - The weight of overlay k: per sample, w = s((d - 1) / F), s(t) = 3t^2 - 2t^3 clamped to
 //   [0, 1], d the chessboard distance in samples to the nearest sample it lacks (a hole, or beyond
-//   its edge; 1 on its outermost ring), F the feather: one cell of the base, in samples of k (at
-//   most a quarter of its narrower side, so that its middle wins outright). So w is 0 on its
-//   outermost ring and around its holes, 1 from F + 1 samples in.
+//   its edge, but not beyond a pole that its columns, round the whole parallel, reach), F the
+//   feather: one cell of the base, in samples of k (at most a quarter of its narrower side, so
+//   that its middle wins outright). So w is 0 on its outermost ring (but at such a pole) and around
+//   its holes, 1 from F + 1 samples in.
 // - The surface: v_0 = the base's bilinear surface (raster_sampler.h), v_k = (1 - W_k) v_{k-1} +
 //   (wo)_k, with W_k and (wo)_k the bilinear surfaces of w and of w times the overlay's value,
 //   both 0 where the overlay does not reach. Continuous since every w vanishes at the edges of

@@ -15,9 +15,12 @@
 
 namespace spherelet::server {
 
-// The ellipsoid a tile's header and vertices are placed on: semi-axes a (equatorial) and b (polar).
+// The ellipsoid a tile's header and vertices are placed on: semi-axes a (equatorial) and b
+// (polar), and its first eccentricity squared 1 - b^2 / a^2 (WGS 84's as defined, not as computed
+// from the rounded b).
 struct MeshEllipsoid {
   double a = 6378137.0, b = 6356752.3142451793;  // WGS 84, the ellipsoid Cesium draws the earth on
+  double e2 = 6.69437999014e-3;
 };
 // The earth's: WGS 84 (the forest's radius is the earth's mean radius, but Cesium's globe is WGS
 // 84); any other body's: the sphere of the forest's radius, the datum its heights are above

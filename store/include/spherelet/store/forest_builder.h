@@ -10,6 +10,7 @@
 // client holding every patch synthesises. The bounds hold against the source: f at the finest
 // vertices and, when given, the source raster's own samples (docs/design.md, "The error bound").
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -64,6 +65,25 @@ struct BuiltForest {
   // With a tolerance: what the refinement did (the faces per level, passes, time, memory).
   std::optional<SourceRefinementStats> refinement;
 };
+
+// The stages build_forest tells, in the order it runs them: kMeasuring from format version 3, the
+// last three only when it refines below the base level. (The command's progress weighs each by
+// its measured cost; a new stage goes into kAll too.)
+namespace build_stage {
+inline constexpr const char* kSubdividing = "subdividing";
+inline constexpr const char* kSampling = "sampling";
+inline constexpr const char* kAnalysing = "analysing";
+inline constexpr const char* kCuttingPatches = "cutting patches";
+inline constexpr const char* kBounding = "bounding";
+inline constexpr const char* kSynthesising = "synthesising";
+inline constexpr const char* kMeasuring = "measuring against the source";
+inline constexpr const char* kRefining = "refining below the base level";
+inline constexpr const char* kBoundingDeep = "bounding the base's faces against the deep levels";
+inline constexpr const char* kCuttingDeepPatches = "cutting deep patches";
+inline constexpr std::array<const char*, 10> kAll = {
+    kSubdividing,  kSampling,  kAnalysing, kCuttingPatches, kBounding,
+    kSynthesising, kMeasuring, kRefining,  kBoundingDeep,   kCuttingDeepPatches};
+}  // namespace build_stage
 
 // What build_forest says as it works: each stage as it starts (share 0) and, within the refinement
 // below the base level, that stage again after each of its passes with the estimated share of it
