@@ -16,10 +16,12 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "command.h"
 #include "gdal_grid.h"
+#include "ingest/raster_files.h"
 
 namespace {
 
@@ -71,6 +73,47 @@ TEST(BuildCommand, RefusesABadToleranceOrMaxLevelWithOneLineAndWritesNothing) {
     std::string text;
     std::getline(old, text);
     EXPECT_EQ(text, "an older file") << args;
+  }
+  fs::remove_all(dir);
+}
+
+// An overlay that cannot be drawn over the input: exit 1 with one line saying why (after the
+// progress's first line), no file (nor a temporary) written, an old forest untouched.
+TEST(BuildCommand, ABadOverlayIsRefusedWithOneLineAndWritesNothing) {
+  const fs::path dir = temp_dir();
+  const fs::path out = dir / "f.forest";
+  {
+    std::ofstream old(out);
+    old << "an older file";
+  }
+  auto flat = [](double, double) { return 1.0; };
+  const std::string coarse = (dir / "coarse.tif").string(), tiny = (dir / "tiny.tif").string(),
+                    mars = (dir / "mars.tif").string();
+  spherelet::ingest::write_geotiff(coarse, 180, 90, {-180, 2, 0, 90, 0, -2}, flat);
+  spherelet::ingest::write_geotiff(tiny, 2, 2, {10, 0.1, 0, 50, 0, -0.1}, flat);
+  spherelet::ingest::write_geotiff(mars, 10, 10, {10, 0.1, 0, 50, 0, -0.1}, flat);
+  spherelet::ingest::set_crs(mars, spherelet::ingest::kMarsGeographic);
+  const std::pair<std::string, std::string> bad[] = {
+      {(dir / "none.tif").string(), "is not a raster GDAL can read"},
+      {coarse, "is coarser than the raster beneath it"},
+      {tiny, "is smaller than 3 x 3 samples"},
+      {mars, "lies on Mars, the raster beneath on Earth"}};
+  for (const auto& [overlay, why] : bad) {
+    const Outcome r = run(std::string("build --input ") + kEtopo60 + " --level 4 --overlay '" +
+                              overlay + "' --output '" + out.string() + "'",
+                          dir);
+    EXPECT_EQ(r.status, 1) << overlay << ": " << r.err;
+    const std::string last = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
+    EXPECT_EQ(last.rfind("spherelet: ", 0), 0u) << r.err;
+    EXPECT_NE(last.find(why), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;
+    size_t forests = 0;
+    for (const auto& e : fs::directory_iterator(dir)) forests += e.path().extension() != ".tif";
+    EXPECT_EQ(forests, 3u) << overlay;  // the old forest, out and err
+    std::ifstream old(out);
+    std::string text;
+    std::getline(old, text);
+    EXPECT_EQ(text, "an older file");
   }
   fs::remove_all(dir);
 }
