@@ -20,13 +20,8 @@ TILE=$WORK/alps-1arcsec-synthetic.tif
   > /dev/null 2>&1
 echo "tile: $(basename "$TILE"), $N x $N samples over $BOX, $(stat -c %s "$TILE") bytes (deflated Int16)"
 
-measure() {  # measure LABEL COMMAND... -> "LABEL wall cpu peak_mb"
-  local label=$1
-  shift
-  /usr/bin/time -f "%e %U %S %M" -o "$WORK/time" "$@" > "$WORK/$label.out" 2> "$WORK/$label.err"
-  read -r wall user sys peak < "$WORK/time"
-  printf '%s %s %.1f %.0f\n' "$label" "$wall" "$(echo "$user + $sys" | bc)" "$(echo "$peak / 1024" | bc)"
-}
+# shellcheck source=bench/measure.sh
+source "$(dirname "$0")/measure.sh"
 # pair LABEL BUILD_OPTIONS...: the build without and with the tile, measured, and what it adds.
 pair() {
   local label=$1

@@ -17,13 +17,8 @@ WORK=$(mktemp -d /tmp/spherelet-planet-XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
 RASTER=$WORK/earth-synthetic-${W}x${H}.tif
 
-measure() {  # measure LABEL COMMAND... -> "LABEL wall cpu peak_mb"
-  local label=$1
-  shift
-  /usr/bin/time -f "%e %U %S %M" -o "$WORK/time" "$@" > "$WORK/$label.out" 2> "$WORK/$label.err"
-  read -r wall user sys peak < "$WORK/time"
-  printf '%s %s %.1f %.0f\n' "$label" "$wall" "$(echo "$user + $sys" | bc)" "$(echo "$peak / 1024" | bc)"
-}
+# shellcheck source=bench/measure.sh
+source "$(dirname "$0")/measure.sh"
 
 "$BUILD/tools/spherelet-synthetic-dem" --out "$RASTER" --width "$W" --height "$H" > /dev/null 2>&1
 echo "raster: $(basename "$RASTER"), $(du -m "$RASTER" | cut -f1) MB"
