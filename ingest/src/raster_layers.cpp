@@ -19,25 +19,19 @@ bool coarser(const Raster& a, const Raster& b) {
   return cell_area(a) > cell_area(b) * (1 + 1e-4);
 }
 
-// Whether the raster's outermost row towards the north (south) pole reaches it, as the sampler
-// judges it (raster_sampler.h): a tenth of a sample of slack.
-bool reaches_pole(const Raster& r, bool north) {
-  const int row = (r.dlat < 0) == north ? 0 : r.height - 1;
-  const double lat = r.lat_of_row(row), half = 0.6 * std::abs(r.dlat);
-  return north ? lat + half >= 90 : lat - half <= -90;
-}
-
 // Chessboard distance, in samples, from each sample to the nearest one the raster lacks (a NaN, or
 // beyond its edge; not beyond a pole its wrapping columns reach, and across their seam),
 // capped at `cap`. The two sweeps of Rosenfeld and Pfaltz, each taking the four neighbours
 // already swept; twice over for a raster that wraps, so that distances cross its seam.
 std::vector<int> hole_distance(const Raster& r, int cap) {
   const int W = r.width, H = r.height;
-  const bool first_is_north = r.dlat < 0;
   // Only a raster round the whole parallel goes on beyond its pole row: one that does not is a
   // wedge whose tip must fade like its sides, or the pole would have a value per meridian.
-  const int before_first = r.wraps && reaches_pole(r, first_is_north) ? cap : 0;
-  const int after_last = r.wraps && reaches_pole(r, !first_is_north) ? cap : 0;
+  const RasterSampler sampler(r);
+  const bool north = r.wraps && sampler.reaches_north(), south = r.wraps && sampler.reaches_south();
+  const bool first_is_north = r.dlat < 0;
+  const int before_first = (first_is_north ? north : south) ? cap : 0;
+  const int after_last = (first_is_north ? south : north) ? cap : 0;
   std::vector<int> d(static_cast<size_t>(W) * H);
   for (size_t i = 0; i < d.size(); ++i) d[i] = std::isnan(r.values[i]) ? 0 : cap;
   auto at = [&](int row, int col) {

@@ -359,6 +359,28 @@ TEST(HalveResolution, RefusesOddWrappingWidthsAndTinyRasters) {
   EXPECT_THROW(halve_resolution(tiny), std::invalid_argument);
 }
 
+// Each pole on its own: a cap from 80 N to the pole reaches the north pole only, and answers
+// there and nowhere south of its last row; rows may run either way.
+TEST(RasterSampler, SaysWhichPoleItsRowsReach) {
+  for (const bool north_first : {true, false}) {
+    Raster cap;
+    cap.width = 8;
+    cap.height = 10;
+    cap.lon0 = -157.5;
+    cap.dlon = 45;
+    cap.dlat = north_first ? -1 : 1;
+    cap.lat0 = north_first ? 89.5 : 80.5;
+    cap.wraps = true;
+    cap.values.assign(80, 3.0);
+    const RasterSampler s(cap);
+    EXPECT_TRUE(s.reaches_north()) << north_first;
+    EXPECT_FALSE(s.reaches_south()) << north_first;
+    EXPECT_FALSE(s.global());
+    EXPECT_TRUE(s.at({90, 10}));
+    EXPECT_FALSE(s.at({80, 10}));
+  }
+}
+
 TEST(LoadRaster, Float32CoordinatesStillReachThePoles) {
   // etopo20's first row is centred at 89.8333154 with a spacing of 0.3333333: a hair short of
   // the pole by its own numbers.

@@ -20,6 +20,10 @@ class RasterSampler {
   // The interpolated value, or nullopt outside the raster's coverage (only for rasters that do
   // not wrap or do not reach a pole).
   std::optional<double> at(LatLon p) const;
+  // Whether the raster's outermost row towards the north (south) pole reaches it (within a tenth
+  // of a sample), so that the sampler answers up to the pole.
+  bool reaches_north() const { return reaches_north_; }
+  bool reaches_south() const { return reaches_south_; }
   // True when the raster covers the whole sphere.
   bool global() const { return raster_->wraps && reaches_north_ && reaches_south_; }
 
