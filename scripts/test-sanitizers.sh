@@ -15,8 +15,14 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # tests/tsan.supp: one proven false positive inside GDAL (the server tests read etopo60 with it).
 export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp
 
+# The one test left to the plain build (scripts/test.sh runs it there): the served configuration on
+# etopo20 is the etopo60 promise tests' code on 9 times the samples, and the plain build's slowest
+# test (42 s); the client binary took 470 s under the sanitizers with it, and CI's 90 minutes were
+# nearly used.
+declare -A skip=([spherelet_client_tests]='SourcePromise.Etopo20AtTheServedConfiguration*')
+
 # run_binaries LOGDIR BINARY...: each binary in its own folder (where ctest would run it), two at a
-# time; each log's tail is shown on failure. Fails if any binary fails.
+# time, the longest first; each log's tail is shown on failure. Fails if any binary fails.
 run_binaries() {
   local logs=$PWD/$1 rc=0 pids=() names=() i
   shift
@@ -25,6 +31,7 @@ run_binaries() {
     while (($(jobs -rp | wc -l) >= 2)); do wait -n || true; done
     (cd "$(dirname "$bin")" && /usr/bin/time -o "$logs/$(basename "$bin").time" \
       -f "%e s wall, CPU %U s user %S s system" "./$(basename "$bin")" --gtest_brief=1 \
+      ${skip[$(basename "$bin")]:+"--gtest_filter=-${skip[$(basename "$bin")]}"} \
       > "$logs/$(basename "$bin").log" 2>&1) &
     pids+=($!)
     names+=("$bin")
@@ -48,9 +55,9 @@ nice /usr/bin/time -f "test-sanitizers: asan-ubsan build CPU %U s user %S s syst
   cmake --build --preset asan-ubsan
 built=$SECONDS
 b=build/asan-ubsan/tests
-run_binaries build/asan-ubsan/logs $b/spherelet_core_tests $b/spherelet_store_tests \
-  $b/spherelet_service_tests $b/server/spherelet_server_tests $b/spherelet_ingest_tests \
-  $b/spherelet_experiment_tests $b/spherelet_client_tests
+run_binaries build/asan-ubsan/logs $b/spherelet_client_tests $b/spherelet_service_tests \
+  $b/spherelet_core_tests $b/spherelet_store_tests $b/server/spherelet_server_tests \
+  $b/spherelet_experiment_tests $b/spherelet_ingest_tests
 /usr/bin/time -f "test-sanitizers: fuzz smoke runs and the nginx test: CPU %U s user %S s system" \
   ctest --preset asan-ubsan --parallel 2 -R '^(fuzz|docker)\.'
 echo "test-sanitizers: asan-ubsan: build $((built - start)) s, tests $((SECONDS - built)) s"
