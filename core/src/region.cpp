@@ -53,6 +53,23 @@ bool LatLonBox::may_intersect(const Vec3& a, const Vec3& b, const Vec3& c) const
   return start <= width || start + 2 * half >= 360;
 }
 
+bool LatLonBox::meets(const LatLonBox& o) const {
+  if (o.north < south || o.south > north) return false;
+  const double width = box_width(*this), other = box_width(o);
+  if (width >= 360 || other >= 360) return true;
+  // Overlap of [west, west + width] with [o.west, o.west + other] on the circle.
+  const double start = unwrap_from(o.west, west) - west;  // in [0, 360)
+  return start <= width || start + other >= 360;
+}
+
+bool LatLonBox::holds(const LatLonBox& inner) const {
+  if (inner.south < south || inner.north > north) return false;
+  const double width = box_width(*this);
+  if (width >= 360) return true;
+  const double start = unwrap_from(inner.west, west) - west;
+  return start + box_width(inner) <= width;
+}
+
 std::optional<std::string> check_box(const LatLonBox& b) {
   for (double v : {b.west, b.south, b.east, b.north}) {
     if (!std::isfinite(v)) return "bbox values must be finite numbers";

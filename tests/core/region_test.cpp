@@ -27,6 +27,45 @@ TEST(LatLonBox, WholeGlobeContainsEverything) {
   EXPECT_TRUE(box.contains({0, -180}));
 }
 
+// Boxes on a whole-degree lattice meet exactly when a lattice point lies in both, and one holds
+// another exactly when every lattice point of the inner lies in the outer: checked point by point
+// with contains(), on random boxes, some across the antimeridian and some all the way round.
+TEST(LatLonBox, MeetsAndHoldsAgreeWithThePointsOfTheLattice) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> lon(-180, 180), lat(-90, 90);
+  auto random_box = [&] {
+    if (rng() % 10 == 0) return LatLonBox{-180, -40, 180, 40};
+    int s = lat(rng), n = lat(rng);
+    if (s > n) std::swap(s, n);
+    return LatLonBox{double(lon(rng)), double(s), double(lon(rng)), double(n)};
+  };
+  int met = 0, held = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const LatLonBox a = random_box(), b = random_box();
+    bool both = false, inner_all = true;
+    for (int y = -90; y <= 90; ++y) {
+      for (int x = -180; x < 180; ++x) {
+        const LatLon p{double(y), double(x)};
+        const bool in_a = a.contains(p), in_b = b.contains(p);
+        both = both || (in_a && in_b);
+        if (in_b && !in_a) inner_all = false;
+      }
+    }
+    EXPECT_EQ(a.meets(b), both) << a.west << "," << a.south << "," << a.east << "," << a.north
+                                << " and " << b.west << "," << b.south << "," << b.east << ","
+                                << b.north;
+    EXPECT_EQ(b.meets(a), both);
+    EXPECT_EQ(a.holds(b), inner_all)
+        << a.west << "," << a.south << "," << a.east << "," << a.north << " holding " << b.west
+        << "," << b.south << "," << b.east << "," << b.north;
+    met += both;
+    held += inner_all;
+  }
+  EXPECT_GT(met, 100);  // both outcomes are exercised
+  EXPECT_LT(met, 390);
+  EXPECT_GT(held, 10);
+}
+
 // Conservative: a triangle that holds a point of the box is never reported as missing it.
 TEST(LatLonBox, MayIntersectNeverMissesATriangleHoldingABoxPoint) {
   std::mt19937_64 rng(3);

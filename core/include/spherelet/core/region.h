@@ -19,6 +19,10 @@ struct LatLonBox {
   // Whether the spherical triangle (a, b, c) may meet the box: conservative (never false when
   // they do meet; sometimes true when they do not, near the box's corners).
   bool may_intersect(const Vec3& a, const Vec3& b, const Vec3& c) const;
+  // Whether the two boxes share a point; whether `inner` lies wholly within this box. Either may
+  // cross the antimeridian.
+  bool meets(const LatLonBox& other) const;
+  bool holds(const LatLonBox& inner) const;
 };
 
 // Nullopt for a valid box, else one sentence: non-finite numbers, longitudes outside
