@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -15,6 +16,7 @@
 #include "build_progress.h"
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_layers.h"
+#include "spherelet/ingest/regional_source.h"
 #include "spherelet/service/forest_service.h"
 #include "spherelet/store/forest_builder.h"
 
@@ -93,29 +95,48 @@ void depth_options(const BuildCommand& o, BuildOptions& b) {
   b.deep_band = o.deep_band;
 }
 
-// The input beneath (NODATA filled: it must cover the sphere) and the overlays over it (holes
-// kept, so that the input shows through them), all on the forest's body.
-ingest::RasterLayers read_layers(const BuildCommand& o) {
+// What a build reads: the input beneath (NODATA filled) with the overlays over it (holes kept, so
+// that the input shows through them), all on the forest's body; or, when the input covers part of
+// the sphere and nothing is drawn over it, that raster alone as a regional forest's source.
+struct BuildSource {
+  std::unique_ptr<ingest::RasterLayers> layers;
+  std::unique_ptr<ingest::RegionalSource> regional;
+
+  const ingest::Raster& input() const { return layers ? layers->base() : regional->raster(); }
+  const SourceSamples& samples() const {
+    return layers ? static_cast<const SourceSamples&>(*layers) : *regional;
+  }
+  double at(LatLon p) const { return layers ? layers->at(p) : regional->at(p); }
+};
+
+BuildSource read_source(const BuildCommand& o) {
   std::string error;
   auto base = ingest::load_raster(o.input, &error);
   if (!base) throw std::runtime_error(error);
-  if (!ingest::RasterSampler(*base).global()) {
-    throw std::runtime_error(o.input +
-                             " does not cover the whole sphere; spherelet builds global "
-                             "forests (a regional raster is drawn over one with --overlay)");
-  }
   base->body = forest_body(*base, o.body);
-  std::vector<ingest::Raster> overlays;
-  for (const std::string& path : o.overlays) {
-    auto r = ingest::load_raster(path, &error, {.keep_holes = true});
-    if (!r) throw std::runtime_error(error);
-    overlays.push_back(std::move(*r));
-  }
+  const bool global = ingest::RasterSampler(*base).global();
+  BuildSource source;
   try {
-    return ingest::RasterLayers(std::move(*base), std::move(overlays));
+    if (!global && o.overlays.empty()) {
+      source.regional = std::make_unique<ingest::RegionalSource>(std::move(*base));
+      return source;
+    }
+    if (!global) {
+      throw std::runtime_error(o.input +
+                               " does not cover the whole sphere; --overlay draws "
+                               "over a global --input");
+    }
+    std::vector<ingest::Raster> overlays;
+    for (const std::string& path : o.overlays) {
+      auto r = ingest::load_raster(path, &error, {.keep_holes = true});
+      if (!r) throw std::runtime_error(error);
+      overlays.push_back(std::move(*r));
+    }
+    source.layers = std::make_unique<ingest::RasterLayers>(std::move(*base), std::move(overlays));
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());  // the data's fault, not the command line's
   }
+  return source;
 }
 
 std::string default_output(const BuildCommand& o) {
@@ -139,13 +160,13 @@ void run_build(BuildCommand o) {
   depth_options(o, b);
   if (o.output.empty()) o.output = default_output(o);
   stage("reading the raster");
-  const ingest::RasterLayers layers = read_layers(o);
-  b.source = layers.description();
-  b.body = layers.base().body->name;
-  b.radius = layers.base().body->radius;
-  const SphereFunction f = [&layers](const Vec3& p) { return layers.at(to_lat_lon(p)); };
-  const ingest::RasterLayers& samples = layers;
-  BuiltForest built = build_forest(b, f, std::ref(stage), &samples);
+  const BuildSource source = read_source(o);
+  b.source = source.layers ? source.layers->description() : source.regional->description();
+  b.body = source.input().body->name;
+  b.radius = source.input().body->radius;
+  if (source.regional) b.footprint = source.regional->footprint();
+  const SphereFunction f = [&source](const Vec3& p) { return source.at(to_lat_lon(p)); };
+  BuiltForest built = build_forest(b, f, std::ref(stage), &source.samples());
   stage("writing");
   std::string error;
   if (!write_forest(o.output, built.header, built.patches, &error)) throw std::runtime_error(error);
@@ -161,11 +182,19 @@ void run_build(BuildCommand o) {
       o.output.c_str(), o.shape.c_str(), o.basis.c_str(), o.level,
       static_cast<unsigned long long>(built.header.coefficient_count),
       static_cast<unsigned long long>(built.header.nonzero_count), store->file_size(), seconds,
-      layers.base().width, layers.base().height, e.max, e.rms, e.relative_l1,
+      source.input().width, source.input().height, e.max, e.rms, e.relative_l1,
       built.header.units.c_str(), built.header.tolerance);
-  for (const ingest::RasterLayers::OverlayInfo& v : layers.overlays()) {
+  for (const auto& v : source.layers ? source.layers->overlays()
+                                     : std::vector<ingest::RasterLayers::OverlayInfo>{}) {
     std::printf("over it: %s, feathered over %d samples, %zu samples win outright\n",
                 v.description.c_str(), v.feather, v.winning);
+  }
+  if (const auto& r = source.regional) {
+    const LatLonBox& box = r->footprint();
+    std::printf(
+        "regional: served within %g,%g,%g,%g (west,south,east,north); beyond it the edge fades "
+        "to %.4g over %.3g degrees, never served\n",
+        box.west, box.south, box.east, box.north, r->mean(), r->margin());
   }
   if (built.refinement) {
     const SourceRefinementStats& r = *built.refinement;
@@ -192,6 +221,11 @@ nlohmann::json info_json(const ForestStore& s) {
           {"source", h.source},
           {"body", h.body},
           {"radius", h.radius},
+          {"footprint", h.footprint ? nlohmann::json{{"west", h.footprint->west},
+                                                     {"south", h.footprint->south},
+                                                     {"east", h.footprint->east},
+                                                     {"north", h.footprint->north}}
+                                    : nlohmann::json(nullptr)},
           {"value_range", {h.min_value, h.max_value}},
           {"bound_kind", h.bounds_against_source() ? "source" : "representation"},
           {"tolerance", h.tolerance},

@@ -2,6 +2,7 @@
 // 65 x 65 posts in the geographic scheme, each at the geometric error Cesium assumes of its zoom,
 // synthesised on the CPU pool; the bound against the source in X-Spherelet-Bound.
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +23,25 @@ namespace {
 constexpr int kPosts = 65;
 constexpr std::string_view kMeshType = "application/vnd.quantized-mesh";
 
+// layer.json's tile ranges at zoom z: every tile, or those that meet a regional forest's
+// footprint (two ranges of x when it crosses the antimeridian), so that Cesium asks for no other.
+nlohmann::json available_at(int z, const std::optional<LatLonBox>& footprint) {
+  const uint64_t columns = uint64_t{2} << z, rows = uint64_t{1} << z;
+  auto range = [](uint64_t x0, uint64_t y0, uint64_t x1, uint64_t y1) {
+    return nlohmann::json{{"startX", x0}, {"startY", y0}, {"endX", x1}, {"endY", y1}};
+  };
+  if (!footprint) return {range(0, 0, columns - 1, rows - 1)};
+  const double size = 180.0 / static_cast<double>(rows);  // degrees per tile, both ways
+  auto index = [size](double degrees, uint64_t count) {
+    return std::min(count - 1, static_cast<uint64_t>(std::max(0.0, std::floor(degrees / size))));
+  };
+  const LatLonBox& f = *footprint;
+  const uint64_t y0 = index(f.south + 90, rows), y1 = index(f.north + 90, rows);
+  const uint64_t x0 = index(f.west + 180, columns), x1 = index(f.east + 180, columns);
+  if (f.west <= f.east) return {range(x0, y0, x1, y1)};
+  return {range(0, y0, x1, y1), range(x0, y0, columns - 1, y1)};
+}
+
 }  // namespace
 
 Reply quantized_mesh_layer(const Scope& scope, const Request& req, const QueryParams& params) {
@@ -32,31 +52,30 @@ Reply quantized_mesh_layer(const Scope& scope, const Request& req, const QueryPa
   const std::string_view life = cache_life(scope, "no-cache");
   if (none_match(req, tag)) return not_modified(req, Endpoint::kTile, tag, life);
   const int max_zoom = geographic_max_zoom(*forest.service, kPosts);
+  const std::optional<LatLonBox>& footprint = forest.service->header().footprint;
   nlohmann::json available = nlohmann::json::array();
-  for (int z = 0; z <= max_zoom; ++z) {
-    available.push_back({{{"startX", 0},
-                          {"startY", 0},
-                          {"endX", (uint64_t{2} << z) - 1},
-                          {"endY", (uint64_t{1} << z) - 1}}});
-  }
+  for (int z = 0; z <= max_zoom; ++z) available.push_back(available_at(z, footprint));
   const Dataset dataset = describe_dataset(forest.service->header().source);
   // Relative to this file; under an unversioned path the tiles name the version as ?v=, so that
   // each is immutable all the same.
   const std::string tiles =
       "{z}/{x}/{y}.terrain" + (scope.versioned ? std::string() : "?v=" + forest.digest);
-  const nlohmann::json body = {{"tilejson", "2.1.0"},
-                               {"name", "spherelet " + dataset.name},
-                               {"attribution", dataset.attribution},
-                               {"format", "quantized-mesh-1.0"},
-                               {"version", "1.0.0"},
-                               {"scheme", "tms"},
-                               {"projection", "EPSG:4326"},
-                               {"bounds", {-180, -90, 180, 90}},
-                               {"minzoom", 0},
-                               {"maxzoom", max_zoom},
-                               {"tiles", {tiles}},
-                               {"extensions", {"octvertexnormals"}},
-                               {"available", available}};
+  const nlohmann::json body = {
+      {"tilejson", "2.1.0"},
+      {"name", "spherelet " + dataset.name},
+      {"attribution", dataset.attribution},
+      {"format", "quantized-mesh-1.0"},
+      {"version", "1.0.0"},
+      {"scheme", "tms"},
+      {"projection", "EPSG:4326"},
+      {"bounds", footprint ? nlohmann::json{footprint->west, footprint->south, footprint->east,
+                                            footprint->north}
+                           : nlohmann::json{-180, -90, 180, 90}},
+      {"minzoom", 0},
+      {"maxzoom", max_zoom},
+      {"tiles", {tiles}},
+      {"extensions", {"octvertexnormals"}},
+      {"available", available}};
   Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);
   set_body(reply, kJson, body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   reply.response.set(http::field::etag, tag);
@@ -72,6 +91,10 @@ Reply quantized_mesh_tile(const Scope& scope, const Request& req, const QueryPar
   const ServedForest& forest = *scope.forest;
   if (const auto why = check_geographic_tile(t, geographic_max_zoom(*forest.service, kPosts))) {
     throw ApiError(404, "no_tile", *why);
+  }
+  if (!forest.service->meets(geographic_tile_box(t))) {
+    throw outside_footprint(
+        forest, std::to_string(t.z) + "/" + std::to_string(t.x) + "/" + std::to_string(t.y));
   }
   const std::string_view life = versioned_cache_life(scope, params);
   // Cesium asks for the normals in Accept when layer.json offers them.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "services.h"
 #include "spherelet/server/patch_body.h"
 #include "spherelet/server/wire.h"
 
@@ -29,6 +30,13 @@ void RegionStream::prepare(Response& head) {
   const ForestHeader& h = forest_->service->header();
   head.set("X-Spherelet-Bound", format_bound(forest_->service->region_bound(max_error_, deep_)));
   head.set("X-Spherelet-Bound-Kind", h.bounds_against_source() ? "source" : "representation");
+  // How much of the box has data: "none" (the stream is empty) outside a regional forest's
+  // footprint, "part" across its edge, else "all" (docs/http.md, "Regional forests").
+  const ForestService& service = *forest_->service;
+  head.set("X-Spherelet-Coverage", !service.meets(box_)                       ? "none"
+                                   : !h.footprint || h.footprint->holds(box_) ? "all"
+                                                                              : "part");
+  if (h.footprint) head.set("X-Spherelet-Footprint", footprint_text(h));
 }
 
 bool RegionStream::next(std::string& chunk) {

@@ -36,6 +36,13 @@ std::optional<std::string> format_of(const QueryParams& params) {
   return *f;
 }
 
+// A regional forest's footprint as /v1/info has it; null for a forest of the whole sphere.
+nlohmann::json footprint_json(const ForestHeader& h) {
+  if (!h.footprint) return nullptr;
+  const LatLonBox& b = *h.footprint;
+  return {{"west", b.west}, {"south", b.south}, {"east", b.east}, {"north", b.north}};
+}
+
 // GET /v1/forests: every forest held, the default first, each with its version and the base of
 // its versioned routes (docs/http.md, "Forests").
 Reply forests(SharedState& state, const Request& req, const QueryParams& params) {
@@ -56,6 +63,7 @@ Reply forests(SharedState& state, const Request& req, const QueryParams& params)
                     {"units", h.units},
                     {"body", h.body},
                     {"radius", h.radius},
+                    {"footprint", footprint_json(h)},
                     {"base", f->base},
                     {"info", f->base + "/info"}});
   }
@@ -509,7 +517,8 @@ void finalize(Reply& reply) {
   res.set(http::field::access_control_allow_origin, "*");
   res.set(http::field::access_control_expose_headers,
           "ETag, Content-Encoding, Content-Length, X-Spherelet-Patch-Count, X-Spherelet-Bound, "
-          "X-Spherelet-Bound-Kind, X-Spherelet-Level, X-Spherelet-Forest-Version");
+          "X-Spherelet-Bound-Kind, X-Spherelet-Level, X-Spherelet-Forest-Version, "
+          "X-Spherelet-Coverage, X-Spherelet-Footprint");
   if (!res.chunked()) {
     const http::status s = res.result();
     if (s != http::status::not_modified && s != http::status::no_content) {

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "router.h"
+#include "spherelet/server/api_error.h"
 #include "spherelet/server/query.h"
 #include "spherelet/service/web_mercator.h"
 
@@ -39,6 +40,10 @@ Reply quantized_mesh_layer(const Scope& scope, const Request& req, const QueryPa
 Reply quantized_mesh_tile(const Scope& scope, const Request& req, const QueryParams& params,
                           const TileText& zxy);
 
+// The 404 for a tile of a regional forest that lies wholly outside its footprint, naming both.
+ApiError outside_footprint(const ServedForest& forest, const std::string& tile);
+// A regional forest's footprint as "west,south,east,north"; "" for a forest of the whole sphere.
+std::string footprint_text(const ForestHeader& header);
 // GET /v1/openapi.json: the API's OpenAPI 3.1 description (openapi_service.cpp).
 Reply openapi(const Request& req, const QueryParams& params);
 

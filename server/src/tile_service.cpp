@@ -2,6 +2,7 @@
 // tile synthesised on the CPU pool at half a pixel's ground size (or the encoding's step where
 // that is coarser), its bound against the source in X-Spherelet-Bound.
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -59,6 +60,12 @@ Reply tilejson(const Scope& scope, const Request& req, const QueryParams& params
   const Dataset dataset = describe_dataset(service.header().source);
   const double edge = 85.0511287798066;  // atan(sinh(pi)): Web Mercator's north and south edges
   const double south = base_shape(service.header().shape).closed() ? -edge : 0;
+  // A regional forest's tiles lie within its footprint (TileJSON's west, south, east, north).
+  nlohmann::json bounds = {-180, south, 180, edge};
+  if (const auto& f = service.header().footprint) {
+    bounds = {f->west, std::clamp(f->south, south, edge), f->east,
+              std::clamp(f->north, south, edge)};
+  }
   const nlohmann::json body = {
       {"tilejson", "3.0.0"},
       {"name", "spherelet " + dataset.name + " (" + std::string(encoding_name(encoding)) + ")"},
@@ -75,7 +82,7 @@ Reply tilejson(const Scope& scope, const Request& req, const QueryParams& params
         "/{z}/{x}/{y}.png"}},
       {"minzoom", 0},
       {"maxzoom", tile_max_zoom(service, kTilePixels)},
-      {"bounds", {-180, south, 180, edge}},
+      {"bounds", bounds},
       {"tileSize", kTilePixels},
       {"encoding", std::string(encoding_name(encoding))}};
   Reply reply = make_reply(req, Endpoint::kTile, http::status::ok);
@@ -108,6 +115,21 @@ std::optional<uint64_t> tile_key(TerrainEncoding e, const TileAddress& t) {
 
 }  // namespace
 
+std::string footprint_text(const ForestHeader& header) {
+  if (!header.footprint) return "";
+  const LatLonBox& b = *header.footprint;
+  char text[128];
+  std::snprintf(text, sizeof text, "%.10g,%.10g,%.10g,%.10g", b.west, b.south, b.east, b.north);
+  return text;
+}
+
+ApiError outside_footprint(const ServedForest& forest, const std::string& tile) {
+  return ApiError(404, "outside_footprint",
+                  "tile " + tile + " lies outside the forest's footprint " +
+                      footprint_text(forest.service->header()) +
+                      " (west,south,east,north; /v1/info): it has no data there");
+}
+
 TileAddress tile_address(const TileText& zxy) {
   const uint32_t z = tile_number(zxy.z, "z");
   // Beyond 64 every zoom is out of range alike; kept so, the shift in check_tile stays defined.
@@ -122,6 +144,11 @@ Reply tile(const Scope& scope, const Request& req, const QueryParams& params,
   const std::shared_ptr<const ServedForest>& forest = scope.forest;
   if (const auto why = check_tile(t, tile_max_zoom(*forest->service, kTilePixels))) {
     throw ApiError(404, "no_tile", *why);
+  }
+  const LatLon nw = tile_point(t, 0, 0), se = tile_point(t, 1, 1);
+  if (!forest->service->meets({nw.lon, se.lat, se.lon, nw.lat})) {
+    throw outside_footprint(
+        *forest, std::to_string(t.z) + "/" + std::to_string(t.x) + "/" + std::to_string(t.y));
   }
   const std::string_view life = versioned_cache_life(scope, params);
   const std::string name = std::string(encoding_name(encoding)) + "/" + std::to_string(t.z) + "/" +

@@ -88,6 +88,13 @@ spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>
   for (double lambda : header.root_lambda) info.add_root_lambda(lambda);
   info.set_body(header.body);
   info.set_radius(header.radius);
+  if (const auto& box = header.footprint) {
+    auto* f = info.mutable_footprint();
+    f->set_west(box->west);
+    f->set_south(box->south);
+    f->set_east(box->east);
+    f->set_north(box->north);
+  }
   return info;
 }
 

@@ -146,6 +146,7 @@ struct RegionWalk::Selection {
         shape(base_shape(s.header().shape)),
         geometry(shape),
         box(b),
+        footprint(s.header().footprint),
         max_error(e),
         depth(closure_rings(s.header().basis, s.header().shape)),
         deep(d && s.header().has_deep_levels()) {
@@ -155,6 +156,12 @@ struct RegionWalk::Selection {
   // The next patch level's choice, sorted; false once no level is left.
   bool level(std::vector<TriangleId>& chosen);
   bool deep_level(std::vector<TriangleId>& chosen);
+  // Whether triangle t may meet the box, and the footprint of a regional forest.
+  bool meets(TriangleId t) {
+    const auto c = geometry->corners(t);
+    return box.may_intersect(c[0], c[1], c[2]) &&
+           (!footprint || footprint->may_intersect(c[0], c[1], c[2]));
+  }
   int band_end(int a) const;
   void add_closure(std::vector<TriangleId>& chosen);
 
@@ -162,6 +169,7 @@ struct RegionWalk::Selection {
   const BaseShape& shape;
   PooledGeometryCache geometry;  // lent for the walk: see id_geometry.h
   LatLonBox box;
+  std::optional<LatLonBox> footprint;  // a regional forest's: nothing outside it is sent
   double max_error;
   int depth;
   bool deep;                         // walk on below L
@@ -185,8 +193,7 @@ bool RegionWalk::Selection::level(std::vector<TriangleId>& chosen) {
   const int L = store.header().level;
   std::vector<TriangleId> next;
   for (TriangleId t : frontier) {
-    const auto c = geometry->corners(t);
-    if (!box.may_intersect(c[0], c[1], c[2])) continue;
+    if (!meets(t)) continue;
     if (store.stop_bound(t) <= max_error) continue;
     chosen.push_back(t);
     if (a == L || (b >= L && !deep)) continue;
@@ -216,8 +223,7 @@ bool RegionWalk::Selection::deep_level(std::vector<TriangleId>& chosen) {
     const auto p = store.deep_patch(t);
     if (p && p->stop_bound <= max_error) continue;
     if (!p && (t.level() != L || store.stop_bound(t) <= max_error)) continue;
-    const auto c = geometry->corners(t);
-    if (!box.may_intersect(c[0], c[1], c[2])) continue;
+    if (!meets(t)) continue;
     if (!p) {
       for (int e = 0; e < 3; ++e) {
         const auto n = geometry->across(t, e);
@@ -427,7 +433,16 @@ std::vector<std::optional<Elevation>> ForestService::elevations(std::span<const 
   DrawnFinder drawn(*this, max_error);
   std::vector<std::optional<DrawnFace>> how(q.size());
   std::vector<TriangleId> faces;
+  // A regional forest has nothing to say outside its footprint (forest_store.h); a point on its
+  // edge stays in, whatever the round trip through a unit vector did to its last digits.
+  std::optional<LatLonBox> footprint = h.footprint;
+  if (footprint) {
+    constexpr double kSlack = 1e-9;  // degrees: 0.1 mm
+    *footprint = {footprint->west - kSlack, footprint->south - kSlack, footprint->east + kSlack,
+                  footprint->north + kSlack};
+  }
   for (size_t i = 0; i < q.size(); ++i) {
+    if (footprint && !footprint->contains(to_lat_lon(q[i]))) continue;
     how[i] = drawn(q[i]);
     if (how[i] && (faces.empty() || faces.back() != how[i]->face)) faces.push_back(how[i]->face);
   }

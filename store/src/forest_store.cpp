@@ -97,6 +97,14 @@ std::vector<uint8_t> encode_header(const ForestHeader& h) {
     w.str(h.body);
     w.f64(h.radius);
   }
+  if (h.version >= 6) {
+    w.u8(h.footprint ? 1 : 0);
+    if (h.footprint) {
+      for (double v :
+           {h.footprint->west, h.footprint->south, h.footprint->east, h.footprint->north})
+        w.f64(v);
+    }
+  }
   return w.take();
 }
 
@@ -135,6 +143,11 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
     h.body = r.str();
     h.radius = r.f64();
   }
+  const uint8_t regional = version >= 6 ? r.u8() : 0;
+  if (regional == 1) {
+    const double west = r.f64(), south = r.f64(), east = r.f64(), north = r.f64();
+    h.footprint = LatLonBox{west, south, east, north};
+  }
   const char* why = nullptr;
   if (!r.ok() || roots > 64)
     why = "its header is truncated";
@@ -157,6 +170,8 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
     why = "its deep levels are invalid";
   else if (!(h.radius > 0) || !std::isfinite(h.radius) || h.body.empty())
     why = "its body or radius is invalid";
+  else if (regional > 1 || (h.footprint && check_box(*h.footprint)))
+    why = "its footprint is invalid";
   if (why) {
     if (error) *error = why;
     return false;
@@ -294,6 +309,13 @@ bool write_forest(const std::string& path, const ForestHeader& header, const For
   if (header.version < 5 && (header.body != "Earth" || header.radius != ForestHeader{}.radius)) {
     return fail(error, "format version " + std::to_string(header.version) +
                            " cannot record a body other than the earth (version 5 can)");
+  }
+  if (header.footprint && header.version < 6) {
+    return fail(error, "format version " + std::to_string(header.version) +
+                           " cannot record a regional forest's footprint (version 6 can)");
+  }
+  if (header.footprint && check_box(*header.footprint)) {
+    return fail(error, "the footprint is not a box: " + *check_box(*header.footprint));
   }
   const std::vector<uint8_t> head = encode_header(header);
   const std::vector<uint8_t> index = encode_index(patches, header.version);

@@ -164,7 +164,7 @@ TEST(BuildCommand, ToleranceBuildsDeepLevelsThatInfoReports) {
   const Outcome i = run("info '" + out.string() + "'", dir);
   ASSERT_EQ(i.status, 0) << i.err;
   const auto j = nlohmann::json::parse(i.out);
-  EXPECT_EQ(j["version"], 5);
+  EXPECT_EQ(j["version"], 6);
   EXPECT_GT(j["deep_level"].get<int>(), 6);
   EXPECT_LE(j["deep_level"].get<int>(), 14);
   EXPECT_GT(j["deep_patches"].get<int>(), 0);
@@ -356,6 +356,149 @@ TEST(BuildCommand, AnOverlayWinsWhereItHasDataAndTheInputShowsThroughItsHoles) {
   EXPECT_GT(outside, 700);
   EXPECT_GE(in_hole, 4);
   EXPECT_GT(hole_differs, 0);  // the hole's ETOPO5 would have been another surface
+  fs::remove_all(dir);
+}
+
+// etopo60's samples whose cells lie in [west, east] x [south, north] (whole degrees), written
+// north up as a Float32 GeoTIFF in WGS 84: a regional raster with real relief.
+spherelet::testing_gdal::Grid write_etopo60_window(const fs::path& path, double west, double south,
+                                                   double east, double north) {
+  const auto e60 =
+      spherelet::testing_gdal::read_with_gdal(std::string("NETCDF:\"") + kEtopo60 + "\":ROSE");
+  std::vector<int> rows, cols;
+  for (int r = 0; r < e60.height; ++r) {
+    if (e60.lat(r) > south && e60.lat(r) < north) rows.push_back(r);
+  }
+  for (int c = 0; c < e60.width; ++c) {
+    if (e60.lon(c) > west && e60.lon(c) < east) cols.push_back(c);
+  }
+  if (e60.gt[5] > 0) std::reverse(rows.begin(), rows.end());  // north up
+  spherelet::testing_gdal::Grid g;
+  g.width = static_cast<int>(cols.size());
+  g.height = static_cast<int>(rows.size());
+  const double gt[6] = {west, e60.gt[1], 0, north, 0, -std::abs(e60.gt[5])};
+  std::copy(gt, gt + 6, g.gt);
+  std::vector<float> written;
+  for (int r : rows) {
+    for (int c : cols) {
+      g.value.push_back(e60.at(r, c));
+      written.push_back(static_cast<float>(e60.at(r, c)));
+    }
+  }
+  GDALDriver* tiff = GetGDALDriverManager()->GetDriverByName("GTiff");
+  std::unique_ptr<GDALDataset> ds(
+      tiff->Create(path.c_str(), g.width, g.height, 1, GDT_Float32, nullptr));
+  EXPECT_TRUE(ds);
+  ds->SetGeoTransform(g.gt);
+  OGRSpatialReference wgs84;
+  wgs84.importFromEPSG(4326);
+  ds->SetSpatialRef(&wgs84);
+  EXPECT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, g.width, g.height, written.data(),
+                                           g.width, g.height, GDT_Float32, 0, 0),
+            CE_None);
+  return g;
+}
+
+// `build` of a raster that covers part of the sphere: a regional forest (format 6), its footprint
+// the box of the raster's sample centres. Read back with `export --max-error 0` and GDAL: every
+// sample of the raster, its edges included, is within the tolerance of what a client holding
+// everything draws (no value invented at the edge); outside the footprint every cell is NODATA,
+// and a box across the edge has data exactly at the cells whose centres lie inside.
+TEST(BuildCommand, ARegionalRasterBuildsAForestWithDataOnlyInItsFootprint) {
+  const fs::path dir = temp_dir();
+  const fs::path tif = dir / "etopo60-asia.tif", out = dir / "f.forest";
+  const auto g = write_etopo60_window(tif, 60, 10, 110, 50);
+  ASSERT_EQ(g.width, 50);
+  ASSERT_EQ(g.height, 40);
+  const Outcome b =
+      run("build --input '" + tif.string() +
+              "' --level 6 --tolerance 20 --max-level 14 --output '" + out.string() + "'",
+          dir);
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_NE(b.out.find("regional: served within 60.5,10.5,109.5,49.5"), std::string::npos) << b.out;
+  const Outcome i = run("info '" + out.string() + "'", dir);
+  ASSERT_EQ(i.status, 0) << i.err;
+  const auto info = nlohmann::json::parse(i.out);
+  EXPECT_EQ(info["version"], 6);
+  const double T = info["tolerance"].get<double>();
+  EXPECT_LE(T, 20.0) << b.out;
+  EXPECT_GT(info["deep_level"].get<int>(), 6) << b.out;  // refined where the raster has data
+  // The sample centres' box, from the geotransform written.
+  EXPECT_NEAR(info["footprint"]["west"].get<double>(), g.lon(0), 1e-9);
+  EXPECT_NEAR(info["footprint"]["east"].get<double>(), g.lon(g.width - 1), 1e-9);
+  EXPECT_NEAR(info["footprint"]["north"].get<double>(), g.lat(0), 1e-9);
+  EXPECT_NEAR(info["footprint"]["south"].get<double>(), g.lat(g.height - 1), 1e-9);
+  const double cells[4] = {60, 10, 110, 50};
+  const auto full = export_full(out, cells, g.width, g.height, dir);
+  ASSERT_EQ(full.width, g.width);
+  for (int row = 0; row < g.height; ++row) {
+    for (int col = 0; col < g.width; ++col) {
+      ASSERT_LE(std::abs(full.at(row, col) - g.at(row, col)), T + 1e-3)
+          << g.lat(row) << ", " << g.lon(col);
+    }
+  }
+  const double far[4] = {0, -40, 40, 0};
+  const auto outside = export_full(out, far, 20, 20, dir);
+  EXPECT_TRUE(std::all_of(outside.value.begin(), outside.value.end(),
+                          [](double v) { return std::isnan(v); }));
+  // Across the west edge, 50..70 E: data from the cell centred on 60.5 E eastwards.
+  const double across[4] = {50, 20, 70, 30};
+  const auto edge = export_full(out, across, 20, 10, dir);
+  int with_data = 0;
+  for (int row = 0; row < edge.height; ++row) {
+    for (int col = 0; col < edge.width; ++col) {
+      const bool inside = edge.lon(col) >= 60.5 - 1e-9;
+      EXPECT_EQ(std::isnan(edge.at(row, col)), !inside) << edge.lat(row) << ", " << edge.lon(col);
+      if (!inside) continue;
+      ++with_data;
+      const int grow = static_cast<int>(std::lround((edge.lat(row) - g.lat(0)) / g.gt[5]));
+      const int gcol = static_cast<int>(std::lround((edge.lon(col) - g.lon(0)) / g.gt[1]));
+      EXPECT_LE(std::abs(edge.at(row, col) - g.at(grow, gcol)), T + 1e-3);
+    }
+  }
+  EXPECT_EQ(with_data, 10 * 10);
+  fs::remove_all(dir);
+}
+
+// What a regional input cannot be: drawn under an overlay (an overlay needs a global input
+// beneath it), or a single sample. Each is one line and exit 1, the old forest untouched. A
+// regional raster on Mars builds a regional forest on Mars.
+TEST(BuildCommand, ARegionalInputIsRefusedUnderAnOverlayAndOnMarsIsMarss) {
+  const fs::path dir = temp_dir();
+  const fs::path out = dir / "f.forest";
+  {
+    std::ofstream old(out);
+    old << "an older file";
+  }
+  auto flat = [](double, double) { return 1.0; };
+  const std::string region = (dir / "region.tif").string(), one = (dir / "one.tif").string(),
+                    mars = (dir / "mars.tif").string();
+  spherelet::ingest::write_geotiff(region, 10, 10, {10, 0.1, 0, 50, 0, -0.1}, flat);
+  spherelet::ingest::write_geotiff(one, 1, 1, {10, 0.1, 0, 50, 0, -0.1}, flat);
+  const std::pair<std::string, std::string> bad[] = {
+      {"--input '" + region + "' --overlay '" + region + "'",
+       "does not cover the whole sphere; --overlay draws over a global --input"},
+      {"--input '" + one + "'", "is smaller than 2 x 2 samples"}};
+  for (const auto& [args, why] : bad) {
+    const Outcome r = run("build " + args + " --level 4 --output '" + out.string() + "'", dir);
+    EXPECT_EQ(r.status, 1) << args << ": " << r.err;
+    const std::string last = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
+    EXPECT_NE(last.find(why), std::string::npos) << r.err;
+    std::ifstream old(out);
+    std::string text;
+    std::getline(old, text);
+    EXPECT_EQ(text, "an older file");
+  }
+  spherelet::ingest::write_geotiff(mars, 40, 20, {130, 0.5, 0, 10, 0, -0.5},
+                                   [](double lat, double lon) { return 100 * lat + lon; });
+  spherelet::ingest::set_crs(mars, spherelet::ingest::kMarsGeographic);
+  const Outcome b =
+      run("build --input '" + mars + "' --level 5 --output '" + out.string() + "'", dir);
+  ASSERT_EQ(b.status, 0) << b.err;
+  const auto info = nlohmann::json::parse(run("info '" + out.string() + "'", dir).out);
+  EXPECT_EQ(info["body"], "Mars");
+  EXPECT_EQ(info["footprint"],
+            nlohmann::json({{"west", 130.25}, {"south", 0.25}, {"east", 149.75}, {"north", 9.75}}));
   fs::remove_all(dir);
 }
 

@@ -71,7 +71,7 @@ TEST_F(OtherWorlds, ASyntheticMarsRasterBuildsAForestOnMarsWithItsRadius) {
   const Outcome b = cli("build --input '" + tif + "' --level 5 --band 2 --output '" + forest + "'");
   ASSERT_EQ(b.status, 0) << b.err;
   const auto j = info(forest);
-  EXPECT_EQ(j["version"], 5);
+  EXPECT_EQ(j["version"], 6);
   EXPECT_EQ(j["body"], "Mars");
   EXPECT_DOUBLE_EQ(j["radius"].get<double>(), 3396190);
   // --body against the CRS: refused, nothing written.

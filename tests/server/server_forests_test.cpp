@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -275,6 +276,123 @@ TEST(ServerForests, AForestOnMarsIsMeasuredOnMarsBesideTheEarths) {
         std::sqrt(centre[0] * centre[0] + centre[1] * centre[1] + centre[2] * centre[2]) -
         (heights[0] + heights[1]) / 2.0;
     EXPECT_NEAR(r_centre, radius, radius == 3396190 ? 1e-3 : 2e4) << prefix;
+  }
+  server.stop();
+  server.wait();
+}
+
+// A regional forest (issue 18, format 6): etopo60's samples over 60.5..109.5 E, 10.5..49.5 N,
+// served beside the earth's. Its footprint is in /v1/forests and /v1/info; every answer keeps to
+// it: a region outside is an empty stream that says so, the whole globe's stream is the
+// footprint's own, points outside are null and inside within their bounds of the raster (GDAL's
+// values), a grid across the edge has data exactly inside, tiles outside are 404, and TileJSON's
+// bounds and layer.json's available tiles are those that meet the footprint (enumerated here).
+TEST(ServerForests, ARegionalForestAnswersOnlyWithinItsFootprint) {
+  const TempDir dir;
+  BuildOptions o;
+  o.level = 5;
+  o.band = 2;
+  o.tolerance = 50;
+  o.max_level = 10;
+  write_etopo60_region_forest(o, {60, 10, 110, 50}, dir.path() / "asia.forest");
+  Server server({source("earth", files().a), source("asia", dir.path() / "asia.forest")},
+                test_options());
+  server.start();
+  Client c(server.port());
+  const json footprint = {{"west", 60.5}, {"south", 10.5}, {"east", 109.5}, {"north", 49.5}};
+  const json list = json::parse(c.get("/v1/forests").body);
+  EXPECT_TRUE(list["forests"][0]["footprint"].is_null());
+  EXPECT_EQ(list["forests"][1]["footprint"], footprint);
+  const json info = json::parse(c.get("/v1/forests/asia/info").body);
+  EXPECT_EQ(info["footprint"], footprint);
+  EXPECT_EQ(info["format_version"], 6);
+  EXPECT_FALSE(json::parse(c.get("/v1/info").body).contains("footprint"));
+
+  const std::string asia = "/v1/forests/asia";
+  const Reply outside = c.get(asia + "/region?bbox=-50,-40,-10,0&max_error=0");
+  ASSERT_EQ(outside.status, 200) << outside.body;
+  EXPECT_EQ(outside.header("x-spherelet-coverage"), "none");
+  EXPECT_EQ(outside.header("x-spherelet-footprint"), "60.5,10.5,109.5,49.5");
+  EXPECT_TRUE(decode_stream(outside.body).empty());
+  const Reply across = c.get(asia + "/region?bbox=40,20,70,30&max_error=0");
+  EXPECT_EQ(across.header("x-spherelet-coverage"), "part");
+  EXPECT_FALSE(decode_stream(across.body).empty());
+  EXPECT_EQ(c.get(asia + "/region?bbox=70,20,80,30&max_error=0").header("x-spherelet-coverage"),
+            "all");
+  const Reply globe = c.get(asia + "/region?bbox=-180,-90,180,90&max_error=0&deep=1");
+  const Reply own = c.get(asia + "/region?bbox=60.5,10.5,109.5,49.5&max_error=0&deep=1");
+  ASSERT_EQ(globe.status, 200);
+  EXPECT_FALSE(decode_stream(globe.body).empty());
+  EXPECT_EQ(globe.body, own.body);  // nothing outside the footprint is sent
+  EXPECT_EQ(json::parse(c.get("/v1/forests/earth/info").body)["footprint"], nullptr);
+  EXPECT_EQ(c.get("/v1/forests/earth/region?bbox=-50,-40,-10,0&max_error=0")
+                .header("x-spherelet-coverage"),
+            "all");
+
+  // Points: at etopo60's own samples inside, within their bounds; outside, null.
+  const testing_gdal::Grid& g = etopo60_source();
+  json points = json::array();
+  std::vector<std::optional<double>> truth;
+  for (int row = 0; row < g.height; row += 7) {
+    for (int col = 0; col < g.width; col += 11) {
+      const double lat = g.lat(row), lon = g.lon(col) > 180 ? g.lon(col) - 360 : g.lon(col);
+      points.push_back({lat, lon});
+      const bool in = lat >= 10.5 && lat <= 49.5 && lon >= 60.5 && lon <= 109.5;
+      truth.push_back(in ? std::optional<double>(g.at(row, col)) : std::nullopt);
+    }
+  }
+  const Reply r = c.post(asia + "/elevation", json{{"points", points}, {"max_error", 0}}.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json results = json::parse(r.body)["results"];
+  int inside = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const json& p = results[i];
+    if (!truth[i]) {
+      EXPECT_TRUE(p["value"].is_null()) << points[i];
+      continue;
+    }
+    ++inside;
+    EXPECT_LE(std::abs(p["value"].get<double>() - *truth[i]), p["bound"].get<double>())
+        << points[i];
+  }
+  EXPECT_GT(inside, 10);
+
+  // A grid of 1-degree cells across the west edge: data from the cell centred on 60.5 E.
+  const json grid =
+      json::parse(c.get(asia + "/grid?bbox=50,20,70,30&width=20&height=10&format=json").body);
+  for (int row = 0; row < 10; ++row) {
+    for (int col = 0; col < 20; ++col) {
+      EXPECT_EQ(grid["values"][row * 20 + col].is_null(), 50 + col + 0.5 < 60.5) << row << col;
+    }
+  }
+
+  // Tiles: wholly outside, 404 naming the footprint; meeting it, 200.
+  const Reply far = c.get(asia + "/tiles/terrarium/3/0/0.png");
+  expect_json_error(far, 404, "outside_footprint");
+  EXPECT_NE(far.body.find("60.5,10.5,109.5,49.5"), std::string::npos) << far.body;
+  EXPECT_EQ(c.get(asia + "/tiles/terrarium/3/5/3.png").status, 200);
+  EXPECT_EQ(json::parse(c.get(asia + "/tiles/terrarium.json").body)["bounds"],
+            json({60.5, 10.5, 109.5, 49.5}));
+  expect_json_error(c.get(asia + "/quantized-mesh/0/0/0.terrain"), 404, "outside_footprint");
+  EXPECT_EQ(c.get(asia + "/quantized-mesh/0/1/0.terrain").status, 200);
+  const json layer = json::parse(c.get(asia + "/quantized-mesh/layer.json").body);
+  EXPECT_EQ(layer["bounds"], json({60.5, 10.5, 109.5, 49.5}));
+  // Cesium's geographic scheme: 2^(z+1) x 2^z tiles of 180 / 2^z degrees, y from the south.
+  for (int z = 0; z < static_cast<int>(layer["available"].size()) && z <= 4; ++z) {
+    const double size = 180.0 / (1 << z);
+    for (int x = 0; x < (2 << z); ++x) {
+      for (int y = 0; y < (1 << z); ++y) {
+        const double west = -180 + x * size, south = -90 + y * size;
+        const bool meets =
+            west <= 109.5 && west + size >= 60.5 && south <= 49.5 && south + size >= 10.5;
+        bool listed = false;
+        for (const json& range : layer["available"][z]) {
+          listed = listed || (x >= range["startX"] && x <= range["endX"] && y >= range["startY"] &&
+                              y <= range["endY"]);
+        }
+        EXPECT_EQ(listed, meets) << z << "/" << x << "/" << y;
+      }
+    }
   }
   server.stop();
   server.wait();

@@ -358,7 +358,7 @@ TEST_F(ForestStoreFile, TheBodyAndItsRadiusAreReadBackAndOlderFilesAreTheEarths)
   ASSERT_TRUE(write_forest(path_, h, built_.patches, &error)) << error;
   auto s = ForestStore::open(path_, &error);
   ASSERT_TRUE(s) << error;
-  EXPECT_EQ(s->header().version, 5u);
+  EXPECT_EQ(s->header().version, ForestHeader::kVersion);  // 5 and later record it
   EXPECT_EQ(s->header().body, "Mars");
   EXPECT_EQ(s->header().radius, 3396190);
   h.version = 4;  // cannot say Mars: refused rather than read back as the earth
@@ -382,6 +382,42 @@ TEST_F(ForestStoreFile, TheBodyAndItsRadiusAreReadBackAndOlderFilesAreTheEarths)
   h.radius = 1;
   h.body.clear();
   EXPECT_FALSE(write_forest(path_, h, built_.patches, &error));
+  EXPECT_EQ(bytes(), before);
+}
+
+// Version 6: a regional forest's footprint is read back (across the antimeridian too), a forest
+// of the whole sphere has none, version 5 cannot record one and a footprint that is not a box is
+// refused, either leaving the old file as it was.
+TEST_F(ForestStoreFile, TheFootprintIsReadBackAndOnlyVersionSixRecordsIt) {
+  ForestHeader h = built_.header;
+  std::string error;
+  ASSERT_TRUE(write_forest(path_, h, built_.patches, &error)) << error;
+  auto s = ForestStore::open(path_, &error);
+  ASSERT_TRUE(s) << error;
+  EXPECT_EQ(s->header().version, 6u);
+  EXPECT_FALSE(s->header().footprint);
+  for (const LatLonBox box : {LatLonBox{60.5, 10.5, 109.5, 49.5}, LatLonBox{175, -20, -170, -10}}) {
+    h.footprint = box;
+    ASSERT_TRUE(write_forest(path_, h, built_.patches, &error)) << error;
+    s = ForestStore::open(path_, &error);
+    ASSERT_TRUE(s) << error;
+    ASSERT_TRUE(s->header().footprint);
+    EXPECT_EQ(s->header().footprint->west, box.west);
+    EXPECT_EQ(s->header().footprint->south, box.south);
+    EXPECT_EQ(s->header().footprint->east, box.east);
+    EXPECT_EQ(s->header().footprint->north, box.north);
+  }
+  const std::vector<char> before = bytes();
+  h.version = 5;
+  EXPECT_FALSE(write_forest(path_, h, built_.patches, &error));
+  EXPECT_NE(error.find("version 6"), std::string::npos) << error;
+  h.version = 6;
+  for (const LatLonBox bad :
+       {LatLonBox{0, 10, 20, 5}, LatLonBox{-200, 0, 10, 10}, LatLonBox{0, 0, std::nan(""), 10}}) {
+    h.footprint = bad;
+    EXPECT_FALSE(write_forest(path_, h, built_.patches, &error));
+    EXPECT_NE(error.find("footprint"), std::string::npos) << error;
+  }
   EXPECT_EQ(bytes(), before);
 }
 

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "client_core.h"
+#include "etopo60_forest.h"
 #include "gdal_grid.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/ingest/raster.h"
@@ -299,6 +300,39 @@ INSTANTIATE_TEST_SUITE_P(Bases, SourcePromiseBases,
                            for (char& c : n) c = c == '-' ? '_' : c;
                            return n;
                          });
+
+// A regional forest (format 6) of etopo60's samples over 60.5..109.5 E, 10.5..49.5 N, refined to
+// 20 m: the client's regions inside its footprint, and the footprint itself with the samples on
+// its edges, hold the promise at every sample (no value invented at the edge, no crack: every
+// sample is under a drawn triangle) and at every vertex drawn inside.
+TEST(SourcePromise, ARegionalForestHoldsThePromiseUpToItsEdges) {
+  BuildOptions o;
+  o.level = 5;
+  o.band = 2;
+  o.tolerance = 20;
+  o.max_level = 14;
+  const fs::path path = fs::temp_directory_path() / "spherelet-promise-regional.forest";
+  write_etopo60_region_forest(o, {60, 10, 110, 50}, path);
+  std::string error;
+  Served s{ForestService::open(path.string(), &error),
+           read_with_gdal("NETCDF:\"/usr/share/ferret-vis/data/etopo60.cdf\":ROSE")};
+  fs::remove(path);
+  ASSERT_TRUE(s.service) << error;
+  const ForestHeader& h = s.service->header();
+  ASSERT_TRUE(h.footprint);
+  ASSERT_TRUE(h.has_deep_levels());
+  for (const LatLonBox& box :
+       {*h.footprint, LatLonBox{80, 25, 95, 35}, LatLonBox{100, 40, 109.5, 49.5}}) {
+    for (double e : {0.0, 300.0}) {
+      const double promised = std::max(e, h.tolerance);
+      const Worst w = drawn_against_source(s, box, promised, true);
+      EXPECT_GT(w.samples, 0u);
+      EXPECT_GT(w.vertices, 0u);
+      EXPECT_LE(w.sample, promised) << "box " << box.west << "," << box.south << " E " << e;
+      EXPECT_LE(w.vertex, promised) << "box " << box.west << "," << box.south << " E " << e;
+    }
+  }
+}
 
 // The served configuration (cli/serve.cpp): level 10, band 2 (patch levels 0, 2, 4, 6, 8), gammas
 // in steps of 16 m, on etopo20 (20').

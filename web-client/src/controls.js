@@ -19,6 +19,17 @@ export function clampView(view, base = DEFAULT_VIEW) {
   };
 }
 
+// The view a regional forest starts in (/v1/info's footprint, {west, south, east, north}):
+// above its centre, from an altitude (in radii above the ground, as DEFAULT_VIEW's) at which
+// the camera's 45 degrees take in its larger side.
+export function footprintView(f) {
+  const width = f.east >= f.west ? f.east - f.west : f.east - f.west + 360;
+  const lat = (f.south + f.north) / 2;
+  const across = Math.max(width * Math.cos((lat * Math.PI) / 180), f.north - f.south);
+  const altitude = ((across * Math.PI) / 180 / 2 / Math.tan(Math.PI / 8)) * 1.2;
+  return clampView({ lat, lon: f.west + width / 2, altitude: Math.min(altitude, DEFAULT_VIEW.altitude) });
+}
+
 // What the URL's hash (#lat=..&lon=..&alt=..&tol=..&exag=..&shade=0|1) says, each in range;
 // undefined where it says nothing (or not a number). boot.js reads it for the first frame, main.js
 // for the rest. shade=0 turns the hillshade off (the tints alone), anything else on.

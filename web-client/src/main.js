@@ -3,7 +3,7 @@
 // so it can be shared.
 
 import * as THREE from 'three';
-import { GlobeControls, readHashText } from './controls.js';
+import { GlobeControls, footprintView, readHashText } from './controls.js';
 import {
   bodyRadius,
   deepestVisibleLevel,
@@ -42,6 +42,8 @@ const panel = new Panel(document.getElementById('panel'));
 const worker = window.sphereletWorker;
 // The forest the page was started on (#forest=NAME; boot.js asked for its /v1/info).
 const shownForest = readHashText(location.hash).forest;
+// Whether the page was opened on a view (the hash is rewritten with the view from then on).
+const openedOnAView = readHashText(location.hash).lat !== undefined;
 const settings = { tolerance: 2, exaggeration: 10, shading: true, forest: shownForest };
 const app = { firstGlobeMs: null, meshes: 0, stats: {}, info: null, errors: [], picks: [], viewSeq: 0 };
 app.marks = marks;
@@ -148,6 +150,10 @@ function onMessage(m) {
     marks.workerReady = m.readyAt - performance.timeOrigin;
     app.info = m.info;
     setBodyRadius(m.info);
+    // A regional forest opens over its footprint, unless the hash says where to look.
+    if (m.info.footprint && !openedOnAView) {
+      controls.setView(footprintView(m.info.footprint));
+    }
     panel.setInfo(m.info);
     offerForests();
     sendView();

@@ -6,9 +6,10 @@
 // normals of a 6 degree slope by up to 1.8 degrees (0.66 with doubles, what the core's Float32
 // unit vectors leave; tests/unit/mesh.test.js).
 
-import { bodyRadius } from './geo.js';
+import { bodyRadius, boxContains, toLatLon } from './geo.js';
 
-export function buildMesh(synth, exaggeration) {
+// `footprint`: a regional forest's (/v1/info, as [west, south, east, north]), or null.
+export function buildMesh(synth, exaggeration, footprint = null) {
   const unit = synth.positions;
   const heights = synth.heights;
   const n = heights.length;
@@ -27,8 +28,11 @@ export function buildMesh(synth, exaggeration) {
   const positions = new Float32Array(lifted);
   // A copy (the worker transfers it and keeps the synthesis); slice() is one memcpy where
   // Uint32Array.from walks an iterator, which cost tens of ms on the first mesh, still unoptimised.
-  const indices =
-    synth.indices instanceof Uint32Array ? synth.indices.slice() : Uint32Array.from(synth.indices);
+  const indices = footprint
+    ? withinFootprint(unit, synth.indices, footprint)
+    : synth.indices instanceof Uint32Array
+      ? synth.indices.slice()
+      : Uint32Array.from(synth.indices);
   return {
     positions,
     normals: vertexNormals(lifted, indices),
@@ -40,6 +44,30 @@ export function buildMesh(synth, exaggeration) {
     triangleCount: indices.length / 3,
     deepestLevel: synth.deepestLevel,
   };
+}
+
+// The triangles of a regional forest's mesh that it draws: those whose centroid lies in its
+// footprint. Beyond it the forest's values only continue its edge and are never served
+// (docs/design.md, "Regional forests"), so nothing is drawn there; the drawn edge follows the
+// footprint to within half a triangle.
+export function withinFootprint(unit, indices, footprint) {
+  const kept = new Uint32Array(indices.length);
+  let n = 0;
+  for (let t = 0; t < indices.length; t += 3) {
+    const c = [0, 0, 0];
+    for (let k = 0; k < 3; ++k) {
+      const v = 3 * indices[t + k];
+      c[0] += unit[v];
+      c[1] += unit[v + 1];
+      c[2] += unit[v + 2];
+    }
+    const { lat, lon } = toLatLon(c);
+    if (!boxContains(footprint, [lon, lat, lon, lat])) continue;
+    kept[n++] = indices[t];
+    kept[n++] = indices[t + 1];
+    kept[n++] = indices[t + 2];
+  }
+  return kept.slice(0, n);
 }
 
 // Area-weighted vertex normals: the sum of the (unnormalised) face normals around each vertex.

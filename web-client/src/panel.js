@@ -25,7 +25,15 @@ export function datasetText(info) {
   const t = forestTerms(info);
   const levels = t.maxLevel > t.level ? `levels ${t.level} to ${t.maxLevel}` : `level ${t.level}`;
   const tolerance = t.tolerance > 0 ? `, T ${formatMetres(t.tolerance)}` : '';
-  return `${info.shape}, ${info.basis}, ${levels}${tolerance}`;
+  return `${info.shape}, ${info.basis}, ${levels}${tolerance}${footprintText(info.footprint)}`;
+}
+
+// "; regional: 60.5..109.5 E, 10.5..49.5 N" for a regional forest's footprint, else "".
+function footprintText(f) {
+  if (!f) return '';
+  const lon = (x) => `${Math.abs(x)} ${x < 0 ? 'W' : 'E'}`;
+  const lat = (y) => `${Math.abs(y)} ${y < 0 ? 'S' : 'N'}`;
+  return `; regional: ${lon(f.west)}..${lon(f.east)}, ${lat(f.south)}..${lat(f.north)}`;
 }
 
 // "12.0 m against the source" (bound_kind "source": format version 3) or "... against the forest"

@@ -161,7 +161,7 @@ function postMesh(resynthesise) {
   const t0 = performance.now();
   if (resynthesise || !state.synth) state.synth = state.core.synthesise();
   const t1 = performance.now();
-  const mesh = buildMesh(state.synth, state.exaggeration);
+  const mesh = buildMesh(state.synth, state.exaggeration, footprintBox(state.info));
   state.timing = { synthesiseMs: t1 - t0, meshMs: performance.now() - t1 };
   if (state.holdings.patchCount > 0 && !marks.firstPatchedMeshPosted) {
     mark('firstPatchedMeshPosted');
@@ -232,6 +232,12 @@ function schedule() {
       setTimeout(schedule, state.retryMs);
     },
   );
+}
+
+// A regional forest's footprint as a box [west, south, east, north]; null for the whole sphere.
+function footprintBox(info) {
+  const f = info && info.footprint;
+  return f ? [f.west, f.south, f.east, f.north] : null;
 }
 
 // The whole world's first stream is coarse (half the value range: a few hundred patches of the

@@ -118,9 +118,10 @@ function classify(rgba) {
 }
 
 // Canvas pixels of the background colour (#05070d) at full resolution: where the globe fills the
-// screen, any is a hole or a crack.
-function backgroundPixels() {
-  return page.evaluate(() => {
+// screen, any is a hole or a crack. With `crop` < 1, only those in the middle `crop` of the
+// canvas's width and height.
+function backgroundPixels(p = page, crop = 1) {
+  return p.evaluate((crop) => {
     const src = document.getElementById('globe');
     const c = document.createElement('canvas');
     c.width = src.width;
@@ -129,9 +130,16 @@ function backgroundPixels() {
     g.drawImage(src, 0, 0);
     const d = g.getImageData(0, 0, c.width, c.height).data;
     let n = 0;
-    for (let i = 0; i < d.length; i += 4) if (d[i] < 16 && d[i + 1] < 16 && d[i + 2] < 28) n += 1;
+    for (let y = 0; y < c.height; ++y) {
+      if (Math.abs(y - c.height / 2) > (crop * c.height) / 2) continue;
+      for (let x = 0; x < c.width; ++x) {
+        if (Math.abs(x - c.width / 2) > (crop * c.width) / 2) continue;
+        const i = 4 * (y * c.width + x);
+        if (d[i] < 16 && d[i + 1] < 16 && d[i + 2] < 28) n += 1;
+      }
+    }
     return n;
-  });
+  }, crop);
 }
 
 function meanDifference(a, b) {
@@ -532,6 +540,54 @@ test('a forest refined below its base level: zooming sharpens below it, down to 
   } finally {
     await context.close();
     deep.server.kill('SIGTERM');
+  }
+});
+
+// A regional forest (docs/design.md, "Regional forests"): 50 x 40 samples over Asia, exported
+// from the etopo60 forest with `spherelet export` and built on their own. The page opens above
+// the footprint (no view in the hash) and draws nothing outside it: from the same view, the
+// globe of the whole earth leaves far fewer background pixels than the regional one, whose
+// middle is still land.
+test('a regional forest: the page opens above its footprint and draws nothing outside it', {
+  timeout: 180_000,
+}, async () => {
+  const tif = path.join(work, 'asia.tif');
+  const regional = path.join(work, 'asia.forest');
+  execFileSync(bin, ['export', forestFile, '--bbox=60,10,110,50', '--width', '50', '--height', '40',
+    '--max-error', '0', '--out', tif], { stdio: ['ignore', 'ignore', 'inherit'], timeout: 60_000 });
+  execFileSync(bin, ['build', '--input', tif, '--output', regional, '--level', '6',
+    '--tolerance', '50', '--max-level', '10'], { stdio: ['ignore', 'ignore', 'inherit'], timeout: 60_000 });
+  const asia = await startServer(bin, regional, dist);
+  const context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT } });
+  try {
+    const info = await (await fetch(`${asia.base}/v1/info`)).json();
+    assert.deepEqual(info.footprint, { west: 60.5, south: 10.5, east: 109.5, north: 49.5 });
+    const look = async (url) => {
+      const p = await context.newPage();
+      await p.goto(url);
+      await p.waitForFunction(() => window.spherelet && window.spherelet.idle(), null,
+        { timeout: 90_000, polling: 100 });
+      await p.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+      const seen = {
+        background: (await backgroundPixels(p)) / (WIDTH * HEIGHT),
+        middle: await backgroundPixels(p, 0.2),
+        ...(await p.evaluate(() => ({ view: window.spherelet.view, errors: window.spherelet.errors }))),
+      };
+      return { p, seen };
+    };
+    const r = await look(`${asia.base}/`);
+    await r.p.screenshot({ path: path.join(out, '10-regional.png') });
+    const v = r.seen.view;
+    assert.deepEqual(r.seen.errors, []);
+    assert.ok(Math.abs(v.lat - 30) < 1e-6 && Math.abs(v.lon - 85) < 1e-6, JSON.stringify(v));
+    const g = await look(`${base}/#lat=30&lon=85&alt=${v.altitude}`);
+    figures.regional = { regional: r.seen, global: g.seen };
+    assert.equal(r.seen.middle, 0, 'the footprint itself is drawn');
+    assert.ok(r.seen.background > g.seen.background + 0.1,
+      `background: regional ${r.seen.background}, global ${g.seen.background}`);
+  } finally {
+    await context.close();
+    asia.server.kill('SIGTERM');
   }
 });
 

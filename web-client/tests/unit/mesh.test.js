@@ -67,3 +67,20 @@ test('normals of a deep level keep the slope: computed from doubles, not Float32
   }
   assert.ok(worst < 0.8, `normals off the ${slope.toFixed(2)} degree slope by up to ${worst} degrees`);
 });
+
+// A regional forest's mesh keeps the triangles whose centroid lies in its footprint: of the
+// octahedron's eight, the footprint over the octant of lat 0..90, lon 0..90 keeps exactly the one
+// spanning it (its centroid at lat 35.26, lon 45), and one across the antimeridian keeps the two
+// octants of the northern hemisphere that straddle lon 180.
+test('a regional forest draws only the triangles whose centroid is in its footprint', () => {
+  const heights = new Float32Array(6);
+  const one = buildMesh({ positions: unit, heights, indices: tris, deepestLevel: 0 }, 1, [1, 1, 89, 89]);
+  assert.deepEqual(Array.from(one.indices), [0, 1, 2]);
+  assert.equal(one.triangleCount, 1);
+  const across = buildMesh({ positions: unit, heights, indices: tris, deepestLevel: 0 }, 1, [91, 0, -91, 90]);
+  assert.deepEqual(Array.from(across.indices), [1, 3, 2, 3, 4, 2]);
+  const none = buildMesh({ positions: unit, heights, indices: tris, deepestLevel: 0 }, 1, [10, 10, 20, 20]);
+  assert.equal(none.triangleCount, 0);
+  const all = buildMesh({ positions: unit, heights, indices: tris, deepestLevel: 0 }, 1, null);
+  assert.equal(all.triangleCount, 8);
+});

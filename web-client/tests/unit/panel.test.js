@@ -34,4 +34,7 @@ test("the deepest level in sight has the forest's deepest level beside it", () =
 test('the dataset line gives the levels and the tolerance when the forest has them', () => {
   assert.equal(datasetText(OLD), 'icosahedron, lifted-butterfly, level 10');
   assert.equal(datasetText(DEEP), 'icosahedron, lifted-butterfly, levels 10 to 19, T 12.0 m');
+  const regional = { ...DEEP, footprint: { west: 175.5, south: -20, east: -175.5, north: -10.5 } };
+  assert.equal(datasetText(regional),
+    'icosahedron, lifted-butterfly, levels 10 to 19, T 12.0 m; regional: 175.5 E..175.5 W, 20 S..10.5 S');
 });

@@ -59,19 +59,26 @@ class ForestService {
   // at max_error = *have selects (a client holding them still lacks only the rest). With `deep`
   // (format version 4), then the deep patches below the base level, coarse to fine, so that the
   // bound against the source reaches the forest's tolerance rather than the base's (Linear below
-  // L: a deep patch needs its ancestors' patches only, no closure).
+  // L: a deep patch needs its ancestors' patches only, no closure). A regional forest's walk
+  // keeps to its footprint (forest_store.h): outside it, no patch (the closure of a chosen one
+  // may reach over the edge).
   // REQUIRES: check_box(box) is nullopt; max_error >= 0; *have >= 0 (all finite).
   std::vector<TriangleId> region(const LatLonBox& box, double max_error,
                                  std::optional<double> have = std::nullopt,
                                  bool deep = false) const;
+  // Whether the forest has data in `box`: always for a forest of the whole sphere, else where the
+  // box meets its footprint (forest_store.h).
+  bool meets(const LatLonBox& box) const {
+    return !header().footprint || header().footprint->meets(box);
+  }
   // The bound a region stream honours: max_error, or the tolerance it cannot go below (the
   // base's, or with `deep` the whole forest's; 0 against the representation).
   double region_bound(double max_error, bool deep) const;
 
   // The value at `p` that a client holding region(max_error) around p draws (see Elevation), in
-  // O(level).
-  // Nullopt outside the shape (the hemisphere's south). REQUIRES: max_error >= 0. Throws
-  // std::runtime_error for a patch on the point's path that does not decode.
+  // O(level). Nullopt outside the shape (the hemisphere's south) and outside a regional forest's
+  // footprint. REQUIRES: max_error >= 0. Throws std::runtime_error for a patch on the point's path
+  // that does not decode.
   std::optional<Elevation> elevation(LatLon p, double max_error) const;
   // elevation() at each of `points`, in order, in three passes (each point's drawn face, the
   // distinct faces' corners synthesised in batches of neighbours, then each point drawn): points

@@ -45,6 +45,8 @@ struct BuildOptions {
   // The body the source lies on and its mean radius in metres (ForestHeader::body; format 5).
   std::string body = "Earth";
   double radius = 6371008.8;
+  // A regional forest's footprint (ForestHeader::footprint; format 6), none for the whole sphere.
+  std::optional<LatLonBox> footprint;
   // The file format to build for (forest_store.h): from 3 the bounds hold against the source;
   // 2 gives a file as spherelet wrote it before, with bounds against the representation at its
   // vertices (for tests of how older files are served).

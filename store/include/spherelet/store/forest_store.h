@@ -22,6 +22,7 @@
 #include "spherelet/core/basis.h"
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/huge_page_allocator.h"
+#include "spherelet/core/region.h"
 #include "spherelet/core/triangle_id.h"
 
 namespace spherelet {
@@ -41,7 +42,8 @@ struct ForestHeader {
   // and level, and the base's own tolerance beside the whole forest's.
   // 5: the body the forest lies on and its radius (from the raster's CRS; version 4 and older
   // files are read as the earth's).
-  static constexpr uint32_t kVersion = 5;
+  // 6: the footprint of a regional forest (none for a global one, and for older files).
+  static constexpr uint32_t kVersion = 6;
   uint32_t version = kVersion;
   ShapeKind shape = ShapeKind::kIcosahedron;
   Basis basis = Basis::kLiftedButterfly;
@@ -77,6 +79,10 @@ struct ForestHeader {
   // ground size of the forest is measured (ingest/body.h); the earth for older files.
   std::string body = "Earth";
   double radius = 6371008.8;
+  // Version 6: where a regional forest has data, the box of its raster's cells (docs/design.md,
+  // "Regional forests"); none for a forest of the whole sphere. Outside it nothing is served:
+  // the forest's values there only continue its edge, so that the wavelets see no step.
+  std::optional<LatLonBox> footprint;
 
   // Whether the bounds hold against the source raster (version 3) or against the representation.
   bool bounds_against_source() const { return version >= 3; }
