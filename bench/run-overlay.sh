@@ -5,7 +5,8 @@
 # gammas in steps of 16 m), once without and once with the tile, and then etopo60 to 5 m without
 # and with it. Printed: each build's wall and CPU
 # seconds, peak memory, file size and deepest level, the bytes the tile adds, and the tile itself
-# as a deflated Int16 GeoTIFF (what storing the raster costs) beside them.
+# as a deflated Int16 GeoTIFF (what storing the raster costs) beside them. Last, the tile on its
+# own as a regional forest at 5 m (docs/design.md, "Regional forests"), beside the same GeoTIFF.
 # Usage: bench/run-overlay.sh [DEGREES [BUILD_DIR]]   (default 0.5: 1800 x 1800 samples over the
 # Monte Rosa massif, 7.5..8 E, 45.75..46.25 N)
 set -euo pipefail
@@ -49,3 +50,12 @@ pair etopo5-served --level 10 --band 2 --tolerance 50 --quantum 16
 pair etopo60-T5 --input /usr/share/ferret-vis/data/etopo60.cdf --level 6 --tolerance 5 \
   --quantum 1 --max-level 20
 grep -h "over it" "$WORK/etopo60-T5+tile.out" || true
+# The tile alone: a regional forest, served only in its footprint.
+measure regional-T5 "$BUILD/cli/spherelet" build --input "$TILE" --level 6 --tolerance 5 \
+  --quantum 1 --max-level 20 --output "$WORK/regional-T5.forest"
+"$BUILD/cli/spherelet" info "$WORK/regional-T5.forest" | python3 -c "
+import json, sys
+j = json.load(sys.stdin)
+tile = $(stat -c %s "$TILE")
+print(f\"  regional-T5: {j['bytes']:,} bytes, deepest level {j['deep_level']}, tolerance {j['tolerance']:.3g}, \"
+      f\"footprint {j['footprint']}; {j['bytes'] / tile:.3f}x the tile's deflated GeoTIFF\")"

@@ -118,7 +118,14 @@ BuildSource read_source(const BuildCommand& o) {
   BuildSource source;
   try {
     if (!global && o.overlays.empty()) {
-      source.regional = std::make_unique<ingest::RegionalSource>(std::move(*base));
+      // Its holes stay holes: read again with them kept, to know where they were.
+      std::vector<bool> holes;
+      if (base->filled > 0) {
+        const auto kept = ingest::load_raster(o.input, &error, {.keep_holes = true});
+        if (!kept) throw std::runtime_error(error);
+        for (double v : kept->values) holes.push_back(std::isnan(v));
+      }
+      source.regional = std::make_unique<ingest::RegionalSource>(std::move(*base), holes);
       return source;
     }
     if (!global) {
@@ -164,7 +171,10 @@ void run_build(BuildCommand o) {
   b.source = source.layers ? source.layers->description() : source.regional->description();
   b.body = source.input().body->name;
   b.radius = source.input().body->radius;
-  if (source.regional) b.footprint = source.regional->footprint();
+  if (source.regional) {
+    b.footprint = source.regional->footprint();
+    b.holes = source.regional->holes();
+  }
   const SphereFunction f = [&source](const Vec3& p) { return source.at(to_lat_lon(p)); };
   BuiltForest built = build_forest(b, f, std::ref(stage), &source.samples());
   stage("writing");
@@ -226,6 +236,7 @@ nlohmann::json info_json(const ForestStore& s) {
                                                      {"east", h.footprint->east},
                                                      {"north", h.footprint->north}}
                                     : nlohmann::json(nullptr)},
+          {"hole_samples", h.holes ? h.holes->hole_count() : 0},
           {"value_range", {h.min_value, h.max_value}},
           {"bound_kind", h.bounds_against_source() ? "source" : "representation"},
           {"tolerance", h.tolerance},

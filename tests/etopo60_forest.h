@@ -6,6 +6,7 @@
 // it, so it keeps the bytes).
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -41,9 +42,11 @@ inline void write_etopo60_forest(BuildOptions o, const std::filesystem::path& pa
 }
 
 // etopo60's samples whose centres lie in `cells` (a box within the raster's longitudes, not
-// across the antimeridian), as a regional forest built with `o` (format 6) and written to `path`.
+// across the antimeridian), as a regional forest built with `o` (format 6) and written to `path`;
+// the samples where `hole(lat, lon)` holds are its NODATA holes (their values kept as the fill).
 inline void write_etopo60_region_forest(BuildOptions o, const LatLonBox& cells,
-                                        const std::filesystem::path& path) {
+                                        const std::filesystem::path& path,
+                                        const std::function<bool(double, double)>& hole = {}) {
   std::string error;
   const auto whole = ingest::load_raster(kEtopo60Raster, &error);
   if (!whole) throw std::runtime_error(error);
@@ -63,12 +66,17 @@ inline void write_etopo60_region_forest(BuildOptions o, const LatLonBox& cells,
   r.lon0 = whole->lon_of_col(cols.front());
   r.wraps = false;
   r.values.clear();
+  std::vector<bool> holes;
   for (int row : rows) {
-    for (int col : cols) r.values.push_back(whole->at(row, col));
+    for (int col : cols) {
+      r.values.push_back(whole->at(row, col));
+      holes.push_back(hole && hole(whole->lat_of_row(row), whole->lon_of_col(col)));
+    }
   }
-  const ingest::RegionalSource source(std::move(r));
+  const ingest::RegionalSource source(std::move(r), holes);
   o.source = source.description();
   o.footprint = source.footprint();
+  o.holes = source.holes();
   const BuiltForest built = build_forest(
       o, [&source](const Vec3& p) { return source.at(to_lat_lon(p)); }, {}, &source);
   if (!write_forest(path.string(), built.header, built.patches, &error)) {

@@ -66,8 +66,12 @@ bool LatLonBox::holds(const LatLonBox& inner) const {
   if (inner.south < south || inner.north > north) return false;
   const double width = box_width(*this);
   if (width >= 360) return true;
+  // Both ends of the inner box as offsets east of this one's west edge (no sum to round): within
+  // [0, width], the east one not before the west one (unless the inner box is all its own width).
   const double start = unwrap_from(inner.west, west) - west;
-  return start + box_width(inner) <= width;
+  double end = unwrap_from(inner.east, west) - west;
+  if (end < start || (end == start && box_width(inner) > 0)) end += 360;
+  return start <= width && end <= width;
 }
 
 std::optional<std::string> check_box(const LatLonBox& b) {

@@ -25,21 +25,28 @@ constexpr std::string_view kMeshType = "application/vnd.quantized-mesh";
 
 // layer.json's tile ranges at zoom z: every tile, or those that meet a regional forest's
 // footprint (two ranges of x when it crosses the antimeridian), so that Cesium asks for no other.
+// Both tiles of zoom 0 are always listed (and served, flat outside the footprint): Cesium cannot
+// draw a root tile it may not load, nor anything under it.
 nlohmann::json available_at(int z, const std::optional<LatLonBox>& footprint) {
   const uint64_t columns = uint64_t{2} << z, rows = uint64_t{1} << z;
   auto range = [](uint64_t x0, uint64_t y0, uint64_t x1, uint64_t y1) {
     return nlohmann::json{{"startX", x0}, {"startY", y0}, {"endX", x1}, {"endY", y1}};
   };
-  if (!footprint) return {range(0, 0, columns - 1, rows - 1)};
+  if (!footprint || z == 0) return {range(0, 0, columns - 1, rows - 1)};
   const double size = 180.0 / static_cast<double>(rows);  // degrees per tile, both ways
-  auto index = [size](double degrees, uint64_t count) {
+  // The tile holding a west or south edge, and the last one starting before an east or north
+  // edge (a tile that only touches the footprint is left out).
+  auto first = [size](double degrees, uint64_t count) {
     return std::min(count - 1, static_cast<uint64_t>(std::max(0.0, std::floor(degrees / size))));
   };
+  auto last = [size](double degrees, uint64_t count) {
+    return std::min(count - 1, static_cast<uint64_t>(std::max(0.0, std::ceil(degrees / size) - 1)));
+  };
   const LatLonBox& f = *footprint;
-  const uint64_t y0 = index(f.south + 90, rows), y1 = index(f.north + 90, rows);
-  const uint64_t x0 = index(f.west + 180, columns), x1 = index(f.east + 180, columns);
-  if (f.west <= f.east) return {range(x0, y0, x1, y1)};
-  return {range(0, y0, x1, y1), range(x0, y0, columns - 1, y1)};
+  const uint64_t y0 = first(f.south + 90, rows), y1 = last(f.north + 90, rows);
+  const uint64_t x0 = first(f.west + 180, columns), x1 = last(f.east + 180, columns);
+  if (f.west <= f.east) return {range(x0, y0, std::max(x0, x1), std::max(y0, y1))};
+  return {range(0, y0, x1, std::max(y0, y1)), range(x0, y0, columns - 1, std::max(y0, y1))};
 }
 
 }  // namespace
@@ -92,7 +99,7 @@ Reply quantized_mesh_tile(const Scope& scope, const Request& req, const QueryPar
   if (const auto why = check_geographic_tile(t, geographic_max_zoom(*forest.service, kPosts))) {
     throw ApiError(404, "no_tile", *why);
   }
-  if (!forest.service->meets(geographic_tile_box(t))) {
+  if (t.z > 0 && !forest.service->meets(geographic_tile_box(t))) {
     throw outside_footprint(
         forest, std::to_string(t.z) + "/" + std::to_string(t.x) + "/" + std::to_string(t.y));
   }

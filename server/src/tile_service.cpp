@@ -16,6 +16,7 @@
 #include "shared_state.h"
 #include "spherelet/server/api_error.h"
 #include "spherelet/server/terrain_png.h"
+#include "spherelet/server/wire.h"
 #include "spherelet/service/dataset.h"
 #include "spherelet/service/elevation_grid.h"
 
@@ -118,9 +119,9 @@ std::optional<uint64_t> tile_key(TerrainEncoding e, const TileAddress& t) {
 std::string footprint_text(const ForestHeader& header) {
   if (!header.footprint) return "";
   const LatLonBox& b = *header.footprint;
-  char text[128];
-  std::snprintf(text, sizeof text, "%.10g,%.10g,%.10g,%.10g", b.west, b.south, b.east, b.north);
-  return text;
+  // The shortest text that reads back as each number, as /v1/info's JSON has it.
+  return format_bound(b.west) + "," + format_bound(b.south) + "," + format_bound(b.east) + "," +
+         format_bound(b.north);
 }
 
 ApiError outside_footprint(const ServedForest& forest, const std::string& tile) {

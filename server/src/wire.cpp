@@ -95,6 +95,7 @@ spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>
     f->set_east(box->east);
     f->set_north(box->north);
   }
+  info.set_hole_samples(header.holes ? header.holes->hole_count() : 0);
   return info;
 }
 

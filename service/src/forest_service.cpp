@@ -150,6 +150,9 @@ struct RegionWalk::Selection {
         max_error(e),
         depth(closure_rings(s.header().basis, s.header().shape)),
         deep(d && s.header().has_deep_levels()) {
+    // A box that misses a regional forest's footprint has nothing: not even the patches of a
+    // triangle that meets both, each somewhere else.
+    if (footprint && !footprint->meets(box)) return;
     for (uint32_t r = 0; r < shape.root_count(); ++r) frontier.push_back(TriangleId::root(r));
   }
 
@@ -433,8 +436,9 @@ std::vector<std::optional<Elevation>> ForestService::elevations(std::span<const 
   DrawnFinder drawn(*this, max_error);
   std::vector<std::optional<DrawnFace>> how(q.size());
   std::vector<TriangleId> faces;
-  // A regional forest has nothing to say outside its footprint (forest_store.h); a point on its
-  // edge stays in, whatever the round trip through a unit vector did to its last digits.
+  // A regional forest has nothing to say outside its footprint and in its holes (forest_store.h);
+  // a point on its edge stays in, whatever the round trip through a unit vector did to its last
+  // digits.
   std::optional<LatLonBox> footprint = h.footprint;
   if (footprint) {
     constexpr double kSlack = 1e-9;  // degrees: 0.1 mm
@@ -442,7 +446,10 @@ std::vector<std::optional<Elevation>> ForestService::elevations(std::span<const 
                   footprint->north + kSlack};
   }
   for (size_t i = 0; i < q.size(); ++i) {
-    if (footprint && !footprint->contains(to_lat_lon(q[i]))) continue;
+    if (footprint) {
+      const LatLon p = to_lat_lon(q[i]);
+      if (!footprint->contains(p) || (h.holes && h.holes->hole_at(p))) continue;
+    }
     how[i] = drawn(q[i]);
     if (how[i] && (faces.empty() || faces.back() != how[i]->face)) faces.push_back(how[i]->face);
   }

@@ -54,6 +54,7 @@ class ByteReader {
   }
   bool ok() const { return ok_; }
   bool at_end() const { return pos_ == b_.size(); }
+  size_t remaining() const { return b_.size() - pos_; }
 
  private:
   template <typename T>

@@ -318,6 +318,7 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   h.body = o.body;
   h.radius = o.radius;
   h.footprint = o.footprint;
+  h.holes = o.holes;
   h.root_lambda.assign(c.begin(), c.begin() + forest.vertex_count(0));
   h.coefficient_count = c.size() - forest.vertex_count(0);
 

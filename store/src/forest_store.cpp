@@ -65,6 +65,45 @@ LiftingIntegrals max_lifting(uint32_t version) {
   return version >= 3 ? LiftingIntegrals::kLocalRefined : LiftingIntegrals::kLocal;
 }
 
+// A hole mask (version 6): its grid, then each row's ranges (u32 count, then begin and end each).
+void encode_holes(const HoleMask& m, ByteWriter& w) {
+  const HoleMask::Grid& g = m.grid();
+  for (double v : {g.lon0, g.lat0, g.dlon, g.dlat}) w.f64(v);
+  w.u32(static_cast<uint32_t>(g.width));
+  w.u32(static_cast<uint32_t>(g.height));
+  for (int row = 0; row < g.height; ++row) {
+    w.u32(static_cast<uint32_t>(m.row(row).size()));
+    for (const auto& [b, e] : m.row(row)) {
+      w.u32(b);
+      w.u32(e);
+    }
+  }
+}
+
+// Untrusted bytes: every count is checked against what is left before anything is allocated.
+std::optional<HoleMask> decode_holes(ByteReader& r, std::string* error) {
+  HoleMask::Grid g;
+  g.lon0 = r.f64();
+  g.lat0 = r.f64();
+  g.dlon = r.f64();
+  g.dlat = r.f64();
+  const uint32_t width = r.u32(), height = r.u32();
+  if (!r.ok() || width > (1u << 30) || height > r.remaining() / 4) return std::nullopt;
+  g.width = static_cast<int>(width);
+  g.height = static_cast<int>(height);
+  std::vector<HoleMask::Ranges> rows(height);
+  for (HoleMask::Ranges& row : rows) {
+    const uint32_t n = r.u32();
+    if (!r.ok() || n > width || n > r.remaining() / 8) return std::nullopt;
+    row.resize(n);
+    for (auto& [b, e] : row) {
+      b = r.u32();
+      e = r.u32();
+    }
+  }
+  return HoleMask::from_rows(g, std::move(rows), error);
+}
+
 std::vector<uint8_t> encode_header(const ForestHeader& h) {
   ByteWriter w;
   w.u8(static_cast<uint8_t>(h.shape));
@@ -103,6 +142,8 @@ std::vector<uint8_t> encode_header(const ForestHeader& h) {
       for (double v :
            {h.footprint->west, h.footprint->south, h.footprint->east, h.footprint->north})
         w.f64(v);
+      w.u8(h.holes ? 1 : 0);
+      if (h.holes) encode_holes(*h.holes, w);
     }
   }
   return w.take();
@@ -144,9 +185,13 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
     h.radius = r.f64();
   }
   const uint8_t regional = version >= 6 ? r.u8() : 0;
+  uint8_t has_holes = 0;
+  std::string holes_error;
   if (regional == 1) {
     const double west = r.f64(), south = r.f64(), east = r.f64(), north = r.f64();
     h.footprint = LatLonBox{west, south, east, north};
+    has_holes = r.u8();
+    if (has_holes == 1) h.holes = decode_holes(r, &holes_error);
   }
   const char* why = nullptr;
   if (!r.ok() || roots > 64)
@@ -172,6 +217,8 @@ bool decode_header(std::span<const uint8_t> bytes, uint32_t version, ForestHeade
     why = "its body or radius is invalid";
   else if (regional > 1 || (h.footprint && check_box(*h.footprint)))
     why = "its footprint is invalid";
+  else if (has_holes > 1 || (has_holes == 1 && !h.holes))
+    why = holes_error.empty() ? "its hole mask is invalid" : holes_error.c_str();
   if (why) {
     if (error) *error = why;
     return false;
@@ -313,6 +360,9 @@ bool write_forest(const std::string& path, const ForestHeader& header, const For
   if (header.footprint && header.version < 6) {
     return fail(error, "format version " + std::to_string(header.version) +
                            " cannot record a regional forest's footprint (version 6 can)");
+  }
+  if (header.holes && !header.footprint) {
+    return fail(error, "a hole mask belongs to a regional forest (give its footprint)");
   }
   if (header.footprint && check_box(*header.footprint)) {
     return fail(error, "the footprint is not a box: " + *check_box(*header.footprint));

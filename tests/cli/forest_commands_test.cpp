@@ -360,9 +360,12 @@ TEST(BuildCommand, AnOverlayWinsWhereItHasDataAndTheInputShowsThroughItsHoles) {
 }
 
 // etopo60's samples whose cells lie in [west, east] x [south, north] (whole degrees), written
-// north up as a Float32 GeoTIFF in WGS 84: a regional raster with real relief.
-spherelet::testing_gdal::Grid write_etopo60_window(const fs::path& path, double west, double south,
-                                                   double east, double north) {
+// north up as a Float32 GeoTIFF in WGS 84: a regional raster with real relief. Samples for which
+// `hole(lat, lon)` holds are written as NODATA (-32768) and kept as NaN in the grid returned.
+template <class Hole = bool (*)(double, double)>
+spherelet::testing_gdal::Grid write_etopo60_window(
+    const fs::path& path, double west, double south, double east, double north,
+    Hole hole = [](double, double) { return false; }) {
   const auto e60 =
       spherelet::testing_gdal::read_with_gdal(std::string("NETCDF:\"") + kEtopo60 + "\":ROSE");
   std::vector<int> rows, cols;
@@ -381,8 +384,9 @@ spherelet::testing_gdal::Grid write_etopo60_window(const fs::path& path, double 
   std::vector<float> written;
   for (int r : rows) {
     for (int c : cols) {
-      g.value.push_back(e60.at(r, c));
-      written.push_back(static_cast<float>(e60.at(r, c)));
+      const bool in_hole = hole(e60.lat(r), e60.lon(c));
+      g.value.push_back(in_hole ? std::nan("") : e60.at(r, c));
+      written.push_back(in_hole ? -32768.0f : static_cast<float>(e60.at(r, c)));
     }
   }
   GDALDriver* tiff = GetGDALDriverManager()->GetDriverByName("GTiff");
@@ -393,6 +397,7 @@ spherelet::testing_gdal::Grid write_etopo60_window(const fs::path& path, double 
   OGRSpatialReference wgs84;
   wgs84.importFromEPSG(4326);
   ds->SetSpatialRef(&wgs84);
+  ds->GetRasterBand(1)->SetNoDataValue(-32768);
   EXPECT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, g.width, g.height, written.data(),
                                            g.width, g.height, GDT_Float32, 0, 0),
             CE_None);
@@ -499,6 +504,43 @@ TEST(BuildCommand, ARegionalInputIsRefusedUnderAnOverlayAndOnMarsIsMarss) {
   EXPECT_EQ(info["body"], "Mars");
   EXPECT_EQ(info["footprint"],
             nlohmann::json({{"west", 130.25}, {"south", 0.25}, {"east", 149.75}, {"north", 9.75}}));
+  fs::remove_all(dir);
+}
+
+// A regional raster's NODATA holes stay holes: no value is invented there. etopo60 over Asia with
+// a 6 x 4 degree hole over the Tibetan plateau: the build counts its samples, `info` names them,
+// and `export --max-error 0` (read with GDAL) is NODATA exactly at them and within the tolerance
+// of the raster at every other sample.
+TEST(BuildCommand, ARegionalRastersHolesStayHoles) {
+  const fs::path dir = temp_dir();
+  const fs::path tif = dir / "etopo60-asia-with-hole.tif", out = dir / "f.forest";
+  auto hole = [](double lat, double lon) { return lat > 30 && lat < 34 && lon > 84 && lon < 90; };
+  const auto g = write_etopo60_window(tif, 60, 10, 110, 50, hole);
+  const Outcome b =
+      run("build --input '" + tif.string() +
+              "' --level 6 --tolerance 20 --max-level 14 --output '" + out.string() + "'",
+          dir);
+  ASSERT_EQ(b.status, 0) << b.err;
+  const auto info = nlohmann::json::parse(run("info '" + out.string() + "'", dir).out);
+  EXPECT_EQ(info["hole_samples"], 24);
+  EXPECT_NE(info["source"].get<std::string>().find("24 samples in NODATA holes"),
+            std::string::npos);
+  const double T = info["tolerance"].get<double>();
+  const double cells[4] = {60, 10, 110, 50};
+  const auto full = export_full(out, cells, g.width, g.height, dir);
+  int holes = 0;
+  for (int row = 0; row < g.height; ++row) {
+    for (int col = 0; col < g.width; ++col) {
+      if (std::isnan(g.at(row, col))) {
+        EXPECT_TRUE(std::isnan(full.at(row, col))) << g.lat(row) << ", " << g.lon(col);
+        ++holes;
+        continue;
+      }
+      ASSERT_LE(std::abs(full.at(row, col) - g.at(row, col)), T + 1e-3)
+          << g.lat(row) << ", " << g.lon(col);
+    }
+  }
+  EXPECT_EQ(holes, 24);
   fs::remove_all(dir);
 }
 

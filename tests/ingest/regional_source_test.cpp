@@ -96,20 +96,31 @@ TEST(RegionalSource, BeyondItTheEdgeFadesToTheMeanWithoutAStep) {
   EXPECT_NEAR(s.mean(), mean, 1e-9);
   EXPECT_NEAR(s.margin(), 0.25 * 9.9, 1e-12);
   const double m = s.margin();
-  // Due east of the east edge, at 45 N: the edge value (10 * 19.95 + 45) fading.
+  auto smooth = [](double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return x * x * (3 - 2 * x);
+  };
+  // Beyond the columns, the two edges' values at the clamped latitude, blended across the gap
+  // (350.1 degrees of longitude) by where the point lies in it, fading with the distance to the
+  // nearer edge point.
+  auto beyond = [&](LatLon p, double lat) {
+    const double into = std::fmod(p.lon - 19.95 + 720, 360.0) / (360 - 9.9);
+    const double edge = (1 - smooth(into)) * (10 * 19.95 + lat) + smooth(into) * (10 * 10.05 + lat);
+    const double d = std::min(degrees_between(p, {lat, 19.95}), degrees_between(p, {lat, 10.05}));
+    return mean + (edge - mean) * smooth(1 - d / m);
+  };
+  // Due east of the east edge, at 45 N: nearly the edge value (10 * 19.95 + 45), fading.
   for (double d : {0.0, 0.3, 1.0, 2.0}) {
     const LatLon p{45, 19.95 + d / std::cos(45 * kDegree)};
-    const double t = std::clamp(1 - degrees_between(p, {45, 19.95}) / m, 0.0, 1.0);
-    EXPECT_NEAR(s.at(p), mean + (10 * 19.95 + 45 - mean) * t * t * (3 - 2 * t), 1e-6) << d;
+    EXPECT_NEAR(s.at(p), beyond(p, 45), 1e-6) << d;
+    EXPECT_NEAR(s.at(p), mean + (10 * 19.95 + 45 - mean) * smooth(1 - d / m), 0.02) << d;
   }
   EXPECT_EQ(s.at({45, 40}), s.mean());
   EXPECT_EQ(s.at({-45, -100}), s.mean());
   EXPECT_EQ(s.at({90, 0}), s.mean());
-  // North-west of the north-west corner: that corner's value fading.
-  const LatLon corner{49.95, 10.05};
+  // North-west of the north-west corner: nearly that corner's value, fading.
   const LatLon nw{50.5, 9.5};
-  const double t = 1 - degrees_between(nw, corner) / m;
-  EXPECT_NEAR(s.at(nw), mean + (10 * 10.05 + 49.95 - mean) * t * t * (3 - 2 * t), 1e-6);
+  EXPECT_NEAR(s.at(nw), beyond(nw, 49.95), 1e-6);
   // Continuity: round a ring 0.5 degree outside the footprint and across its edge.
   const double slope = 1.5 * (10 * 19.95 + 49.95 - mean) / m + 10 / std::cos(51 * kDegree) + 1;
   double worst = 0;
@@ -132,6 +143,31 @@ TEST(RegionalSource, BeyondItTheEdgeFadesToTheMeanWithoutAStep) {
   walk({45, 15}, {55, 5});   // out through the corner
   EXPECT_LE(worst, slope);
   EXPECT_GT(worst, 5);  // the walks do cross the slopes
+}
+
+// Where the value could jump: across the narrow gap between the edges of a raster almost round
+// the parallel (the two edges' values are blended across it), at a pole a raster reaches without
+// wrapping (latitudes clamp to the pole, where the sampler blends into the pole's value), and at a
+// pole a latitude band round the whole parallel does not reach (the margin ends before it, so
+// every meridian arrives at the mean).
+TEST(RegionalSource, NoStepAcrossANarrowGapNorAtAPole) {
+  const RegionalSource wide(
+      grid(-170, 30, 1, 340, 60, [](double lat, double lon) { return 100 * lon + lat; }));
+  EXPECT_NEAR(wide.at({0, 179.9999}), wide.at({0, -179.9999}), 1);
+  EXPECT_NEAR(wide.at({0, 169.5001}), wide.at({0, 169.5}), 1);
+  EXPECT_NEAR(wide.at({0, -169.5001}), wide.at({0, -169.5}), 1);
+  const RegionalSource cap(
+      grid(0, 90, 1, 10, 10, [](double lat, double lon) { return 100 * lat + 10 * lon; }));
+  EXPECT_EQ(cap.footprint().north, 90);
+  EXPECT_NEAR(cap.at({89.8, 9.4999}), cap.at({89.8, 9.5001}), 0.5);
+  EXPECT_NEAR(cap.at({89.8, 0.5001}), cap.at({89.8, 0.4999}), 0.5);
+  const RegionalSource band(
+      grid(-180, 60, 1, 360, 120, [](double lat, double lon) { return 100 * lat + lon; }));
+  EXPECT_LE(band.margin(), 30.5);
+  for (double lon : {0.0, 90.0, 180.0, -90.0}) {
+    EXPECT_EQ(band.at({90, lon}), band.mean()) << lon;
+    EXPECT_EQ(band.at({-90, lon}), band.mean()) << lon;
+  }
 }
 
 TEST(RegionalSource, RefusesARasterOfTheWholeSphereOrTooSmall) {

@@ -294,7 +294,9 @@ TEST(ServerForests, ARegionalForestAnswersOnlyWithinItsFootprint) {
   o.band = 2;
   o.tolerance = 50;
   o.max_level = 10;
-  write_etopo60_region_forest(o, {60, 10, 110, 50}, dir.path() / "asia.forest");
+  // With a NODATA hole of 6 x 4 samples over the Tibetan plateau.
+  auto hole = [](double lat, double lon) { return lat > 30 && lat < 34 && lon > 84 && lon < 90; };
+  write_etopo60_region_forest(o, {60, 10, 110, 50}, dir.path() / "asia.forest", hole);
   Server server({source("earth", files().a), source("asia", dir.path() / "asia.forest")},
                 test_options());
   server.start();
@@ -306,6 +308,7 @@ TEST(ServerForests, ARegionalForestAnswersOnlyWithinItsFootprint) {
   const json info = json::parse(c.get("/v1/forests/asia/info").body);
   EXPECT_EQ(info["footprint"], footprint);
   EXPECT_EQ(info["format_version"], 6);
+  EXPECT_EQ(info["hole_samples"], "24");  // a uint64: a string in protobuf's JSON
   EXPECT_FALSE(json::parse(c.get("/v1/info").body).contains("footprint"));
 
   const std::string asia = "/v1/forests/asia";
@@ -314,6 +317,10 @@ TEST(ServerForests, ARegionalForestAnswersOnlyWithinItsFootprint) {
   EXPECT_EQ(outside.header("x-spherelet-coverage"), "none");
   EXPECT_EQ(outside.header("x-spherelet-footprint"), "60.5,10.5,109.5,49.5");
   EXPECT_TRUE(decode_stream(outside.body).empty());
+  // Beside the footprint, under a root triangle that meets both: still nothing.
+  const Reply beside = c.get(asia + "/region?bbox=50,20,60,30&max_error=0");
+  EXPECT_EQ(beside.header("x-spherelet-coverage"), "none");
+  EXPECT_TRUE(decode_stream(beside.body).empty());
   const Reply across = c.get(asia + "/region?bbox=40,20,70,30&max_error=0");
   EXPECT_EQ(across.header("x-spherelet-coverage"), "part");
   EXPECT_FALSE(decode_stream(across.body).empty());
@@ -337,7 +344,7 @@ TEST(ServerForests, ARegionalForestAnswersOnlyWithinItsFootprint) {
     for (int col = 0; col < g.width; col += 11) {
       const double lat = g.lat(row), lon = g.lon(col) > 180 ? g.lon(col) - 360 : g.lon(col);
       points.push_back({lat, lon});
-      const bool in = lat >= 10.5 && lat <= 49.5 && lon >= 60.5 && lon <= 109.5;
+      const bool in = lat >= 10.5 && lat <= 49.5 && lon >= 60.5 && lon <= 109.5 && !hole(lat, lon);
       truth.push_back(in ? std::optional<double>(g.at(row, col)) : std::nullopt);
     }
   }
@@ -356,6 +363,20 @@ TEST(ServerForests, ARegionalForestAnswersOnlyWithinItsFootprint) {
         << points[i];
   }
   EXPECT_GT(inside, 10);
+  // Every sample of the hole and of a ring round it: null exactly in the hole.
+  json ring = json::array();
+  for (double lat = 29.5; lat <= 34.5; lat += 1) {
+    for (double lon = 83.5; lon <= 90.5; lon += 1) ring.push_back({lat, lon});
+  }
+  const json around = json::parse(
+      c.post(asia + "/elevation", json{{"points", ring}, {"max_error", 0}}.dump()).body)["results"];
+  int nulls = 0;
+  for (size_t i = 0; i < ring.size(); ++i) {
+    const bool in_hole = hole(ring[i][0].get<double>(), ring[i][1].get<double>());
+    EXPECT_EQ(around[i]["value"].is_null(), in_hole) << ring[i];
+    nulls += in_hole;
+  }
+  EXPECT_EQ(nulls, 24);
 
   // A grid of 1-degree cells across the west edge: data from the cell centred on 60.5 E.
   const json grid =
@@ -373,7 +394,10 @@ TEST(ServerForests, ARegionalForestAnswersOnlyWithinItsFootprint) {
   EXPECT_EQ(c.get(asia + "/tiles/terrarium/3/5/3.png").status, 200);
   EXPECT_EQ(json::parse(c.get(asia + "/tiles/terrarium.json").body)["bounds"],
             json({60.5, 10.5, 109.5, 49.5}));
-  expect_json_error(c.get(asia + "/quantized-mesh/0/0/0.terrain"), 404, "outside_footprint");
+  expect_json_error(c.get(asia + "/quantized-mesh/1/0/0.terrain"), 404, "outside_footprint");
+  EXPECT_EQ(c.get(asia + "/quantized-mesh/1/2/1.terrain").status, 200);
+  // Both roots are served (Cesium draws nothing under a root it may not load): flat outside.
+  EXPECT_EQ(c.get(asia + "/quantized-mesh/0/0/0.terrain").status, 200);
   EXPECT_EQ(c.get(asia + "/quantized-mesh/0/1/0.terrain").status, 200);
   const json layer = json::parse(c.get(asia + "/quantized-mesh/layer.json").body);
   EXPECT_EQ(layer["bounds"], json({60.5, 10.5, 109.5, 49.5}));
@@ -384,13 +408,14 @@ TEST(ServerForests, ARegionalForestAnswersOnlyWithinItsFootprint) {
       for (int y = 0; y < (1 << z); ++y) {
         const double west = -180 + x * size, south = -90 + y * size;
         const bool meets =
-            west <= 109.5 && west + size >= 60.5 && south <= 49.5 && south + size >= 10.5;
+            west < 109.5 && west + size > 60.5 && south < 49.5 && south + size > 10.5;
+        const bool served = z == 0 || meets;  // the roots always
         bool listed = false;
         for (const json& range : layer["available"][z]) {
           listed = listed || (x >= range["startX"] && x <= range["endX"] && y >= range["startY"] &&
                               y <= range["endY"]);
         }
-        EXPECT_EQ(listed, meets) << z << "/" << x << "/" << y;
+        EXPECT_EQ(listed, served) << z << "/" << x << "/" << y;
       }
     }
   }

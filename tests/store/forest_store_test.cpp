@@ -385,9 +385,9 @@ TEST_F(ForestStoreFile, TheBodyAndItsRadiusAreReadBackAndOlderFilesAreTheEarths)
   EXPECT_EQ(bytes(), before);
 }
 
-// Version 6: a regional forest's footprint is read back (across the antimeridian too), a forest
-// of the whole sphere has none, version 5 cannot record one and a footprint that is not a box is
-// refused, either leaving the old file as it was.
+// Version 6: a regional forest's footprint and hole mask are read back (across the antimeridian
+// too), a forest of the whole sphere has none, version 5 cannot record one, and a footprint that
+// is not a box or a mask without a footprint is refused, each leaving the old file as it was.
 TEST_F(ForestStoreFile, TheFootprintIsReadBackAndOnlyVersionSixRecordsIt) {
   ForestHeader h = built_.header;
   std::string error;
@@ -407,7 +407,23 @@ TEST_F(ForestStoreFile, TheFootprintIsReadBackAndOnlyVersionSixRecordsIt) {
     EXPECT_EQ(s->header().footprint->east, box.east);
     EXPECT_EQ(s->header().footprint->north, box.north);
   }
+  // With a hole mask: its rows come back as written.
+  std::vector<bool> flags(40 * 30, false);
+  for (size_t i = 0; i < flags.size(); i += 7) flags[i] = true;
+  h.holes = HoleMask({60.5, 49.5, 1, -1, 40, 30}, flags);
+  ASSERT_TRUE(write_forest(path_, h, built_.patches, &error)) << error;
+  s = ForestStore::open(path_, &error);
+  ASSERT_TRUE(s) << error;
+  ASSERT_TRUE(s->header().holes);
+  EXPECT_EQ(s->header().holes->hole_count(), h.holes->hole_count());
+  for (int row = 0; row < 30; ++row) EXPECT_EQ(s->header().holes->row(row), h.holes->row(row));
+  EXPECT_EQ(s->header().holes->grid().lon0, 60.5);
   const std::vector<char> before = bytes();
+  h.footprint.reset();  // a mask without a footprint
+  EXPECT_FALSE(write_forest(path_, h, built_.patches, &error));
+  EXPECT_NE(error.find("regional"), std::string::npos) << error;
+  h.holes.reset();
+  h.footprint = LatLonBox{60.5, 10.5, 109.5, 49.5};
   h.version = 5;
   EXPECT_FALSE(write_forest(path_, h, built_.patches, &error));
   EXPECT_NE(error.find("version 6"), std::string::npos) << error;

@@ -10,16 +10,21 @@
 //
 // - The footprint: the box of the raster's sample centres (sample_extent), where its bilinear
 //   surface has data on both sides of every point; inside it the value is RasterSampler's.
-// - The samples the bounds hold against (source_bound.h) are the raster's own (RasterSamples):
-//   none outside, so nothing outside is refined.
+// - The samples the bounds hold against (source_bound.h) are the raster's own (RasterSamples)
+//   but its holes: none outside, so nothing outside is refined.
+// - NODATA holes: the raster comes filled from their rims (load_raster's default), for the
+//   transform, with a flag per sample saying which were holes; they are no source, and the
+//   hole mask (hole_mask.h) tells the service to answer null there.
 // - The nearest edge point clamps latitude and, outside the longitudes, takes the nearer edge
 //   meridian; beyond the margin the two meet at the mean, so the value is continuous everywhere
 //   but at a pole the box comes within the margin of (a raster that reaches a pole should wrap).
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "spherelet/core/hole_mask.h"
 #include "spherelet/core/region.h"
 #include "spherelet/core/source_bound.h"
 #include "spherelet/core/sphere.h"
@@ -35,9 +40,11 @@ LatLonBox sample_extent(const Raster& raster, const RasterSampler& sampler);
 
 class RegionalSource final : public SourceSamples {
  public:
-  // Throws std::invalid_argument, naming the raster, when it covers the whole sphere (a global
-  // forest is built instead) or has fewer than 2 x 2 samples.
-  explicit RegionalSource(Raster raster);
+  // `holes`: one flag per sample of `raster` (row-major), true where the file had none; empty
+  // for a raster without holes. Throws std::invalid_argument, naming the raster, when it covers
+  // the whole sphere (a global forest is built instead), has fewer than 2 x 2 samples, or the
+  // flags do not match it.
+  explicit RegionalSource(Raster raster, std::vector<bool> holes = {});
   RegionalSource(const RegionalSource&) = delete;
   RegionalSource& operator=(const RegionalSource&) = delete;
 
@@ -48,13 +55,13 @@ class RegionalSource final : public SourceSamples {
   const LatLonBox& footprint() const { return footprint_; }
   double margin() const { return margin_; }  // degrees
   double mean() const { return mean_; }
+  // The raster's holes, none when it had none.
+  const std::optional<HoleMask>& holes() const { return mask_; }
   std::string description() const;
 
   // SourceSamples: the raster's own samples.
   size_t row_count() const override { return samples_.row_count(); }
-  void row(size_t r, std::vector<SourceSample>& out, double& weight) const override {
-    samples_.row(r, out, weight);
-  }
+  void row(size_t r, std::vector<SourceSample>& out, double& weight) const override;
 
  private:
   // The raster's bilinear value at fractional row and column, each clamped to the raster.
@@ -63,6 +70,8 @@ class RegionalSource final : public SourceSamples {
   Raster raster_;
   RasterSampler sampler_;
   RasterSamples samples_;
+  std::vector<bool> holes_;
+  std::optional<HoleMask> mask_;
   LatLonBox footprint_;
   double margin_ = 0, mean_ = 0;
 };

@@ -76,9 +76,9 @@ class ForestService {
   double region_bound(double max_error, bool deep) const;
 
   // The value at `p` that a client holding region(max_error) around p draws (see Elevation), in
-  // O(level). Nullopt outside the shape (the hemisphere's south) and outside a regional forest's
-  // footprint. REQUIRES: max_error >= 0. Throws std::runtime_error for a patch on the point's path
-  // that does not decode.
+  // O(level). Nullopt outside the shape (the hemisphere's south), and outside a regional forest's
+  // footprint or in its holes. REQUIRES: max_error >= 0. Throws std::runtime_error for a patch on
+  // the point's path that does not decode.
   std::optional<Elevation> elevation(LatLon p, double max_error) const;
   // elevation() at each of `points`, in order, in three passes (each point's drawn face, the
   // distinct faces' corners synthesised in batches of neighbours, then each point drawn): points

@@ -47,6 +47,8 @@ struct BuildOptions {
   double radius = 6371008.8;
   // A regional forest's footprint (ForestHeader::footprint; format 6), none for the whole sphere.
   std::optional<LatLonBox> footprint;
+  // Where its raster had no data (ForestHeader::holes), answered null.
+  std::optional<HoleMask> holes;
   // The file format to build for (forest_store.h): from 3 the bounds hold against the source;
   // 2 gives a file as spherelet wrote it before, with bounds against the representation at its
   // vertices (for tests of how older files are served).

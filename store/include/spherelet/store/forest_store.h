@@ -21,6 +21,7 @@
 #include "spherelet/core/base_shape.h"
 #include "spherelet/core/basis.h"
 #include "spherelet/core/geodesic_forest.h"
+#include "spherelet/core/hole_mask.h"
 #include "spherelet/core/huge_page_allocator.h"
 #include "spherelet/core/region.h"
 #include "spherelet/core/triangle_id.h"
@@ -79,10 +80,13 @@ struct ForestHeader {
   // ground size of the forest is measured (ingest/body.h); the earth for older files.
   std::string body = "Earth";
   double radius = 6371008.8;
-  // Version 6: where a regional forest has data, the box of its raster's cells (docs/design.md,
-  // "Regional forests"); none for a forest of the whole sphere. Outside it nothing is served:
-  // the forest's values there only continue its edge, so that the wavelets see no step.
+  // Version 6: where a regional forest has data, the box of its raster's sample centres
+  // (docs/design.md, "Regional forests"); none for a forest of the whole sphere. Outside it nothing
+  // is served: the forest's values there only continue its edge, so that the wavelets see no step.
   std::optional<LatLonBox> footprint;
+  // Version 6, a regional forest only: where its raster had no data, answered null (none when it
+  // had no hole).
+  std::optional<HoleMask> holes;
 
   // Whether the bounds hold against the source raster (version 3) or against the representation.
   bool bounds_against_source() const { return version >= 3; }
