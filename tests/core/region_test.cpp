@@ -61,6 +61,10 @@ TEST(LatLonBox, MeetsAndHoldsAgreeWithThePointsOfTheLattice) {
     met += both;
     held += inner_all;
   }
+  // Off the lattice: a box ending on the outer one's east edge, where a sum of west and width
+  // rounded past it.
+  EXPECT_TRUE((LatLonBox{-179.9958333, -60, 24.9791667, 60}.holds(
+      LatLonBox{-114.9458333, -10, 24.9791667, 10})));
   EXPECT_GT(met, 100);  // both outcomes are exercised
   EXPECT_LT(met, 390);
   EXPECT_GT(held, 10);
