@@ -32,7 +32,8 @@ nlohmann::json available_at(int z, const std::optional<LatLonBox>& footprint) {
   auto range = [](uint64_t x0, uint64_t y0, uint64_t x1, uint64_t y1) {
     return nlohmann::json{{"startX", x0}, {"startY", y0}, {"endX", x1}, {"endY", y1}};
   };
-  if (!footprint || z == 0) return {range(0, 0, columns - 1, rows - 1)};
+  // json::array, not braces: one json in braces is a copy of it under clang, an array under gcc.
+  if (!footprint || z == 0) return nlohmann::json::array({range(0, 0, columns - 1, rows - 1)});
   const double size = 180.0 / static_cast<double>(rows);  // degrees per tile, both ways
   // The tile holding a west or south edge, and the last one starting before an east or north
   // edge (a tile that only touches the footprint is left out).
@@ -45,8 +46,10 @@ nlohmann::json available_at(int z, const std::optional<LatLonBox>& footprint) {
   const LatLonBox& f = *footprint;
   const uint64_t y0 = first(f.south + 90, rows), y1 = last(f.north + 90, rows);
   const uint64_t x0 = first(f.west + 180, columns), x1 = last(f.east + 180, columns);
-  if (f.west <= f.east) return {range(x0, y0, std::max(x0, x1), std::max(y0, y1))};
-  return {range(0, y0, x1, std::max(y0, y1)), range(x0, y0, columns - 1, std::max(y0, y1))};
+  if (f.west <= f.east)
+    return nlohmann::json::array({range(x0, y0, std::max(x0, x1), std::max(y0, y1))});
+  return nlohmann::json::array(
+      {range(0, y0, x1, std::max(y0, y1)), range(x0, y0, columns - 1, std::max(y0, y1))});
 }
 
 }  // namespace
