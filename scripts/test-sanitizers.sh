@@ -55,8 +55,10 @@ nice /usr/bin/time -f "test-sanitizers: asan-ubsan build CPU %U s user %S s syst
   cmake --build --preset asan-ubsan
 built=$SECONDS
 b=build/asan-ubsan/tests
-run_binaries build/asan-ubsan/logs $b/spherelet_client_tests $b/spherelet_service_tests \
-  $b/spherelet_core_tests $b/spherelet_store_tests $b/server/spherelet_server_tests \
+# Longest first, as measured on 2026-12-21 (seconds under the sanitizers: service 478, core 360,
+# store 341, client 201, server 45, experiment 27, ingest 1).
+run_binaries build/asan-ubsan/logs $b/spherelet_service_tests $b/spherelet_core_tests \
+  $b/spherelet_store_tests $b/spherelet_client_tests $b/server/spherelet_server_tests \
   $b/spherelet_experiment_tests $b/spherelet_ingest_tests
 /usr/bin/time -f "test-sanitizers: fuzz smoke runs and the nginx test: CPU %U s user %S s system" \
   ctest --preset asan-ubsan --parallel 2 -R '^(fuzz|docker)\.'
