@@ -49,19 +49,14 @@ LatLonBox sample_extent(const Raster& r, const RasterSampler& sampler) {
   return box;
 }
 
-RegionalSource::RegionalSource(Raster raster, std::vector<bool> holes)
-    : raster_(checked(std::move(raster))),
-      sampler_(raster_),
-      samples_(raster_),
-      holes_(std::move(holes)) {
-  if (!holes_.empty() && holes_.size() != raster_.values.size())
+RegionalSource::RegionalSource(Raster raster, const std::vector<bool>& holes)
+    : raster_(checked(std::move(raster))), sampler_(raster_), samples_(raster_) {
+  if (!holes.empty() && holes.size() != raster_.values.size())
     throw std::invalid_argument(raster_.description + ": its hole flags do not match its samples");
-  if (std::find(holes_.begin(), holes_.end(), true) != holes_.end()) {
+  if (std::find(holes.begin(), holes.end(), true) != holes.end()) {
     mask_ = HoleMask(
         {raster_.lon0, raster_.lat0, raster_.dlon, raster_.dlat, raster_.width, raster_.height},
-        holes_);
-  } else {
-    holes_.clear();
+        holes);
   }
   if (sampler_.global())
     throw std::invalid_argument(raster_.description + " covers the whole sphere");
@@ -126,12 +121,14 @@ double RegionalSource::at(LatLon p) const {
 
 void RegionalSource::row(size_t r, std::vector<SourceSample>& out, double& weight) const {
   samples_.row(r, out, weight);
-  if (holes_.empty()) return;
-  const size_t first = r * static_cast<size_t>(raster_.width);
-  size_t kept = 0;
-  for (size_t c = 0; c < out.size(); ++c) {
-    if (!holes_[first + c]) out[kept++] = out[c];
+  if (!mask_) return;
+  // The row's samples but its hole ranges (sorted, disjoint), in order.
+  size_t kept = 0, c = 0;
+  for (const auto& [begin, end] : mask_->row(static_cast<int>(r))) {
+    for (; c < begin; ++c) out[kept++] = out[c];
+    c = end;
   }
+  for (; c < out.size(); ++c) out[kept++] = out[c];
   out.resize(kept);
 }
 

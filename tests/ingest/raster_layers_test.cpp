@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "raster_grid.h"
 #include "spherelet/ingest/raster_samples.h"
 
 namespace spherelet::ingest {
@@ -19,15 +20,7 @@ namespace {
 // A pixel-registered grid of `value` with `width` x `height` samples spaced d degrees, its
 // north-west corner at (north, west).
 Raster grid(double west, double north, double d, int width, int height, double value) {
-  Raster r;
-  r.width = width;
-  r.height = height;
-  r.lon0 = west + d / 2;
-  r.dlon = d;
-  r.lat0 = north - d / 2;
-  r.dlat = -d;
-  r.values.assign(static_cast<size_t>(width) * height, value);
-  r.wraps = std::abs(d * width - 360) < 1e-9;
+  Raster r = grid_raster(west, north, d, width, height, [value](double, double) { return value; });
   r.description = "grid of " + std::to_string(value);
   return r;
 }

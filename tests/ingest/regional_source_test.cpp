@@ -8,29 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "raster_grid.h"
 #include "spherelet/ingest/raster_samples.h"
 
 namespace spherelet::ingest {
 namespace {
 
-// A pixel-registered grid with `width` x `height` samples spaced d degrees, its north-west
-// corner at (north, west), each sample holding f(lat, lon) at its centre.
 template <class F>
 Raster grid(double west, double north, double d, int width, int height, F f) {
-  Raster r;
-  r.width = width;
-  r.height = height;
-  r.lon0 = west + d / 2;
-  r.dlon = d;
-  r.lat0 = north - d / 2;
-  r.dlat = -d;
-  for (int row = 0; row < height; ++row) {
-    for (int col = 0; col < width; ++col)
-      r.values.push_back(f(r.lat_of_row(row), r.lon_of_col(col)));
-  }
-  r.wraps = std::abs(d * width - 360) < 1e-9;
-  r.description = "grid";
-  return r;
+  return grid_raster(west, north, d, width, height, f);
 }
 
 // 10..20 E, 40..50 N at 0.1 degree: a slope rising 10 per degree east and 1 per degree north.
@@ -168,6 +154,35 @@ TEST(RegionalSource, NoStepAcrossANarrowGapNorAtAPole) {
     EXPECT_EQ(band.at({90, lon}), band.mean()) << lon;
     EXPECT_EQ(band.at({-90, lon}), band.mean()) << lon;
   }
+}
+
+// The holes' samples are no source: each row gives the raster's samples but its holes, in order,
+// and the mask holds exactly them.
+TEST(RegionalSource, TheHolesSamplesAreNoSource) {
+  const Raster r = alps();
+  std::vector<bool> holes(r.values.size(), false);
+  for (size_t i = 0; i < holes.size(); ++i)
+    holes[i] = (i % 100 >= 30 && i % 100 < 35) || i % 17 == 0;
+  const RegionalSource s(alps(), holes);
+  ASSERT_TRUE(s.holes());
+  EXPECT_EQ(s.holes()->hole_count(),
+            static_cast<uint64_t>(std::count(holes.begin(), holes.end(), true)));
+  const RasterSamples plain(r);
+  std::vector<SourceSample> got, all;
+  double w = 0, w_all = 0;
+  for (size_t row = 0; row < 100; ++row) {
+    s.row(row, got, w);
+    plain.row(row, all, w_all);
+    EXPECT_EQ(w, w_all);
+    std::vector<double> expected;
+    for (size_t c = 0; c < 100; ++c) {
+      if (!holes[row * 100 + c]) expected.push_back(all[c].value);
+    }
+    ASSERT_EQ(got.size(), expected.size()) << row;
+    for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].value, expected[i]) << row;
+  }
+  EXPECT_FALSE(RegionalSource(alps(), std::vector<bool>(r.values.size(), false)).holes());
+  EXPECT_THROW(RegionalSource(alps(), std::vector<bool>(7, true)), std::invalid_argument);
 }
 
 TEST(RegionalSource, RefusesARasterOfTheWholeSphereOrTooSmall) {

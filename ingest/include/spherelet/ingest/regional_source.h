@@ -44,7 +44,7 @@ class RegionalSource final : public SourceSamples {
   // for a raster without holes. Throws std::invalid_argument, naming the raster, when it covers
   // the whole sphere (a global forest is built instead), has fewer than 2 x 2 samples, or the
   // flags do not match it.
-  explicit RegionalSource(Raster raster, std::vector<bool> holes = {});
+  explicit RegionalSource(Raster raster, const std::vector<bool>& holes = {});
   RegionalSource(const RegionalSource&) = delete;
   RegionalSource& operator=(const RegionalSource&) = delete;
 
@@ -70,7 +70,6 @@ class RegionalSource final : public SourceSamples {
   Raster raster_;
   RasterSampler sampler_;
   RasterSamples samples_;
-  std::vector<bool> holes_;
   std::optional<HoleMask> mask_;
   LatLonBox footprint_;
   double margin_ = 0, mean_ = 0;
