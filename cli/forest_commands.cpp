@@ -111,20 +111,19 @@ struct BuildSource {
 
 BuildSource read_source(const BuildCommand& o) {
   std::string error;
-  auto base = ingest::load_raster(o.input, &error);
+  // Holes kept, to know where they were should the raster be regional; filled below otherwise.
+  auto base = ingest::load_raster(o.input, &error, {.keep_holes = true});
   if (!base) throw std::runtime_error(error);
   base->body = forest_body(*base, o.body);
   const bool global = ingest::RasterSampler(*base).global();
+  std::vector<bool> holes;
+  if (!global && o.overlays.empty() && base->missing > 0) {
+    for (double v : base->values) holes.push_back(std::isnan(v));
+  }
+  if (!ingest::fill_holes(*base, &error)) throw std::runtime_error(error);
   BuildSource source;
   try {
     if (!global && o.overlays.empty()) {
-      // Its holes stay holes: read again with them kept, to know where they were.
-      std::vector<bool> holes;
-      if (base->filled > 0) {
-        const auto kept = ingest::load_raster(o.input, &error, {.keep_holes = true});
-        if (!kept) throw std::runtime_error(error);
-        for (double v : kept->values) holes.push_back(std::isnan(v));
-      }
       source.regional = std::make_unique<ingest::RegionalSource>(std::move(*base), holes);
       return source;
     }

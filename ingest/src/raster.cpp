@@ -311,6 +311,20 @@ std::optional<Raster> load_raster(const std::string& path, std::string* error,
   return r;
 }
 
+bool fill_holes(Raster& raster, std::string* error) {
+  if (raster.missing == 0) return true;
+  std::vector<bool> missing(raster.values.size());
+  for (size_t i = 0; i < missing.size(); ++i) missing[i] = std::isnan(raster.values[i]);
+  const QuietGdal quiet;
+  if (!fill_missing(raster, missing)) {
+    if (error) *error = raster.description + ": filling its holes failed" + QuietGdal::last();
+    return false;
+  }
+  raster.filled += raster.missing;
+  raster.missing = 0;
+  return true;
+}
+
 }  // namespace spherelet::ingest
 
 namespace spherelet::ingest {

@@ -151,6 +151,18 @@ TEST(LoadRaster, KeepHolesLeavesNodataAsNaNAndCountsIt) {
     }
   }
   EXPECT_EQ(nan, 25u);
+  // fill_holes fills them as loading without keep_holes does: the same values, every one finite.
+  Raster kept = *r;
+  ASSERT_TRUE(fill_holes(kept, &error)) << error;
+  EXPECT_EQ(kept.missing, 0u);
+  EXPECT_EQ(kept.filled, 25u);
+  const auto filled = load_raster(path, &error);
+  ASSERT_TRUE(filled) << error;
+  ASSERT_EQ(kept.values.size(), filled->values.size());
+  for (size_t i = 0; i < kept.values.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(kept.values[i])) << i;
+    EXPECT_NEAR(kept.values[i], filled->values[i], 1e-9) << i;
+  }
 }
 
 TEST(LoadRaster, IntegerRastersKeepTheirValues) {

@@ -47,6 +47,12 @@ struct LoadOptions {
 std::optional<Raster> load_raster(const std::string& path, std::string* error,
                                   const LoadOptions& options = {});
 
+// Fills the NaN samples of a raster loaded with keep_holes from their rims, as load_raster fills
+// NODATA without it (missing becomes filled): for a regional raster, whose holes the forest keeps
+// (regional_source.h) but whose transform needs a value everywhere. False with one sentence in
+// *error if GDAL's fill fails.
+bool fill_holes(Raster& raster, std::string* error);
+
 }  // namespace spherelet::ingest
 
 namespace spherelet::ingest {
