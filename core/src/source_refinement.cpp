@@ -7,7 +7,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -84,47 +83,335 @@ struct SourceRefinement::Pass {
   double max = 0, sq = 0, abs = 0, ref = 0, weight = 0;
 };
 
+// The samples located once: per row, each sample's base face (kOutside outside the shape); per
+// piece, the rows holding any of its samples.
+struct SourceRefinement::Located {
+  int piece_level = 0;
+  int shift = 0;  // a base face's piece is its index >> shift (quadtree order: root * 4^L + path)
+  std::vector<std::vector<uint32_t>> faces;
+  std::vector<std::vector<uint32_t>> rows;  // per piece
+  std::vector<uint64_t> weight;             // per piece: its samples, plus one
+  size_t count = 0;                         // samples inside the shape
+
+  Located(const GeodesicForest& base, const SourceSamples& samples,
+          const SourceRefinementOptions& o)
+      : piece_level(std::min(o.piece_level, base.level())),
+        shift(2 * (base.level() - piece_level)),
+        faces(samples.row_count()),
+        rows(base.face_count(piece_level)),
+        weight(rows.size(), 1) {
+    const int L = base.level();
+    std::vector<std::vector<uint32_t>> pieces(faces.size());
+    for_each_row(samples, [&](size_t r, std::span<const SourceSample> row, double) {
+      faces[r].resize(row.size());
+      for (size_t k = 0; k < row.size(); ++k) {
+        const auto id = locate(base.shape(), to_unit_vector(row[k].at), L);
+        faces[r][k] = id ? static_cast<uint32_t>(id->index()) : kOutside;
+        if (id) pieces[r].push_back(faces[r][k] >> shift);
+      }
+      std::sort(pieces[r].begin(), pieces[r].end());
+      pieces[r].erase(std::unique(pieces[r].begin(), pieces[r].end()), pieces[r].end());
+    });
+    for (size_t r = 0; r < faces.size(); ++r) {
+      for (uint32_t p : pieces[r]) rows[p].push_back(static_cast<uint32_t>(r));
+      for (uint32_t f : faces[r]) {
+        if (f == kOutside) continue;
+        ++count;
+        ++weight[f >> shift];
+      }
+    }
+  }
+  uint32_t piece_of(uint32_t face) const { return face >> shift; }
+};
+
+namespace {
+
+void check_pieces(const SourceRefinementOptions& o) {
+  if (o.piece_level < 0 || o.piece_level > TriangleId::kMaxLevel)
+    throw std::invalid_argument("piece level must lie in 0.." +
+                                std::to_string(TriangleId::kMaxLevel));
+}
+
+// progress told [lo, hi] of the share as `share` runs over [0, 1].
+std::function<void(double)> scaled(const std::function<void(double)>& progress, double lo,
+                                   double hi) {
+  if (!progress) return {};
+  return [progress, lo, hi](double share) { progress(lo + (hi - lo) * share); };
+}
+
+// Each of `pieces` below n and given once, else the message naming the first that is not.
+void check_piece_set(std::span<const uint32_t> pieces, uint32_t n) {
+  std::vector<uint8_t> seen(n, 0);
+  for (uint32_t p : pieces) {
+    if (p >= n)
+      throw std::invalid_argument("piece " + std::to_string(p) + " is out of range (there are " +
+                                  std::to_string(n) + ")");
+    if (seen[p]++) throw std::invalid_argument("piece " + std::to_string(p) + " is given twice");
+  }
+}
+
+}  // namespace
+
+SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
+                                   const SourceRefinementOptions& options)
+    : base_(&base), base_values_(base_values), options_(options) {
+  check(base, base_values, options);
+  check_pieces(options);
+  forest_ = std::make_unique<SparseForest>(base.shape_kind(), deep_restriction(options.basis));
+  const size_t levels = static_cast<size_t>(options.max_level - base.level()) + 1;
+  stats_.asked.assign(levels, 0);
+  stats_.subdivided.assign(levels, 0);
+  assign_values({});  // the roots' corners, from the base
+}
+
 SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
                                    const SphereFunction& source, const SourceSamples& samples,
                                    const SourceRefinementOptions& options,
                                    const std::function<void(double)>& progress)
-    : base_(&base), base_values_(base_values), options_(options) {
-  check(base, base_values, options);
-  forest_ = std::make_unique<SparseForest>(base.shape_kind(), deep_restriction(options.basis));
-  const int L = base.level();
-  const size_t levels = static_cast<size_t>(options.max_level - L) + 1;
-  stats_.asked.assign(levels, 0);
-  stats_.subdivided.assign(levels, 0);
+    : SourceRefinement(base, base_values, options) {
   auto clock = std::chrono::steady_clock::now();
-  assign_values(source);
-
-  std::vector<std::vector<uint32_t>> faces(samples.row_count());
-  for_each_row(samples, [&](size_t r, std::span<const SourceSample> row, double) {
-    faces[r].resize(row.size());
-    for (size_t k = 0; k < row.size(); ++k) {
-      const auto id = locate(base.shape(), to_unit_vector(row[k].at), L);
-      faces[r][k] = id ? static_cast<uint32_t>(id->index()) : kOutside;
-    }
-  });
-
+  const Located located(base, samples, options);
   stats_.seconds_locate = seconds_since(clock);
-  size_t located = 0;
-  for (const auto& r : faces) located += r.size();
-  size_t done = located;
+  std::vector<uint32_t> all(located.rows.size());
+  for (uint32_t p = 0; p < all.size(); ++p) all[p] = p;
+  // The pieces measure every sample about once a level; the join, the seams and then every
+  // sample twice (its closing pass, the flat bounds).
+  const double split = 0.7;
+  const auto pieces = refine_located(base, base_values, source, samples, options, located, all,
+                                     scaled(progress, 0, split));
+  stats_.seconds_measure = seconds_since(clock);
+  join(source, samples, located, pieces, scaled(progress, split, 1));
+}
+
+SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
+                                   const SphereFunction& source, const SourceSamples& samples,
+                                   const SourceRefinementOptions& options,
+                                   std::span<const RefinedPiece> pieces,
+                                   const std::function<void(double)>& progress)
+    : SourceRefinement(base, base_values, options) {
+  auto clock = std::chrono::steady_clock::now();
+  const Located located(base, samples, options);
+  stats_.seconds_locate = seconds_since(clock);
+  join(source, samples, located, pieces, progress);
+}
+
+uint32_t SourceRefinement::piece_count(const BaseShape& shape, int base_level,
+                                       const SourceRefinementOptions& options) {
+  check_pieces(options);
+  return shape.root_count() << (2 * std::min(options.piece_level, base_level));
+}
+
+std::vector<uint32_t> share_by_weight(std::span<const uint64_t> weights, uint32_t part,
+                                      uint32_t parts) {
+  std::vector<uint32_t> out;
+  if (part < 1 || part > parts) return out;
+  long double total = 0;
+  for (uint64_t w : weights) total += static_cast<long double>(w);
+  long double before = 0;
+  for (size_t i = 0; i < weights.size(); ++i) {
+    const long double middle = before + static_cast<long double>(weights[i]) / 2;
+    before += static_cast<long double>(weights[i]);
+    const auto k = total > 0 ? static_cast<uint32_t>(middle * parts / total) : 0;
+    if (std::min(k, parts - 1) + 1 == part) out.push_back(static_cast<uint32_t>(i));
+  }
+  return out;
+}
+
+std::vector<RefinedPiece> SourceRefinement::refine_part(
+    const GeodesicForest& base, std::span<const double> base_values, const SphereFunction& source,
+    const SourceSamples& samples, const SourceRefinementOptions& options, uint32_t part,
+    uint32_t parts, const std::function<void(double)>& progress) {
+  check(base, base_values, options);
+  check_pieces(options);
+  const uint32_t n = piece_count(base.shape(), base.level(), options);
+  if (part < 1 || part > parts || parts > n)
+    throw std::invalid_argument("a part must be K/N with 1 <= K <= N <= " + std::to_string(n) +
+                                " (the pieces), not " + std::to_string(part) + "/" +
+                                std::to_string(parts));
+  const Located located(base, samples, options);
+  const std::vector<uint32_t> share = share_by_weight(located.weight, part, parts);
+  return refine_located(base, base_values, source, samples, options, located, share, progress);
+}
+
+std::vector<RefinedPiece> SourceRefinement::refine_pieces(
+    const GeodesicForest& base, std::span<const double> base_values, const SphereFunction& source,
+    const SourceSamples& samples, const SourceRefinementOptions& options,
+    std::span<const uint32_t> pieces, const std::function<void(double)>& progress) {
+  check(base, base_values, options);
+  check_pieces(options);
+  check_piece_set(pieces, piece_count(base.shape(), base.level(), options));
+  const Located located(base, samples, options);
+  return refine_located(base, base_values, source, samples, options, located, pieces, progress);
+}
+
+// The pieces in batches of a few per core, the heaviest (most samples) first so that a batch's
+// pieces end at about the same time, each alone on one core (its passes do not split); progress
+// told after each batch, as the share of the pieces' weight refined. The result is in `pieces`'
+// order, whatever the batches.
+std::vector<RefinedPiece> SourceRefinement::refine_located(
+    const GeodesicForest& base, std::span<const double> base_values, const SphereFunction& source,
+    const SourceSamples& samples, const SourceRefinementOptions& options, const Located& located,
+    std::span<const uint32_t> pieces, const std::function<void(double)>& progress) {
+  std::vector<RefinedPiece> out(pieces.size());
+  std::vector<size_t> order(pieces.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto weight = [&](size_t i) { return located.weight[pieces[i]]; };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t x, size_t y) { return weight(x) > weight(y); });
+  double total = 0, done = 0;
+  for (size_t i = 0; i < pieces.size(); ++i) total += static_cast<double>(weight(i));
+  const size_t batch = 4 * static_cast<size_t>(worker_count());
+  for (size_t first = 0; first < order.size(); first += batch) {
+    const size_t last = std::min(order.size(), first + batch);
+    std::vector<std::function<void()>> tasks;
+    for (size_t k = first; k < last; ++k) {
+      const size_t i = order[k];
+      tasks.emplace_back([&, i] {
+        SourceRefinement piece(base, base_values, options);
+        out[i] = piece.refine_piece(source, samples, located, pieces[i]);
+      });
+      done += static_cast<double>(weight(i));
+    }
+    run_concurrently(tasks);
+    if (progress) progress(done / total);
+  }
+  return out;
+}
+
+// One piece alone: its samples gathered once, then passes over them, the first over all, the next
+// over the base faces whose drawing changed (the constructor's rule), until one asks for nothing.
+RefinedPiece SourceRefinement::refine_piece(const SphereFunction& source,
+                                            const SourceSamples& samples, const Located& located,
+                                            uint32_t piece) {
+  const int L = base_->level();
+  const uint32_t first = piece << located.shift;
+  std::vector<SourceSample> at;
+  std::vector<double> weight;
+  std::vector<uint32_t> face;
+  std::vector<SourceSample> row;
+  for (uint32_t r : located.rows[piece]) {
+    double w = 0;
+    samples.row(r, row, w);
+    for (size_t k = 0; k < row.size(); ++k) {
+      const uint32_t f = located.faces[r][k];
+      if (f == kOutside || located.piece_of(f) != piece) continue;
+      at.push_back(row[k]);
+      weight.push_back(w);
+      face.push_back(f);
+    }
+  }
+  RefinedPiece out;
+  out.piece = piece;
+  std::vector<uint8_t> dirty(size_t{1} << located.shift, 1);
+  auto mark = [&](TriangleId id) {
+    const uint64_t f = id.parent(L).index();
+    if ((f >> located.shift) == piece) dirty[f - first] = 1;
+  };
+  for (;;) {
+    Pass p;
+    for (size_t i = 0; i < at.size(); ++i) {
+      if (dirty[face[i] - first]) measure_sample(at[i], weight[i], face[i], p);
+    }
+    std::sort(p.ask.begin(), p.ask.end());
+    p.ask.erase(std::unique(p.ask.begin(), p.ask.end()), p.ask.end());
+    if (p.ask.empty()) break;
+    ++out.passes;
+    const uint32_t made = forest_->vertex_count();
+    for (const TriangleId id : p.ask) {
+      ++stats_.asked[static_cast<size_t>(id.level() - L)];
+      forest_->insert(id);
+      forest_->refine(id);
+    }
+    std::fill(dirty.begin(), dirty.end(), 0);
+    for (const TriangleId id : p.ask) mark(id);
+    for (uint32_t v = made; v < forest_->vertex_count(); ++v) {
+      if (forest_->vertex_level(v) <= L) continue;
+      const IdEdge o = forest_->origin(v);
+      mark(o.id);
+      if (const auto n = edge_neighbour(forest_->shape(), o.id, o.edge)) mark(n->id);
+    }
+    assign_values(source);
+  }
+  for (uint32_t t = 0; t < forest_->triangle_count(); ++t) {
+    if (forest_->id(t).level() >= L && forest_->subdivided(t))
+      out.subdivided.push_back(forest_->id(t));
+  }
+  std::sort(out.subdivided.begin(), out.subdivided.end());
+  out.asked.assign(stats_.asked.begin(), stats_.asked.end());
+  return out;
+}
+
+// The union of the pieces' subdivided faces, made in sorted order (so numbered the same whatever
+// the parts), then the passes from the seams: a base face whose drawing the union changed, since
+// a face inside it or inside a base face across its edges is subdivided in the union but not in
+// its own piece's forest; then the constructor's passes, closing with one over every sample.
+void SourceRefinement::join(const SphereFunction& source, const SourceSamples& samples,
+                            const Located& located, std::span<const RefinedPiece> pieces,
+                            const std::function<void(double)>& progress) {
+  const int L = base_->level();
+  const uint32_t n = static_cast<uint32_t>(located.rows.size());
+  std::vector<uint32_t> given;
+  for (const RefinedPiece& p : pieces) given.push_back(p.piece);
+  check_piece_set(given, n);
+  if (given.size() != n) {
+    std::vector<uint8_t> seen(n, 0);
+    for (uint32_t p : given) seen[p] = 1;
+    const auto missing = std::find(seen.begin(), seen.end(), 0) - seen.begin();
+    throw std::invalid_argument("piece " + std::to_string(missing) + " is missing (" +
+                                std::to_string(given.size()) + " of " + std::to_string(n) +
+                                " given)");
+  }
+  std::vector<const RefinedPiece*> by_index(n);
+  std::vector<TriangleId> all;
+  for (const RefinedPiece& p : pieces) {
+    by_index[p.piece] = &p;
+    for (const TriangleId id : p.subdivided) {
+      if (!belongs_to(forest_->shape(), id) || id.level() < L || id.level() >= options_.max_level)
+        throw std::invalid_argument("piece " + std::to_string(p.piece) +
+                                    " holds a face not of a level in " + std::to_string(L) + ".." +
+                                    std::to_string(options_.max_level - 1));
+      all.push_back(id);
+    }
+    if (p.asked.size() > stats_.asked.size())
+      throw std::invalid_argument("piece " + std::to_string(p.piece) +
+                                  " counts more levels than refined");
+    for (size_t j = 0; j < p.asked.size(); ++j) stats_.asked[j] += p.asked[j];
+    stats_.passes = std::max(stats_.passes, p.passes);
+  }
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  auto clock = std::chrono::steady_clock::now();
+  for (const TriangleId id : all) {
+    forest_->insert(id);
+    forest_->refine(id);
+  }
+  stats_.seconds_refine += seconds_since(clock);
+  assign_values(source);
+  stats_.seconds_values += seconds_since(clock);
+  std::vector<uint8_t> dirty(base_->face_count(L), 0);
+  auto seen_by = [&](uint64_t f, TriangleId id) {
+    const auto& own = by_index[located.piece_of(static_cast<uint32_t>(f))]->subdivided;
+    if (!std::binary_search(own.begin(), own.end(), id)) dirty[f] = 1;
+  };
+  for (const TriangleId id : all) {
+    const TriangleId f = id.parent(L);
+    seen_by(f.index(), id);
+    for (int e = 0; e < 3; ++e) {
+      if (const auto across = edge_neighbour(forest_->shape(), f, e))
+        seen_by(across->id.index(), id);
+    }
+  }
+  size_t done = 0;
   double told = 0;
   auto tell = [&](size_t last, bool final) {
     if (!progress) return;
-    told = std::max(told, share_done(done, located, last, options.max_level - level(), final));
+    told =
+        std::max(told, share_done(done, located.count, last, options_.max_level - level(), final));
     progress(told);
   };
-  // After the first pass, only the samples of base faces whose drawing changed are measured again:
-  // a base face holding a new vertex below L, inside it or on its edges (its owner's side and the
-  // side across).
-  std::vector<uint8_t> dirty(base.face_count(L), 0);
-  // The passes end with one over every sample that asks for nothing: its figures are the forest's.
   Pass last;
-  for (bool every = true;;) {
-    Pass p = measure(samples, faces, every ? nullptr : &dirty);
+  for (bool every = false;;) {
+    Pass p = measure(samples, located.faces, every ? nullptr : &dirty);
     stats_.seconds_measure += seconds_since(clock);
     done += p.samples;
     tell(p.samples, every && p.ask.empty());
@@ -152,27 +439,34 @@ SourceRefinement::SourceRefinement(const GeodesicForest& base, std::span<const d
       if (forest_->vertex_level(v) <= L) continue;
       const IdEdge o = forest_->origin(v);
       dirty[o.id.parent(L).index()] = 1;
-      if (const auto n = edge_neighbour(forest_->shape(), o.id, o.edge))
-        dirty[n->id.parent(L).index()] = 1;
+      if (const auto nb = edge_neighbour(forest_->shape(), o.id, o.edge))
+        dirty[nb->id.parent(L).index()] = 1;
     }
     stats_.seconds_refine += seconds_since(clock);
     assign_values(source);
     stats_.seconds_values += seconds_since(clock);
   }
+  finish(samples, located, last);
+  stats_.seconds_flat = seconds_since(clock);
+  if (progress) progress(1);
+}
+
+// The last pass's figures, the flat bounds, the forest's counts and memory.
+void SourceRefinement::finish(const SourceSamples& samples, const Located& located,
+                              const Pass& last) {
+  const int L = base_->level();
   stats_.samples = last.samples;
   stats_.over_tolerance = last.over;
   stats_.max_error = last.max;
   stats_.rms = last.weight > 0 ? std::sqrt(last.sq / last.weight) : 0;
   stats_.relative_l1 = last.ref > 0 ? last.abs / last.ref : 0;
-  measure_flat(samples, faces);
-  stats_.seconds_flat = seconds_since(clock);
-  if (progress) progress(1);
+  measure_flat(samples, located.faces);
   for (uint32_t t = 0; t < forest_->triangle_count(); ++t) {
     const int j = forest_->id(t).level();
     if (j >= L && forest_->subdivided(t)) ++stats_.subdivided[static_cast<size_t>(j - L)];
   }
   size_t faces_bytes = 0;
-  for (const auto& r : faces) faces_bytes += r.capacity() * sizeof(uint32_t);
+  for (const auto& r : located.faces) faces_bytes += r.capacity() * sizeof(uint32_t);
   stats_.memory_bytes = forest_->memory_bytes() + value_.capacity() * sizeof(double) +
                         gamma_.capacity() * sizeof(int64_t) +
                         (flat_.capacity() + leaf_.capacity()) * sizeof(float) +
@@ -259,17 +553,39 @@ double SourceRefinement::predicted_from_sites(IdEdge o) const {
   }
 }
 
+// Sample s (of row weight `weight`, in base face `face`) against the surface drawn: its figures
+// into p, and the leaf holding it asked for when it misses by more than T above M.
+void SourceRefinement::measure_sample(const SourceSample& s, double weight, uint32_t face,
+                                      Pass& p) const {
+  const int L = base_->level();
+  const auto present = forest_->find(TriangleId::from_index(L, face));
+  const Vec3 q = to_unit_vector(s.at);
+  const double d = std::abs(drawn_in(q, face) - s.value);
+  ++p.samples;
+  p.max = std::max(p.max, d);
+  p.sq += weight * d * d;
+  p.abs += weight * d;
+  p.ref += weight * std::abs(s.value);
+  p.weight += weight;
+  if (d <= options_.tolerance) return;
+  const TriangleId leaf =
+      present ? forest_->id(leaf_below(*present, q)) : TriangleId::from_index(L, face);
+  if (leaf.level() < options_.max_level) {
+    p.ask.push_back(leaf);
+  } else {
+    ++p.over;
+  }
+}
+
 SourceRefinement::Pass SourceRefinement::measure(const SourceSamples& samples,
                                                  const std::vector<std::vector<uint32_t>>& faces,
                                                  const std::vector<uint8_t>* dirty) const {
-  const int L = base_->level();
-  const double T = options_.tolerance;
-  Pass all;
-  std::mutex merge;
+  // Each row's figures apart, summed in row order below: the same sums (and the header's rms)
+  // whatever the number of cores.
+  std::vector<Pass> rows(faces.size());
   parallel_for(
       faces.size(),
       [&](size_t begin, size_t end) {
-        Pass mine;
         std::vector<SourceSample> row;
         for (size_t r = begin; r < end; ++r) {
           auto wanted = [&](uint32_t f) { return f != kOutside && (!dirty || (*dirty)[f]); };
@@ -277,39 +593,25 @@ SourceRefinement::Pass SourceRefinement::measure(const SourceSamples& samples,
           double w = 0;
           samples.row(r, row, w);
           for (size_t k = 0; k < row.size(); ++k) {
-            if (!wanted(faces[r][k])) continue;
-            const auto present = forest_->find(TriangleId::from_index(L, faces[r][k]));
-            const Vec3 q = to_unit_vector(row[k].at);
-            const double d = std::abs(drawn_in(q, faces[r][k]) - row[k].value);
-            ++mine.samples;
-            mine.max = std::max(mine.max, d);
-            mine.sq += w * d * d;
-            mine.abs += w * d;
-            mine.ref += w * std::abs(row[k].value);
-            mine.weight += w;
-            if (d <= T) continue;
-            const TriangleId leaf = present ? forest_->id(leaf_below(*present, q))
-                                            : TriangleId::from_index(L, faces[r][k]);
-            if (leaf.level() < options_.max_level) {
-              mine.ask.push_back(leaf);
-            } else {
-              ++mine.over;
-            }
+            if (wanted(faces[r][k])) measure_sample(row[k], w, faces[r][k], rows[r]);
           }
+          auto& ask = rows[r].ask;  // a leaf once a row, not once a sample that misses
+          std::sort(ask.begin(), ask.end());
+          ask.erase(std::unique(ask.begin(), ask.end()), ask.end());
         }
-        std::sort(mine.ask.begin(), mine.ask.end());
-        mine.ask.erase(std::unique(mine.ask.begin(), mine.ask.end()), mine.ask.end());
-        const std::lock_guard<std::mutex> lock(merge);
-        all.ask.insert(all.ask.end(), mine.ask.begin(), mine.ask.end());
-        all.samples += mine.samples;
-        all.over += mine.over;
-        all.max = std::max(all.max, mine.max);
-        all.sq += mine.sq;
-        all.abs += mine.abs;
-        all.ref += mine.ref;
-        all.weight += mine.weight;
       },
       1);
+  Pass all;
+  for (Pass& mine : rows) {
+    all.ask.insert(all.ask.end(), mine.ask.begin(), mine.ask.end());
+    all.samples += mine.samples;
+    all.over += mine.over;
+    all.max = std::max(all.max, mine.max);
+    all.sq += mine.sq;
+    all.abs += mine.abs;
+    all.ref += mine.ref;
+    all.weight += mine.weight;
+  }
   // Sorted ids are coarse-first within a root's quadtree order, the same whatever the split.
   std::sort(all.ask.begin(), all.ask.end());
   all.ask.erase(std::unique(all.ask.begin(), all.ask.end()), all.ask.end());

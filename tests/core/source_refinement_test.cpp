@@ -6,11 +6,14 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <numeric>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
 #include "lat_lon_grid.h"
 #include "param_names.h"
+#include "spherelet/core/parallel.h"
 #include "spherelet/core/point_location.h"
 #include "spherelet/core/sphere.h"
 #include "spherelet/core/subdivision.h"
@@ -29,10 +32,10 @@ bool far_from_cliff(LatLon p) {
 
 struct CliffSource {
   Grid grid{1.0, cliff};
-  GeodesicForest base{ShapeKind::kIcosahedron, 4};
+  GeodesicForest base;
   std::vector<double> base_values;
   SphereFunction source;
-  CliffSource() {
+  explicit CliffSource(ShapeKind shape = ShapeKind::kIcosahedron) : base(shape, 4) {
     source = [this](const Vec3& p) { return grid.bilinear(to_lat_lon(p)); };
     const auto p = base.positions();
     for (uint32_t v = 0; v < base.vertex_count(4); ++v) base_values.push_back(source(p[v]));
@@ -454,26 +457,207 @@ TEST_P(SourceRefinementBy, RefinementStopsWhereTheSourceIsSmooth) {
   EXPECT_EQ(counted, near + far);
 }
 
-// The progress rises after every pass (one call a pass, and the end), stays in (0, 1), and ends
-// at 1; it is never told before the first pass has measured.
-TEST(SourceRefinement, ProgressRisesOncePerPassToOne) {
+// The progress rises after every batch of pieces and every pass of the join (one call each, and
+// the end), stays in (0, 1), and ends at 1; it is never told before anything was measured.
+TEST(SourceRefinement, ProgressRisesOncePerBatchAndPassToOne) {
   const CliffSource s;
   std::vector<double> told;
   const SourceRefinementOptions o{
       .tolerance = 5, .max_level = 16, .quantum = 1, .basis = Basis::kLinear};
   const SourceRefinement r(s.base, s.base_values, s.source, s.grid, o,
                            [&](double share) { told.push_back(share); });
-  // A call per pass that subdivided, the pass or two that asked for nothing, and the end.
-  ASSERT_GE(told.size(), static_cast<size_t>(r.stats().passes) + 2);
-  ASSERT_LE(told.size(), static_cast<size_t>(r.stats().passes) + 3);
+  const size_t pieces = SourceRefinement::piece_count(s.base.shape(), 4, o);
+  const size_t batch = 4 * static_cast<size_t>(worker_count());
+  const size_t batches = (pieces + batch - 1) / batch;
+  // Then the join: a pass per subdivision, the pass or two that asked for nothing, and the end.
+  ASSERT_GE(told.size(), batches + 2);
+  ASSERT_LE(told.size(), batches + static_cast<size_t>(r.stats().passes) + 3);
   EXPECT_EQ(told.back(), 1.0);
   for (size_t k = 0; k + 1 < told.size(); ++k) {
     EXPECT_GT(told[k], 0.0);
     EXPECT_LT(told[k], 1.0);
     EXPECT_LE(told[k], told[k + 1]);
   }
-  EXPECT_LT(told.front(), 0.5);  // the first pass is not most of the work
+  EXPECT_LT(told.front(), 0.5);  // the first batch is not most of the work
   EXPECT_GT(told[told.size() - 2], told.front());
+}
+
+// Everything a refinement gives, compared value for value.
+void expect_same_refinement(const SourceRefinement& a, const SourceRefinement& b) {
+  const SparseForest &f = a.forest(), &g = b.forest();
+  ASSERT_EQ(f.triangle_count(), g.triangle_count());
+  ASSERT_EQ(f.vertex_count(), g.vertex_count());
+  size_t differ = 0;
+  for (uint32_t t = 0; t < f.triangle_count(); ++t) {
+    differ += f.id(t) != g.id(t) || f.subdivided(t) != g.subdivided(t) ||
+              a.flat_bound(t) != b.flat_bound(t) || a.leaf_bound(t) != b.leaf_bound(t) ||
+              a.has_hanging_vertex(t) != b.has_hanging_vertex(t);
+  }
+  for (uint32_t v = 0; v < f.vertex_count(); ++v) {
+    differ +=
+        f.position(v) != g.position(v) || a.value(v) != b.value(v) || a.gamma(v) != b.gamma(v);
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(a.stats().max_error, b.stats().max_error);
+  EXPECT_EQ(a.stats().rms, b.stats().rms);
+  EXPECT_EQ(a.stats().relative_l1, b.stats().relative_l1);
+  EXPECT_EQ(a.stats().asked, b.stats().asked);
+  EXPECT_EQ(a.stats().subdivided, b.stats().subdivided);
+}
+
+void expect_split_is_single(ShapeKind shape) {
+  const CliffSource s(shape);
+  const SourceRefinementOptions o{
+      .tolerance = 4, .max_level = 14, .quantum = 1, .basis = Basis::kLinear};
+  const SourceRefinement single(s.base, s.base_values, s.source, s.grid, o);
+  ASSERT_GT(single.level(), 8);  // the cliff refines deep, across many pieces' seams
+  const uint32_t n = SourceRefinement::piece_count(s.base.shape(), 4, o);
+  ASSERT_EQ(n, s.base.shape().root_count() * 16);
+  std::vector<RefinedPiece> all;
+  for (uint32_t k = 0; k < 4; ++k) {
+    std::vector<uint32_t> share;
+    for (uint32_t p = k; p < n; p += 4) share.push_back(p);
+    if (k == 3) std::reverse(share.begin(), share.end());
+    auto part = SourceRefinement::refine_pieces(s.base, s.base_values, s.source, s.grid, o, share);
+    ASSERT_EQ(part.size(), share.size());
+    for (auto& piece : part) all.push_back(std::move(piece));
+  }
+  std::reverse(all.begin(), all.end());
+  const SourceRefinement joined(s.base, s.base_values, s.source, s.grid, o, all);
+  expect_same_refinement(single, joined);
+  // The piece that subdivided most, alone, refines as in its share.
+  const auto busiest = std::max_element(all.begin(), all.end(), [](const auto& x, const auto& y) {
+    return x.subdivided.size() < y.subdivided.size();
+  });
+  ASSERT_GT(busiest->subdivided.size(), 10u);
+  const std::vector<uint32_t> one = {busiest->piece};
+  const auto alone =
+      SourceRefinement::refine_pieces(s.base, s.base_values, s.source, s.grid, o, one);
+  EXPECT_EQ(alone[0], *busiest);
+}
+
+// A split build's core: the pieces refined in four shares, separately and in no order (each
+// share's pieces interleaved, the last share's reversed), and then joined, are the single
+// refinement, bit for bit, on the icosahedron, the octahedron and the hemisphere (whose rim has
+// no face across); and a piece refined alone is the same as within any share.
+TEST(SourceRefinement, PiecesRefinedInSharesAndJoinedAreTheSingleRefinement) {
+  for (const ShapeKind shape :
+       {ShapeKind::kIcosahedron, ShapeKind::kOctahedron, ShapeKind::kHemisphere}) {
+    SCOPED_TRACE(std::string(shape_name(shape)));
+    expect_split_is_single(shape);
+  }
+}
+
+// Every share of every N covers the items once, in contiguous runs rising with K, each within
+// one item's weight of total / N; K out of range gives none.
+TEST(ShareByWeight, SharesCoverTheItemsOnceInBalancedRuns) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<uint64_t> w(1 + rng() % 400);
+    for (auto& x : w) x = 1 + (rng() % 4 == 0 ? rng() % 100000 : rng() % 10);  // heavy few
+    const uint64_t total = std::accumulate(w.begin(), w.end(), uint64_t{0});
+    const uint64_t heaviest = *std::max_element(w.begin(), w.end());
+    for (uint32_t parts : {1u, 2u, 3u, 4u, 7u, 16u}) {
+      std::vector<uint32_t> all;
+      for (uint32_t k = 1; k <= parts; ++k) {
+        const auto share = share_by_weight(w, k, parts);
+        uint64_t mine = 0;
+        for (size_t i = 0; i < share.size(); ++i) {
+          if (i > 0) {
+            ASSERT_EQ(share[i], share[i - 1] + 1);
+          }
+          mine += w[share[i]];
+        }
+        if (!all.empty() && !share.empty()) {
+          ASSERT_EQ(share.front(), all.back() + 1);
+        }
+        all.insert(all.end(), share.begin(), share.end());
+        EXPECT_LE(mine * parts, total + heaviest * parts);
+      }
+      ASSERT_EQ(all.size(), w.size());
+      for (uint32_t i = 0; i < all.size(); ++i) ASSERT_EQ(all[i], i);
+    }
+  }
+  const std::vector<uint64_t> w = {5, 5, 5, 5};
+  EXPECT_EQ(share_by_weight(w, 2, 2), (std::vector<uint32_t>{2, 3}));
+  EXPECT_TRUE(share_by_weight(w, 0, 2).empty());
+  EXPECT_TRUE(share_by_weight(w, 3, 2).empty());
+}
+
+// refine_part's shares are share_by_weight's over the pieces' samples (plus one), counted here
+// by the test's own point location; each share refined is refine_pieces of those pieces.
+TEST(SourceRefinement, APartIsItsShareOfThePiecesBySamples) {
+  const CliffSource s;
+  const SourceRefinementOptions o{
+      .tolerance = 10, .max_level = 10, .quantum = 1, .basis = Basis::kLinear};
+  std::vector<uint64_t> weight(SourceRefinement::piece_count(s.base.shape(), 4, o), 1);
+  std::vector<SourceSample> row;
+  for (size_t r = 0; r < s.grid.row_count(); ++r) {
+    double w = 0;
+    s.grid.row(r, row, w);
+    for (const auto& x : row) ++weight[locate(s.base.shape(), to_unit_vector(x.at), 2)->index()];
+  }
+  size_t pieces = 0;
+  for (uint32_t k = 1; k <= 3; ++k) {
+    const auto part =
+        SourceRefinement::refine_part(s.base, s.base_values, s.source, s.grid, o, k, 3);
+    const auto share = share_by_weight(weight, k, 3);
+    const auto same =
+        SourceRefinement::refine_pieces(s.base, s.base_values, s.source, s.grid, o, share);
+    EXPECT_EQ(part, same) << "part " << k;
+    pieces += part.size();
+  }
+  EXPECT_EQ(pieces, weight.size());
+  EXPECT_THROW(SourceRefinement::refine_part(s.base, s.base_values, s.source, s.grid, o, 0, 3),
+               std::invalid_argument);
+  EXPECT_THROW(SourceRefinement::refine_part(s.base, s.base_values, s.source, s.grid, o, 4, 3),
+               std::invalid_argument);
+  EXPECT_THROW(SourceRefinement::refine_part(s.base, s.base_values, s.source, s.grid, o, 1, 321),
+               std::invalid_argument);
+}
+
+// The join refuses a piece missing, given twice or out of range, and a face outside L..M-1;
+// refine_pieces refuses a share out of range or with a piece twice. Each message names the piece.
+TEST(SourceRefinement, TheJoinRefusesPiecesMissingTwiceOrCorrupt) {
+  const CliffSource s;
+  const SourceRefinementOptions o{
+      .tolerance = 20, .max_level = 8, .quantum = 1, .basis = Basis::kLinear};
+  const uint32_t n = SourceRefinement::piece_count(s.base.shape(), 4, o);
+  std::vector<uint32_t> every(n);
+  for (uint32_t p = 0; p < n; ++p) every[p] = p;
+  const auto all =
+      SourceRefinement::refine_pieces(s.base, s.base_values, s.source, s.grid, o, every);
+  auto refused = [&](std::vector<RefinedPiece> pieces) -> std::string {
+    try {
+      const SourceRefinement r(s.base, s.base_values, s.source, s.grid, o, pieces);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  auto without_7 = all;
+  without_7.erase(without_7.begin() + 7);
+  EXPECT_EQ(refused(without_7), "piece 7 is missing (319 of 320 given)");
+  auto twice = all;
+  twice.push_back(all[12]);
+  EXPECT_EQ(refused(twice), "piece 12 is given twice");
+  auto beyond = all;
+  beyond[3].piece = 320;
+  EXPECT_EQ(refused(beyond), "piece 320 is out of range (there are 320)");
+  auto shallow = all;
+  shallow[5].subdivided.push_back(TriangleId::from_index(3, 0));
+  EXPECT_EQ(refused(shallow), "piece 5 holds a face not of a level in 4..7");
+  auto deep = all;
+  deep[6].subdivided.push_back(TriangleId::from_index(8, 0));
+  EXPECT_EQ(refused(deep), "piece 6 holds a face not of a level in 4..7");
+  EXPECT_EQ(refused(all), "");
+  const std::vector<uint32_t> out_of_range = {0, 400}, repeated = {2, 2};
+  EXPECT_THROW(
+      SourceRefinement::refine_pieces(s.base, s.base_values, s.source, s.grid, o, out_of_range),
+      std::invalid_argument);
+  EXPECT_THROW(
+      SourceRefinement::refine_pieces(s.base, s.base_values, s.source, s.grid, o, repeated),
+      std::invalid_argument);
 }
 
 TEST(SourceRefinement, RefusesOptionsOutOfRange) {
@@ -489,6 +673,8 @@ TEST(SourceRefinement, RefusesOptionsOutOfRange) {
   EXPECT_THROW(build({.tolerance = 5, .max_level = 30}), std::invalid_argument);
   EXPECT_THROW(build({.tolerance = 5, .quantum = 0}), std::invalid_argument);
   EXPECT_THROW(build({.tolerance = 5, .basis = Basis::kBioHaar}), std::invalid_argument);
+  EXPECT_THROW(build({.tolerance = 5, .piece_level = -1}), std::invalid_argument);
+  EXPECT_NO_THROW(build({.tolerance = 1000, .piece_level = 9}));  // min(P, L): one piece a face
 }
 
 INSTANTIATE_TEST_SUITE_P(Predictions, SourceRefinementBy,

@@ -25,6 +25,15 @@
 //   changed (their base face was subdivided in, or a vertex below L appeared inside it or on its
 //   edges), each subdividing the leaves that miss; they end with a pass over every sample in
 //   which none misses but at M, whose figures are the forest's.
+// - Pieces, then a join (docs/design.md, "Split builds"). The passes run first on each piece (a
+//   face of the piece level P <= L) alone: its own samples, its own sparse forest, until a pass
+//   asks for nothing. A piece's forest may subdivide faces outside it (the restriction), but it
+//   never sees what the others ask. The join then holds the union of the pieces' subdivided faces
+//   (closed under the restriction, as each piece's is) and passes on from there, first over the
+//   base faces whose drawing differs from their own piece's (the seams), as above. So the forest
+//   depends only on P, never on which pieces were refined together, in what order or on how many
+//   cores: a build split into parts (refine_pieces, one share each) and joined (the constructor
+//   taking pieces) is the single build, byte for byte.
 //
 // Memory is the refined part alone: the sparse forest holds the subdivided faces of levels >= L and
 // their ancestors (with what the restriction adds), one value and gamma per vertex, and one face
@@ -56,6 +65,20 @@ struct SourceRefinementOptions {
   // gammas where Butterfly, whose restriction is the two-neighbourhood, needs 1.48 M and 2.8 MB
   // (bench/source_refinement_bench.cpp; docs/benchmarks.md, "Refined to a tolerance").
   Basis basis = Basis::kLinear;
+  // P: the pieces are the faces of level min(P, L), refined alone before the join (see above).
+  // 2 gives the icosahedron 320 pieces, so up to 320 parts.
+  int piece_level = 2;
+};
+
+// What refining one piece alone gave (SourceRefinement::refine_pieces): the faces of level >= L
+// its forest subdivided (its own and those the restriction added outside it), sorted; the faces it
+// asked for per level from L; its passes.
+struct RefinedPiece {
+  uint32_t piece = 0;  // the piece's index at the piece level (TriangleId::index)
+  std::vector<TriangleId> subdivided;
+  std::vector<uint64_t> asked;
+  int passes = 0;
+  bool operator==(const RefinedPiece&) const = default;
 };
 
 struct SourceRefinementStats {
@@ -77,6 +100,13 @@ struct SourceRefinementStats {
          seconds_flat = 0;
 };
 
+// Share `part` of `parts` (1-based) of items of the weights given, in order: item i goes to the
+// part whose slice of the total weight holds the middle of i's own, so the shares are contiguous
+// runs in order, together every item once, each within one item's weight of total / parts. None
+// for a part out of 1..parts.
+std::vector<uint32_t> share_by_weight(std::span<const uint64_t> weights, uint32_t part,
+                                      uint32_t parts);
+
 class SourceRefinement {
  public:
   // `base`: the dense forest of level L; `base_values`: the representation at its vertices;
@@ -91,7 +121,34 @@ class SourceRefinement {
                    const SphereFunction& source, const SourceSamples& samples,
                    const SourceRefinementOptions& options,
                    const std::function<void(double)>& progress = {});
+  // The join alone, from every piece refined (refine_pieces, in any calls): the same forest as
+  // the constructor above. Throws std::invalid_argument as above, and when a piece is missing,
+  // given twice or out of range, or holds a face of a level outside L..M-1 (the message names the
+  // piece).
+  SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
+                   const SphereFunction& source, const SourceSamples& samples,
+                   const SourceRefinementOptions& options, std::span<const RefinedPiece> pieces,
+                   const std::function<void(double)>& progress = {});
   ~SourceRefinement();
+
+  // The pieces `pieces` (indices at the piece level, each below base.face_count(piece level))
+  // refined alone, in that order, on the cores at once: one part's share of a split build.
+  // Throws as the constructor, and for a piece out of range or given twice. `progress` as the
+  // constructor's.
+  static std::vector<RefinedPiece> refine_pieces(
+      const GeodesicForest& base, std::span<const double> base_values, const SphereFunction& source,
+      const SourceSamples& samples, const SourceRefinementOptions& options,
+      std::span<const uint32_t> pieces, const std::function<void(double)>& progress = {});
+  // Part `part` of `parts` of a split build (1 <= part <= parts <= piece_count): the pieces of
+  // share_by_weight over the pieces' samples (plus one each, so the empty ones spread too),
+  // refined as refine_pieces does. Throws as it does, and for a part out of range.
+  static std::vector<RefinedPiece> refine_part(
+      const GeodesicForest& base, std::span<const double> base_values, const SphereFunction& source,
+      const SourceSamples& samples, const SourceRefinementOptions& options, uint32_t part,
+      uint32_t parts, const std::function<void(double)>& progress = {});
+  // The number of pieces: the faces of the piece level for a base of level `base_level`.
+  static uint32_t piece_count(const BaseShape& shape, int base_level,
+                              const SourceRefinementOptions& options);
 
   int base_level() const { return base_->level(); }
   // The deepest level present: L when nothing was refined.
@@ -137,9 +194,22 @@ class SourceRefinement {
 
  private:
   struct Pass;
+  struct Located;
+  // An empty refinement of `base` (roots only), for a piece or the join.
+  SourceRefinement(const GeodesicForest& base, std::span<const double> base_values,
+                   const SourceRefinementOptions& options);
+  static std::vector<RefinedPiece> refine_located(
+      const GeodesicForest& base, std::span<const double> base_values, const SphereFunction& source,
+      const SourceSamples& samples, const SourceRefinementOptions& options, const Located& located,
+      std::span<const uint32_t> pieces, const std::function<void(double)>& progress);
+  RefinedPiece refine_piece(const SphereFunction& source, const SourceSamples& samples,
+                            const Located& located, uint32_t piece);
+  void join(const SphereFunction& source, const SourceSamples& samples, const Located& located,
+            std::span<const RefinedPiece> pieces, const std::function<void(double)>& progress);
+  void finish(const SourceSamples& samples, const Located& located, const Pass& last);
   void assign_values(const SphereFunction& source);
   double predicted_from_sites(IdEdge o) const;
-  std::vector<uint32_t> locate_samples(const SourceSamples& samples) const;
+  void measure_sample(const SourceSample& s, double weight, uint32_t face, Pass& p) const;
   Pass measure(const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces,
                const std::vector<uint8_t>* dirty) const;
   void measure_flat(const SourceSamples& samples, const std::vector<std::vector<uint32_t>>& faces);
