@@ -13,9 +13,10 @@ target_link_libraries(spherelet_core_tests PRIVATE spherelet::core GTest::gtest 
 gtest_discover_tests(spherelet_core_tests DISCOVERY_TIMEOUT 60)
 
 # tests/store/foo_test.cpp tests store/include/spherelet/store/foo.h.
+find_package(ZLIB REQUIRED)
 file(GLOB SPHERELET_STORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/store/*_test.cpp)
 add_executable(spherelet_store_tests ${SPHERELET_STORE_TESTS})
-target_link_libraries(spherelet_store_tests PRIVATE spherelet::store GTest::gtest GTest::gtest_main
+target_link_libraries(spherelet_store_tests PRIVATE spherelet::store ZLIB::ZLIB GTest::gtest GTest::gtest_main
                                                     spherelet_warnings)
 gtest_discover_tests(spherelet_store_tests DISCOVERY_TIMEOUT 60)
 
@@ -119,3 +120,7 @@ add_test(NAME layers.CheckLayersFindsEachKindOfViolation
 add_test(NAME cli.ServeSeveralForestsAndReloadOnSighup
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/serve_forests_test.sh $<TARGET_FILE:spherelet>)
 set_tests_properties(cli.ServeSeveralForestsAndReloadOnSighup PROPERTIES TIMEOUT 120)
+# scripts/split-build.sh under GNU parallel, and docker/k8s/split-build.yaml's consistency.
+add_test(NAME cli.SplitBuildUnderGnuParallelIsTheSingleBuild
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/split_build_test.sh $<TARGET_FILE:spherelet>)
+set_tests_properties(cli.SplitBuildUnderGnuParallelIsTheSingleBuild PROPERTIES TIMEOUT 120)

@@ -4,6 +4,9 @@
 // (docs/format.md). A read past the end yields zeros and clears ok(): callers check once at the
 // end instead of after every field, and never read outside the buffer.
 
+#include <zlib.h>
+
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -11,7 +14,21 @@
 #include <string>
 #include <vector>
 
+#include "spherelet/core/varint.h"
+
 namespace spherelet {
+
+// zlib's CRC-32 of b, in pieces of 1 GiB (zlib takes a uInt length).
+inline uint32_t crc(std::span<const uint8_t> b) {
+  uLong c = crc32(0L, Z_NULL, 0);
+  size_t pos = 0;
+  while (pos < b.size()) {
+    const size_t n = std::min<size_t>(b.size() - pos, size_t{1} << 30);
+    c = crc32(c, b.data() + pos, static_cast<uInt>(n));
+    pos += n;
+  }
+  return static_cast<uint32_t>(c);
+}
 
 class ByteWriter {
  public:
@@ -20,6 +37,7 @@ class ByteWriter {
   void u64(uint64_t v) { put(v); }
   void f32(float v) { put(std::bit_cast<uint32_t>(v)); }
   void f64(double v) { put(std::bit_cast<uint64_t>(v)); }
+  void varint(uint64_t v) { put_varint(v, bytes_); }
   void str(const std::string& s) {
     u32(static_cast<uint32_t>(s.size()));
     bytes_.insert(bytes_.end(), s.begin(), s.end());
@@ -42,6 +60,11 @@ class ByteReader {
   uint64_t u64() { return get<uint64_t>(); }
   float f32() { return std::bit_cast<float>(get<uint32_t>()); }
   double f64() { return std::bit_cast<double>(get<uint64_t>()); }
+  uint64_t varint() {
+    uint64_t v = 0;
+    if (ok_ && !get_varint(b_, pos_, v)) ok_ = false;
+    return ok_ ? v : 0;
+  }
   std::string str() {
     const uint32_t n = u32();
     if (!ok_ || n > b_.size() - pos_) {

@@ -118,6 +118,14 @@ FlatVector<double> sample_concurrently(const GeodesicForest& forest, const Spher
   return out;
 }
 
+// What part of a split build (forest_builder.h) build() makes: a part's pieces, or the whole
+// from every part's.
+struct Split {
+  uint32_t part = 0, parts = 0;                       // build_part: the share to refine, then stop
+  std::vector<RefinedPiece>* refined = nullptr;       // ... and where its pieces go
+  std::optional<std::span<const RefinedPiece>> join;  // merging: every part's pieces
+};
+
 // The refinement below L (source_refinement.h) cut into deep patches (deep_patch.h) with their
 // bounds: a face's bound is the larger of its flat bound and the vertex error it can see (the
 // deep vertices' rounding, its base corners' error), folded over its subtree, since a client that
@@ -126,17 +134,30 @@ FlatVector<double> sample_concurrently(const GeodesicForest& forest, const Spher
 // (`against`, before fill_stop_bounds) take in what the deep patches do to the base faces a client
 // draws (add_deep_terms): the fans of the coarser faces through the deep vertices their refined
 // neighbours put on their edges, and at level L each face drawn otherwise than flat.
-void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSamples& samples,
-                  SourceErrors& against, BuiltForest& b, const BuildProgressFn& progress) {
-  auto passes = [&progress](double share) {
+// With the pieces of a split build (Split::join), the refinement joins them instead of refining
+// its own.
+
+SourceRefinementOptions refinement_options(const BuildOptions& o) {
+  return {.tolerance = o.tolerance,
+          .max_level = o.max_level,
+          .quantum = o.quantum,
+          .basis = Basis::kLinear};
+}
+
+std::function<void(double)> refining(const BuildProgressFn& progress) {
+  return [&progress](double share) {
     if (progress) progress(build_stage::kRefining, share);
   };
-  const SourceRefinement r(*b.forest, b.representation, f, samples,
-                           {.tolerance = o.tolerance,
-                            .max_level = o.max_level,
-                            .quantum = o.quantum,
-                            .basis = Basis::kLinear},
-                           passes);
+}
+
+void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSamples& samples,
+                  SourceErrors& against, BuiltForest& b, const BuildProgressFn& progress,
+                  const Split& split) {
+  const auto r = split.join
+                     ? SourceRefinement(*b.forest, b.representation, f, samples,
+                                        refinement_options(o), *split.join, refining(progress))
+                     : SourceRefinement(*b.forest, b.representation, f, samples,
+                                        refinement_options(o), refining(progress));
   const SparseForest& g = r.forest();
   const int L = o.level;
   const uint32_t n = g.triangle_count();
@@ -224,10 +245,8 @@ void refine_below(const BuildOptions& o, const SphereFunction& f, const SourceSa
   b.refinement = r.stats();
 }
 
-}  // namespace
-
-BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
-                         const BuildProgressFn& progress, const SourceSamples* samples) {
+BuiltForest build(const BuildOptions& o, const SphereFunction& f, const BuildProgressFn& progress,
+                  const SourceSamples* samples, const Split& split) {
   if (!is_vertex_basis(o.basis) || o.basis == Basis::kLazy) {
     throw std::invalid_argument("serving supports the vertex bases other than lazy for now");
   }
@@ -255,6 +274,8 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
     if (samples == nullptr)
       throw std::invalid_argument("a tolerance needs the source's samples (a raster)");
     if (o.format_version < 4) throw std::invalid_argument("a tolerance needs format version 4");
+  } else if (split.refined || split.join) {
+    throw std::invalid_argument("a split build needs a tolerance (only the refinement is split)");
   }
   if (o.format_version < 3 && o.lifting == LiftingIntegrals::kLocalRefined) {
     throw std::invalid_argument("format version 2 records the finest and local lifting rules only");
@@ -277,12 +298,23 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   FlatVector<double> c = sample_concurrently(forest, f);
   // The source at the finest vertices, for the bounds against it (from format version 3).
   FlatVector<double> source;
-  if (o.format_version >= 3) source = c;
+  if (o.format_version >= 3 && !split.refined) source = c;
   tell(progress, build_stage::kAnalysing);
   // One analysis and one synthesis: the forest's own stencil arrays, not the packed copy, keep the
   // build's peak memory under 2 GB at icosahedron level 10.
   const VertexTransform t(forest, o.basis, o.lifting, StencilLayout::kShared);
   t.analyse(c, o.level);
+  if (split.refined) {
+    // A part needs only the base's values, the synthesis of the quantized coefficients, to refine
+    // its pieces against: no patches, no bounds (the merge makes them).
+    quantize(c, forest.vertex_count(0), o.quantum);
+    tell(progress, build_stage::kSynthesising);
+    t.synthesise(c, 0, o.level);
+    tell(progress, build_stage::kRefining);
+    *split.refined = SourceRefinement::refine_part(forest, c, f, *samples, refinement_options(o),
+                                                   split.part, split.parts, refining(progress));
+    return b;
+  }
   std::vector<int> patch_levels;
   std::vector<FlatVector<double>> coarse;
   std::vector<std::vector<float>> stop;
@@ -357,10 +389,37 @@ BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
   b.representation = std::move(c);
   if (o.tolerance != 0) {
     tell(progress, build_stage::kRefining);
-    refine_below(o, f, *samples, against, b, progress);
+    refine_below(o, f, *samples, against, b, progress, split);
   }
   fill_stop_bounds(b.patches, stop, against);
   return b;
+}
+
+}  // namespace
+
+BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
+                         const BuildProgressFn& progress, const SourceSamples* samples) {
+  return build(o, f, progress, samples, {});
+}
+
+uint32_t piece_count(const BuildOptions& o) {
+  return SourceRefinement::piece_count(base_shape(o.shape), o.level, refinement_options(o));
+}
+
+std::vector<RefinedPiece> build_part(const BuildOptions& o, const SphereFunction& f,
+                                     const SourceSamples& samples, uint32_t part, uint32_t parts,
+                                     const BuildProgressFn& progress) {
+  std::vector<RefinedPiece> refined;
+  build(o, f, progress, &samples,
+        {.part = part, .parts = parts, .refined = &refined, .join = std::nullopt});
+  return refined;
+}
+
+BuiltForest build_forest(const BuildOptions& o, const SphereFunction& f,
+                         std::span<const RefinedPiece> pieces, const BuildProgressFn& progress,
+                         const SourceSamples& samples) {
+  return build(o, f, progress, &samples,
+               {.part = 0, .parts = 0, .refined = nullptr, .join = pieces});
 }
 
 }  // namespace spherelet

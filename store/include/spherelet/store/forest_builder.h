@@ -14,7 +14,9 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "spherelet/core/geodesic_forest.h"
 #include "spherelet/core/huge_page_allocator.h"
@@ -103,5 +105,22 @@ using BuildProgressFn = std::function<void(const char* stage, double share)>;
 BuiltForest build_forest(const BuildOptions& options, const SphereFunction& f,
                          const BuildProgressFn& progress = {},
                          const SourceSamples* samples = nullptr);
+
+// A split build (docs/design.md, "Split builds"): only the refinement below the base level
+// splits, so both need a tolerance and the source's samples, and throw std::invalid_argument
+// without them, as build_forest does for bad options.
+// - piece_count: the pieces the refinement splits into, which bound the parts.
+// - build_part: the base's values as build_forest makes them (no patches or bounds), then the
+//   pieces of share `part` of `parts` refined alone (SourceRefinement::refine_part: shares
+//   balanced by the source's samples). Throws unless 1 <= part <= parts <= piece_count.
+// - build_forest given every part's pieces joins them: the forest the single build makes, byte
+//   for byte, whatever the number of parts. Throws when a piece is missing or given twice.
+uint32_t piece_count(const BuildOptions& options);
+std::vector<RefinedPiece> build_part(const BuildOptions& options, const SphereFunction& f,
+                                     const SourceSamples& samples, uint32_t part, uint32_t parts,
+                                     const BuildProgressFn& progress = {});
+BuiltForest build_forest(const BuildOptions& options, const SphereFunction& f,
+                         std::span<const RefinedPiece> pieces, const BuildProgressFn& progress,
+                         const SourceSamples& samples);
 
 }  // namespace spherelet
