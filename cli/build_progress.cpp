@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdio>
+#include <utility>
 
 #include "spherelet/store/forest_builder.h"
 
@@ -64,10 +65,11 @@ double seconds_left(double elapsed, double done) {
   return done > 0 ? elapsed * (1 - done) / done : -1;
 }
 
-BuildProgress::BuildProgress(bool refined, bool timings)
+BuildProgress::BuildProgress(bool refined, bool timings, std::string command)
     : refined_(refined),
       terminal_(::isatty(STDERR_FILENO) != 0),
       timings_(timings),
+      command_(std::move(command)),
       start_(Clock::now()),
       last_(start_) {}
 
@@ -98,8 +100,8 @@ void BuildProgress::say(const std::string& stage, double done) {
   if (terminal_) {
     std::fprintf(stderr, "\r\033[K[%6.1f s] %3.0f %% %s...%s", s, 100 * done, stage.c_str(), eta);
   } else {
-    std::fprintf(stderr, "spherelet build: %3.0f %% %s (%.1f s%s)\n", 100 * done, stage.c_str(), s,
-                 eta);
+    std::fprintf(stderr, "spherelet %s: %3.0f %% %s (%.1f s%s)\n", command_.c_str(), 100 * done,
+                 stage.c_str(), s, eta);
   }
   std::fflush(stderr);
 }
@@ -116,7 +118,7 @@ void BuildProgress::finish() {
   if (terminal_) {
     std::fprintf(stderr, "\r\033[K");
   } else {
-    std::fprintf(stderr, "spherelet build: 100 %% done (%.1f s)\n", elapsed());
+    std::fprintf(stderr, "spherelet %s: 100 %% done (%.1f s)\n", command_.c_str(), elapsed());
   }
   if (!timings_) return;
   std::string line = "stages (wall s / cpu s of all threads):";

@@ -30,7 +30,8 @@ double seconds_left(double elapsed, double done);
 
 class BuildProgress {
  public:
-  BuildProgress(bool refined, bool timings);
+  // `command`: the subcommand named on each line (build, merge).
+  BuildProgress(bool refined, bool timings, std::string command = "build");
   // A stage begins (the command's own stages).
   void operator()(const char* stage) { (*this)(stage, 0); }
   // build_forest's progress (BuildProgressFn): a stage begins (share 0), or a share of the stage
@@ -47,6 +48,7 @@ class BuildProgress {
   void say(const std::string& stage, double done);
   static double cpu_seconds();
   bool refined_, terminal_, timings_;
+  std::string command_;
   Clock::time_point start_, last_;
   double last_cpu_ = 0;
   double said_ = 0;  // the share last said

@@ -3,10 +3,13 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <bit>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -14,11 +17,13 @@
 #include <vector>
 
 #include "build_progress.h"
+#include "spherelet/core/hashing.h"
 #include "spherelet/ingest/raster.h"
 #include "spherelet/ingest/raster_layers.h"
 #include "spherelet/ingest/regional_source.h"
 #include "spherelet/service/forest_service.h"
 #include "spherelet/store/forest_builder.h"
+#include "spherelet/store/forest_part.h"
 
 namespace spherelet::cli {
 namespace {
@@ -36,6 +41,7 @@ struct BuildCommand {
   std::string tolerance, max_level;
   int deep_band = 3;
   std::string body;  // --body: for a raster whose file gives no CRS
+  std::string part;  // --part K/N: one share of a split build (forest_part.h)
   bool timings = false;
 };
 
@@ -150,8 +156,9 @@ std::string default_output(const BuildCommand& o) {
          "-" + std::to_string(o.level) + ".forest";
 }
 
-void run_build(BuildCommand o) {
-  BuildProgress stage(!o.tolerance.empty(), o.timings);
+// The build's options from the command's; the source's own (its description, body, footprint)
+// come in with it.
+BuildOptions build_options(const BuildCommand& o) {
   BuildOptions b;
   const auto shape = parse_shape(o.shape);
   const auto basis = parse_basis(o.basis);
@@ -164,9 +171,10 @@ void run_build(BuildCommand o) {
   b.band = o.band;
   b.quantum = o.quantum;
   depth_options(o, b);
-  if (o.output.empty()) o.output = default_output(o);
-  stage("reading the raster");
-  const BuildSource source = read_source(o);
+  return b;
+}
+
+void take_source(const BuildSource& source, BuildOptions& b) {
   b.source = source.layers ? source.layers->description() : source.regional->description();
   b.body = source.input().body->name;
   b.radius = source.input().body->radius;
@@ -174,8 +182,71 @@ void run_build(BuildCommand o) {
     b.footprint = source.regional->footprint();
     b.holes = source.regional->holes();
   }
-  const SphereFunction f = [&source](const Vec3& p) { return source.at(to_lat_lon(p)); };
-  BuiltForest built = build_forest(b, f, std::ref(stage), &source.samples());
+}
+
+// A digest of every sample the build measures against (position and value, row by row in
+// order): parts and their merge must have read the same raster.
+std::string source_digest(const SourceSamples& samples) {
+  std::vector<uint64_t> rows(samples.row_count());
+  for_each_row(samples, [&](size_t r, std::span<const SourceSample> row, double weight) {
+    uint64_t h = mix64(r ^ std::bit_cast<uint64_t>(weight));
+    for (const SourceSample& x : row) {
+      h = mix64(h ^ std::bit_cast<uint64_t>(x.at.lat));
+      h = mix64(h ^ std::bit_cast<uint64_t>(x.at.lon));
+      h = mix64(h ^ std::bit_cast<uint64_t>(x.value));
+    }
+    rows[r] = h;
+  });
+  uint64_t h = rows.size();
+  for (uint64_t x : rows) h = mix64(h ^ x);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+// What identifies a split build: the options that shape the forest, the formats and the piece
+// level they were built for, the raster's digest, and the source's description for the header
+// (so a merge reading the raster from another path still writes the single build's bytes).
+nlohmann::json build_identity(const BuildCommand& o, const BuildSource& source) {
+  return {{"input", o.input},
+          {"overlays", o.overlays},
+          {"shape", o.shape},
+          {"basis", o.basis},
+          {"lifting", o.lifting},
+          {"level", o.level},
+          {"band", o.band},
+          {"quantum", o.quantum},
+          {"tolerance", o.tolerance},
+          {"max_level", o.max_level},
+          {"deep_band", o.deep_band},
+          {"body", o.body},
+          {"output", o.output},
+          {"format", ForestHeader::kVersion},
+          {"part_format", ForestPart::kVersion},
+          {"piece_level", SourceRefinementOptions{}.piece_level},
+          {"source", source.layers ? source.layers->description() : source.regional->description()},
+          {"raster", source_digest(source.samples())}};
+}
+
+// "K/N" of --part into K and N, both positive integers, K <= N (N is checked against the pieces
+// once the base level is known).
+std::pair<uint32_t, uint32_t> parse_part(const std::string& text) {
+  const auto slash = text.find('/');
+  auto number = [&](const std::string& t) -> long {
+    char* end = nullptr;
+    const long v = std::strtol(t.c_str(), &end, 10);
+    return t.empty() || *end != '\0' || v < 1 || v > 100000 ? -1 : v;
+  };
+  const long k = slash == std::string::npos ? -1 : number(text.substr(0, slash));
+  const long n = slash == std::string::npos ? -1 : number(text.substr(slash + 1));
+  if (k < 1 || n < 1 || k > n)
+    throw UsageError("--part must be K/N with 1 <= K <= N, not '" + text + "'");
+  return {static_cast<uint32_t>(k), static_cast<uint32_t>(n)};
+}
+
+// The forest built (or merged) written and reported.
+void write_built(const BuildCommand& o, const BuildSource& source, const BuildOptions& b,
+                 const BuiltForest& built, BuildProgress& stage) {
   stage("writing");
   std::string error;
   if (!write_forest(o.output, built.header, built.patches, &error)) throw std::runtime_error(error);
@@ -212,6 +283,132 @@ void run_build(BuildCommand o) {
         "vertices, %d passes; the base alone: tolerance %.3g\n",
         o.level, b.tolerance, built.header.deep_level, store->deep_patch_count(), r.deep_vertices,
         r.passes, built.header.base_tolerance);
+  }
+}
+
+// --part K/N: the base, then share K of the refinement's pieces, written as a part file.
+void run_part(const BuildCommand& o, BuildProgress& stage) {
+  const auto [k, n] = parse_part(o.part);
+  if (o.tolerance.empty())
+    throw UsageError("--part needs --tolerance: only the refinement below --level is split");
+  BuildOptions b = build_options(o);
+  const uint32_t pieces = piece_count(b);
+  if (n > pieces)
+    throw UsageError("--part " + o.part + ": a build at level " + std::to_string(o.level) +
+                     " splits into at most " + std::to_string(pieces) + " parts (its pieces)");
+  BuildCommand named = o;
+  if (named.output.empty()) named.output = default_output(o);
+  const std::string path = named.output + ".part-" + std::to_string(k) + "-of-" + std::to_string(n);
+  stage("reading the raster");
+  const BuildSource source = read_source(o);
+  take_source(source, b);
+  const SphereFunction f = [&source](const Vec3& p) { return source.at(to_lat_lon(p)); };
+  ForestPart part;
+  part.build = build_identity(named, source).dump();
+  part.part = k;
+  part.parts = n;
+  part.piece_count = pieces;
+  part.pieces = build_part(b, f, source.samples(), k, n, std::ref(stage));
+  stage("writing");
+  std::string error;
+  if (!write_part(path, part, &error)) throw std::runtime_error(error);
+  const double seconds = stage.elapsed();
+  stage.finish();
+  size_t faces = 0;
+  for (const RefinedPiece& p : part.pieces) faces += p.subdivided.size();
+  std::printf("wrote %s: part %u of %u, %zu of the %u pieces, %zu faces subdivided, %.1f s\n",
+              path.c_str(), k, n, part.pieces.size(), pieces, faces, seconds);
+}
+
+void run_build(BuildCommand o) {
+  BuildProgress stage(!o.tolerance.empty(), o.timings);
+  if (!o.part.empty()) {
+    run_part(o, stage);
+    return;
+  }
+  BuildOptions b = build_options(o);
+  if (o.output.empty()) o.output = default_output(o);
+  stage("reading the raster");
+  const BuildSource source = read_source(o);
+  take_source(source, b);
+  const SphereFunction f = [&source](const Vec3& p) { return source.at(to_lat_lon(p)); };
+  const BuiltForest built = build_forest(b, f, std::ref(stage), &source.samples());
+  write_built(o, source, b, built, stage);
+}
+
+// The parts read and checked as one build's: every share of N once, all of the same build.
+std::vector<ForestPart> read_parts(const std::vector<std::string>& paths) {
+  std::vector<ForestPart> parts;
+  std::string error;
+  for (const std::string& path : paths) {
+    auto p = read_part(path, &error);
+    if (!p) throw std::runtime_error(error);
+    if (!parts.empty() && (p->build != parts[0].build || p->parts != parts[0].parts))
+      throw std::runtime_error(path + " is a part of another build than " + paths[0] +
+                               " (other options, another raster or another N)");
+    parts.push_back(std::move(*p));
+  }
+  const uint32_t n = parts[0].parts;
+  std::map<uint32_t, size_t> given;  // K -> its file (N comes from the files: no table by N)
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const auto [at, fresh] = given.emplace(parts[i].part, i);
+    if (!fresh)
+      throw std::runtime_error("part " + std::to_string(parts[i].part) + " of " +
+                               std::to_string(n) + " is given twice: " + paths[at->second] +
+                               " and " + paths[i]);
+  }
+  // The first K missing is at most one past the parts given.
+  for (uint32_t k = 1; k <= n; ++k) {
+    if (!given.count(k))
+      throw std::runtime_error("part " + std::to_string(k) + " of " + std::to_string(n) +
+                               " is missing");
+  }
+  return parts;
+}
+
+// The recorded identity's field `key`: an integer in lo..hi, or a string.
+int recorded_int(const nlohmann::json& j, const char* key, int lo, int hi) {
+  const auto& v = j.at(key);
+  if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi)
+    throw std::runtime_error(std::string("its ") + key + " is not an integer in " +
+                             std::to_string(lo) + ".." + std::to_string(hi));
+  return static_cast<int>(v.get<int64_t>());
+}
+
+// The command a part recorded (read_parts checked that every part recorded the same), with the
+// merge's own --input and --output over it; throws std::runtime_error naming the part when the
+// record is not one this spherelet wrote.
+BuildCommand recorded_command(const std::string& path, const nlohmann::json& j,
+                              const std::string& input, const std::string& output) {
+  try {
+    if (recorded_int(j, "format", 0, INT32_MAX) != static_cast<int>(ForestHeader::kVersion) ||
+        recorded_int(j, "piece_level", 0, 64) != SourceRefinementOptions{}.piece_level)
+      throw std::runtime_error("it was built by a spherelet of another format or piece level");
+    BuildCommand o;
+    o.input = input.empty() ? j.at("input").get<std::string>() : input;
+    o.overlays = j.at("overlays").get<std::vector<std::string>>();
+    o.shape = j.at("shape").get<std::string>();
+    o.basis = j.at("basis").get<std::string>();
+    o.lifting = j.at("lifting").get<std::string>();
+    o.level = recorded_int(j, "level", 1, 11);
+    o.band = recorded_int(j, "band", 1, 6);
+    const auto& q = j.at("quantum");
+    if (!q.is_number() || !(q.get<double>() > 0) || !std::isfinite(q.get<double>()))
+      throw std::runtime_error("its quantum is not a positive number");
+    o.quantum = q.get<double>();
+    o.tolerance = j.at("tolerance").get<std::string>();
+    o.max_level = j.at("max_level").get<std::string>();
+    o.deep_band = recorded_int(j, "deep_band", 1, 6);
+    o.body = j.at("body").get<std::string>();
+    o.output = output.empty() ? j.at("output").get<std::string>() : output;
+    if (!parse_shape(o.shape) || !parse_basis(o.basis) || !parse_lifting_integrals(o.lifting))
+      throw std::runtime_error("its shape, basis or lifting rule is unknown");
+    BuildOptions checked;
+    depth_options(o, checked);  // the tolerance and max level as build checks them
+    return o;
+  } catch (const std::exception& e) {  // nlohmann's, UsageError, ours
+    throw std::runtime_error(path +
+                             " does not record a build this spherelet can repeat: " + e.what());
   }
 }
 
@@ -305,9 +502,65 @@ void add_build_command(CLI::App& app) {
   cmd->add_option("--deep-band", o->deep_band, "Levels per deep patch below --level")
       ->check(CLI::Range(1, 6))
       ->capture_default_str();
+  cmd->add_option("--part", o->part,
+                  "K/N: build share K of N of the refinement below --level (needs --tolerance; "
+                  "N up to its pieces, 320 on the icosahedron) into OUTPUT.part-K-of-N, for "
+                  "`spherelet merge` to join");
   cmd->add_flag("--timings", o->timings,
                 "Print each stage's wall and CPU seconds on stderr at the end");
   cmd->callback([o] { run_build(*o); });
+}
+
+void add_merge_command(CLI::App& app) {
+  struct Merge {
+    std::vector<std::string> parts;
+    std::string input, output;
+    bool timings = false;
+  };
+  auto m = std::make_shared<Merge>();
+  CLI::App* cmd = app.add_subcommand(
+      "merge", "Join the parts of a split build (build --part K/N) into its forest file");
+  cmd->add_option("parts", m->parts, "Every part file of the build, in any order")->required();
+  cmd->add_option("--input", m->input,
+                  "The raster, where it is not at the path the parts were built from (it must "
+                  "be the same raster)");
+  cmd->add_option("--output", m->output, "Forest file (default: the build's own)");
+  cmd->add_flag("--timings", m->timings,
+                "Print each stage's wall and CPU seconds on stderr at the end");
+  cmd->callback([m] {
+    const std::vector<ForestPart> parts = read_parts(m->parts);
+    nlohmann::json identity;
+    std::string digest, description;
+    try {
+      identity = nlohmann::json::parse(parts[0].build);
+      digest = identity.at("raster").get<std::string>();
+      description = identity.at("source").get<std::string>();
+    } catch (const std::exception& e) {
+      throw std::runtime_error(m->parts[0] + " does not record its build: " + e.what());
+    }
+    BuildCommand o = recorded_command(m->parts[0], identity, m->input, m->output);
+    BuildProgress stage(true, m->timings, "merge");
+    BuildOptions b = build_options(o);
+    if (parts[0].piece_count != piece_count(b))
+      throw std::runtime_error(m->parts[0] + " counts " + std::to_string(parts[0].piece_count) +
+                               " pieces, where its build has " + std::to_string(piece_count(b)));
+    stage("reading the raster");
+    const BuildSource source = read_source(o);
+    if (source_digest(source.samples()) != digest)
+      throw std::runtime_error(o.input + " is not the raster the parts were built from");
+    take_source(source, b);
+    b.source = description;  // as the parts read it, whatever path --input gives
+    std::vector<RefinedPiece> pieces;
+    for (const ForestPart& p : parts) pieces.insert(pieces.end(), p.pieces.begin(), p.pieces.end());
+    const SphereFunction f = [&source](const Vec3& p) { return source.at(to_lat_lon(p)); };
+    BuiltForest built;
+    try {
+      built = build_forest(b, f, pieces, std::ref(stage), source.samples());
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(e.what());  // the parts' fault, not the command line's
+    }
+    write_built(o, source, b, built, stage);
+  });
 }
 
 void add_info_command(CLI::App& app) {

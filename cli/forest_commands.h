@@ -13,6 +13,8 @@ struct UsageError : std::invalid_argument {
 
 // `spherelet build`: a raster to a forest file (docs/design.md, "Commands").
 void add_build_command(CLI::App& app);
+// `spherelet merge PART...`: the parts of a split build (build --part K/N) joined into its forest.
+void add_merge_command(CLI::App& app);
 // `spherelet info FILE`: what a forest holds, as JSON.
 void add_info_command(CLI::App& app);
 // `spherelet query FILE --bbox W,S,E,N --max-error E`: the region's patches, as JSON lines.

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   spherelet::cli::add_demo_command(app);
   spherelet::cli::add_experiment_command(app);
   spherelet::cli::add_build_command(app);
+  spherelet::cli::add_merge_command(app);
   spherelet::cli::add_info_command(app);
   spherelet::cli::add_query_command(app);
   spherelet::cli::add_export_command(app);

@@ -15,6 +15,7 @@ packages=(
   emscripten
   clang libclang-rt-14-dev  # the asan-ubsan (with libFuzzer) and tsan presets
   time  # /usr/bin/time: scripts/test-sanitizers.sh prints the CPU time of each build and run
+  parallel python3-yaml  # scripts/split-build.sh (GNU parallel); tests/cli/split_build_test.sh
   chromium  # web-client/tests/e2e/: the globe in headless Chromium
   firefox-esr xvfb xauth  # web-client/tests/firefox/: the globe in Firefox, in a virtual X server
 )

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -22,6 +23,7 @@
 #include "command.h"
 #include "gdal_grid.h"
 #include "ingest/raster_files.h"
+#include "spherelet/store/forest_part.h"
 
 namespace {
 
@@ -542,6 +544,165 @@ TEST(BuildCommand, ARegionalRastersHolesStayHoles) {
   }
   EXPECT_EQ(holes, 24);
   fs::remove_all(dir);
+}
+
+// The split build's command line: --part K/N for a share, merge for the whole.
+struct SplitBuild {
+  fs::path dir = temp_dir();
+  std::string options =
+      std::string("--input ") + kEtopo60 + " --level 6 --tolerance 30 --max-level 12";
+  std::string part_of(const fs::path& out, int k, int n) const {
+    return out.string() + ".part-" + std::to_string(k) + "-of-" + std::to_string(n);
+  }
+  Outcome build(const std::string& more) const { return run("build " + options + " " + more, dir); }
+};
+
+// Four parts built one by one in no order and merged in another are the single build's file,
+// byte for byte (the forest depends on the pieces alone: source_refinement.h); so are two parts.
+TEST(MergeCommand, PartsMergedAreTheSingleBuildByteForByte) {
+  const SplitBuild s;
+  const fs::path single = s.dir / "single.forest", merged = s.dir / "merged.forest";
+  const Outcome b = s.build("--output '" + single.string() + "'");
+  ASSERT_EQ(b.status, 0) << b.err;
+  const auto j = nlohmann::json::parse(run("info '" + single.string() + "'", s.dir).out);
+  ASSERT_GT(j["deep_level"].get<int>(), 9);  // refined deep, across many pieces' seams
+  int pieces = 0;
+  for (int k : {3, 1, 4, 2}) {
+    const Outcome p =
+        s.build("--output '" + merged.string() + "' --part " + std::to_string(k) + "/4");
+    ASSERT_EQ(p.status, 0) << p.err;
+    EXPECT_NE(
+        p.out.find("wrote " + s.part_of(merged, k, 4) + ": part " + std::to_string(k) + " of 4, "),
+        std::string::npos)
+        << p.out;
+    pieces += std::stoi(p.out.substr(p.out.find(" of 4, ") + 7));
+  }
+  EXPECT_EQ(pieces, 320);            // the shares cover the pieces
+  EXPECT_FALSE(fs::exists(merged));  // parts write parts only
+  std::string parts;
+  for (int k : {2, 4, 1, 3}) parts += " '" + s.part_of(merged, k, 4) + "'";
+  const Outcome m = run("merge" + parts, s.dir);
+  ASSERT_EQ(m.status, 0) << m.err;
+  ASSERT_TRUE(fs::exists(merged));  // the build's own --output, recorded in its parts
+  EXPECT_EQ(spherelet::testing::slurp(merged), spherelet::testing::slurp(single));
+  const fs::path two = s.dir / "two.forest";
+  for (int k : {1, 2})
+    ASSERT_EQ(s.build("--output '" + two.string() + "' --part " + std::to_string(k) + "/2").status,
+              0);
+  // The raster at another path (--input): the same bytes still, the header naming it as read.
+  const fs::path link = s.dir / "moved-etopo60.cdf";
+  fs::create_symlink(kEtopo60, link);
+  const Outcome m2 =
+      run("merge '" + s.part_of(two, 1, 2) + "' '" + s.part_of(two, 2, 2) + "' --input '" +
+              link.string() + "' --output '" + (s.dir / "other-name.forest").string() + "'",
+          s.dir);
+  ASSERT_EQ(m2.status, 0) << m2.err;
+  EXPECT_EQ(spherelet::testing::slurp(s.dir / "other-name.forest"),
+            spherelet::testing::slurp(single));
+  fs::remove_all(s.dir);
+}
+
+// Parts that do not make one build are refused with one line and exit 1, and nothing is
+// written: a part missing, one given twice, a part of another build, a corrupt or cut part,
+// a file that is not a part, another raster. A bad --part is a usage error (exit 2).
+TEST(MergeCommand, RefusesPartsThatAreNotOneBuild) {
+  const SplitBuild s;
+  const fs::path out = s.dir / "f.forest";
+  for (int k = 1; k <= 3; ++k)
+    ASSERT_EQ(s.build("--output '" + out.string() + "' --part " + std::to_string(k) + "/3").status,
+              0);
+  auto part = [&](int k) { return "'" + s.part_of(out, k, 3) + "'"; };
+  auto refused = [&](const std::string& args, const std::string& why) {
+    const Outcome m = run("merge " + args, s.dir);
+    EXPECT_EQ(m.status, 1) << args;
+    EXPECT_NE(m.err.find(why), std::string::npos) << m.err;
+    // One line of its own, after any progress lines.
+    EXPECT_EQ(m.err.find("\n", m.err.find("spherelet: ")), m.err.size() - 1) << m.err;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  };
+  refused(part(1) + " " + part(3), "part 2 of 3 is missing");
+  refused(part(1) + " " + part(2) + " " + part(3) + " " + part(2),
+          "part 2 of 3 is given twice: " + s.part_of(out, 2, 3) + " and " + s.part_of(out, 2, 3));
+  const fs::path other = s.dir / "other.forest";
+  ASSERT_EQ(run("build --input " + std::string(kEtopo60) +
+                    " --level 6 --tolerance 40 --max-level 12 --part 2/3 --output '" +
+                    other.string() + "'",
+                s.dir)
+                .status,
+            0);
+  refused(part(1) + " '" + s.part_of(other, 2, 3) + "' " + part(3), "is a part of another build");
+  std::string bytes = spherelet::testing::slurp(s.part_of(out, 2, 3));
+  const fs::path corrupt = s.dir / "corrupt.part";
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 1);
+  std::ofstream(corrupt, std::ios::binary) << bytes;
+  refused(part(1) + " '" + corrupt.string() + "' " + part(3), "fails its checksum");
+  std::ofstream(corrupt, std::ios::binary | std::ios::trunc) << bytes.substr(0, 100);
+  refused(part(1) + " '" + corrupt.string() + "' " + part(3), "fails its checksum");
+  refused(std::string("'") + kEtopo60 + "'", "is not a spherelet part file");
+  // The same options over another raster: etopo60 written to a GeoTIFF with a sample changed.
+  const fs::path tif = s.dir / "changed.tif";
+  write_etopo60_window(tif, -180, -90, 180, 90, [](double lat, double lon) {
+    return std::abs(lat - 45.5) < 0.1 && std::abs(lon - 7.5) < 0.1;
+  });
+  refused(part(1) + " " + part(2) + " " + part(3) + " --input '" + tif.string() + "'",
+          "is not the raster the parts were built from");
+  for (const char* bad : {"0/3", "4/3", "3", "a/3", "1/0", "1/321", "2/-3", "1/3/3"}) {
+    const Outcome b = s.build("--output '" + out.string() + "' --part " + bad);
+    EXPECT_EQ(b.status, 2) << bad << ": " << b.err;
+    EXPECT_NE(b.err.find("--part"), std::string::npos) << b.err;
+  }
+  const Outcome flat = run(std::string("build --input ") + kEtopo60 +
+                               " --level 6 --part 1/3 --output '" + out.string() + "'",
+                           s.dir);
+  EXPECT_EQ(flat.status, 2);
+  EXPECT_NE(flat.err.find("--part needs --tolerance"), std::string::npos) << flat.err;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(s.dir);
+}
+
+// Parts written by hand with a good checksum but content no build of this spherelet wrote:
+// merge refuses each with one line and exit 1, never a crash or an allocation sized by them.
+TEST(MergeCommand, RefusesCraftedPartsWithOneLine) {
+  const SplitBuild s;
+  const fs::path out = s.dir / "f.forest";
+  ASSERT_EQ(s.build("--output '" + out.string() + "' --part 1/2").status, 0);
+  std::string error;
+  const auto real = spherelet::read_part(s.part_of(out, 1, 2), &error);
+  ASSERT_TRUE(real) << error;
+  const auto identity = nlohmann::json::parse(real->build);
+  auto refused = [&](spherelet::ForestPart p, const std::string& why) {
+    const fs::path path = s.dir / "crafted.part";
+    ASSERT_TRUE(spherelet::write_part(path.string(), p, &error)) << error;
+    const Outcome m = run("merge '" + path.string() + "' --output '" + out.string() + "'", s.dir);
+    EXPECT_EQ(m.status, 1) << why;
+    EXPECT_NE(m.err.find(why), std::string::npos) << m.err;
+    EXPECT_EQ(m.err.find("\n", m.err.find("spherelet: ")), m.err.size() - 1) << m.err;
+    EXPECT_FALSE(fs::exists(out));
+  };
+  auto with = [&](const std::function<void(nlohmann::json&)>& change) {
+    spherelet::ForestPart p = *real;
+    p.parts = 1;
+    auto j = identity;
+    change(j);
+    p.build = j.dump();
+    return p;
+  };
+  spherelet::ForestPart huge = *real;
+  huge.parts = huge.piece_count = UINT32_MAX;
+  refused(huge, "part 2 of 4294967295 is missing");
+  spherelet::ForestPart garbage = with([](nlohmann::json&) {});
+  garbage.build = "{not json";
+  refused(garbage, "does not record its build");
+  refused(with([](nlohmann::json& j) { j["level"] = 1e300; }),
+          "its level is not an integer in 1..11");
+  refused(with([](nlohmann::json& j) { j["tolerance"] = "-5"; }), "--tolerance must be a number");
+  refused(with([](nlohmann::json& j) { j["shape"] = "cube"; }), "is unknown");
+  refused(with([](nlohmann::json& j) { j["piece_level"] = 3; }), "another format or piece level");
+  refused(with([](nlohmann::json& j) { j.erase("band"); }), "does not record a build");
+  spherelet::ForestPart few = with([](nlohmann::json&) {});
+  few.piece_count = 400;
+  refused(few, "counts 400 pieces, where its build has 320");
+  fs::remove_all(s.dir);
 }
 
 }  // namespace
