@@ -96,6 +96,23 @@ spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>
     f->set_north(box->north);
   }
   info.set_hole_samples(header.holes ? header.holes->hole_count() : 0);
+  if (const auto& holes = header.holes) {
+    const HoleMask::Grid& g = holes->grid();
+    auto* m = info.mutable_holes();
+    m->set_lon0(g.lon0);
+    m->set_lat0(g.lat0);
+    m->set_dlon(g.dlon);
+    m->set_dlat(g.dlat);
+    m->set_width(static_cast<uint32_t>(g.width));
+    m->set_height(static_cast<uint32_t>(g.height));
+    for (int r = 0; r < g.height; ++r) {
+      for (const auto& [begin, end] : holes->row(r)) {
+        m->add_runs(static_cast<uint32_t>(r));
+        m->add_runs(begin);
+        m->add_runs(end);
+      }
+    }
+  }
   return info;
 }
 

@@ -309,6 +309,29 @@ TEST(ServerForests, ARegionalForestAnswersOnlyWithinItsFootprint) {
   EXPECT_EQ(info["footprint"], footprint);
   EXPECT_EQ(info["format_version"], 6);
   EXPECT_EQ(info["hole_samples"], "24");  // a uint64: a string in protobuf's JSON
+  // The holes as runs along the rows of the raster written (north up from 49.5 N, 60.5 E by one
+  // degree), found here from the hole's own predicate.
+  const json& mask = info["holes"];
+  EXPECT_EQ(mask["lon0"], 60.5);
+  EXPECT_EQ(mask["lat0"], 49.5);
+  EXPECT_EQ(mask["dlon"], 1.0);
+  EXPECT_EQ(mask["dlat"], -1.0);
+  EXPECT_EQ(mask["width"], 50);
+  EXPECT_EQ(mask["height"], 40);
+  json runs = json::array();
+  for (int r = 0; r < 40; ++r) {
+    for (int col = 0; col < 50;) {
+      if (!hole(49.5 - r, 60.5 + col)) {
+        ++col;
+        continue;
+      }
+      const int begin = col;
+      while (col < 50 && hole(49.5 - r, 60.5 + col)) ++col;
+      for (const int x : {r, begin, col}) runs.push_back(x);
+    }
+  }
+  EXPECT_EQ(runs.size(), 12u);  // 4 rows of one run of 6
+  EXPECT_EQ(mask["runs"], runs);
   EXPECT_FALSE(json::parse(c.get("/v1/info").body).contains("footprint"));
 
   const std::string asia = "/v1/forests/asia";

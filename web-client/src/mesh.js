@@ -8,8 +8,9 @@
 
 import { bodyRadius, boxContains, toLatLon } from './geo.js';
 
-// `footprint`: a regional forest's (/v1/info, as [west, south, east, north]), or null.
-export function buildMesh(synth, exaggeration, footprint = null) {
+// `footprint`: a regional forest's (/v1/info, as [west, south, east, north]), or null; `hole`:
+// its holes' lookup (holes.js), or null.
+export function buildMesh(synth, exaggeration, footprint = null, hole = null) {
   const unit = synth.positions;
   const heights = synth.heights;
   const n = heights.length;
@@ -28,8 +29,8 @@ export function buildMesh(synth, exaggeration, footprint = null) {
   const positions = new Float32Array(lifted);
   // A copy (the worker transfers it and keeps the synthesis); slice() is one memcpy where
   // Uint32Array.from walks an iterator, which cost tens of ms on the first mesh, still unoptimised.
-  const indices = footprint
-    ? withinFootprint(unit, synth.indices, footprint)
+  const indices = footprint || hole
+    ? drawnTriangles(unit, synth.indices, footprint, hole)
     : synth.indices instanceof Uint32Array
       ? synth.indices.slice()
       : Uint32Array.from(synth.indices);
@@ -47,10 +48,10 @@ export function buildMesh(synth, exaggeration, footprint = null) {
 }
 
 // The triangles of a regional forest's mesh that it draws: those whose centroid lies in its
-// footprint. Beyond it the forest's values only continue its edge and are never served
-// (docs/design.md, "Regional forests"), so nothing is drawn there; the drawn edge follows the
-// footprint to within half a triangle.
-export function withinFootprint(unit, indices, footprint) {
+// footprint and not in a hole. Beyond the footprint the forest's values only continue its edge,
+// and in a hole they fill it from its rim; neither is served (docs/design.md, "Regional
+// forests"), so nothing is drawn there; the drawn edges follow them to within half a triangle.
+export function drawnTriangles(unit, indices, footprint, hole) {
   const kept = new Uint32Array(indices.length);
   let n = 0;
   for (let t = 0; t < indices.length; t += 3) {
@@ -62,7 +63,8 @@ export function withinFootprint(unit, indices, footprint) {
       c[2] += unit[v + 2];
     }
     const { lat, lon } = toLatLon(c);
-    if (!boxContains(footprint, [lon, lat, lon, lat])) continue;
+    if (footprint && !boxContains(footprint, [lon, lat, lon, lat])) continue;
+    if (hole && hole(lat, lon)) continue;
     kept[n++] = indices[t];
     kept[n++] = indices[t + 1];
     kept[n++] = indices[t + 2];

@@ -14,6 +14,7 @@ import { loadCore } from './synthesis/core.js';
 import { PatchStreamDecoder } from './synthesis/patch-stream.js';
 import { Holdings } from './holdings.js';
 import { buildMesh } from './mesh.js';
+import { holeLookup } from './holes.js';
 import { bodyRadius, boxContains, growBox, raySphere, setBodyRadius, toLatLon } from './geo.js';
 import { boundFor, coreLevel, forestBase, regionQuery } from './forest.js';
 
@@ -27,6 +28,7 @@ const state = {
   origin: '',
   core: null,
   info: null,
+  hole: null, // holes.js's lookup of /v1/info's holes, or null
   holdings: new Holdings(),
   want: null, // {box, maxError}
   inflight: null, // {box, maxError, controller, record}
@@ -91,6 +93,7 @@ async function init({ origin, infoPath, pageOrigin, info: given, module, exagger
     loadCore(module ?? wasmUrl),
   ]);
   state.info = info;
+  state.hole = holeLookup(info.holes); // a regional forest's NODATA: drawn as nothing
   setBodyRadius(info); // the globe is drawn at the forest's body's radius
   // Every region from the forest's versioned routes: one version, whatever the server reloads.
   state.base = `${origin}${forestBase(info)}`;
@@ -161,7 +164,7 @@ function postMesh(resynthesise) {
   const t0 = performance.now();
   if (resynthesise || !state.synth) state.synth = state.core.synthesise();
   const t1 = performance.now();
-  const mesh = buildMesh(state.synth, state.exaggeration, footprintBox(state.info));
+  const mesh = buildMesh(state.synth, state.exaggeration, footprintBox(state.info), state.hole);
   state.timing = { synthesiseMs: t1 - t0, meshMs: performance.now() - t1 };
   if (state.holdings.patchCount > 0 && !marks.firstPatchedMeshPosted) {
     mark('firstPatchedMeshPosted');

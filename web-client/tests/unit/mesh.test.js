@@ -84,3 +84,17 @@ test('a regional forest draws only the triangles whose centroid is in its footpr
   const all = buildMesh({ positions: unit, heights, indices: tris, deepestLevel: 0 }, 1, null);
   assert.equal(all.triangleCount, 8);
 });
+
+// And not those whose centroid is in a hole: of the octahedron's eight, a hole over the octant of
+// lat 0..90, lon 0..90 takes out exactly the triangle spanning it, with or without a footprint.
+test('a regional forest draws no triangle whose centroid is in a hole', () => {
+  const heights = new Float32Array(6);
+  const hole = (lat, lon) => lat > 0 && lon > 0 && lon < 90;
+  const holed = buildMesh({ positions: unit, heights, indices: tris, deepestLevel: 0 }, 1, null, hole);
+  assert.equal(holed.triangleCount, 7);
+  for (let t = 0; t < holed.indices.length; t += 3) {
+    assert.notDeepEqual(Array.from(holed.indices.slice(t, t + 3)), [0, 1, 2]);
+  }
+  const both = buildMesh({ positions: unit, heights, indices: tris, deepestLevel: 0 }, 1, [1, 1, 89, 89], hole);
+  assert.equal(both.triangleCount, 0);
+});
