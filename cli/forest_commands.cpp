@@ -8,6 +8,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -220,11 +221,11 @@ nlohmann::json build_identity(const BuildCommand& o, const BuildSource& source) 
           {"max_level", o.max_level},
           {"deep_band", o.deep_band},
           {"body", o.body},
-          {"output", o.output},
           {"format", ForestHeader::kVersion},
           {"part_format", ForestPart::kVersion},
           {"piece_level", SourceRefinementOptions{}.piece_level},
           {"source", source.layers ? source.layers->description() : source.regional->description()},
+          {"world", {source.input().body->name, source.input().body->radius}},
           {"raster", source_digest(source.samples())}};
 }
 
@@ -366,7 +367,14 @@ std::vector<ForestPart> read_parts(const std::vector<std::string>& paths) {
   return parts;
 }
 
-// The recorded identity's field `key`: an integer in lo..hi, or a string.
+// The forest a part belongs beside: its path without ".part-K-of-N" (the whole path if it has no
+// such suffix, which merge then refuses to overwrite: the part itself).
+std::string without_part_suffix(const std::string& path) {
+  const auto at = path.rfind(".part-");
+  return at == std::string::npos ? path : path.substr(0, at);
+}
+
+// The recorded identity's field `key`: an integer in lo..hi.
 int recorded_int(const nlohmann::json& j, const char* key, int lo, int hi) {
   const auto& v = j.at(key);
   if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi)
@@ -400,7 +408,7 @@ BuildCommand recorded_command(const std::string& path, const nlohmann::json& j,
     o.max_level = j.at("max_level").get<std::string>();
     o.deep_band = recorded_int(j, "deep_band", 1, 6);
     o.body = j.at("body").get<std::string>();
-    o.output = output.empty() ? j.at("output").get<std::string>() : output;
+    o.output = output.empty() ? without_part_suffix(path) : output;
     if (!parse_shape(o.shape) || !parse_basis(o.basis) || !parse_lifting_integrals(o.lifting))
       throw std::runtime_error("its shape, basis or lifting rule is unknown");
     BuildOptions checked;
@@ -524,7 +532,8 @@ void add_merge_command(CLI::App& app) {
   cmd->add_option("--input", m->input,
                   "The raster, where it is not at the path the parts were built from (it must "
                   "be the same raster)");
-  cmd->add_option("--output", m->output, "Forest file (default: the build's own)");
+  cmd->add_option("--output", m->output,
+                  "Forest file (default: beside the first part, its name without .part-K-of-N)");
   cmd->add_flag("--timings", m->timings,
                 "Print each stage's wall and CPU seconds on stderr at the end");
   cmd->callback([m] {
@@ -539,6 +548,11 @@ void add_merge_command(CLI::App& app) {
       throw std::runtime_error(m->parts[0] + " does not record its build: " + e.what());
     }
     BuildCommand o = recorded_command(m->parts[0], identity, m->input, m->output);
+    for (const std::string& part : m->parts) {
+      std::error_code ec;
+      if (part == o.output || std::filesystem::equivalent(part, o.output, ec))
+        throw UsageError("the forest would overwrite the part " + part + ": give --output");
+    }
     BuildProgress stage(true, m->timings, "merge");
     BuildOptions b = build_options(o);
     if (parts[0].piece_count != piece_count(b))

@@ -51,6 +51,16 @@ std::optional<spherelet::v1::Patch> patch_message(const ForestService& service, 
   return to_proto(*view, h.quantum);
 }
 
+namespace {
+
+size_t hole_runs(const HoleMask& m) {
+  size_t n = 0;
+  for (int r = 0; r < m.grid().height; ++r) n += m.row(r).size();
+  return n;
+}
+
+}  // namespace
+
 spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
                               const std::string& digest, uint64_t deep_patches) {
   spherelet::v1::Info info;
@@ -96,7 +106,7 @@ spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>
     f->set_north(box->north);
   }
   info.set_hole_samples(header.holes ? header.holes->hole_count() : 0);
-  if (const auto& holes = header.holes) {
+  if (const auto& holes = header.holes; holes && hole_runs(*holes) <= kMaxInfoHoleRuns) {
     const HoleMask::Grid& g = holes->grid();
     auto* m = info.mutable_holes();
     m->set_lon0(g.lon0);

@@ -56,7 +56,9 @@ std::vector<uint8_t> encode(const ForestPart& p) {
 // A piece, its ids checked valid and strictly rising (as written); nullopt if not.
 std::optional<RefinedPiece> decode_piece(ByteReader& r) {
   RefinedPiece p;
-  p.piece = static_cast<uint32_t>(r.varint());
+  const uint64_t piece = r.varint();
+  if (piece > UINT32_MAX) return std::nullopt;
+  p.piece = static_cast<uint32_t>(piece);
   const uint64_t passes = r.varint();
   if (passes > kMaxPasses) return std::nullopt;
   p.passes = static_cast<int>(passes);
@@ -96,10 +98,11 @@ std::optional<ForestPart> read_part(const std::string& path, std::string* error)
     fail(error, path + ": " + why);
     return std::nullopt;
   };
-  std::ifstream in(path, std::ios::binary);
+  // A regular file first: opening a FIFO would block.
   std::error_code ec;
-  if (!in || !std::filesystem::is_regular_file(path, ec))
-    return refuse("cannot be opened as a file");
+  if (!std::filesystem::is_regular_file(path, ec)) return refuse("cannot be opened as a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return refuse("cannot be opened as a file");
   // The magic first, so that a file of another kind is not read whole.
   const uint64_t size = std::filesystem::file_size(path, ec);
   char magic[sizeof kMagic] = {};
@@ -108,6 +111,7 @@ std::optional<ForestPart> read_part(const std::string& path, std::string* error)
     return refuse("is not a spherelet part file (spherelet build --part writes them)");
   std::vector<uint8_t> bytes(magic, magic + sizeof magic);
   bytes.insert(bytes.end(), std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (bytes.size() < sizeof kMagic + 8) return refuse("is cut short (corrupt)");  // shrank
   const std::span<const uint8_t> body(bytes.data(), bytes.size() - 4);
   ByteReader tail(std::span<const uint8_t>(bytes).subspan(bytes.size() - 4));
   if (tail.u32() != crc(body)) return refuse("fails its checksum (corrupt or cut short)");

@@ -639,6 +639,15 @@ TEST(MergeCommand, RefusesPartsThatAreNotOneBuild) {
   std::ofstream(corrupt, std::ios::binary | std::ios::trunc) << bytes.substr(0, 100);
   refused(part(1) + " '" + corrupt.string() + "' " + part(3), "fails its checksum");
   refused(std::string("'") + kEtopo60 + "'", "is not a spherelet part file");
+  // A part renamed without its suffix would be the forest's default name: refused, kept.
+  const fs::path renamed = s.dir / "renamed";
+  fs::copy_file(s.part_of(out, 1, 3), renamed);
+  const Outcome over = run("merge '" + renamed.string() + "' " + part(2) + " " + part(3), s.dir);
+  EXPECT_EQ(over.status, 2);
+  EXPECT_NE(over.err.find("would overwrite the part " + renamed.string() + ": give --output"),
+            std::string::npos)
+      << over.err;
+  EXPECT_EQ(spherelet::testing::slurp(renamed), spherelet::testing::slurp(s.part_of(out, 1, 3)));
   // The same options over another raster: etopo60 written to a GeoTIFF with a sample changed.
   const fs::path tif = s.dir / "changed.tif";
   write_etopo60_window(tif, -180, -90, 180, 90, [](double lat, double lon) {

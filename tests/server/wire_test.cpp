@@ -228,6 +228,34 @@ TEST(WireTest, InfoMapsTheHeader) {
   EXPECT_EQ(j["nonzero_count"], "0");  // defaults are printed too
 }
 
+// A regional forest's holes as runs (row, first column, end), rows rising; a mask of more than
+// kMaxInfoHoleRuns runs is left out, its samples still counted.
+TEST(WireTest, InfoCarriesTheHoleMaskUpToItsCap) {
+  auto info_of = [](int width, int height, auto hole) {
+    const HoleMask::Grid g{
+        .lon0 = 60.5, .lat0 = 49.5, .dlon = 0.5, .dlat = -0.5, .width = width, .height = height};
+    std::vector<bool> flags;
+    for (int r = 0; r < height; ++r) {
+      for (int c = 0; c < width; ++c) flags.push_back(hole(r, c));
+    }
+    ForestHeader h;
+    h.footprint = LatLonBox{60.5, 40, 70, 49.5};
+    h.holes = HoleMask(g, flags);
+    return nlohmann::json::parse(to_json(make_info(h, {0}, "d")));
+  };
+  const auto small =
+      info_of(10, 4, [](int r, int c) { return (r == 1 && c >= 2 && c < 5) || c == 9; });
+  EXPECT_EQ(small["holes"]["width"], 10);
+  EXPECT_EQ(small["holes"]["dlat"], -0.5);
+  EXPECT_EQ(small["holes"]["runs"],
+            nlohmann::json({0, 9, 10, 1, 2, 5, 1, 9, 10, 2, 9, 10, 3, 9, 10}));
+  EXPECT_EQ(small["hole_samples"], "7");
+  // Every other sample of 512 rows of 512: 131,072 runs, over the cap.
+  const auto big = info_of(512, 512, [](int, int c) { return c % 2 == 0; });
+  EXPECT_FALSE(big.contains("holes"));
+  EXPECT_EQ(big["hole_samples"], std::to_string(512 * 256));
+}
+
 TEST(WireTest, ErrorJsonEscapesAndSurvivesInvalidUtf8) {
   const auto j = nlohmann::json::parse(error_json("bad_name", "bad \"name\" \xff"));
   EXPECT_EQ(j["error"]["code"], "bad_name");

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <zlib.h>
 
 #include <filesystem>
@@ -102,6 +103,11 @@ TEST(ForestPart, EveryDamagedByteIsRefused) {
   EXPECT_FALSE(read_part("/dev/zero", &error));  // not read whole: not a file
   EXPECT_NE(error.find("cannot be opened as a file"), std::string::npos);
   EXPECT_FALSE(read_part(dir.string(), &error));
+  // A FIFO is refused before it is opened (opening one would wait for a writer).
+  const std::string fifo = (dir / "fifo").string();
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_FALSE(read_part(fifo, &error));
+  EXPECT_NE(error.find("cannot be opened as a file"), std::string::npos);
   fs::remove_all(dir);
 }
 

@@ -14,7 +14,9 @@ export function holeLookup(holes) {
     rows.get(r).push(holes.runs[i + 1], holes.runs[i + 2]);
   }
   return (lat, lon) => {
-    const row = Math.round((lat - lat0) / dlat);
+    // Halves away from zero, as C++'s std::round (Math.round(-0.5) is -0, which is row 0).
+    const q = (lat - lat0) / dlat;
+    const row = Math.sign(q) * Math.round(Math.abs(q));
     // Longitudes are ambiguous by whole turns: the one within half a step west of column 0 or
     // east of it, as the server reads them.
     let east = (lon - lon0 + dlon / 2) % 360;
@@ -23,10 +25,13 @@ export function holeLookup(holes) {
     if (!(row >= 0 && row < height && col >= 0 && col < width)) return false;
     const runs = rows.get(row);
     if (!runs) return false;
-    for (let k = 0; k < runs.length; k += 2) {
-      if (col < runs[k]) return false;
-      if (col < runs[k + 1]) return true;
+    // The first run ending after col holds it if it begins at or before col (a binary search).
+    let lo = 0, hi = runs.length / 2;
+    while (lo < hi) {
+      const mid = (lo + hi) >> 1;
+      if (runs[2 * mid + 1] <= col) lo = mid + 1;
+      else hi = mid;
     }
-    return false;
+    return lo < runs.length / 2 && runs[2 * lo] <= col;
   };
 }

@@ -58,6 +58,16 @@ test('a hole is where the nearest sample is one, across the antimeridian too', (
   }
 });
 
+// Half a step beyond the first row (and column) is outside the grid, not in row 0: rounding goes
+// away from zero, as the server's.
+test('half a step beyond the grid is outside it', () => {
+  const hole = holeLookup({ lon0: 10, lat0: 50, dlon: 1, dlat: -1, width: 3, height: 3, runs: [0, 0, 3] });
+  assert.equal(hole(50, 10), true);
+  assert.equal(hole(50.49, 10), true);
+  assert.equal(hole(50.5, 10), false);
+  assert.equal(hole(50, 9.49), false);
+});
+
 test('no holes, no lookup', () => {
   assert.equal(holeLookup(undefined), null);
   assert.equal(holeLookup({ lon0: 0, lat0: 0, dlon: 1, dlat: -1, width: 2, height: 2, runs: [] }), null);

@@ -28,8 +28,13 @@ spherelet::v1::Patch to_proto(const DeepPatchView& patch, int deep_band, double 
 // through patch_body.h, JSON) start here.
 std::optional<spherelet::v1::Patch> patch_message(const ForestService& service, TriangleId id);
 
+// The most runs of hole samples Info carries (three numbers each: about 1 MB of JSON). A mask of
+// more is left out (hole_samples still counts it): /v1/info is sent whole, and a mask that big
+// wants a route of its own, not built yet (docs/http.md, "Regional forests").
+inline constexpr size_t kMaxInfoHoleRuns = 65536;
+
 // The Info message of a served forest (digest = ForestService::digest(); deep_patches =
-// ForestStore::deep_patch_count()).
+// ForestStore::deep_patch_count()); with the hole mask when it has at most kMaxInfoHoleRuns runs.
 spherelet::v1::Info make_info(const ForestHeader& header, const std::vector<int>& patch_levels,
                               const std::string& digest, uint64_t deep_patches = 0);
 
