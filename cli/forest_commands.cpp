@@ -3,7 +3,9 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
+#include <cctype>
 #include <chrono>
 #include <climits>
 #include <cmath>
@@ -233,10 +235,13 @@ nlohmann::json build_identity(const BuildCommand& o, const BuildSource& source) 
 // once the base level is known).
 std::pair<uint32_t, uint32_t> parse_part(const std::string& text) {
   const auto slash = text.find('/');
+  // Digits only (strtol alone would take " 1" and "+2"), at most six of them.
   auto number = [&](const std::string& t) -> long {
-    char* end = nullptr;
-    const long v = std::strtol(t.c_str(), &end, 10);
-    return t.empty() || *end != '\0' || v < 1 || v > 100000 ? -1 : v;
+    if (t.empty() || t.size() > 6 ||
+        !std::all_of(t.begin(), t.end(), [](unsigned char c) { return std::isdigit(c) != 0; }))
+      return -1;
+    const long v = std::strtol(t.c_str(), nullptr, 10);
+    return v < 1 ? -1 : v;
   };
   const long k = slash == std::string::npos ? -1 : number(text.substr(0, slash));
   const long n = slash == std::string::npos ? -1 : number(text.substr(slash + 1));

@@ -655,7 +655,8 @@ TEST(MergeCommand, RefusesPartsThatAreNotOneBuild) {
   });
   refused(part(1) + " " + part(2) + " " + part(3) + " --input '" + tif.string() + "'",
           "is not the raster the parts were built from");
-  for (const char* bad : {"0/3", "4/3", "3", "a/3", "1/0", "1/321", "2/-3", "1/3/3"}) {
+  for (const char* bad : {"0/3", "4/3", "3", "a/3", "1/0", "1/321", "2/-3", "1/3/3", "' 1/3'",
+                          "1/+3", "1/3x", "/3"}) {
     const Outcome b = s.build("--output '" + out.string() + "' --part " + bad);
     EXPECT_EQ(b.status, 2) << bad << ": " << b.err;
     EXPECT_NE(b.err.find("--part"), std::string::npos) << b.err;
