@@ -243,6 +243,7 @@ function showMesh(m) {
   geometry.computeBoundingSphere();
   firstFrame?.show(m);
   drawn = { positions: m.positions, levels: m.levels };
+  app.drawn = { positions: m.positions, indices: m.indices }; // for the end-to-end test
   app.meshes += 1;
   ground.asked = null; // the height under the camera may have sharpened
   askGround();

@@ -12,7 +12,7 @@
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn, execFileSync } from 'node:child_process';
-import { mkdirSync, mkdtempSync, rmSync, writeFileSync, existsSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -585,6 +585,74 @@ test('a regional forest: the page opens above its footprint and draws nothing ou
     assert.equal(r.seen.middle, 0, 'the footprint itself is drawn');
     assert.ok(r.seen.background > g.seen.background + 0.1,
       `background: regional ${r.seen.background}, global ${g.seen.background}`);
+  } finally {
+    await context.close();
+    asia.server.kill('SIGTERM');
+  }
+});
+
+// A regional forest's NODATA hole (docs/http.md, "Regional forests"): 50 x 40 samples over Asia
+// as an ASCII grid whose 6 x 4 samples over Tibet are NODATA. /v1/info gives the hole, and the
+// page draws no triangle whose centroid's nearest sample is in it, while the ring of samples
+// round it is drawn.
+test('a regional forest: nothing is drawn in its NODATA hole, its rim is', {
+  timeout: 180_000,
+}, async () => {
+  const grid = path.join(work, 'asia.json');
+  execFileSync(bin, ['export', forestFile, '--bbox=60,10,110,50', '--width', '50', '--height', '40',
+    '--max-error', '0', '--format', 'json', '--out', grid],
+  { stdio: ['ignore', 'ignore', 'inherit'], timeout: 60_000 });
+  const { values } = JSON.parse(readFileSync(grid, 'utf8'));
+  // Sample (row, col) is centred on 49.5 - row N, 60.5 + col E; rows from the north.
+  const inHole = (lat, lon) => lat > 30 && lat < 34 && lon > 84 && lon < 90;
+  const rows = [];
+  for (let r = 0; r < 40; ++r) {
+    const row = [];
+    for (let c = 0; c < 50; ++c) row.push(inHole(49.5 - r, 60.5 + c) ? -9999 : values[r * 50 + c].toFixed(1));
+    rows.push(row.join(' '));
+  }
+  const asc = path.join(work, 'asia-holed.asc');
+  writeFileSync(asc, ['ncols 50', 'nrows 40', 'xllcorner 60', 'yllcorner 10', 'cellsize 1',
+    'NODATA_value -9999', ...rows, ''].join('\n'));
+  const holed = path.join(work, 'asia-holed.forest');
+  execFileSync(bin, ['build', '--input', asc, '--output', holed, '--level', '6',
+    '--tolerance', '50', '--max-level', '10'], { stdio: ['ignore', 'ignore', 'inherit'], timeout: 60_000 });
+  const asia = await startServer(bin, holed, dist);
+  const context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT } });
+  try {
+    const info = await (await fetch(`${asia.base}/v1/info`)).json();
+    assert.equal(info.hole_samples, '24');
+    assert.deepEqual(info.holes.runs, [16, 24, 30, 17, 24, 30, 18, 24, 30, 19, 24, 30]);
+    const p = await context.newPage();
+    await p.goto(`${asia.base}/#lat=32&lon=87&alt=0.3`);
+    await p.waitForFunction(() => window.spherelet && window.spherelet.idle(), null,
+      { timeout: 90_000, polling: 100 });
+    await p.screenshot({ path: path.join(out, '11-regional-hole.png') });
+    // Each drawn triangle's centroid, as latitude and longitude, sorted by the nearest sample.
+    const seen = await p.evaluate(() => {
+      const { positions, indices } = window.spherelet.drawn;
+      const near = { hole: 0, rim: 0 };
+      for (let t = 0; t < indices.length; t += 3) {
+        let x = 0, y = 0, z = 0;
+        for (let k = 0; k < 3; ++k) {
+          x += positions[3 * indices[t + k]];
+          y += positions[3 * indices[t + k] + 1];
+          z += positions[3 * indices[t + k] + 2];
+        }
+        const lat = (Math.atan2(z, Math.hypot(x, y)) * 180) / Math.PI;
+        const lon = (Math.atan2(y, x) * 180) / Math.PI;
+        const row = Math.round(49.5 - lat), col = Math.round(lon - 60.5);
+        const hole = row >= 16 && row <= 19 && col >= 24 && col <= 29;
+        const rim = !hole && row >= 15 && row <= 20 && col >= 23 && col <= 30;
+        near.hole += hole;
+        near.rim += rim;
+      }
+      return { ...near, errors: window.spherelet.errors };
+    });
+    figures.hole = seen;
+    assert.deepEqual(seen.errors, []);
+    assert.equal(seen.hole, 0, 'triangles drawn in the hole');
+    assert.ok(seen.rim > 20, `only ${seen.rim} triangles drawn round the hole`);
   } finally {
     await context.close();
     asia.server.kill('SIGTERM');
