@@ -278,6 +278,28 @@ std::vector<RefinedPiece> SourceRefinement::refine_located(
   return out;
 }
 
+// Subdivides the leaves asked for (and what the restriction needs), then tells `mark` the faces
+// whose drawing changed: each leaf asked for (one whose three midpoints its neighbours had made
+// draws the same once subdivided, but its samples now lie in deeper leaves, which the next pass
+// may subdivide), and for each new vertex below L the faces on both sides of the edge it halves.
+void SourceRefinement::subdivide(std::span<const TriangleId> ask,
+                                 const std::function<void(TriangleId)>& mark) {
+  const int L = base_->level();
+  const uint32_t first = forest_->vertex_count();
+  for (const TriangleId id : ask) {
+    ++stats_.asked[static_cast<size_t>(id.level() - L)];
+    forest_->insert(id);
+    forest_->refine(id);
+  }
+  for (const TriangleId id : ask) mark(id);
+  for (uint32_t v = first; v < forest_->vertex_count(); ++v) {
+    if (forest_->vertex_level(v) <= L) continue;
+    const IdEdge o = forest_->origin(v);
+    mark(o.id);
+    if (const auto n = edge_neighbour(forest_->shape(), o.id, o.edge)) mark(n->id);
+  }
+}
+
 // One piece alone: its samples gathered once, then passes over them, the first over all, the next
 // over the base faces whose drawing changed (the constructor's rule), until one asks for nothing.
 RefinedPiece SourceRefinement::refine_piece(const SphereFunction& source,
@@ -316,20 +338,8 @@ RefinedPiece SourceRefinement::refine_piece(const SphereFunction& source,
     p.ask.erase(std::unique(p.ask.begin(), p.ask.end()), p.ask.end());
     if (p.ask.empty()) break;
     ++out.passes;
-    const uint32_t made = forest_->vertex_count();
-    for (const TriangleId id : p.ask) {
-      ++stats_.asked[static_cast<size_t>(id.level() - L)];
-      forest_->insert(id);
-      forest_->refine(id);
-    }
     std::fill(dirty.begin(), dirty.end(), 0);
-    for (const TriangleId id : p.ask) mark(id);
-    for (uint32_t v = made; v < forest_->vertex_count(); ++v) {
-      if (forest_->vertex_level(v) <= L) continue;
-      const IdEdge o = forest_->origin(v);
-      mark(o.id);
-      if (const auto n = edge_neighbour(forest_->shape(), o.id, o.edge)) mark(n->id);
-    }
+    subdivide(p.ask, mark);
     assign_values(source);
   }
   for (uint32_t t = 0; t < forest_->triangle_count(); ++t) {
@@ -425,23 +435,8 @@ void SourceRefinement::join(const SphereFunction& source, const SourceSamples& s
     }
     every = false;
     ++stats_.passes;
-    const uint32_t first = forest_->vertex_count();
-    for (const TriangleId id : p.ask) {
-      ++stats_.asked[static_cast<size_t>(id.level() - L)];
-      forest_->insert(id);
-      forest_->refine(id);
-    }
     std::fill(dirty.begin(), dirty.end(), 0);
-    // A leaf whose three midpoints its neighbours had made draws the same once subdivided, but its
-    // samples now lie in deeper leaves, which the next pass may subdivide.
-    for (const TriangleId id : p.ask) dirty[id.parent(L).index()] = 1;
-    for (uint32_t v = first; v < forest_->vertex_count(); ++v) {
-      if (forest_->vertex_level(v) <= L) continue;
-      const IdEdge o = forest_->origin(v);
-      dirty[o.id.parent(L).index()] = 1;
-      if (const auto nb = edge_neighbour(forest_->shape(), o.id, o.edge))
-        dirty[nb->id.parent(L).index()] = 1;
-    }
+    subdivide(p.ask, [&](TriangleId id) { dirty[id.parent(L).index()] = 1; });
     stats_.seconds_refine += seconds_since(clock);
     assign_values(source);
     stats_.seconds_values += seconds_since(clock);

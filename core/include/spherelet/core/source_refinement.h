@@ -207,6 +207,7 @@ class SourceRefinement {
   void join(const SphereFunction& source, const SourceSamples& samples, const Located& located,
             std::span<const RefinedPiece> pieces, const std::function<void(double)>& progress);
   void finish(const SourceSamples& samples, const Located& located, const Pass& last);
+  void subdivide(std::span<const TriangleId> ask, const std::function<void(TriangleId)>& mark);
   void assign_values(const SphereFunction& source);
   double predicted_from_sites(IdEdge o) const;
   void measure_sample(const SourceSample& s, double weight, uint32_t face, Pass& p) const;
