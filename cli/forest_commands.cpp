@@ -211,24 +211,25 @@ std::string source_digest(const SourceSamples& samples) {
 // level they were built for, the raster's digest, and the source's description for the header
 // (so a merge reading the raster from another path still writes the single build's bytes).
 nlohmann::json build_identity(const BuildCommand& o, const BuildSource& source) {
-  return {{"input", o.input},
-          {"overlays", o.overlays},
-          {"shape", o.shape},
-          {"basis", o.basis},
-          {"lifting", o.lifting},
-          {"level", o.level},
-          {"band", o.band},
-          {"quantum", o.quantum},
-          {"tolerance", o.tolerance},
-          {"max_level", o.max_level},
-          {"deep_band", o.deep_band},
-          {"body", o.body},
-          {"format", ForestHeader::kVersion},
-          {"part_format", ForestPart::kVersion},
-          {"piece_level", SourceRefinementOptions{}.piece_level},
-          {"source", source.layers ? source.layers->description() : source.regional->description()},
-          {"world", {source.input().body->name, source.input().body->radius}},
-          {"raster", source_digest(source.samples())}};
+  return {
+      {"input", o.input},
+      {"overlays", o.overlays},
+      {"shape", o.shape},
+      {"basis", o.basis},
+      {"lifting", o.lifting},
+      {"level", o.level},
+      {"band", o.band},
+      {"quantum", o.quantum},
+      {"tolerance", o.tolerance},
+      {"max_level", o.max_level},
+      {"deep_band", o.deep_band},
+      {"body", o.body},
+      {"format", ForestHeader::kVersion},
+      {"part_format", ForestPart::kVersion},
+      {"piece_level", SourceRefinementOptions{}.piece_level},
+      {"source", source.layers ? source.layers->description() : source.regional->description()},
+      {"world", nlohmann::json::array({source.input().body->name, source.input().body->radius})},
+      {"raster", source_digest(source.samples())}};
 }
 
 // "K/N" of --part into K and N, both positive integers, K <= N (N is checked against the pieces
@@ -543,12 +544,13 @@ void add_merge_command(CLI::App& app) {
                 "Print each stage's wall and CPU seconds on stderr at the end");
   cmd->callback([m] {
     const std::vector<ForestPart> parts = read_parts(m->parts);
-    nlohmann::json identity;
+    nlohmann::json identity, world;
     std::string digest, description;
     try {
       identity = nlohmann::json::parse(parts[0].build);
       digest = identity.at("raster").get<std::string>();
       description = identity.at("source").get<std::string>();
+      world = identity.at("world");
     } catch (const std::exception& e) {
       throw std::runtime_error(m->parts[0] + " does not record its build: " + e.what());
     }
@@ -567,6 +569,8 @@ void add_merge_command(CLI::App& app) {
     const BuildSource source = read_source(o);
     if (source_digest(source.samples()) != digest)
       throw std::runtime_error(o.input + " is not the raster the parts were built from");
+    if (world != nlohmann::json::array({source.input().body->name, source.input().body->radius}))
+      throw std::runtime_error(o.input + " lies on another body than the parts' raster");
     take_source(source, b);
     b.source = description;  // as the parts read it, whatever path --input gives
     std::vector<RefinedPiece> pieces;

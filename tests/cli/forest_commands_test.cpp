@@ -655,6 +655,28 @@ TEST(MergeCommand, RefusesPartsThatAreNotOneBuild) {
   });
   refused(part(1) + " " + part(2) + " " + part(3) + " --input '" + tif.string() + "'",
           "is not the raster the parts were built from");
+  // The same samples on another body: parts built from a GeoTIFF on Earth, merged from a copy of
+  // it whose CRS says Mars.
+  const fs::path earth = s.dir / "earth.tif", mars = s.dir / "mars.tif";
+  write_etopo60_window(earth, -180, -90, 180, 90);
+  fs::copy_file(earth, mars);
+  spherelet::ingest::set_crs(mars.string(), spherelet::ingest::kMarsGeographic);
+  const fs::path tiffed = s.dir / "tiffed.forest";
+  for (int k = 1; k <= 2; ++k) {
+    ASSERT_EQ(run("build --input '" + earth.string() +
+                      "' --level 6 --tolerance 30 --max-level 12 --part " + std::to_string(k) +
+                      "/2 --output '" + tiffed.string() + "'",
+                  s.dir)
+                  .status,
+              0);
+  }
+  const Outcome on_mars = run("merge '" + s.part_of(tiffed, 1, 2) + "' '" +
+                                  s.part_of(tiffed, 2, 2) + "' --input '" + mars.string() + "'",
+                              s.dir);
+  EXPECT_EQ(on_mars.status, 1);
+  EXPECT_NE(on_mars.err.find("lies on another body than the parts' raster"), std::string::npos)
+      << on_mars.err;
+  EXPECT_FALSE(fs::exists(tiffed));
   for (const char* bad : {"0/3", "4/3", "3", "a/3", "1/0", "1/321", "2/-3", "1/3/3", "' 1/3'",
                           "1/+3", "1/3x", "/3"}) {
     const Outcome b = s.build("--output '" + out.string() + "' --part " + bad);
