@@ -543,6 +543,20 @@ test('a forest refined below its base level: zooming sharpens below it, down to 
   }
 });
 
+// etopo60's forest over Asia, 50 x 40 cells of a degree (60..110 E, 10..50 N), exported as
+// `format` to `out`; and a raster built on its own as a regional forest (level 6, refined to 50 m).
+function exportAsia(out, format) {
+  execFileSync(bin, ['export', forestFile, '--bbox=60,10,110,50', '--width', '50', '--height', '40',
+    '--max-error', '0', '--format', format, '--out', out],
+  { stdio: ['ignore', 'ignore', 'inherit'], timeout: 60_000 });
+}
+
+function buildRegional(input, output) {
+  execFileSync(bin, ['build', '--input', input, '--output', output, '--level', '6',
+    '--tolerance', '50', '--max-level', '10'], { stdio: ['ignore', 'ignore', 'inherit'], timeout: 60_000 });
+  return output;
+}
+
 // A regional forest (docs/design.md, "Regional forests"): 50 x 40 samples over Asia, exported
 // from the etopo60 forest with `spherelet export` and built on their own. The page opens above
 // the footprint (no view in the hash) and draws nothing outside it: from the same view, the
@@ -553,11 +567,8 @@ test('a regional forest: the page opens above its footprint and draws nothing ou
 }, async () => {
   const tif = path.join(work, 'asia.tif');
   const regional = path.join(work, 'asia.forest');
-  execFileSync(bin, ['export', forestFile, '--bbox=60,10,110,50', '--width', '50', '--height', '40',
-    '--max-error', '0', '--out', tif], { stdio: ['ignore', 'ignore', 'inherit'], timeout: 60_000 });
-  execFileSync(bin, ['build', '--input', tif, '--output', regional, '--level', '6',
-    '--tolerance', '50', '--max-level', '10'], { stdio: ['ignore', 'ignore', 'inherit'], timeout: 60_000 });
-  const asia = await startServer(bin, regional, dist);
+  exportAsia(tif, 'geotiff');
+  const asia = await startServer(bin, buildRegional(tif, regional), dist);
   const context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT } });
   try {
     const info = await (await fetch(`${asia.base}/v1/info`)).json();
@@ -599,9 +610,7 @@ test('a regional forest: nothing is drawn in its NODATA hole, its rim is', {
   timeout: 180_000,
 }, async () => {
   const grid = path.join(work, 'asia.json');
-  execFileSync(bin, ['export', forestFile, '--bbox=60,10,110,50', '--width', '50', '--height', '40',
-    '--max-error', '0', '--format', 'json', '--out', grid],
-  { stdio: ['ignore', 'ignore', 'inherit'], timeout: 60_000 });
+  exportAsia(grid, 'json');
   const { values } = JSON.parse(readFileSync(grid, 'utf8'));
   // Sample (row, col) is centred on 49.5 - row N, 60.5 + col E; rows from the north.
   const inHole = (lat, lon) => lat > 30 && lat < 34 && lon > 84 && lon < 90;
@@ -614,10 +623,7 @@ test('a regional forest: nothing is drawn in its NODATA hole, its rim is', {
   const asc = path.join(work, 'asia-holed.asc');
   writeFileSync(asc, ['ncols 50', 'nrows 40', 'xllcorner 60', 'yllcorner 10', 'cellsize 1',
     'NODATA_value -9999', ...rows, ''].join('\n'));
-  const holed = path.join(work, 'asia-holed.forest');
-  execFileSync(bin, ['build', '--input', asc, '--output', holed, '--level', '6',
-    '--tolerance', '50', '--max-level', '10'], { stdio: ['ignore', 'ignore', 'inherit'], timeout: 60_000 });
-  const asia = await startServer(bin, holed, dist);
+  const asia = await startServer(bin, buildRegional(asc, path.join(work, 'asia-holed.forest')), dist);
   const context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT } });
   try {
     const info = await (await fetch(`${asia.base}/v1/info`)).json();
